@@ -1,0 +1,491 @@
+"""Integration of the payload equations: a whole-run API and a stepping API.
+
+Time ``t`` is seconds after separation (flight time T = t + 121 s in the
+scenarios). Both APIs evaluate the tether torque from the inertial force and the
+current attitude in every right-hand-side call; the stepping API holds the
+*inertial* force constant over a step, never the body-frame torque.
+
+Methods: ``LSODA`` (default; scipy's ODEPACK via :func:`scipy.integrate.odeint`,
+switches automatically between Adams and BDF, so it handles the stiff forward
+booms, ~420 rad/s, as well as the aft ones) and any :func:`scipy.integrate.solve_ivp`
+method (``DOP853``, ``RK45``, ``Radau``, ``BDF``).
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.integrate import odeint, solve_ivp
+
+from ..coning.measures import coning_half_angle, deviation, momentum_offset
+from ..tether.profile import NO_TETHER, TetherProfile, held_force_params
+from .assembly import Coefficients, DampingConvention, assemble
+from .equations import rhs
+from .errors import IntegrationError, ModelError
+
+if TYPE_CHECKING:
+    from .payload import Payload
+
+__all__ = [
+    "IntegratorOptions",
+    "PayloadModel",
+    "PayloadState",
+    "Trajectory",
+    "build_model",
+    "initial_state",
+    "simulate",
+    "Stepper",
+]
+
+Method = Literal["LSODA", "DOP853", "RK45", "Radau", "BDF"]
+_METHODS = ("LSODA", "DOP853", "RK45", "Radau", "BDF")
+#: Tip deflection / boom length beyond which the small-deflection model is meaningless.
+MAX_TIP_DEFLECTION_RATIO = 0.25
+
+
+@dataclass(frozen=True, kw_only=True)
+class IntegratorOptions:
+    """Integrator choice and tolerances.
+
+    rtol, atol: relative and absolute local error tolerances (atol applies to
+    every state component: quaternion, rad/s, modal coordinates).
+    max_step: largest internal step, s (inf = no limit).
+    """
+
+    method: Method = "LSODA"
+    rtol: float = 1e-10
+    atol: float = 1e-12
+    max_step: float = np.inf
+
+    def __post_init__(self) -> None:
+        if self.method not in _METHODS:
+            raise ModelError(f"integrator.method must be one of {_METHODS}, got {self.method!r}")
+        if not (0.0 < self.rtol < 1.0):
+            raise ModelError(f"integrator.rtol must be in (0, 1), got {self.rtol}")
+        if not (0.0 < self.atol < 1.0):
+            raise ModelError(f"integrator.atol must be in (0, 1), got {self.atol}")
+        if not self.max_step > 0.0:
+            raise ModelError(f"integrator.max_step must be > 0, got {self.max_step}")
+
+
+@dataclass(frozen=True)
+class PayloadModel:
+    """A payload with its coefficient tensors and tether attachment point.
+
+    tether_attachment: r_t in the body frame, m (the paper's (0, 0, a_t)).
+    """
+
+    payload: "Payload"
+    coefficients: Coefficients
+    tether_attachment: NDArray[np.float64]
+
+    @property
+    def n(self) -> int:
+        return self.coefficients.n
+
+    @cached_property
+    def rhs_args(self) -> tuple[NDArray[np.float64], ...]:
+        c = self.coefficients
+        return tuple(np.ascontiguousarray(a, dtype=float) for a in (c.I0, c.I1, c.I2, c.g, c.G, c.M, c.K, c.D))
+
+
+def build_model(
+    payload: "Payload", *, tether_attachment: float | ArrayLike = 0.5, damping: DampingConvention = "energy_fraction"
+) -> PayloadModel:
+    """Assemble ``payload``; a scalar ``tether_attachment`` means r_t = (0, 0, a_t)."""
+    r_t = np.asarray(tether_attachment, dtype=float)
+    if r_t.ndim == 0:
+        r_t = np.array([0.0, 0.0, float(r_t)])
+    if r_t.shape != (3,) or not np.all(np.isfinite(r_t)):
+        raise ModelError(f"tether attachment must be a scalar a_t or a 3-vector in m, got {tether_attachment!r}")
+    return PayloadModel(payload, assemble(payload, damping=damping), r_t)
+
+
+@dataclass(frozen=True)
+class PayloadState:
+    """Instantaneous state; body frame, SI units.
+
+    t: s after separation; quat: [x, y, z, w] body -> inertial; omega: rad/s;
+    q: modal coordinates (dimensionless); qdot: 1/s.
+    """
+
+    t: float
+    quat: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    q: NDArray[np.float64]
+    qdot: NDArray[np.float64]
+
+    @property
+    def vector(self) -> NDArray[np.float64]:
+        return np.concatenate([self.quat, self.omega, self.q, self.qdot])
+
+    @classmethod
+    def from_vector(cls, t: float, y: NDArray[np.float64], n: int) -> "PayloadState":
+        y = np.asarray(y, dtype=float)
+        return cls(float(t), y[0:4].copy(), y[4:7].copy(), y[7 : 7 + n].copy(), y[7 + n : 7 + 2 * n].copy())
+
+
+def _static_deflection(model: PayloadModel, omega: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Deflection q with qdot = 0 balancing the centrifugal load of a constant omega."""
+    c = model.coefficients
+    if c.n == 0:
+        return np.zeros(0)
+    A1 = c.I1 @ omega
+    W2 = np.einsum("ija,a->ij", c.I2 @ omega, omega)
+    return np.linalg.solve(c.K - W2, 0.5 * A1 @ omega)
+
+
+def initial_state(
+    model: PayloadModel,
+    *,
+    spin_rate: float,
+    coning_half_angle: float,
+    nutation_phase: float = 0.0,
+    booms: Literal["static", "rest"] = "static",
+    attitude: Literal["body_aligned", "momentum_aligned"] = "body_aligned",
+) -> PayloadState:
+    """State at separation for a given spin rate (rad/s) and tip-off coning half-angle (rad).
+
+    The transverse rate is chosen so that the angle between body z and H is
+    ``coning_half_angle``; ``nutation_phase`` places it in the body x-y plane.
+    ``booms='static'`` starts the booms at the centrifugal equilibrium of that
+    rate (``'rest'``: undeformed). ``attitude='body_aligned'``: N coincides with
+    B at separation (the SPEC default); ``'momentum_aligned'``: H along inertial Z.
+    """
+    if not (0.0 <= coning_half_angle < np.pi / 2):
+        raise ModelError(f"tip-off coning half-angle must be in [0, 90) deg, got {np.degrees(coning_half_angle)} deg")
+    if not (np.isfinite(spin_rate) and spin_rate > 0.0):
+        raise ModelError(f"spin rate must be > 0 rad/s, got {spin_rate}")
+    c = model.coefficients
+    u = np.array([np.cos(nutation_phase), np.sin(nutation_phase), 0.0])
+    q = np.zeros(c.n)
+    w = np.array([0.0, 0.0, spin_rate])
+    for _ in range(50):  # fixed point: the tilt of h depends on I(q), q on omega
+        Iq = c.I0 + np.einsum("i,iab->ab", q, c.I1) + np.einsum("i,j,ijab->ab", q, q, c.I2)
+        # h = Iq w must make angle theta with z: solve for the transverse rate magnitude s.
+        hz = lambda s: Iq @ (np.array([0, 0, spin_rate]) + s * u)  # noqa: E731
+        s_lo, s_hi = 0.0, spin_rate * 10.0
+        target = np.tan(coning_half_angle)
+        for _ in range(200):
+            s_mid = 0.5 * (s_lo + s_hi)
+            h = hz(s_mid)
+            if np.hypot(h[0], h[1]) / h[2] < target:
+                s_lo = s_mid
+            else:
+                s_hi = s_mid
+        w_new = np.array([0.0, 0.0, spin_rate]) + 0.5 * (s_lo + s_hi) * u
+        q_new = _static_deflection(model, w_new) if booms == "static" else np.zeros(c.n)
+        done = np.allclose(w_new, w, rtol=0, atol=1e-15) and np.allclose(q_new, q, rtol=0, atol=1e-15)
+        w, q = w_new, q_new
+        if done:
+            break
+    quat = np.array([0.0, 0.0, 0.0, 1.0])
+    if attitude == "momentum_aligned":
+        h = (c.I0 + np.einsum("i,iab->ab", q, c.I1) + np.einsum("i,j,ijab->ab", q, q, c.I2)) @ w
+        hb = h / np.linalg.norm(h)
+        # Rotation taking hb (body) onto inertial Z: axis hb x Z, angle between them.
+        axis = np.cross(hb, [0.0, 0.0, 1.0])
+        s = np.linalg.norm(axis)
+        ang = np.arctan2(s, hb[2])
+        if s > 0:
+            quat = np.concatenate([np.sin(ang / 2) * axis / s, [np.cos(ang / 2)]])
+    elif attitude != "body_aligned":
+        raise ModelError(f"initial.attitude must be 'body_aligned' or 'momentum_aligned', got {attitude!r}")
+    return PayloadState(0.0, quat, w, q, np.zeros(c.n))
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Sampled solution with derived quantities (all arrays indexed by sample).
+
+    t (s after separation), y (state vectors), plus properties computed on
+    demand: quat, omega, q, qdot, h_body and h_inertial (N m s), kinetic and
+    potential energy (J), dissipation power (W, >= 0), deviation, coning
+    half-angle, momentum offset (rad), and ``wall_time`` (s).
+    """
+
+    model: PayloadModel
+    t: NDArray[np.float64]
+    y: NDArray[np.float64]
+    field: NDArray[np.float64] = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    wall_time: float = 0.0
+    n_rhs: int = 0
+
+    @property
+    def n(self) -> int:
+        return self.model.n
+
+    @property
+    def quat(self) -> NDArray[np.float64]:
+        return self.y[:, 0:4]
+
+    @property
+    def omega(self) -> NDArray[np.float64]:
+        return self.y[:, 4:7]
+
+    @property
+    def q(self) -> NDArray[np.float64]:
+        return self.y[:, 7 : 7 + self.n]
+
+    @property
+    def qdot(self) -> NDArray[np.float64]:
+        return self.y[:, 7 + self.n :]
+
+    @cached_property
+    def inertia(self) -> NDArray[np.float64]:
+        c, q = self.model.coefficients, self.q
+        return c.I0 + np.einsum("ti,iab->tab", q, c.I1) + np.einsum("ti,tj,ijab->tab", q, q, c.I2)
+
+    @cached_property
+    def gamma(self) -> NDArray[np.float64]:
+        c, q, v = self.model.coefficients, self.q, self.qdot
+        return v @ c.g + np.einsum("ti,tj,ija->ta", q, v, c.G)
+
+    @cached_property
+    def h_body(self) -> NDArray[np.float64]:
+        return np.einsum("tab,tb->ta", self.inertia, self.omega) + self.gamma
+
+    @cached_property
+    def rotation(self) -> NDArray[np.float64]:
+        q = self.quat / np.linalg.norm(self.quat, axis=1, keepdims=True)
+        x, y, z, w = q.T
+        return np.stack(
+            [
+                np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+                np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+                np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+            ],
+            axis=1,
+        )
+
+    @cached_property
+    def h_inertial(self) -> NDArray[np.float64]:
+        return np.einsum("tab,tb->ta", self.rotation, self.h_body)
+
+    @cached_property
+    def kinetic_energy(self) -> NDArray[np.float64]:
+        c, w, v = self.model.coefficients, self.omega, self.qdot
+        return (
+            0.5 * np.einsum("ta,tab,tb->t", w, self.inertia, w)
+            + np.einsum("ta,ta->t", w, self.gamma)
+            + 0.5 * np.einsum("ti,ij,tj->t", v, c.M, v)
+        )
+
+    @cached_property
+    def potential_energy(self) -> NDArray[np.float64]:
+        return 0.5 * np.einsum("ti,ij,tj->t", self.q, self.model.coefficients.K, self.q)
+
+    @property
+    def energy(self) -> NDArray[np.float64]:
+        """T + V, J."""
+        return self.kinetic_energy + self.potential_energy
+
+    @cached_property
+    def dissipation(self) -> NDArray[np.float64]:
+        """Power dissipated in the booms, qdot^T D qdot (W)."""
+        return np.einsum("ti,ij,tj->t", self.qdot, self.model.coefficients.D, self.qdot)
+
+    @cached_property
+    def deviation(self) -> NDArray[np.float64]:
+        return deviation(self.quat, self.field)
+
+    @cached_property
+    def coning(self) -> NDArray[np.float64]:
+        return coning_half_angle(self.h_body)
+
+    @cached_property
+    def momentum_offset(self) -> NDArray[np.float64]:
+        return momentum_offset(self.h_inertial, self.field)
+
+    def state(self, k: int) -> PayloadState:
+        return PayloadState.from_vector(self.t[k], self.y[k], self.n)
+
+
+def _check_state(model: PayloadModel, t: NDArray[np.float64], y: NDArray[np.float64]) -> None:
+    """Raise IntegrationError at the first non-finite or out-of-model sample."""
+    bad = ~np.all(np.isfinite(y), axis=1)
+    if bad.any():
+        k = int(np.argmax(bad))
+        cols = np.where(~np.isfinite(y[k]))[0]
+        raise IntegrationError(
+            f"non-finite state at t = {t[k]:.6g} s after separation (state components {cols.tolist()}); "
+            "the integration diverged: loosen nothing, check stiffness/damping inputs or tighten tolerances",
+            time=t[k], reason="non-finite state",
+        )
+    n = model.n
+    if n:
+        c = model.coefficients
+        tips = _tip_ratios(model, y[:, 7 : 7 + n])
+        k_bad = np.where(tips.max(axis=1) > MAX_TIP_DEFLECTION_RATIO)[0]
+        if k_bad.size:
+            k = int(k_bad[0])
+            j = int(np.argmax(tips[k]))
+            raise IntegrationError(
+                f"divergence at t = {t[k]:.6g} s after separation: boom {model.payload.booms[j].name!r} tip deflection "
+                f"is {tips[k, j]:.3g} of its length (> {MAX_TIP_DEFLECTION_RATIO}); the small-deflection model "
+                "no longer applies",
+                time=t[k], reason="divergence",
+            )
+        del c
+
+
+def _tip_ratios(model: PayloadModel, q: NDArray[np.float64]) -> NDArray[np.float64]:
+    """|u_tip| / l per boom for samples q (T, n): tip mode values phi_n(1) = 2 (-1)^(n+1)."""
+    out = np.empty((q.shape[0], len(model.payload.booms)))
+    start = 0
+    for j, b in enumerate(model.payload.booms):
+        nm = b.n_modes
+        tip = 2.0 * (-1.0) ** np.arange(nm)
+        u1 = q[:, start : start + nm] @ tip
+        u2 = q[:, start + nm : start + 2 * nm] @ tip
+        out[:, j] = np.hypot(u1, u2)
+        start += 2 * nm
+    return out
+
+
+class _Counter:
+    """Wraps the compiled RHS with fixed arguments and counts evaluations."""
+
+    def __init__(self, model: PayloadModel, params: NDArray[np.float64]) -> None:
+        self.args = (*model.rhs_args, np.asarray(params, dtype=float), model.tether_attachment)
+        self.calls = 0
+
+    def __call__(self, t: float, y: NDArray[np.float64]) -> NDArray[np.float64]:
+        self.calls += 1
+        return rhs(t, y, *self.args)
+
+
+def _integrate_segment(
+    model: PayloadModel, y0: NDArray[np.float64], times: NDArray[np.float64], params: NDArray[np.float64],
+    options: IntegratorOptions, h0: float = 0.0,
+) -> tuple[NDArray[np.float64], int, float]:
+    """Integrate from times[0] with y0; returns states at ``times``, RHS count, last step size."""
+    f = _Counter(model, params)
+    if options.method == "LSODA":
+        hmax = 0.0 if np.isinf(options.max_step) else options.max_step
+        y, info = odeint(
+            f, y0, times, tfirst=True, rtol=options.rtol, atol=options.atol, hmax=hmax, h0=h0,
+            mxstep=10_000_000, full_output=True,
+        )
+        if info["message"] != "Integration successful.":
+            k = int(np.searchsorted(times, info["tcur"].max()))
+            _check_state(model, times[: max(k, 1)], y[: max(k, 1)])
+            raise IntegrationError(
+                f"LSODA failed near t = {float(info['tcur'].max()):.6g} s after separation: {info['message']}",
+                time=float(info["tcur"].max()), reason="solver failure",
+            )
+        last_h = float(info["hu"][-1]) if len(info["hu"]) else 0.0
+        return y, f.calls, last_h
+    sol = solve_ivp(
+        f, (times[0], times[-1]), y0, method=options.method, t_eval=times, rtol=options.rtol,
+        atol=options.atol, max_step=options.max_step, first_step=h0 or None,
+    )
+    if not sol.success or sol.y.shape[1] != len(times):
+        t_fail = float(sol.t[-1]) if sol.t.size else float(times[0])
+        if sol.y.size:
+            _check_state(model, sol.t, sol.y.T)
+        raise IntegrationError(
+            f"{options.method} failed near t = {t_fail:.6g} s after separation: {sol.message}",
+            time=t_fail, reason="solver failure",
+        )
+    return sol.y.T, f.calls, 0.0
+
+
+def simulate(
+    model: PayloadModel,
+    state0: PayloadState,
+    *,
+    t_end: float,
+    sample_dt: float = 0.1,
+    tether: TetherProfile = NO_TETHER,
+    options: IntegratorOptions = IntegratorOptions(),
+    field: ArrayLike = (0.0, 0.0, 1.0),
+) -> Trajectory:
+    """Integrate from ``state0`` to ``t_end`` (s after separation), sampling every ``sample_dt``.
+
+    The run is split at the tether's tension discontinuity so the solver never
+    steps across it. Raises :class:`IntegrationError` on divergence or NaN,
+    naming the time.
+    """
+    if not (t_end > state0.t):
+        raise ModelError(f"t_end must be after the initial time {state0.t} s, got {t_end}")
+    if not sample_dt > 0:
+        raise ModelError(f"sample_dt must be > 0 s, got {sample_dt}")
+    n_samples = int(np.floor((t_end - state0.t) / sample_dt + 1e-9))
+    grid = state0.t + sample_dt * np.arange(n_samples + 1)
+    if grid[-1] < t_end - 1e-9:
+        grid = np.append(grid, t_end)
+    t_out, y_out = [grid[:1]], [state0.vector[None, :]]
+    y = state0.vector
+    calls = 0
+    start = _time.perf_counter()
+    for seg in tether.segments(state0.t, float(grid[-1])):
+        inner = grid[(grid > seg.t_start + 1e-12) & (grid < seg.t_end - 1e-12)]
+        times = np.concatenate([[seg.t_start], inner, [seg.t_end]])
+        ys, k, _ = _integrate_segment(model, y, times, seg.params, options)
+        calls += k
+        _check_state(model, times, ys)
+        keep = ys[1:]
+        t_keep = times[1:]
+        t_out.append(t_keep)
+        y_out.append(keep)
+        y = ys[-1]
+    t_all = np.concatenate(t_out)
+    y_all = np.concatenate(y_out)
+    # Segment ends that are not on the sample grid are dropped from the output.
+    on_grid = np.isin(np.round(t_all, 9), np.round(grid, 9))
+    return Trajectory(
+        model, t_all[on_grid], y_all[on_grid], np.asarray(field, dtype=float),
+        wall_time=_time.perf_counter() - start, n_rhs=calls,
+    )
+
+
+class Stepper:
+    """Advance a payload by steps of dt with an inertial tether force held over each step.
+
+    The payload node drives this: it receives the inertial tension vector for
+    the coming step and asks for the state at the end (and optional
+    intermediate samples). The torque is recomputed from that force and the
+    current attitude in every RHS call.
+    """
+
+    def __init__(self, model: PayloadModel, state: PayloadState, *, options: IntegratorOptions = IntegratorOptions()) -> None:
+        self.model = model
+        self.options = options
+        self._t = state.t
+        self._y = state.vector
+        self._h = 0.0
+        self.n_rhs = 0
+
+    @property
+    def state(self) -> PayloadState:
+        return PayloadState.from_vector(self._t, self._y, self.model.n)
+
+    @property
+    def t(self) -> float:
+        return self._t
+
+    def step(self, dt: float, force_inertial: ArrayLike = (0.0, 0.0, 0.0), *, n_samples: int = 1) -> Trajectory:
+        """Integrate over [t, t + dt] holding ``force_inertial`` (N, inertial frame).
+
+        Returns the ``n_samples`` equally spaced states in (t, t + dt], the last
+        at t + dt, as a :class:`Trajectory`.
+        """
+        if not (np.isfinite(dt) and dt > 0):
+            raise ModelError(f"step dt must be > 0 s, got {dt}")
+        if n_samples < 1:
+            raise ModelError(f"n_samples must be >= 1, got {n_samples}")
+        params = held_force_params(force_inertial)
+        times = self._t + dt * np.arange(n_samples + 1) / n_samples
+        ys, calls, h = _integrate_segment(self.model, self._y, times, params, self.options, h0=self._h)
+        _check_state(self.model, times, ys)
+        self.n_rhs += calls
+        self._h = min(h, dt) if h > 0 else 0.0
+        self._t = float(times[-1])
+        self._y = ys[-1].copy()
+        return Trajectory(self.model, times[1:], ys[1:])
