@@ -185,3 +185,143 @@ def kinetic_energy(c, w, q, v) -> float:  # noqa: ANN001
 def potential_energy(c, q) -> float:  # noqa: ANN001
     """Strain energy V = 1/2 q^T K q (J)."""
     return float(0.5 * q @ c.K @ q)
+
+
+@njit(cache=True)
+def rhs_fast(
+    t: float,
+    y: NDArray[np.float64],
+    I0: NDArray[np.float64],
+    I1: NDArray[np.float64],
+    I2: NDArray[np.float64],
+    g: NDArray[np.float64],
+    G: NDArray[np.float64],
+    Minv: NDArray[np.float64],
+    Kqq: NDArray[np.float64],
+    Dqq: NDArray[np.float64],
+    tether: NDArray[np.float64],
+    r_t: NDArray[np.float64],
+) -> NDArray[np.float64]:  # pragma: no cover - compiled; checked against rhs_python in tests
+    """Same equations as :func:`rhs`, written as loops for the compiler.
+
+    Takes M^-1 instead of M (constant, so inverted once) and eliminates qddot
+    by the Schur complement: (I - B^T M^-1 B) wdot = r_w - B^T M^-1 r_q,
+    qddot = M^-1 (r_q - B wdot). No temporaries beyond a few n x 3 arrays.
+    """
+    n = Kqq.shape[0]
+    w = y[4:7]
+    q = y[7 : 7 + n]
+    v = y[7 + n : 7 + 2 * n]
+
+    F, th, ph = tether[0], tether[1], tether[2] + tether[3] * t
+    R = _rotation_matrix(y[0:4])
+    fx, fy, fz = F * np.sin(th) * np.cos(ph), F * np.sin(th) * np.sin(ph), F * np.cos(th)
+    fb = np.empty(3)
+    for a in range(3):
+        fb[a] = R[0, a] * fx + R[1, a] * fy + R[2, a] * fz
+    torque = _cross(r_t, fb)
+
+    Iq = I0.copy()
+    A1 = np.empty((n, 3))
+    B = np.empty((n, 3))
+    Bd = np.zeros((n, 3))
+    X = np.zeros((n, 3))
+    W2 = np.empty((n, n))
+    WG = np.empty((n, n))
+    for i in range(n):
+        for a in range(3):
+            s = 0.0
+            for b in range(3):
+                Iq[a, b] += q[i] * I1[i, a, b]
+                s += I1[i, a, b] * w[b]
+            A1[i, a] = s
+            B[i, a] = g[i, a]
+    for i in range(n):
+        qi = q[i]
+        vi = v[i]
+        for j in range(n):
+            qq = qi * q[j]
+            acc_w2 = 0.0
+            acc_wg = 0.0
+            for a in range(3):
+                s = 0.0
+                for b in range(3):
+                    c = I2[i, j, a, b]
+                    Iq[a, b] += qq * c
+                    s += c * w[b]
+                X[j, a] += qi * s
+                acc_w2 += s * w[a]
+                gij = G[i, j, a]
+                B[j, a] += qi * gij
+                Bd[j, a] += vi * gij
+                acc_wg += gij * w[a]
+            W2[i, j] = acc_w2
+            WG[i, j] = acc_wg
+
+    h = np.empty(3)
+    for a in range(3):
+        s = Iq[a, 0] * w[0] + Iq[a, 1] * w[1] + Iq[a, 2] * w[2]
+        for j in range(n):
+            s += B[j, a] * v[j]
+        h[a] = s
+    wxh = _cross(w, h)
+    r_w = np.empty(3)
+    for a in range(3):
+        s = torque[a] - wxh[a]
+        for j in range(n):
+            s -= v[j] * (A1[j, a] + 2.0 * X[j, a] + Bd[j, a])
+        r_w[a] = s
+    r_q = np.empty(n)
+    for k in range(n):
+        s = 0.5 * (A1[k, 0] * w[0] + A1[k, 1] * w[1] + A1[k, 2] * w[2])
+        for j in range(n):
+            s += W2[k, j] * q[j] + (WG[k, j] - WG[j, k]) * v[j] - Kqq[k, j] * q[j] - Dqq[k, j] * v[j]
+        r_q[k] = s
+
+    Y = np.zeros((n, 3))
+    z = np.zeros(n)
+    for k in range(n):
+        for j in range(n):
+            m = Minv[k, j]
+            z[k] += m * r_q[j]
+            for a in range(3):
+                Y[k, a] += m * B[j, a]
+    S = Iq.copy()
+    rs = r_w.copy()
+    for a in range(3):
+        for j in range(n):
+            rs[a] -= B[j, a] * z[j]
+            for b in range(3):
+                S[a, b] -= B[j, a] * Y[j, b]
+    # 3x3 solve by cofactors (S is symmetric positive definite, well conditioned).
+    c00 = S[1, 1] * S[2, 2] - S[1, 2] * S[2, 1]
+    c01 = S[1, 2] * S[2, 0] - S[1, 0] * S[2, 2]
+    c02 = S[1, 0] * S[2, 1] - S[1, 1] * S[2, 0]
+    det = S[0, 0] * c00 + S[0, 1] * c01 + S[0, 2] * c02
+    inv = np.empty((3, 3))
+    inv[0, 0] = c00
+    inv[1, 0] = c01
+    inv[2, 0] = c02
+    inv[0, 1] = S[0, 2] * S[2, 1] - S[0, 1] * S[2, 2]
+    inv[1, 1] = S[0, 0] * S[2, 2] - S[0, 2] * S[2, 0]
+    inv[2, 1] = S[0, 1] * S[2, 0] - S[0, 0] * S[2, 1]
+    inv[0, 2] = S[0, 1] * S[1, 2] - S[0, 2] * S[1, 1]
+    inv[1, 2] = S[0, 2] * S[1, 0] - S[0, 0] * S[1, 2]
+    inv[2, 2] = S[0, 0] * S[1, 1] - S[0, 1] * S[1, 0]
+    wd = np.empty(3)
+    for a in range(3):
+        wd[a] = (inv[a, 0] * rs[0] + inv[a, 1] * rs[1] + inv[a, 2] * rs[2]) / det
+
+    dy = np.empty_like(y)
+    qv0, qv1, qv2, qw = y[0], y[1], y[2], y[3]
+    dy[0] = 0.5 * (qw * w[0] + qv1 * w[2] - qv2 * w[1])
+    dy[1] = 0.5 * (qw * w[1] + qv2 * w[0] - qv0 * w[2])
+    dy[2] = 0.5 * (qw * w[2] + qv0 * w[1] - qv1 * w[0])
+    dy[3] = -0.5 * (qv0 * w[0] + qv1 * w[1] + qv2 * w[2])
+    dy[4] = wd[0]
+    dy[5] = wd[1]
+    dy[6] = wd[2]
+    for k in range(n):
+        dy[7 + k] = v[k]
+        dy[7 + n + k] = z[k] - Y[k, 0] * wd[0] - Y[k, 1] * wd[1] - Y[k, 2] * wd[2]
+    return dy

@@ -25,7 +25,7 @@ from scipy.integrate import odeint, solve_ivp
 from ..coning.measures import coning_half_angle, deviation, momentum_offset
 from ..tether.profile import NO_TETHER, TetherProfile, held_force_params
 from .assembly import Coefficients, DampingConvention, assemble
-from .equations import rhs
+from .equations import rhs_fast
 from .errors import IntegrationError, ModelError
 
 if TYPE_CHECKING:
@@ -90,8 +90,10 @@ class PayloadModel:
 
     @cached_property
     def rhs_args(self) -> tuple[NDArray[np.float64], ...]:
+        """Coefficient arguments of :func:`equations.rhs_fast` (M enters inverted)."""
         c = self.coefficients
-        return tuple(np.ascontiguousarray(a, dtype=float) for a in (c.I0, c.I1, c.I2, c.g, c.G, c.M, c.K, c.D))
+        Minv = np.linalg.inv(c.M) if c.n else np.zeros((0, 0))
+        return tuple(np.ascontiguousarray(a, dtype=float) for a in (c.I0, c.I1, c.I2, c.g, c.G, Minv, c.K, c.D))
 
 
 def build_model(
@@ -357,7 +359,7 @@ class _Counter:
 
     def __call__(self, t: float, y: NDArray[np.float64]) -> NDArray[np.float64]:
         self.calls += 1
-        return rhs(t, y, *self.args)
+        return rhs_fast(t, y, *self.args)
 
 
 def _integrate_segment(
