@@ -132,14 +132,45 @@ class PayloadState:
         return cls(float(t), y[0:4].copy(), y[4:7].copy(), y[7 : 7 + n].copy(), y[7 + n : 7 + 2 * n].copy())
 
 
-def _static_deflection(model: PayloadModel, omega: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Deflection q with qdot = 0 balancing the centrifugal load of a constant omega."""
+def _static_deflection(
+    model: PayloadModel, omega: NDArray[np.float64], omega_dot: NDArray[np.float64] | None = None
+) -> NDArray[np.float64]:
+    """Deflection q balancing the centrifugal load of rate ``omega`` and the
+    inertial load of hub acceleration ``omega_dot`` (qddot = 0, qdot = 0):
+
+        (K - W2) q = 1/2 A1 w - g wdot.
+    """
     c = model.coefficients
     if c.n == 0:
         return np.zeros(0)
     A1 = c.I1 @ omega
     W2 = np.einsum("ija,a->ij", c.I2 @ omega, omega)
-    return np.linalg.solve(c.K - W2, 0.5 * A1 @ omega)
+    load = 0.5 * A1 @ omega
+    if omega_dot is not None:
+        load = load - c.g @ omega_dot
+    return np.linalg.solve(c.K - W2, load)
+
+
+def _quasi_static_booms(
+    model: PayloadModel, omega: NDArray[np.float64], inertia: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Boom state that follows the rigid torque-free motion quasi-statically.
+
+    A tip-off makes the transverse rate rotate in the body frame, so the booms
+    carry a slowly rotating load; starting them at its static response, with
+    the rate of change of that response, avoids exciting free boom vibration
+    that a real separation would not have produced in this form.
+    """
+
+    def wdot(w: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.linalg.solve(inertia, -np.cross(w, inertia @ w))
+
+    wd = wdot(omega)
+    q = _static_deflection(model, omega, wd)
+    dt = 1e-4
+    qp = _static_deflection(model, omega + wd * dt, wdot(omega + wd * dt))
+    qm = _static_deflection(model, omega - wd * dt, wdot(omega - wd * dt))
+    return q, (qp - qm) / (2 * dt)
 
 
 def initial_state(
@@ -148,15 +179,17 @@ def initial_state(
     spin_rate: float,
     coning_half_angle: float,
     nutation_phase: float = 0.0,
-    booms: Literal["static", "rest"] = "static",
+    booms: Literal["quasi_static", "static", "rest"] = "quasi_static",
     attitude: Literal["body_aligned", "momentum_aligned"] = "body_aligned",
 ) -> PayloadState:
     """State at separation for a given spin rate (rad/s) and tip-off coning half-angle (rad).
 
     The transverse rate is chosen so that the angle between body z and H is
     ``coning_half_angle``; ``nutation_phase`` places it in the body x-y plane.
-    ``booms='static'`` starts the booms at the centrifugal equilibrium of that
-    rate (``'rest'``: undeformed). ``attitude='body_aligned'``: N coincides with
+    ``booms='quasi_static'`` (default) starts the booms on the quasi-static
+    response to the rigid coning motion (deflection and its rate);
+    ``'static'``: centrifugal equilibrium of the frozen rate, at rest;
+    ``'rest'``: undeformed and at rest. ``attitude='body_aligned'``: N coincides with
     B at separation (the SPEC default); ``'momentum_aligned'``: H along inertial Z.
     """
     if not (0.0 <= coning_half_angle < np.pi / 2):
@@ -181,7 +214,15 @@ def initial_state(
             else:
                 s_hi = s_mid
         w_new = np.array([0.0, 0.0, spin_rate]) + 0.5 * (s_lo + s_hi) * u
-        q_new = _static_deflection(model, w_new) if booms == "static" else np.zeros(c.n)
+        v = np.zeros(c.n)
+        if booms == "quasi_static":
+            q_new, v = _quasi_static_booms(model, w_new, Iq)
+        elif booms == "static":
+            q_new = _static_deflection(model, w_new)
+        elif booms == "rest":
+            q_new = np.zeros(c.n)
+        else:
+            raise ModelError(f"initial.booms must be 'quasi_static', 'static' or 'rest', got {booms!r}")
         done = np.allclose(w_new, w, rtol=0, atol=1e-15) and np.allclose(q_new, q, rtol=0, atol=1e-15)
         w, q = w_new, q_new
         if done:
@@ -198,7 +239,7 @@ def initial_state(
             quat = np.concatenate([np.sin(ang / 2) * axis / s, [np.cos(ang / 2)]])
     elif attitude != "body_aligned":
         raise ModelError(f"initial.attitude must be 'body_aligned' or 'momentum_aligned', got {attitude!r}")
-    return PayloadState(0.0, quat, w, q, np.zeros(c.n))
+    return PayloadState(0.0, quat, w, q, v)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,358 @@
+"""Load scenario files (ROS 2 parameter files, or plain mappings) into :class:`Scenario`.
+
+Accepted layouts::
+
+    /**:                      # or a node name: payload_node, /aft/payload_node,
+      ros__parameters:        # or namespace + node nested: /aft: {payload_node: ...}
+        scenario: {name: aft_tether}
+        tether: {tension: 1.0}
+
+    scenario: {name: aft_tether}     # plain mapping, no wrapper
+    tether.tension: 1.0              # dotted keys, at any level (as ROS flattens them)
+
+Exactly one node section per file. ROS's own parameters ``use_sim_time``,
+``qos_overrides.*`` and ``start_type_description_service`` are ignored so the
+file can also configure the nodes. YAML duplicate keys, nulls, and mappings
+where a value belongs are errors. Floats may be written ``1e-8`` (as ROS reads
+them; plain PyYAML would read a string).
+
+Name resolution: a bare name (``aft_tether``) is looked up as ``<name>.yaml``
+in the directories of ``OEDIPUS_CONFIG_DIR`` (``os.pathsep``-separated, searched
+first) and then the repository's ``config/``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import os
+import re
+import sys
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
+
+from .errors import ScenarioError
+from .schema import Scenario, _SPECS, key_spec, unknown_key_error
+
+__all__ = [
+    "load_scenario",
+    "loads_scenario",
+    "scenario_names",
+    "config_dirs",
+    "resolve_scenario_path",
+    "dumps",
+    "parse_override",
+    "parse_set_args",
+    "IGNORED_ROS_KEYS",
+    "CONFIG_ENV",
+]
+
+CONFIG_ENV = "OEDIPUS_CONFIG_DIR"
+#: ROS parameters every node has; ignored by the scenario layer.
+IGNORED_ROS_KEYS = ("use_sim_time", "qos_overrides", "start_type_description_service")
+_SUFFIXES = (".yaml", ".yml")
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads ``1e-8`` / ``1.0e8`` as floats, as ROS 2's parameter parser does."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
+
+
+@dataclass(frozen=True)
+class _Entry:
+    value: Any
+    line: int | None
+
+
+# --------------------------------------------------------------------------- locating files
+
+
+def config_dirs() -> list[Path]:
+    """Directories searched for scenario names: $OEDIPUS_CONFIG_DIR entries, the repo's config/, the install share."""
+    dirs: list[Path] = []
+    env = os.environ.get(CONFIG_ENV, "")
+    dirs += [Path(p).expanduser() for p in env.split(os.pathsep) if p.strip()]
+    dirs.append(Path(__file__).resolve().parents[2] / "config")
+    dirs.append(Path(sys.prefix) / "share" / "oedipus_ros" / "config")
+    seen: list[Path] = []
+    for d in dirs:
+        if d.is_dir() and d.resolve() not in [s.resolve() for s in seen]:
+            seen.append(d)
+    return seen
+
+
+def scenario_names() -> list[str]:
+    """Scenario names available in :func:`config_dirs` (file stems; files starting with '_' are skipped)."""
+    names: set[str] = set()
+    for d in config_dirs():
+        for p in d.iterdir():
+            if p.suffix in _SUFFIXES and p.is_file() and not p.name.startswith(("_", ".")):
+                names.add(p.stem)
+    return sorted(names)
+
+
+def resolve_scenario_path(source: str | os.PathLike[str]) -> Path:
+    """The file a source refers to: an existing path, or a bare name looked up in :func:`config_dirs`."""
+    text = os.fspath(source)
+    p = Path(text).expanduser()
+    if p.is_file():
+        return p
+    if isinstance(source, os.PathLike) or os.sep in text or "/" in text:
+        raise ScenarioError("is not a regular file" if p.exists() else "no such scenario file", path=p)
+    name = p.stem if p.suffix in _SUFFIXES else text
+    for d in config_dirs():
+        for suf in _SUFFIXES:
+            cand = d / f"{name}{suf}"
+            if cand.is_file():
+                return cand
+    names = scenario_names()
+    near = difflib.get_close_matches(name, names, n=1, cutoff=0.5)
+    hint = f"; did you mean {near[0]!r}?" if near else ""
+    where = ", ".join(str(d) for d in config_dirs()) or "(no config directory found)"
+    raise ScenarioError(
+        f"unknown scenario {name!r}{hint} (available: {', '.join(names) or 'none'}; searched {where}; "
+        f"set {CONFIG_ENV} to add directories, or pass a file path)"
+    )
+
+
+# --------------------------------------------------------------------------- YAML -> flat entries
+
+
+def _yaml_error(exc: yaml.YAMLError, path: Path | None, text: str) -> ScenarioError:
+    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    problem = getattr(exc, "problem", None) or str(exc)
+    parts = [f"malformed YAML: {problem}"]
+    line = None
+    if mark is not None:
+        line = mark.line + 1
+        parts[0] += f" (line {line}, column {mark.column + 1})"
+    ctx, cmark = getattr(exc, "context", None), getattr(exc, "context_mark", None)
+    if ctx:
+        parts.append(ctx + (f" at line {cmark.line + 1}, column {cmark.column + 1}" if cmark is not None else ""))
+    if "\t" in problem or (line is not None and "\t" in (text.splitlines()[line - 1:line] or [""])[0]):
+        parts.append("tabs are not allowed for indentation in YAML: use spaces")
+    return ScenarioError("; ".join(parts), path=path, line=line)
+
+
+def _construct(loader: _Loader, node: Node, path: Path | None) -> Any:
+    try:
+        return loader.construct_object(node, deep=True)
+    except yaml.YAMLError as exc:
+        raise _yaml_error(exc, path, "") from None
+
+
+def _find_sections(node: MappingNode, names: list[str], loader: _Loader, path: Path | None) -> list[tuple[str, Node, int]]:
+    """Node sections (name, ros__parameters node, line) under ``node``, or [] if there are none."""
+    found: list[tuple[str, Node, int]] = []
+    for k, v in node.value:
+        key = _construct(loader, k, path)
+        if key == "ros__parameters":
+            found.append(("/".join(names) or "(top level)", v, k.start_mark.line + 1))
+        elif isinstance(v, MappingNode) and len(names) < 4:
+            found += _find_sections(v, names + [str(key)], loader, path)
+    return found
+
+
+def _check_wrapper(node: MappingNode, loader: _Loader, path: Path | None, depth: int = 0) -> None:
+    """In a ROS parameter file, everything above ros__parameters must be node / namespace names."""
+    for k, v in node.value:
+        key = _construct(loader, k, path)
+        if key == "ros__parameters":
+            others = [_construct(loader, kk, path) for kk, _ in node.value if _construct(loader, kk, path) != key]
+            if others:
+                raise ScenarioError(
+                    f"unexpected key(s) {others} next to 'ros__parameters'; scenario keys go inside it",
+                    path=path, line=k.start_mark.line + 1,
+                )
+            continue
+        if not isinstance(v, MappingNode):
+            raise ScenarioError(
+                f"unexpected key {key!r} outside 'ros__parameters'; a ROS 2 "
+                "parameter file holds node names -> ros__parameters -> parameters",
+                path=path, line=k.start_mark.line + 1,
+            )
+        _check_wrapper(v, loader, path, depth + 1)
+
+
+def _flatten_node(node: Node, prefix: str, out: dict[str, _Entry], loader: _Loader, path: Path | None) -> None:
+    if not isinstance(node, MappingNode):
+        what = "a list" if isinstance(node, SequenceNode) else f"the value {_construct(loader, node, path)!r}"
+        raise ScenarioError(
+            f"expected a mapping of keys, got {what}", key=prefix or None, path=path, line=node.start_mark.line + 1
+        )
+    seen: dict[str, int] = {}
+    for k, v in node.value:
+        line = k.start_mark.line + 1
+        if k.tag == "tag:yaml.org,2002:merge":
+            raise ScenarioError("YAML merge keys ('<<') are not supported in parameter files", path=path, line=line)
+        key = _construct(loader, k, path)
+        if not isinstance(key, str) or not key:
+            raise ScenarioError(f"keys must be non-empty strings, got {key!r}", key=prefix or None, path=path, line=line)
+        full = f"{prefix}.{key}" if prefix else key
+        if key in seen:
+            raise ScenarioError(f"is given twice (lines {seen[key]} and {line})", key=full, path=path, line=line)
+        seen[key] = line
+        if isinstance(v, MappingNode) and v.value:
+            _flatten_node(v, full, out, loader, path)
+            continue
+        value = {} if isinstance(v, MappingNode) else _construct(loader, v, path)
+        if full in out:
+            raise ScenarioError(
+                f"is given twice (lines {out[full].line} and {line}, once as a dotted key)", key=full, path=path, line=line
+            )
+        out[full] = _Entry(value, line)
+
+
+def _parse(text: str, path: Path | None) -> dict[str, _Entry]:
+    """YAML text -> {dotted key: (value, line)}, wrapper removed, ROS's own keys dropped."""
+    try:
+        root = yaml.compose(text, Loader=_Loader)
+    except yaml.YAMLError as exc:
+        raise _yaml_error(exc, path, text) from None
+    if root is None:
+        raise ScenarioError(
+            "file is empty; expected a ROS 2 parameter file ('/**: ros__parameters: ...') or a mapping of "
+            "scenario sections", path=path,
+        )
+    if not isinstance(root, MappingNode):
+        raise ScenarioError(
+            "top level must be a mapping ('/**: ros__parameters: ...' or scenario sections)",
+            path=path, line=root.start_mark.line + 1,
+        )
+    loader = _Loader("")
+    sections = _find_sections(root, [], loader, path)
+    if len(sections) > 1:
+        listed = ", ".join(f"{n} (line {ln})" for n, _, ln in sections)
+        raise ScenarioError(
+            f"parameters for several nodes: {listed}; a scenario file holds exactly one section (use '/**')",
+            path=path, line=sections[1][2],
+        )
+    if sections:
+        _check_wrapper(root, loader, path)
+        params = sections[0][1]
+        if isinstance(params, ScalarNode) and _construct(loader, params, path) is None:
+            params = MappingNode("tag:yaml.org,2002:map", [], params.start_mark, params.end_mark)
+    else:
+        params = root
+    out: dict[str, _Entry] = {}
+    _flatten_node(params, "", out, loader, path)
+    return {k: e for k, e in out.items() if k.split(".")[0] not in IGNORED_ROS_KEYS}
+
+
+# --------------------------------------------------------------------------- overrides
+
+
+def parse_override(key: str, raw: Any) -> Any:
+    """The value of ``--set key=raw``: YAML-parsed (str keys take the text as is). Raises ScenarioError."""
+    spec = key_spec(key) if key in _SPECS else None
+    if spec is None:
+        raise unknown_key_error(key)
+    if not isinstance(raw, str):
+        return raw
+    text = raw.strip()
+    if spec.kind in ("str", "name"):
+        try:
+            v = yaml.load(text, Loader=_Loader)
+        except yaml.YAMLError:
+            return text
+        return v if isinstance(v, str) else text
+    try:
+        return yaml.load(text, Loader=_Loader)
+    except yaml.YAMLError as exc:
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ScenarioError(
+            f"cannot parse override value {raw!r}: {problem}; expected {spec.range_text()}", key=key
+        ) from None
+
+
+def parse_set_args(items: list[str] | tuple[str, ...]) -> dict[str, str]:
+    """['tether.tension=2', ...] (as given to ``--set``) -> {'tether.tension': '2', ...}."""
+    out: dict[str, str] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise ScenarioError(f"override {item!r} must look like KEY=VALUE, e.g. tether.tension=2")
+        out[key] = value
+    return out
+
+
+# --------------------------------------------------------------------------- public loaders
+
+
+def _build(entries: dict[str, _Entry], overrides: Mapping[str, Any] | None, path: Path | None,
+           default_name: str | None) -> Scenario:
+    flat = {k: e.value for k, e in entries.items()}
+    lines = {k: e.line for k, e in entries.items()}
+    for k in flat:
+        if k not in _SPECS:
+            raise unknown_key_error(k).located(path=path, line=lines.get(k))
+    origin: dict[str, str] = {}
+    for k, raw in (overrides or {}).items():
+        try:
+            flat[k] = parse_override(k, raw)
+        except ScenarioError as exc:
+            raise ScenarioError(f"{exc.reason} (in override --set {k}={raw})", key=exc.key, path=path) from None
+        origin[k] = f"{k}={raw}"
+        lines.pop(k, None)
+    if default_name is not None and "scenario.name" not in flat:
+        flat["scenario.name"] = default_name
+    try:
+        return Scenario.from_flat(flat, source=str(path) if path is not None else None)
+    except ScenarioError as exc:
+        if exc.key in origin:
+            raise ScenarioError(f"{exc.reason} (in override --set {origin[exc.key]})", key=exc.key, path=path) from None
+        raise exc.located(path=path, line=lines.get(exc.key) if exc.key else None) from None
+
+
+def _default_name(path: Path) -> str | None:
+    return path.stem if re.match(r"^[A-Za-z0-9][A-Za-z0-9_.\-]{0,63}$", path.stem) else None
+
+
+def load_scenario(source: str | os.PathLike[str], overrides: Mapping[str, str] | None = None) -> Scenario:
+    """Load and validate a scenario.
+
+    ``source``: a file path, or a bare scenario name (``aft_tether``) looked
+    up in :func:`config_dirs`. ``overrides``: dotted key -> value text as typed
+    on a command line (``{"tether.tension": "2", "payload.inertia": "[36,39,5.9]"}``),
+    YAML-parsed and validated like the file; they win over the file. Keys the
+    file does not set take their defaults (those of ``payload.preset`` where
+    they depend on it); ``scenario.name`` defaults to the file's stem.
+
+    Raises :class:`ScenarioError` naming the file, line and dotted key.
+    """
+    path = resolve_scenario_path(source)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ScenarioError(f"cannot read: {exc.strerror or exc}", path=path) from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"not UTF-8 text (byte {exc.start}); a scenario file is YAML", path=path) from None
+    return _build(_parse(text, path), overrides, path, _default_name(path))
+
+
+def loads_scenario(text: str, overrides: Mapping[str, str] | None = None, *, path: str | os.PathLike[str] | None = None) -> Scenario:
+    """Like :func:`load_scenario`, from YAML text (``path`` only labels error messages)."""
+    p = Path(path) if path is not None else None
+    return _build(_parse(text, p), overrides, p, _default_name(p) if p is not None else None)
+
+
+def dumps(scenario: Scenario, *, node: str = "/**", header: str | None = None) -> str:
+    """The scenario as a complete ROS 2 parameter file (every key explicit)."""
+    body = yaml.safe_dump({node: {"ros__parameters": scenario.to_dict()}}, sort_keys=False, default_flow_style=None,
+                          allow_unicode=True, width=100)
+    if header:
+        body = "".join(f"# {ln}\n" if ln else "#\n" for ln in header.splitlines()) + body
+    return body
