@@ -55,13 +55,14 @@ def test_eigenvalues_solve_characteristic_equation_and_match_literature():
     """lam_n roots of 1 + cos(lam) cosh(lam) = 0.
 
     Reference: the characteristic equation itself, in the form cos(lam) + sech(lam) = 0
-    (residual below one ulp of lam: |f'| ~ 1, so the root is exact to rounding); the literature values
+    (|f'| ~ 1, so the residual is the root's error: tolerance 16 ulp of lam, ~1e-14, the
+    brentq tolerance xtol + rtol lam used by the code); the literature values
     1.87510407, 4.69409113, 7.85475744, 10.99554073, 14.13716839 (Blevins, 9 digits:
     tolerance 5e-9); the asymptote (2n-1) pi / 2 with the known correction
     ~ (-1)^(n+1) 2 e^{-lam} (tolerance 1e-12 for n >= 6), one root per interval.
     """
     lam = clamped_free_eigenvalues(N20)
-    assert np.all(np.abs(np.cos(lam) + 1.0 / np.cosh(lam)) <= np.spacing(lam))
+    assert np.all(np.abs(np.cos(lam) + 1.0 / np.cosh(lam)) <= 16 * np.spacing(lam))
     ref = np.array([1.87510407, 4.69409113, 7.85475744, 10.99554073, 14.13716839])
     np.testing.assert_allclose(lam[:5], ref, rtol=0, atol=5e-9)
     n = np.arange(1, N20 + 1)
@@ -69,7 +70,7 @@ def test_eigenvalues_solve_characteristic_equation_and_match_literature():
     # cos(lam) = -sech(lam) => lam - (2n-1)pi/2 ~ (-1)^(n+1) * 2 e^{-lam} (first order).
     corr = (-1.0) ** (n + 1) * 2.0 * np.exp(-asym)
     np.testing.assert_allclose(lam[5:], (asym + corr)[5:], rtol=0, atol=1e-12)
-    assert np.all(np.diff(lam) > 3.0)
+    assert np.all(((n - 1) * np.pi < lam) & (lam < n * np.pi))  # one root per ((n-1) pi, n pi)
 
 
 def test_mode_shapes_boundary_conditions_20_modes():
@@ -344,7 +345,7 @@ def test_inertia_second_order_exact_coefficients(case):
 
 def test_inertia_truncation_error_is_third_order(case):
     """|I_direct(q) - I_code(q)| = O(|q|^3): ratio err(q)/err(q/2) in [7, 9] at |q_i| ~ 1e-3,
-    and err(q/10)/err(q) within 20 % of 1e-3.
+    err(q/10)/err(q) within 20 % of 1e-3, and err < C |q|^3 at |q_i| ~ 1e-3 and 1e-4.
 
     Reference: direct integration. The leading neglected terms are 2 J(u, -Delta e)
     (cubic); the quartic J(Delta e, Delta e) changes the ratio by O(|q|) ~ 1e-3 only.
@@ -358,6 +359,11 @@ def test_inertia_truncation_error_is_third_order(case):
     assert e10 > 100 * np.finfo(float).eps * np.abs(c.I0).max()  # above the rounding floor
     assert 7.0 < e1 / e2 < 9.0, (name, e1, e2)
     assert 0.8e-3 < e10 / e1 < 1.2e-3, (name, e1, e10)
+    # Explicit bound err < C |q|^3 with a generous physical constant C = 10 sum_b m_b l_b^2
+    # (measured constants are 0.2..3 kg m^2 for these payloads, the bound 5..60).
+    C = 10.0 * sum(b.mass * b.length**2 for b in payload.booms)
+    for s in (1.0, 0.1):
+        assert err(s * q) < C * np.linalg.norm(s * q) ** 3
     # Sanity of the test: the second-order part is large compared with the error, i.e.
     # a missing I2 (e.g. no foreshortening) would be caught.
     lin_only = np.abs(direct.inertia(q) - c.I0 - np.einsum("i,iab->ab", q, c.I1)).max()

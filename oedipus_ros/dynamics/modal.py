@@ -57,8 +57,9 @@ class FreeModes:
     eigenvalues: all eigenvalues (1/s), sorted by |Im|.
     nutation: the nutation eigenvalue (Im > 0). Its real part is the coning
     growth rate (1/s): > 0 unstable (minor-axis spinner with damping).
-    rigid_nutation_frequency: |C - A| / A * Omega of the undeformed payload as a
-    rigid body, rad/s (A = mean transverse inertia), for comparison.
+    rigid_nutation_frequency: Omega sqrt((A - C)(B - C) / (A B)), the body-frame
+    nutation frequency of the undeformed payload as a rigid body (rad/s), for
+    comparison (reduces to |C - A| / A Omega when A = B).
     """
 
     eigenvalues: NDArray[np.complex128]
@@ -147,7 +148,6 @@ def free_modes(model: PayloadModel, spin_rate: float) -> FreeModes:
     share = (np.abs(vec[0]) ** 2 + np.abs(vec[1]) ** 2) / np.sum(np.abs(vec) ** 2, axis=0)
     cand = np.where(lam.imag > 1e-9)[0]
     k = int(cand[np.argmax(share[cand])])
-    I0 = c.I0
-    A = 0.5 * (I0[0, 0] + I0[1, 1])
-    rigid = abs(I0[2, 2] - A) / A * abs(spin_rate)
+    A, B, C = np.diag(c.I0)
+    rigid = abs(spin_rate) * np.sqrt(abs((A - C) * (B - C)) / (A * B))
     return FreeModes(lam, complex(lam[k]), float(rigid), float(spin_rate))

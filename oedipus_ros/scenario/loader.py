@@ -151,11 +151,19 @@ def _construct(loader: _Loader, node: Node, path: Path | None) -> Any:
         raise _yaml_error(exc, path, "") from None
 
 
+def _key_of(loader: _Loader, node: Node, path: Path | None) -> Any:
+    if node.tag == "tag:yaml.org,2002:merge":
+        raise ScenarioError(
+            "YAML merge keys ('<<') are not supported in parameter files", path=path, line=node.start_mark.line + 1
+        )
+    return _construct(loader, node, path)
+
+
 def _find_sections(node: MappingNode, names: list[str], loader: _Loader, path: Path | None) -> list[tuple[str, Node, int]]:
     """Node sections (name, ros__parameters node, line) under ``node``, or [] if there are none."""
     found: list[tuple[str, Node, int]] = []
     for k, v in node.value:
-        key = _construct(loader, k, path)
+        key = _key_of(loader, k, path)
         if key == "ros__parameters":
             found.append(("/".join(names) or "(top level)", v, k.start_mark.line + 1))
         elif isinstance(v, MappingNode) and len(names) < 4:
@@ -166,9 +174,9 @@ def _find_sections(node: MappingNode, names: list[str], loader: _Loader, path: P
 def _check_wrapper(node: MappingNode, loader: _Loader, path: Path | None, depth: int = 0) -> None:
     """In a ROS parameter file, everything above ros__parameters must be node / namespace names."""
     for k, v in node.value:
-        key = _construct(loader, k, path)
+        key = _key_of(loader, k, path)
         if key == "ros__parameters":
-            others = [_construct(loader, kk, path) for kk, _ in node.value if _construct(loader, kk, path) != key]
+            others = [o for o in (_key_of(loader, kk, path) for kk, _ in node.value) if o != key]
             if others:
                 raise ScenarioError(
                     f"unexpected key(s) {others} next to 'ros__parameters'; scenario keys go inside it",
@@ -193,9 +201,7 @@ def _flatten_node(node: Node, prefix: str, out: dict[str, _Entry], loader: _Load
     seen: dict[str, int] = {}
     for k, v in node.value:
         line = k.start_mark.line + 1
-        if k.tag == "tag:yaml.org,2002:merge":
-            raise ScenarioError("YAML merge keys ('<<') are not supported in parameter files", path=path, line=line)
-        key = _construct(loader, k, path)
+        key = _key_of(loader, k, path)
         if not isinstance(key, str) or not key:
             raise ScenarioError(f"keys must be non-empty strings, got {key!r}", key=prefix or None, path=path, line=line)
         full = f"{prefix}.{key}" if prefix else key
