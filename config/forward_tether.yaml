@@ -8,9 +8,14 @@
 # the field stays about constant, as in the flight data up to T+450 s (flight: ~7 deg, varying by
 # several degrees). No extra dissipation was needed, unlike the aft payload.
 # The ~100 s period is what sets the default tether.attachment a_t ~ 0.5 m (a_t F / H ~ 2 pi / 100 s).
-# The stiff forward booms (non-spinning modes ~420, ~2700, ~7600 rad/s with 3 modes) make the
-# equations stiff, so this scenario uses LSODA (Adams/BDF switching; the paper used Gear's method)
-# instead of the explicit default DOP853.
+# The forward booms are stiff: hub-clamped modes at 421, 2672 and 7568 rad/s against a 4.46 rad/s
+# spin, so their residual flexibility is ~ (4.46/421)^2 ~ 1e-4. Integrating those undamped
+# oscillations costs ~30 s of wall time per 100 s of flight (any method: explicit solvers are
+# stability-bound, BDF orders > 2 are not stable on the imaginary axis) and changes nothing
+# measurable: over T+121..T+221 s the deviation and coning with 1, 2 or 3 modes per direction
+# agree with the rigid-boom model to 1e-6 deg (tests/test_convergence.py checks 1 mode vs rigid).
+# So this scenario uses rigid booms (booms.n_modes: 0, their inertia kept). Override with
+# --set booms.n_modes=3 to integrate the flexible booms anyway.
 #
 # This is a ROS 2 parameter file (--ros-args --params-file config/forward_tether.yaml). Only the
 # keys that define the scenario are set; the rest take their defaults. Angles in degrees, else SI.
@@ -22,6 +27,7 @@
     payload:
       preset: forward
     booms:
+      n_modes: 0
       loss_per_cycle: 0.0
     initial:
       coning_deg: 7.0
@@ -35,5 +41,3 @@
     flight:
       separation_start: 121.0
       separation_end: 450.0
-    integrator:
-      method: LSODA

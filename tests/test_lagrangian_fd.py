@@ -14,14 +14,19 @@ second-order truncation is taken as the s^0 + s^1 + s^2 Taylor part of T(w, s q,
 (exact 5-point stencil: T is a polynomial of degree 4 in s). The torque uses scipy's
 quaternion -> matrix conversion. The package supplies only the mode shapes (checked in
 test_inertia_direct.py), the damping matrix D (a convention) and the accelerations under
-test (``rhs_python``).
+test (``rhs_python``; and ``PayloadModel.derivative``, the compiled kernel the integrator
+actually calls, in test_integrator_derivative_is_euler_lagrange).
 
 All partial derivatives are central differences, and they are EXACT up to rounding: the
 truncated T is quadratic in w, in q and in qdot separately, and the momenta along the
 motion x + eps xdot are polynomials of degree <= 3 in eps (5-point stencil, exact to
-degree 4). The residuals therefore measure the code, not the differencing; they are
-~1e-11 relative (row by row), so the tolerance is 1e-9, tighter than the 1e-6 that
-truncation-limited differences would need.
+degree 4). The residuals therefore measure the code, not the differencing: they are
+~1e-13..1e-11 of the largest term of each row, except where the code's own (3+n) linear
+solve sets the floor (normwise backward error eps |A| |x| ~ 4e-10 absolute for the three-pair
+layout, whose stiff 3rd modes have accelerations ~1e4). The tolerance is therefore
+1e-9 of the row's largest term plus 1e-11 of the largest term of all rows -- far tighter
+than the 1e-6 that truncation-limited differences would need, and ~1e-7 of the smallest
+gyroscopic/centrifugal term present.
 """
 
 from __future__ import annotations
@@ -30,7 +35,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from oedipus_ros.dynamics import assemble, oedipus_aft, three_orthogonal_pairs
+from oedipus_ros.dynamics import assemble, build_model, oedipus_aft, three_orthogonal_pairs
 from oedipus_ros.dynamics.beam_modes import clamped_free_shapes
 from oedipus_ros.dynamics.equations import rhs, rhs_python
 
@@ -65,8 +70,12 @@ class _DirectModel:
                 EI=b.EI, d2=clamped_free_shapes(xo, n, 2), wq=wo,
             ))
 
-    def _t_exact(self, w, q, v):
-        T = 0.5 * w @ self.hub @ w
+    def _t_exact(self, w, q, v, deformation_only=False):
+        """1/2 w^T I_hub w + 1/2 int |w x p + pdot|^2 dm.  With ``deformation_only`` the
+        q-independent part 1/2 w^T I0 w is left out (computed without cancellation as
+        1/2 int d.(d + 2 w x p0) dm, d = w x (p - p0) + pdot): the q- and qdot-derivatives are
+        the same and the rounding floor drops by the ratio of the two, ~1e4."""
+        T = 0.0 if deformation_only else 0.5 * w @ self.hub @ w
         s = 0
         for b in self.booms:
             n, l = b["n"], b["l"]
@@ -76,13 +85,18 @@ class _DirectModel:
             ddot = l * (np.einsum("kab,a,b->k", b["S"], qb[0], vb[0]) + np.einsum("kab,a,b->k", b["S"], qb[1], vb[1]))
             p = b["r"] + (l * b["xi"] - delta)[:, None] * b["e"] + l * (b["phi"].T @ qb.T) @ b["t"]
             pdot = -ddot[:, None] * b["e"] + l * (b["phi"].T @ vb.T) @ b["t"]
-            vel = np.cross(w, p) + pdot
-            T += 0.5 * np.sum(b["m"] * np.einsum("ki,ki->k", vel, vel))
+            if deformation_only:
+                p0 = b["r"] + (l * b["xi"])[:, None] * b["e"]
+                d = np.cross(w, p - p0) + pdot
+                T += 0.5 * np.sum(b["m"] * np.einsum("ki,ki->k", d, d + 2.0 * np.cross(w, p0)))
+            else:
+                vel = np.cross(w, p) + pdot
+                T += 0.5 * np.sum(b["m"] * np.einsum("ki,ki->k", vel, vel))
         return T
 
-    def T(self, w, q, v):
+    def T(self, w, q, v, deformation_only=False):
         """Second-order truncation: s^0 + s^1 + s^2 coefficients of T(w, s q, s v)."""
-        f = {s: self._t_exact(w, s * q, s * v) for s in (-2.0, -1.0, 0.0, 1.0, 2.0)}
+        f = {s: self._t_exact(w, s * q, s * v, deformation_only) for s in (-2.0, -1.0, 0.0, 1.0, 2.0)}
         a1 = (8.0 * (f[1.0] - f[-1.0]) - (f[2.0] - f[-2.0])) / 12.0
         a2 = (-f[2.0] + 16.0 * f[1.0] - 30.0 * f[0.0] + 16.0 * f[-1.0] - f[-2.0]) / 24.0
         return f[0.0] + a1 + a2
@@ -117,22 +131,23 @@ def _skew(a):
     return np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
 
 
-def _residuals(model: _DirectModel, c, t, y, tether, r_t):
+def _residuals(model: _DirectModel, c, t, y, tether, r_t, dy=None):
     n = c.n
     quat, w, q, v = y[:4], y[4:7], y[7 : 7 + n], y[7 + n :]
-    dy = rhs_python(t, y, c.I0, c.I1, c.I2, c.g, c.G, c.M, c.K, c.D, tether, r_t)
+    if dy is None:
+        dy = rhs_python(t, y, c.I0, c.I1, c.I2, c.g, c.G, c.M, c.K, c.D, tether, r_t)
     wdot, qddot = dy[4:7], dy[7 + n :]
     assert np.allclose(dy[7 : 7 + n], v, rtol=0, atol=0)
 
-    hw, hq, hv = 0.5, 1e-3, 1e-3  # any step is exact (quadratic dependence); sized for rounding
+    hw, hq, hv = 0.5, 0.05, 0.05  # any step is exact (quadratic dependence); large = less rounding
     h_of = lambda w_, q_, v_: _grad(lambda ww: model.T(ww, q_, v_), w_, hw)  # noqa: E731
-    p_of = lambda w_, q_, v_: _grad(lambda vv: model.T(w_, q_, vv), v_, hv)  # noqa: E731
-    eps = 0.02
+    p_of = lambda w_, q_, v_: _grad(lambda vv: model.T(w_, q_, vv, True), v_, hv)  # noqa: E731
+    eps = 0.1
     along = lambda f: _ddt(lambda e: f(w + e * wdot, q + e * v, v + e * qddot), eps)  # noqa: E731
     h = h_of(w, q, v)
     hdot = along(h_of)
     pdot = along(p_of)
-    dTdq = _grad(lambda qq: model.T(w, qq, v), q, hq)
+    dTdq = _grad(lambda qq: model.T(w, qq, v, True), q, hq)
 
     F, th, ph = tether[0], tether[1], tether[2] + tether[3] * t
     f_N = F * np.array([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)])
@@ -183,13 +198,13 @@ def test_rhs_is_euler_lagrange_torque_free(case):
     Reference: Euler-Lagrange / quasi-coordinate equations of SPEC section 2 applied to the
     directly integrated, second-order-truncated T and to V (module docstring). State: random
     attitude, |w| = 4.5 rad/s tilted ~17 deg off z, |q_i| ~ 1e-3, |qdot_i| ~ 1e-2 1/s.
-    Tolerance 1e-9 relative (measured ~1e-11; the central differences are exact here).
+    Tolerance 1e-9 of the row's largest term + 1e-11 of the overall largest (module docstring).
     """
     name, payload, c, model = case
     y = _state(c, 1)
     r_w, r_q, sw, sq, _ = _residuals(model, c, 0.0, y, np.zeros(4), np.array([0.0, 0.0, 0.5]))
-    assert np.all(np.abs(r_w) < 1e-9 * sw), (name, r_w / sw)
-    assert np.all(np.abs(r_q) < 1e-9 * sq), (name, r_q / sq)
+    assert np.all(np.abs(r_w) < 1e-9 * sw + 1e-11 * sw.max()), (name, r_w / sw)
+    assert np.all(np.abs(r_q) < 1e-9 * sq + 1e-11 * sq.max()), (name, r_q / sq)
 
 
 def test_rhs_is_euler_lagrange_with_tether_torque(case):
@@ -206,9 +221,9 @@ def test_rhs_is_euler_lagrange_with_tether_torque(case):
     r_t = np.array([0.02, -0.01, 0.55])
     r_w, r_q, sw, sq, info = _residuals(model, c, 7.3, y, tether, r_t)
     assert np.abs(info["N"]).max() > 1e-3 * sw.max()
-    assert np.all(np.abs(r_w) < 1e-9 * sw), (name, r_w / sw)
-    assert np.all(np.abs(r_q) < 1e-9 * sq), (name, r_q / sq)
-    # Control: the same residual with the torque evaluated from C instead of C^T fails.
+    assert np.all(np.abs(r_w) < 1e-9 * sw + 1e-11 * sw.max()), (name, r_w / sw)
+    assert np.all(np.abs(r_q) < 1e-9 * sq + 1e-11 * sq.max()), (name, r_q / sq)
+    # Control: the same residual with the torque evaluated from R = C^T instead of C fails.
     quat = y[:4]
     F, th, ph = tether[0], tether[1], tether[2] + tether[3] * 7.3
     f_N = F * np.array([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)])
@@ -227,9 +242,9 @@ def test_residual_check_has_teeth(case):
     qdd = dy[7 + n :].copy()
     qdd[0] += 1e-4 * np.abs(qdd).max()
     w, q, v = y[4:7], y[7 : 7 + n], y[7 + n :]
-    p_of = lambda w_, q_, v_: _grad(lambda vv: model.T(w_, q_, vv), v_, 1e-3)  # noqa: E731
-    pdot = _ddt(lambda e: p_of(w + e * dy[4:7], q + e * v, v + e * qdd), 0.02)
-    dTdq = _grad(lambda qq: model.T(w, qq, v), q, 1e-3)
+    p_of = lambda w_, q_, v_: _grad(lambda vv: model.T(w_, q_, vv, True), v_, 0.05)  # noqa: E731
+    pdot = _ddt(lambda e: p_of(w + e * dy[4:7], q + e * v, v + e * qdd), 0.1)
+    dTdq = _grad(lambda qq: model.T(w, qq, v, True), q, 0.05)
     r_q = pdot - dTdq + model.dVdq(q) + c.D @ v
     scale = max(np.abs(pdot).max(), np.abs(dTdq).max())
     assert np.abs(r_q).max() > 1e-6 * scale
@@ -266,3 +281,26 @@ def test_compiled_rhs_equals_python_rhs(which):
         a, b = rhs(t, y, *args), rhs_python(t, y, *args)
         assert np.abs(a - b).max() <= 1e-12 * np.abs(b).max()
         np.testing.assert_allclose(a[4:7], b[4:7], rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize("which", list(CASES))
+def test_integrator_derivative_is_euler_lagrange(which):
+    """The right-hand side the integrator actually calls -- ``build_model(...).derivative(t, y,
+    tether_params)`` (compiled loops with M^-1, a Schur complement and boom-block sparsity, not
+    ``rhs``) -- tether torque on: the same Euler-Lagrange residual test as above (tolerance 1e-9
+    per row + 1e-11 of the largest row), and agreement with ``rhs_python`` to 1e-12 of max|dy|
+    (different elimination order, so not bit-identical; measured ~1e-15). The fast kernel's
+    docstring says it is "checked against rhs_python in tests": this is that check."""
+    payload = CASES[which]()
+    damping = "energy_fraction" if which.startswith("aft") else "paper_eta"
+    r_t = np.array([0.02, -0.01, 0.55])
+    model = build_model(payload, tether_attachment=r_t, damping=damping)
+    c = model.coefficients
+    tether = np.array([1.3, 0.4, np.radians(126.0), np.radians(0.65)])
+    y = _state(c, 8)
+    dy = model.derivative(7.3, y, tether)
+    ref = rhs_python(7.3, y, c.I0, c.I1, c.I2, c.g, c.G, c.M, c.K, c.D, tether, r_t)
+    assert np.abs(dy - ref).max() <= 1e-12 * np.abs(ref).max()
+    r_w, r_q, sw, sq, _ = _residuals(_DirectModel(payload), c, 7.3, y, tether, r_t, dy=dy)
+    assert np.all(np.abs(r_w) < 1e-9 * sw + 1e-11 * sw.max()), (which, r_w / sw)
+    assert np.all(np.abs(r_q) < 1e-9 * sq + 1e-11 * sq.max()), (which, r_q / sq)

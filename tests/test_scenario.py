@@ -25,6 +25,7 @@ from oedipus_ros.scenario import (
     describe_keys,
     dumps,
     format_keys,
+    from_ros_parameters,
     key_spec,
     load_scenario,
     loads_scenario,
@@ -171,14 +172,14 @@ def test_defaults_match_table1_and_spec():
     assert s.booms.n_modes == 3 and s.booms.plane_offset == 0.0
     assert s.damping.convention == "energy_fraction"
     assert s.spin.rate_rev_s == 0.71
-    assert (s.initial.nutation_phase_deg, s.initial.booms, s.initial.attitude) == (0.0, "static", "body_aligned")
+    assert (s.initial.nutation_phase_deg, s.initial.booms, s.initial.attitude) == (0.0, "quasi_static", "body_aligned")
     t = s.tether
     assert (t.enabled, t.tension, t.theta_deg, t.phi0_deg, t.phi_rate_deg_s, t.attachment, t.residual_tension) == (
         True, 1.0, 7.0, 126.0, 0.65, 0.5, 0.0)
     assert (s.flight.separation_start, s.flight.separation_end, s.flight.end) == (121.0, 450.0, 800.0)
     assert s.field.direction == (0.0, 0.0, 1.0)
     i = s.integrator
-    assert (i.method, i.rtol, i.atol, i.max_step) == ("DOP853", 1e-8, 1e-10, 0.0)
+    assert (i.method, i.rtol, i.atol, i.max_step) == ("LSODA", 1e-10, 1e-12, 0.0)
     assert s.output.sample_dt == 0.1
 
 
@@ -213,8 +214,8 @@ BAD = [
     ("tether:\n  tension: 20.0", "tether.tension", ["out of range", "[0, 10] N"]),
     ("tether:\n  tension: -0.5", "tether.tension", ["out of range", "[0, 10] N"]),
     ("tether:\n  theta_deg: 181.0", "tether.theta_deg", ["[0, 180] deg"]),
-    ("booms:\n  n_modes: 0", "booms.n_modes", ["1..20"]),
-    ("booms:\n  n_modes: 21", "booms.n_modes", ["1..20"]),
+    ("booms:\n  n_modes: -1", "booms.n_modes", ["0..20"]),
+    ("booms:\n  n_modes: 21", "booms.n_modes", ["0..20"]),
     ("booms:\n  loss_per_cycle: 5.5", "booms.loss_per_cycle", ["[0, 5]"]),
     ("booms:\n  length: 0.0", "booms.length", ["(0, 50] m"]),
     ("initial:\n  coning_deg: 60.0", "initial.coning_deg", ["[0, 60) deg"]),
@@ -228,7 +229,7 @@ BAD = [
     ("tether:\n  tension: true", "tether.tension", ["expected a number in [0, 10] N", "bool"]),
     ("tether:\n  enabled: 1", "tether.enabled", ["true or false", "integer"]),
     ("tether:\n  enabled: 'yes'", "tether.enabled", ["true or false", "string"]),
-    ("booms:\n  n_modes: 3.0", "booms.n_modes", ["an integer in 1..20", "float"]),
+    ("booms:\n  n_modes: 3.0", "booms.n_modes", ["an integer in 0..20", "float"]),
     ("payload:\n  inertia: [36.0, 39.0]", "payload.inertia", ["3 numbers", "(0, 1000] kg m^2"]),
     ("payload:\n  inertia: 36.0", "payload.inertia", ["3 numbers"]),
     ("payload:\n  inertia: [36.0, x, 5.0]", "payload.inertia", ["element 1", "3 numbers"]),
@@ -241,7 +242,7 @@ BAD = [
     ("integrator:\n  method: rk4", "integrator.method", ["one of 'LSODA', 'DOP853'"]),
     ("integrator:\n  method: lsoda", "integrator.method", ["did you mean 'LSODA'"]),
     ("damping:\n  convention: energy", "damping.convention", ["'energy_fraction', 'paper_eta'"]),
-    ("initial:\n  booms: relaxed", "initial.booms", ["'static', 'rest'"]),
+    ("initial:\n  booms: relaxed", "initial.booms", ["'quasi_static', 'static', 'rest'"]),
     ("initial:\n  attitude: 3", "initial.attitude", ["'body_aligned', 'momentum_aligned'"]),
     # cross-field
     ("flight:\n  separation_end: 100.0", "flight.separation_end", ["greater than flight.separation_start", "increase"]),
@@ -387,6 +388,11 @@ def test_empty_ros_parameters_gives_all_defaults(tmp_path):
     assert s.to_flat() == {**Scenario().to_flat(), "scenario.name": "blank"}
 
 
+def test_empty_sections_are_allowed():
+    s = loads_scenario("/**:\n  ros__parameters:\n    tether:\n    booms: {}\n    flight:\n      # end: 500.0\n")
+    assert s == Scenario()
+
+
 def test_yaml_floats_without_a_dot_are_floats():
     s = loads_scenario("integrator: {rtol: 1e-9, atol: 5E-11}\ntether: {tension: 2e0}")
     assert (s.integrator.rtol, s.integrator.atol, s.tether.tension) == (1e-9, 5e-11, 2.0)
@@ -401,6 +407,9 @@ def test_config_dir_env(tmp_path, monkeypatch):
     assert load_scenario("my_case").tether.tension == 3.0
     assert load_scenario("my_case.yaml").tether.tension == 3.0
     assert load_scenario("aft_tether").scenario.name == "aft_tether"
+    monkeypatch.setenv("OEDIPUS_CONFIG_DIR", str(tmp_path / "missing"))
+    with pytest.raises(ScenarioError, match="names missing directory"):
+        load_scenario("my_case")
 
 
 # --------------------------------------------------------------------------- overrides
@@ -448,7 +457,7 @@ def test_override_preset_switches_the_preset_defaults():
         ({"tether.tension": "{a: 1}"}, "tether.tension", ["mapping", "[0, 10] N"]),
         ({"tether.tension": ""}, "tether.tension", ["null", "[0, 10] N"]),
         ({"tether.enabled": "1"}, "tether.enabled", ["true or false"]),
-        ({"booms.n_modes": "2.5"}, "booms.n_modes", ["1..20"]),
+        ({"booms.n_modes": "2.5"}, "booms.n_modes", ["0..20"]),
         ({"payload.inertia": "[36, 39"}, "payload.inertia", ["cannot parse", "3 numbers"]),
         ({"flight.end": "100"}, "flight.end", ["greater than flight.separation_start"]),
     ],
@@ -498,6 +507,22 @@ def test_to_dict_is_plain_and_nested():
         assert v is not None and not isinstance(v, tuple)
         if isinstance(v, list):
             assert len({type(x) for x in v}) == 1  # homogeneous, as ROS requires
+
+
+def test_from_ros_parameters():
+    import array
+
+    params = {
+        "use_sim_time": True, "qos_overrides./clock.subscription.depth": 10,
+        "payload.preset": "forward", "tether.tension": 2.0,
+        "field.direction": array.array("d", [0.0, 1.0, 1.0]),
+    }
+    s = from_ros_parameters(params)
+    assert s.payload.preset == "forward" and s.payload.inertia == (24.27, 24.39, 1.84)
+    assert s.tether.tension == 2.0 and s.field.direction == (0.0, 1.0, 1.0)
+    assert from_ros_parameters({"field.direction": np.array([0.0, 0.0, 2.0])}).field.direction == (0.0, 0.0, 2.0)
+    with pytest.raises(ScenarioError, match="did you mean 'tether.tension'"):
+        from_ros_parameters({"tether.tensio": 1.0})
 
 
 def test_replace_revalidates():
@@ -553,6 +578,13 @@ def test_build_conversions():
     assert sim.state0.omega[0] == pytest.approx(0.0, abs=1e-12) and sim.state0.omega[1] > 0  # phase 90 deg
     assert np.all(sim.state0.q == 0.0)  # booms: rest
     assert not np.allclose(sim.state0.quat, [0, 0, 0, 1])  # momentum_aligned
+
+
+def test_build_initial_booms_options():
+    st = {b: build(loads_scenario(f"initial: {{booms: {b}}}")).state0 for b in ("static", "quasi_static", "rest")}
+    assert np.all(st["rest"].q == 0) and np.all(st["rest"].qdot == 0)
+    assert np.any(st["static"].q != 0) and np.all(st["static"].qdot == 0)
+    assert np.any(st["quasi_static"].qdot != 0)
 
 
 def test_build_damping_convention_and_disabled_tether():

@@ -63,7 +63,9 @@ class Coefficients:
     Shapes: I0 (3,3); I1 (n,3,3); I2 (n,n,3,3), symmetric in its first two
     indices; g (n,3); G (n,n,3) with G[i, j] multiplying q_i qdot_j; M, K, D (n,n).
     ``omega0`` holds the non-spinning (hub clamped) modal frequencies per boom
-    and direction block (rad/s); ``zeta`` the modal damping ratios used.
+    and direction block (rad/s); ``zeta`` the modal damping ratios used;
+    ``blocks[i] = (start, end)`` the coordinate range of coordinate i's boom
+    (the tensors couple coordinates of the same boom only).
     """
 
     I0: NDArray[np.float64]
@@ -77,6 +79,7 @@ class Coefficients:
     labels: tuple[ModalLabel, ...]
     omega0: NDArray[np.float64]
     zeta: NDArray[np.float64]
+    blocks: NDArray[np.int64]
 
     @property
     def n(self) -> int:
@@ -134,13 +137,16 @@ def assemble(payload: Payload, *, damping: DampingConvention = "energy_fraction"
     K = np.zeros((n, n))
     D = np.zeros((n, n))
     labels: list[ModalLabel] = []
+    blocks = np.zeros((n, 2), dtype=np.int64)
     omega0: list[float] = []
     zetas: list[float] = []
     start = 0
     for boom in payload.booms:
         I0 += boom_undeformed_inertia(boom)
-        ig = boom.integrals
         nm = boom.n_modes
+        if nm == 0:  # rigid boom: inertia only
+            continue
+        ig = boom.integrals
         r = np.asarray(boom.root, dtype=float)
         e = np.asarray(boom.axis, dtype=float)
         ts = (np.asarray(boom.t1, dtype=float), np.asarray(boom.t2, dtype=float))
@@ -170,9 +176,10 @@ def assemble(payload: Payload, *, damping: DampingConvention = "energy_fraction"
                 G[np.ix_(ib, ia)] += c3 * ig.M[:, :, None] * np.cross(ts[b], ts[a])
             I2[np.ix_(ia, ia)] -= fore_I
             G[np.ix_(ia, ia)] -= c2 * ig.eps_c[:, :, None] * r_x_e
+        blocks[start : start + 2 * nm] = (start, start + 2 * nm)
         start += 2 * nm
     I2 = 0.5 * (I2 + I2.transpose(1, 0, 2, 3))
     return Coefficients(
         I0=I0, I1=I1, I2=np.ascontiguousarray(I2), g=g, G=G, M=M, K=K, D=D,
-        labels=tuple(labels), omega0=np.array(omega0), zeta=np.array(zetas),
+        labels=tuple(labels), omega0=np.array(omega0), zeta=np.array(zetas), blocks=blocks,
     )

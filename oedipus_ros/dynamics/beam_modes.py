@@ -49,9 +49,9 @@ def clamped_free_eigenvalues(n: int) -> NDArray[np.float64]:
     The natural frequencies of a uniform cantilever without tip mass are
     omega_n = lam_n^2 sqrt(EI / (rho l^4)) in rad/s.
     """
-    if n < 1:
-        raise ValueError(f"number of modes must be >= 1, got {n}")
-    return np.array(_eigenvalues(int(n)))
+    if n < 0:
+        raise ValueError(f"number of modes must be >= 0, got {n}")
+    return np.array(_eigenvalues(int(n)), dtype=float)
 
 
 def clamped_free_shapes(

@@ -80,7 +80,8 @@ class Boom:
     point_masses: concentrated masses along the boom.
     loss_per_cycle: hysteretic energy fraction lost per stress cycle, >= 0
         (Table 1: 0.10; the paper's 160 % case is 1.6).
-    n_modes: comparison functions per transverse direction, >= 1.
+    n_modes: comparison functions per transverse direction, 0..20; 0 makes
+        the boom rigid (its inertia stays, it has no modal coordinates).
     """
 
     name: str
@@ -104,8 +105,8 @@ class Boom:
             raise ModelError(
                 f"boom {self.name}: loss_per_cycle must be >= 0, got {self.loss_per_cycle}"
             )
-        if not (isinstance(self.n_modes, (int, np.integer)) and 1 <= self.n_modes <= 20):
-            raise ModelError(f"boom {self.name}: n_modes must be an integer in 1..20, got {self.n_modes}")
+        if not (isinstance(self.n_modes, (int, np.integer)) and 0 <= self.n_modes <= 20):
+            raise ModelError(f"boom {self.name}: n_modes must be an integer in 0..20 (0 = rigid), got {self.n_modes}")
         root = np.asarray(self.root, dtype=float)
         if root.shape != (3,) or not np.all(np.isfinite(root)):
             raise ModelError(f"boom {self.name}: root must be a finite 3-vector, got {self.root!r}")

@@ -201,12 +201,15 @@ def rhs_fast(
     Dqq: NDArray[np.float64],
     tether: NDArray[np.float64],
     r_t: NDArray[np.float64],
+    blocks: NDArray[np.int64],
 ) -> NDArray[np.float64]:  # pragma: no cover - compiled; checked against rhs_python in tests
     """Same equations as :func:`rhs`, written as loops for the compiler.
 
     Takes M^-1 instead of M (constant, so inverted once) and eliminates qddot
     by the Schur complement: (I - B^T M^-1 B) wdot = r_w - B^T M^-1 r_q,
-    qddot = M^-1 (r_q - B wdot). No temporaries beyond a few n x 3 arrays.
+    qddot = M^-1 (r_q - B wdot). ``blocks[i] = (start, end)`` is the coordinate
+    range of the boom that coordinate i belongs to: I2, G, M, K and D couple
+    only coordinates of the same boom, so the O(n^2) loops run per boom.
     """
     n = Kqq.shape[0]
     w = y[4:7]
@@ -221,13 +224,30 @@ def rhs_fast(
         fb[a] = R[0, a] * fx + R[1, a] * fy + R[2, a] * fz
     torque = _cross(r_t, fb)
 
-    Iq = I0.copy()
-    A1 = np.empty((n, 3))
-    B = np.empty((n, 3))
-    Bd = np.zeros((n, 3))
-    X = np.zeros((n, 3))
-    W2 = np.empty((n, n))
-    WG = np.empty((n, n))
+    # One scratch allocation, carved into views (allocation dominates at this size).
+    work = np.zeros(9 + 6 * 3 * n + 2 * n * n + 3 * n + 9)
+    Iq = work[0:9].reshape(3, 3)
+    Iq[:, :] = I0
+    o = 9
+    A1 = work[o : o + 3 * n].reshape(n, 3)
+    o += 3 * n
+    B = work[o : o + 3 * n].reshape(n, 3)
+    o += 3 * n
+    Bd = work[o : o + 3 * n].reshape(n, 3)
+    o += 3 * n
+    X = work[o : o + 3 * n].reshape(n, 3)
+    o += 3 * n
+    Y = work[o : o + 3 * n].reshape(n, 3)
+    o += 3 * n
+    W2 = work[o : o + n * n].reshape(n, n)
+    o += n * n
+    WG = work[o : o + n * n].reshape(n, n)
+    o += n * n
+    r_q = work[o : o + n]
+    o += n
+    z = work[o : o + n]
+    o += 2 * n
+    S = work[o : o + 9].reshape(3, 3)
     for i in range(n):
         for a in range(3):
             s = 0.0
@@ -240,6 +260,10 @@ def rhs_fast(
         qi = q[i]
         vi = v[i]
         for j in range(n):
+            if j < blocks[i, 0] or j >= blocks[i, 1]:
+                W2[i, j] = 0.0
+                WG[i, j] = 0.0
+                continue
             qq = qi * q[j]
             acc_w2 = 0.0
             acc_wg = 0.0
@@ -271,22 +295,19 @@ def rhs_fast(
         for j in range(n):
             s -= v[j] * (A1[j, a] + 2.0 * X[j, a] + Bd[j, a])
         r_w[a] = s
-    r_q = np.empty(n)
     for k in range(n):
         s = 0.5 * (A1[k, 0] * w[0] + A1[k, 1] * w[1] + A1[k, 2] * w[2])
-        for j in range(n):
+        for j in range(blocks[k, 0], blocks[k, 1]):
             s += W2[k, j] * q[j] + (WG[k, j] - WG[j, k]) * v[j] - Kqq[k, j] * q[j] - Dqq[k, j] * v[j]
         r_q[k] = s
 
-    Y = np.zeros((n, 3))
-    z = np.zeros(n)
     for k in range(n):
-        for j in range(n):
+        for j in range(blocks[k, 0], blocks[k, 1]):
             m = Minv[k, j]
             z[k] += m * r_q[j]
             for a in range(3):
                 Y[k, a] += m * B[j, a]
-    S = Iq.copy()
+    S[:, :] = Iq
     rs = r_w.copy()
     for a in range(3):
         for j in range(n):
@@ -325,3 +346,47 @@ def rhs_fast(
         dy[7 + k] = v[k]
         dy[7 + n + k] = z[k] - Y[k, 0] * wd[0] - Y[k, 1] * wd[1] - Y[k, 2] * wd[2]
     return dy
+
+
+def pack_coefficients(
+    I0: NDArray[np.float64], I1: NDArray[np.float64], I2: NDArray[np.float64], g: NDArray[np.float64],
+    G: NDArray[np.float64], Minv: NDArray[np.float64], K: NDArray[np.float64], D: NDArray[np.float64],
+    r_t: NDArray[np.float64], blocks: NDArray[np.int64],
+) -> NDArray[np.float64]:
+    """One flat float64 buffer [n, I0, I1, I2, g, G, Minv, K, D, r_t, blocks] for :func:`rhs_packed`.
+
+    Crossing from Python into compiled code costs per argument; one buffer
+    instead of ten arrays cuts the per-call overhead of the solver callback.
+    """
+    n = K.shape[0]
+    parts = [np.array([float(n)]), I0, I1, I2, g, G, Minv, K, D, r_t, np.asarray(blocks, dtype=float)]
+    return np.ascontiguousarray(np.concatenate([np.ravel(np.asarray(p, dtype=float)) for p in parts]))
+
+
+@njit(cache=True)
+def rhs_packed(
+    t: float, y: NDArray[np.float64], buf: NDArray[np.float64], tether: NDArray[np.float64]
+) -> NDArray[np.float64]:  # pragma: no cover - compiled
+    """:func:`rhs_fast` with its coefficients in one buffer from :func:`pack_coefficients`."""
+    n = int(buf[0])
+    o = 1
+    I0 = buf[o : o + 9].reshape(3, 3)
+    o += 9
+    I1 = buf[o : o + 9 * n].reshape(n, 3, 3)
+    o += 9 * n
+    I2 = buf[o : o + 9 * n * n].reshape(n, n, 3, 3)
+    o += 9 * n * n
+    g = buf[o : o + 3 * n].reshape(n, 3)
+    o += 3 * n
+    G = buf[o : o + 3 * n * n].reshape(n, n, 3)
+    o += 3 * n * n
+    Minv = buf[o : o + n * n].reshape(n, n)
+    o += n * n
+    K = buf[o : o + n * n].reshape(n, n)
+    o += n * n
+    D = buf[o : o + n * n].reshape(n, n)
+    o += n * n
+    r_t = buf[o : o + 3]
+    o += 3
+    blocks = buf[o : o + 2 * n].reshape(n, 2).astype(np.int64)
+    return rhs_fast(t, y, I0, I1, I2, g, G, Minv, K, D, tether, r_t, blocks)

@@ -25,7 +25,7 @@ from scipy.integrate import odeint, solve_ivp
 from ..coning.measures import coning_half_angle, deviation, momentum_offset
 from ..tether.profile import NO_TETHER, TetherProfile, held_force_params
 from .assembly import Coefficients, DampingConvention, assemble
-from .equations import rhs_fast
+from .equations import pack_coefficients, rhs_packed
 from .errors import IntegrationError, ModelError
 
 if TYPE_CHECKING:
@@ -89,11 +89,15 @@ class PayloadModel:
         return self.coefficients.n
 
     @cached_property
-    def rhs_args(self) -> tuple[NDArray[np.float64], ...]:
-        """Coefficient arguments of :func:`equations.rhs_fast` (M enters inverted)."""
+    def rhs_buffer(self) -> NDArray[np.float64]:
+        """Packed coefficients for :func:`equations.rhs_packed` (M enters inverted)."""
         c = self.coefficients
         Minv = np.linalg.inv(c.M) if c.n else np.zeros((0, 0))
-        return tuple(np.ascontiguousarray(a, dtype=float) for a in (c.I0, c.I1, c.I2, c.g, c.G, Minv, c.K, c.D))
+        return pack_coefficients(c.I0, c.I1, c.I2, c.g, c.G, Minv, c.K, c.D, self.tether_attachment, c.blocks)
+
+    def derivative(self, t: float, y: NDArray[np.float64], tether_params: ArrayLike = (0.0, 0.0, 0.0, 0.0)) -> NDArray[np.float64]:
+        """dy/dt at (t, y) with RHS tether parameters [F, theta, phi0, phi_rate]."""
+        return rhs_packed(float(t), np.asarray(y, dtype=float), self.rhs_buffer, np.asarray(tether_params, dtype=float))
 
 
 def build_model(
@@ -391,29 +395,17 @@ def _tip_ratios(model: PayloadModel, q: NDArray[np.float64]) -> NDArray[np.float
     return out
 
 
-class _Counter:
-    """Wraps the compiled RHS with fixed arguments and counts evaluations."""
-
-    def __init__(self, model: PayloadModel, params: NDArray[np.float64]) -> None:
-        self.args = (*model.rhs_args, np.asarray(params, dtype=float), model.tether_attachment)
-        self.calls = 0
-
-    def __call__(self, t: float, y: NDArray[np.float64]) -> NDArray[np.float64]:
-        self.calls += 1
-        return rhs_fast(t, y, *self.args)
-
-
 def _integrate_segment(
     model: PayloadModel, y0: NDArray[np.float64], times: NDArray[np.float64], params: NDArray[np.float64],
     options: IntegratorOptions, h0: float = 0.0,
 ) -> tuple[NDArray[np.float64], int, float]:
     """Integrate from times[0] with y0; returns states at ``times``, RHS count, last step size."""
-    f = _Counter(model, params)
+    args = (model.rhs_buffer, np.asarray(params, dtype=float))
     if options.method == "LSODA":
         hmax = 0.0 if np.isinf(options.max_step) else options.max_step
         y, info = odeint(
-            f, y0, times, tfirst=True, rtol=options.rtol, atol=options.atol, hmax=hmax, h0=h0,
-            mxstep=10_000_000, full_output=True,
+            rhs_packed, y0, times, args=args, tfirst=True, rtol=options.rtol, atol=options.atol, hmax=hmax,
+            h0=h0, mxstep=10_000_000, full_output=True,
         )
         if info["message"] != "Integration successful.":
             k = int(np.searchsorted(times, info["tcur"].max()))
@@ -423,10 +415,10 @@ def _integrate_segment(
                 time=float(info["tcur"].max()), reason="solver failure",
             )
         last_h = float(info["hu"][-1]) if len(info["hu"]) else 0.0
-        return y, f.calls, last_h
+        return y, int(info["nfe"][-1]), last_h
     sol = solve_ivp(
-        f, (times[0], times[-1]), y0, method=options.method, t_eval=times, rtol=options.rtol,
-        atol=options.atol, max_step=options.max_step, first_step=h0 or None,
+        rhs_packed, (times[0], times[-1]), y0, method=options.method, t_eval=times, rtol=options.rtol,
+        atol=options.atol, max_step=options.max_step, first_step=h0 or None, args=args,
     )
     if not sol.success or sol.y.shape[1] != len(times):
         t_fail = float(sol.t[-1]) if sol.t.size else float(times[0])
@@ -436,7 +428,7 @@ def _integrate_segment(
             f"{options.method} failed near t = {t_fail:.6g} s after separation: {sol.message}",
             time=t_fail, reason="solver failure",
         )
-    return sol.y.T, f.calls, 0.0
+    return sol.y.T, int(sol.nfev), 0.0
 
 
 def simulate(

@@ -121,7 +121,8 @@ def radial_pair(
     """Two identical radial booms along +/- ``along`` ('x' or 'y').
 
     The roots sit at +/- ``root_offset`` along that axis, at height
-    ``plane_offset`` on z (the paper's d). t1 is in the spin plane
+    ``plane_offset`` on body z. The paper's radial plane sits at z = -d, so
+    ``plane_offset = -d`` in its notation. t1 = z x e is in the spin plane
     (in-plane bending), t2 = z (out-of-plane bending) for both booms.
     """
     axes = {"x": np.array([1.0, 0.0, 0.0]), "y": np.array([0.0, 1.0, 0.0])}
@@ -199,7 +200,8 @@ def three_orthogonal_pairs(
     """The paper's general layout (its Fig. 4): radial pairs along x and y, axial +z and -z.
 
     Index j = 0..3 follows the paper's boom types 1..4: radial x pair, radial y
-    pair, axial +z boom, axial -z boom. ``d`` offsets the radial plane along z.
+    pair, axial +z boom, axial -z boom. ``d`` is the height of the radial
+    plane on body z (the paper's plane offset with the opposite sign).
     """
     bx = radial_pair("x", along="x", root_offset=a[0], length=lengths[0], density=densities[0],
                      EI=EIs[0], tip_mass=tip_masses[0], loss_per_cycle=loss_per_cycle,

@@ -15,6 +15,7 @@ from .loader import (
     IGNORED_ROS_KEYS,
     config_dirs,
     dumps,
+    from_ros_parameters,
     load_scenario,
     loads_scenario,
     parse_override,
@@ -53,6 +54,6 @@ __all__ = [
     "KeyInfo", "KeySpec", "OutputConfig", "PayloadConfig", "Scenario", "ScenarioError", "ScenarioInfo",
     "Simulation", "SpinConfig", "TetherConfig",
     "all_keys", "build", "build_options", "build_payload", "build_tether", "config_dirs", "describe_keys",
-    "dumps", "format_keys", "key_spec", "load_scenario", "loads_scenario", "parse_override", "parse_set_args",
+    "dumps", "format_keys", "from_ros_parameters", "key_spec", "load_scenario", "loads_scenario", "parse_override", "parse_set_args",
     "preset_defaults", "resolve_scenario_path", "scenario_names",
 ]

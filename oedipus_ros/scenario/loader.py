@@ -36,7 +36,7 @@ import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from .errors import ScenarioError
-from .schema import Scenario, _SPECS, key_spec, unknown_key_error
+from .schema import SECTIONS, Scenario, _SPECS, key_spec, unknown_key_error
 
 __all__ = [
     "load_scenario",
@@ -45,6 +45,7 @@ __all__ = [
     "config_dirs",
     "resolve_scenario_path",
     "dumps",
+    "from_ros_parameters",
     "parse_override",
     "parse_set_args",
     "IGNORED_ROS_KEYS",
@@ -119,6 +120,9 @@ def resolve_scenario_path(source: str | os.PathLike[str]) -> Path:
     near = difflib.get_close_matches(name, names, n=1, cutoff=0.5)
     hint = f"; did you mean {near[0]!r}?" if near else ""
     where = ", ".join(str(d) for d in config_dirs()) or "(no config directory found)"
+    missing = [p for p in os.environ.get(CONFIG_ENV, "").split(os.pathsep) if p.strip() and not Path(p).expanduser().is_dir()]
+    if missing:
+        where += f"; {CONFIG_ENV} names missing director{'y' if len(missing) == 1 else 'ies'} {', '.join(missing)}"
     raise ScenarioError(
         f"unknown scenario {name!r}{hint} (available: {', '.join(names) or 'none'}; searched {where}; "
         f"set {CONFIG_ENV} to add directories, or pass a file path)"
@@ -298,6 +302,8 @@ def parse_set_args(items: list[str] | tuple[str, ...]) -> dict[str, str]:
 
 def _build(entries: dict[str, _Entry], overrides: Mapping[str, Any] | None, path: Path | None,
            default_name: str | None) -> Scenario:
+    # An empty section ('tether:' or 'tether: {}', e.g. with every key commented out) is no error.
+    entries = {k: e for k, e in entries.items() if not (k in SECTIONS and e.value in (None, {}))}
     flat = {k: e.value for k, e in entries.items()}
     lines = {k: e.line for k, e in entries.items()}
     for k in flat:
@@ -353,6 +359,21 @@ def loads_scenario(text: str, overrides: Mapping[str, str] | None = None, *, pat
     """Like :func:`load_scenario`, from YAML text (``path`` only labels error messages)."""
     p = Path(path) if path is not None else None
     return _build(_parse(text, p), overrides, p, _default_name(p) if p is not None else None)
+
+
+def from_ros_parameters(params: Mapping[str, Any], *, source: str | None = None) -> Scenario:
+    """A scenario from ROS parameter values (dotted name -> value, as a node reads them).
+
+    ROS's own parameters (:data:`IGNORED_ROS_KEYS`) are dropped; array values
+    (``array.array`` from rclpy) are accepted for vectors. Pass only the
+    parameters that were actually set, so preset-dependent defaults still
+    follow ``payload.preset``.
+    """
+    flat = {k: v for k, v in params.items() if k.split(".")[0] not in IGNORED_ROS_KEYS}
+    try:
+        return Scenario.from_flat(flat, source=source)
+    except ScenarioError as exc:
+        raise exc.located(path=source) from None
 
 
 def dumps(scenario: Scenario, *, node: str = "/**", header: str | None = None) -> str:

@@ -19,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import numbers
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -178,11 +179,12 @@ class KeySpec:
                 raise ScenarioError(f"expected {allowed}, got {_type(value)} {_short(value)}", key=key)
             return value
         if k == "int":
-            if isinstance(value, bool) or not isinstance(value, int):
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral):  # Integral: int, numpy ints
                 raise ScenarioError(f"expected {allowed}, got {_type(value)} {_short(value)}", key=key)
+            value = int(value)
             if not self._in_range(value):
                 raise ScenarioError(f"{value} is out of range; expected {allowed}", key=key)
-            return int(value)
+            return value
         if k == "float":
             v = _number(value)
             if v is None:
@@ -193,8 +195,9 @@ class KeySpec:
                 raise ScenarioError(f"{_fmt(v)} is out of range; expected {allowed}", key=key)
             return v
         if k == "vec3":
-            if isinstance(value, str) or not isinstance(value, (list, tuple)):
+            if isinstance(value, (str, bytes)) or not (hasattr(value, "__len__") and hasattr(value, "__iter__")):
                 raise ScenarioError(f"expected {allowed}, got {_type(value)} {_short(value)}", key=key)
+            value = list(value)  # list, tuple, array.array (rclpy DOUBLE_ARRAY), numpy array
             if len(value) != 3:
                 raise ScenarioError(f"expected {allowed}, got {len(value)} element(s) {_short(value)}", key=key)
             out = []
@@ -346,7 +349,8 @@ class PayloadConfig(_Section):
 class BoomsConfig(_Section):
     """``booms.*``: one radial pair of identical wire booms along +/-x.
 
-    n_modes: int 1..20, clamped-free modes per bending direction, default 3.
+    n_modes: int 0..20, clamped-free modes per bending direction, default 3
+        (0 = rigid booms: inertia kept, no modal coordinates).
     length: m, (0, 50]; aft 2.57, forward 0.88 (partly deployed).
     root_offset: m, [0, 5], radial offset of each boom root from the spin axis;
         aft 0.18, forward 0.146.
@@ -361,7 +365,7 @@ class BoomsConfig(_Section):
     """
 
     SECTION: ClassVar[str] = "booms"
-    n_modes: int = _key(3, "int", "clamped-free modes per bending direction", lo=1, hi=20)
+    n_modes: int = _key(3, "int", "clamped-free modes per bending direction (0 = rigid booms)", lo=0, hi=20)
     length: float = _key(
         PRESETS["aft"]["booms.length"], "float", "boom length", unit="m", lo=0.0, hi=50.0, lo_open=True, preset=True
     )
@@ -428,8 +432,10 @@ class InitialConfig(_Section):
         and H); aft 3.5, forward 7.0 (flight data, the paper's Fig. 3).
     nutation_phase_deg: deg, [-360, 360], direction of the transverse rate in
         the body x-y plane (0 = along boom 1), default 0.
-    booms: ``static`` (default: centrifugal equilibrium of the initial rate) |
-        ``rest`` (undeformed).
+    booms: ``quasi_static`` (default: the quasi-static response to the rigid
+        coning motion, deflection and its rate, so separation does not start
+        free boom vibration) | ``static`` (centrifugal equilibrium of the
+        frozen initial rate, at rest) | ``rest`` (undeformed, at rest).
     attitude: ``body_aligned`` (default: N coincides with B at separation,
         as in the SPEC) | ``momentum_aligned`` (H along inertial Z).
     """
@@ -443,8 +449,8 @@ class InitialConfig(_Section):
         0.0, "float", "direction of the initial transverse rate in the body x-y plane",
         unit="deg", lo=-360.0, hi=360.0,
     )
-    booms: Literal["static", "rest"] = _key(
-        "static", "enum", "initial boom deflection", choices=("static", "rest")
+    booms: Literal["quasi_static", "static", "rest"] = _key(
+        "quasi_static", "enum", "initial boom deflection", choices=("quasi_static", "static", "rest")
     )
     attitude: Literal["body_aligned", "momentum_aligned"] = _key(
         "body_aligned", "enum", "initial attitude", choices=("body_aligned", "momentum_aligned")
@@ -539,19 +545,20 @@ class FieldConfig(_Section):
 class IntegratorOptionsConfig(_Section):
     """``integrator.*``: see :class:`oedipus_ros.dynamics.integrate.IntegratorOptions`.
 
-    method: ``LSODA`` | ``DOP853`` (default) | ``RK45`` | ``Radau`` | ``BDF``.
-    rtol: relative tolerance in [1e-13, 0.01], default 1e-8.
-    atol: absolute tolerance in (0, 0.01], default 1e-10.
+    method: ``LSODA`` (default; Adams/BDF switching, handles the stiff forward
+        booms) | ``DOP853`` | ``RK45`` | ``Radau`` | ``BDF``.
+    rtol: relative tolerance in [1e-13, 0.01], default 1e-10.
+    atol: absolute tolerance in (0, 0.01], default 1e-12.
     max_step: s, [0, 1000], largest internal step; 0 (default) = no limit
         (ROS parameters cannot hold inf).
     """
 
     SECTION: ClassVar[str] = "integrator"
     method: Literal["LSODA", "DOP853", "RK45", "Radau", "BDF"] = _key(
-        "DOP853", "enum", "ODE method", choices=("LSODA", "DOP853", "RK45", "Radau", "BDF")
+        "LSODA", "enum", "ODE method", choices=("LSODA", "DOP853", "RK45", "Radau", "BDF")
     )
-    rtol: float = _key(1e-8, "float", "relative tolerance", lo=1e-13, hi=1e-2)
-    atol: float = _key(1e-10, "float", "absolute tolerance", lo=0.0, hi=1e-2, lo_open=True)
+    rtol: float = _key(1e-10, "float", "relative tolerance", lo=1e-13, hi=1e-2)
+    atol: float = _key(1e-12, "float", "absolute tolerance", lo=0.0, hi=1e-2, lo_open=True)
     max_step: float = _key(0.0, "float", "largest internal step (0 = no limit)", unit="s", lo=0.0, hi=1000.0)
 
 
