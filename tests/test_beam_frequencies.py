@@ -79,3 +79,19 @@ def test_in_plane_softening_is_one_omega_squared():
     out = min(w for w, p in zip(modes.omega, modes.plane) if p == "out-of-plane")
     inp = min(w for w, p in zip(modes.omega, modes.plane) if p == "in-plane")
     assert abs((out**2 - inp**2) / spin**2 - 1.0) < 1e-6
+
+
+def test_axial_boom_frequencies_split_by_spin_rate():
+    """An isotropic boom along the spin axis is an isotropic oscillator seen from a frame
+    rotating at Omega: its body-frame frequencies are |omega_0 +/- Omega| (e.g. Meirovitch,
+    Methods of Analytical Dynamics, rotating-frame gyroscopic systems), however soft it is:
+    K - Omega^2 M < 0 here, yet the Coriolis coupling keeps it stable."""
+    from oedipus_ros.dynamics import axial_boom
+
+    boom = axial_boom("mast", sign=1.0, root_offset=0.3, length=2.0, density=0.2, EI=0.05, n_modes=1)
+    model = build_model(Payload(name="mast", hub_inertia=((40.0, 0, 0), (0, 40.0, 0), (0, 0, 8.0)), booms=(boom,)))
+    spin = 4.46
+    w0 = clamped_hub_modes(model, 0.0).omega[0]
+    modes = clamped_hub_modes(model, spin)
+    np.testing.assert_allclose(np.sort(modes.omega), np.sort([spin - w0, spin + w0]), rtol=1e-9)
+    assert np.all(np.abs(modes.decay) < 1e-9)

@@ -73,7 +73,7 @@ class IntegratorOptions:
             raise ModelError(f"integrator.max_step must be > 0, got {self.max_step}")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PayloadModel:
     """A payload with its coefficient tensors and tether attachment point.
 
@@ -112,7 +112,7 @@ def build_model(
     return PayloadModel(payload, assemble(payload, damping=damping), r_t)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PayloadState:
     """Instantaneous state; body frame, SI units.
 
@@ -203,11 +203,13 @@ def initial_state(
     c = model.coefficients
     u = np.array([np.cos(nutation_phase), np.sin(nutation_phase), 0.0])
     q = np.zeros(c.n)
+    v = np.zeros(c.n)
     w = np.array([0.0, 0.0, spin_rate])
     for _ in range(50):  # fixed point: the tilt of h depends on I(q), q on omega
         Iq = c.I0 + np.einsum("i,iab->ab", q, c.I1) + np.einsum("i,j,ijab->ab", q, q, c.I2)
         # h = Iq w must make angle theta with z: solve for the transverse rate magnitude s.
-        hz = lambda s: Iq @ (np.array([0, 0, spin_rate]) + s * u)  # noqa: E731
+        gam = v @ c.g + np.einsum("i,j,ija->a", q, v, c.G)  # boom-rate momentum
+        hz = lambda s: Iq @ (np.array([0, 0, spin_rate]) + s * u) + gam  # noqa: E731
         s_lo, s_hi = 0.0, spin_rate * 10.0
         target = np.tan(coning_half_angle)
         for _ in range(200):
@@ -218,22 +220,24 @@ def initial_state(
             else:
                 s_hi = s_mid
         w_new = np.array([0.0, 0.0, spin_rate]) + 0.5 * (s_lo + s_hi) * u
-        v = np.zeros(c.n)
+        v_new = np.zeros(c.n)
         if booms == "quasi_static":
-            q_new, v = _quasi_static_booms(model, w_new, Iq)
+            q_new, v_new = _quasi_static_booms(model, w_new, Iq)
         elif booms == "static":
             q_new = _static_deflection(model, w_new)
         elif booms == "rest":
             q_new = np.zeros(c.n)
         else:
             raise ModelError(f"initial.booms must be 'quasi_static', 'static' or 'rest', got {booms!r}")
-        done = np.allclose(w_new, w, rtol=0, atol=1e-15) and np.allclose(q_new, q, rtol=0, atol=1e-15)
-        w, q = w_new, q_new
+        done = (np.allclose(w_new, w, rtol=0, atol=1e-15) and np.allclose(q_new, q, rtol=0, atol=1e-15)
+                and np.allclose(v_new, v, rtol=0, atol=1e-15))
+        w, q, v = w_new, q_new, v_new
         if done:
             break
     quat = np.array([0.0, 0.0, 0.0, 1.0])
     if attitude == "momentum_aligned":
-        h = (c.I0 + np.einsum("i,iab->ab", q, c.I1) + np.einsum("i,j,ijab->ab", q, q, c.I2)) @ w
+        h = ((c.I0 + np.einsum("i,iab->ab", q, c.I1) + np.einsum("i,j,ijab->ab", q, q, c.I2)) @ w
+             + v @ c.g + np.einsum("i,j,ija->a", q, v, c.G))
         hb = h / np.linalg.norm(h)
         # Rotation taking hb (body) onto inertial Z: axis hb x Z, angle between them.
         axis = np.cross(hb, [0.0, 0.0, 1.0])
@@ -246,7 +250,7 @@ def initial_state(
     return PayloadState(0.0, quat, w, q, v)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Trajectory:
     """Sampled solution with derived quantities (all arrays indexed by sample).
 
@@ -366,7 +370,6 @@ def _check_state(model: PayloadModel, t: NDArray[np.float64], y: NDArray[np.floa
         )
     n = model.n
     if n:
-        c = model.coefficients
         tips = _tip_ratios(model, y[:, 7 : 7 + n])
         k_bad = np.where(tips.max(axis=1) > MAX_TIP_DEFLECTION_RATIO)[0]
         if k_bad.size:
@@ -378,7 +381,6 @@ def _check_state(model: PayloadModel, t: NDArray[np.float64], y: NDArray[np.floa
                 "no longer applies",
                 time=t[k], reason="divergence",
             )
-        del c
 
 
 def _tip_ratios(model: PayloadModel, q: NDArray[np.float64]) -> NDArray[np.float64]:
