@@ -361,7 +361,7 @@ class BoomsConfig(_Section):
         stress cycle (0.10 = 10 %; the paper's 160 % case is 1.6); aft 0.10,
         forward 0 (not measured). Its meaning is set by ``damping.convention``.
     plane_offset: m, [-5, 5], height of the boom plane above the mass centre
-        along z (the paper's d), default 0.
+        along body z, default 0 (the paper's plane sits at z = -d, so this is -d in its notation).
     """
 
     SECTION: ClassVar[str] = "booms"
@@ -391,7 +391,7 @@ class BoomsConfig(_Section):
         lo=0.0, hi=5.0, preset=True,
     )
     plane_offset: float = _key(
-        0.0, "float", "height of the boom plane above the mass centre (paper's d)", unit="m", lo=-5.0, hi=5.0
+        0.0, "float", "height of the boom plane above the mass centre (= -d in the paper's notation)", unit="m", lo=-5.0, hi=5.0
     )
 
 
