@@ -109,10 +109,10 @@ def test_shipped_scenarios_match_the_spec_table(name, preset, loss, tension, con
             sim.tether.force(0.0), [math.sin(th) * math.cos(ph), math.sin(th) * math.sin(ph), math.cos(th)]
         )
         assert sim.tether.magnitude(328.9) == 1.0 and sim.tether.magnitude(329.0) == 0.0
-    # Tip-off coning half-angle of the initial state (angle between body z and H; qdot = 0 so Gamma = 0).
+    # Tip-off coning half-angle of the initial state: angle between body z and H = I(q) w + Gamma(q, qdot).
     c, st = sim.model.coefficients, sim.state0
     Iq = c.I0 + np.einsum("i,iab->ab", st.q, c.I1) + np.einsum("i,j,ijab->ab", st.q, st.q, c.I2)
-    h = Iq @ st.omega
+    h = Iq @ st.omega + st.qdot @ c.g + np.einsum("i,j,ija->a", st.q, st.qdot, c.G)
     assert math.degrees(math.atan2(math.hypot(h[0], h[1]), h[2])) == pytest.approx(coning, abs=1e-9)
 
 

@@ -1,0 +1,564 @@
+"""Coning estimators from the magnetometer alone (no attitude, no angular momentum).
+
+Inputs are body-frame field samples b_k (any unit, e.g. the calibrated output
+of :meth:`oedipus_ros.magnetometer.Magnetometer.calibrate`), or sensor-frame
+samples with the sensor ``mount`` quaternion [x, y, z, w] (sensor -> body).
+Only the direction of b_k is used. The field is assumed inertially fixed.
+Angles in radians, rates in rad/s, times in s. See ``docs/ESTIMATORS.md``.
+
+- :func:`field_deviation`: per sample, the angle between body z (spin axis) and
+  the field: the flight-data quantity of the paper's Fig. 3.
+- :func:`deviation_envelope`: per window, max and min of the deviation. For
+  torque-free coning they are theta + beta and |theta - beta| (theta coning
+  half-angle, beta momentum offset), which gives the two angles *without*
+  telling which is which.
+- :func:`windowed_cone_fit` / :func:`fit_cone`: per window, a least-squares fit
+  of the torque-free axisymmetric motion to the body-frame field direction,
+  giving theta and beta separately, their standard errors and the fit residual.
+- :func:`windowed_truth`: the window means of the true measures (from attitude
+  and H, :mod:`.measures`) on the same windows, for comparison.
+- :class:`ConeFitStream`: the windowed fit fed sample by sample (a ROS node);
+  it yields exactly the windows and values of the batch function.
+
+The fitted model (Euler 3-1-3 angles about H: precession phi, constant
+nutation theta, spin psi, with H at angle beta from the field):
+
+    b(t) = Rz(-psi(t)) Rx(-theta) Rz(-phi(t)) (sin beta, 0, cos beta),
+    phi = phi0 + phidot (t - tc),  psi = psi0 + psidot (t - tc),
+
+the exact body-frame field of a torque-free axisymmetric body (phidot = |H|/A,
+psidot = (A - C)/A w_z). Assumes H . z > 0 (spin about +z), hence phidot >= 0,
+which is what separates theta from beta.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterator
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import least_squares, minimize_scalar
+from scipy.spatial.transform import Rotation
+
+from .errors import ConingError
+from .measures import angle_between
+
+__all__ = [
+    "WindowConfig",
+    "SpinPrior",
+    "ConeFit",
+    "ConeFitSeries",
+    "DeviationEnvelope",
+    "TrueConingSeries",
+    "ConeFitStream",
+    "field_deviation",
+    "deviation_envelope",
+    "fit_cone",
+    "windowed_cone_fit",
+    "windowed_truth",
+]
+
+#: Sample-time tolerance on window boundaries, s.
+_EPS_T = 1e-9
+#: Floor of the residual standard deviation (rad) used in the ambiguity test.
+_SIGMA_FLOOR = 1e-6
+
+
+# ----------------------------------------------------------------------------------------------
+# Configuration
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True, kw_only=True)
+class WindowConfig:
+    """Analysis windows: [origin + i step, origin + i step + window), i integer.
+
+    Windows sit on an absolute grid (``origin`` in s after separation), so the
+    batch functions and :class:`ConeFitStream` agree whatever the data chunking.
+    A window is analysed when the data span it completely and it holds at
+    least ``min_samples`` samples.
+
+    Attributes
+    ----------
+    window: s, > 0. Cover at least ~2 precession periods 2 pi A / |H|
+        (aft payload: ~8.6 s, so the default 20 s).
+    step: s, in (0, window]; ``None`` = window (adjacent, non-overlapping).
+    origin: s, finite.
+    min_samples: >= 12 (the fit has 6 parameters, 2 equations per sample).
+    """
+
+    window: float = 20.0
+    step: float | None = None
+    origin: float = 0.0
+    min_samples: int = 24
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.window) and self.window > 0.0):
+            raise ConingError(f"window: must be > 0 s and finite, got {self.window}")
+        step = self.window if self.step is None else self.step
+        if not (np.isfinite(step) and 0.0 < step <= self.window):
+            raise ConingError(f"step: must be in (0, window = {self.window}] s, got {self.step}")
+        object.__setattr__(self, "step", float(step))
+        if not np.isfinite(self.origin):
+            raise ConingError(f"origin: must be finite, got {self.origin}")
+        if isinstance(self.min_samples, bool) or not isinstance(self.min_samples, (int, np.integer)) or self.min_samples < 12:
+            raise ConingError(f"min_samples: must be an integer >= 12, got {self.min_samples!r}")
+
+    def bounds(self, i: int) -> tuple[float, float]:
+        """Start and end (s) of window i."""
+        start = self.origin + i * float(self.step)  # type: ignore[operator]
+        return start, start + self.window
+
+    def members(self, t: NDArray[np.float64], i: int) -> NDArray[np.bool_]:
+        """Mask of the samples of window i: start - eps <= t < end - eps."""
+        a, b = self.bounds(i)
+        return (t >= a - _EPS_T) & (t < b - _EPS_T)
+
+    def first(self, t_first: float) -> int:
+        """First window starting at or after ``t_first``."""
+        i0 = int(np.ceil((t_first - self.origin) / float(self.step))) - 1  # type: ignore[arg-type]
+        while self.bounds(i0)[0] < t_first - _EPS_T:
+            i0 += 1
+        return i0
+
+    def covered(self, t_first: float, t_last: float) -> range:
+        """Windows that start at or after ``t_first`` and end at or before ``t_last``."""
+        step = float(self.step)  # type: ignore[arg-type]
+        i0 = self.first(t_first)
+        i1 = int(np.floor((t_last - self.origin - self.window) / step)) + 1
+        while self.bounds(i1)[1] > t_last + _EPS_T:
+            i1 -= 1
+        return range(i0, max(i1 + 1, i0))
+
+
+@dataclass(frozen=True, kw_only=True)
+class SpinPrior:
+    """Optional dynamics knowledge that labels theta and beta when the field data cannot.
+
+    When one of the two angles is zero (or within noise of it) the body-frame
+    field of "coning theta about an H along the field" and of "spin about a
+    body axis tilted beta from the field" are the same signal: a field at a
+    constant angle rotating in the body frame at one rate nu. Dynamics tells
+    them apart: coning gives nu = (1 - C/A) w_z (the body nutation rate),
+    pure tilt gives nu = w_z.
+
+    Attributes
+    ----------
+    spin_rate: w_z at small coning, rad/s, > 0 (OEDIPUS-A: 2 pi 0.71).
+    inertia_ratio: C / A, axial over transverse moment of inertia, in (0, 2],
+        != 1 (aft payload: 5.88 / 37.9 = 0.155).
+    """
+
+    spin_rate: float
+    inertia_ratio: float
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.spin_rate) and self.spin_rate > 0.0):
+            raise ConingError(f"spin_rate: must be > 0 rad/s, got {self.spin_rate}")
+        if not (np.isfinite(self.inertia_ratio) and 0.0 < self.inertia_ratio <= 2.0) or abs(self.inertia_ratio - 1.0) < 1e-3:
+            raise ConingError(f"inertia_ratio: C/A must be in (0, 2] and not 1, got {self.inertia_ratio}")
+
+    def field_rate(self, theta: float, beta: float) -> float:
+        """Predicted mean rotation rate of the field about body z, rad/s (signed)."""
+        psidot = (1.0 - self.inertia_ratio) * self.spin_rate * np.cos(theta)
+        phidot = self.inertia_ratio * self.spin_rate
+        return -psidot if abs(theta) >= abs(beta) else -(psidot + phidot)
+
+
+# ----------------------------------------------------------------------------------------------
+# Results
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ConeFit:
+    """Cone fit of one window.
+
+    t_center, t_start, t_end: s. coning: theta, angle between body z and H, rad.
+    momentum_offset: beta, angle between H and the field, rad. coning_std,
+    momentum_offset_std: standard errors from the fit (white-noise model), rad.
+    precession_rate: phidot = |H|/A, rad/s (NaN when beta ~ 0 or theta ~ 0:
+    not observable). body_rate: psidot, rad/s, the rate H circles body z (NaN
+    when theta ~ 0). residual_rms: RMS angular misfit per sample, rad.
+    ambiguous: the swapped labelling (theta <-> beta) fits as well, so the
+    labels came from the :class:`SpinPrior` (or, without one, from the residual
+    alone and are unreliable). n_samples: samples in the window.
+    """
+
+    t_center: float
+    t_start: float
+    t_end: float
+    coning: float
+    momentum_offset: float
+    coning_std: float
+    momentum_offset_std: float
+    precession_rate: float
+    body_rate: float
+    residual_rms: float
+    ambiguous: bool
+    n_samples: int
+
+
+@dataclass(frozen=True)
+class ConeFitSeries:
+    """:class:`ConeFit` fields as arrays over windows (``t`` = window centres, s)."""
+
+    t: NDArray[np.float64]
+    t_start: NDArray[np.float64]
+    t_end: NDArray[np.float64]
+    coning: NDArray[np.float64]
+    momentum_offset: NDArray[np.float64]
+    coning_std: NDArray[np.float64]
+    momentum_offset_std: NDArray[np.float64]
+    precession_rate: NDArray[np.float64]
+    body_rate: NDArray[np.float64]
+    residual_rms: NDArray[np.float64]
+    ambiguous: NDArray[np.bool_]
+    n_samples: NDArray[np.int64]
+    fits: tuple[ConeFit, ...] = field(repr=False, default=())
+
+    @classmethod
+    def from_fits(cls, fits: list[ConeFit]) -> "ConeFitSeries":
+        col = lambda name, dt=float: np.array([getattr(f, name) for f in fits], dtype=dt)  # noqa: E731
+        return cls(
+            col("t_center"), col("t_start"), col("t_end"), col("coning"), col("momentum_offset"), col("coning_std"),
+            col("momentum_offset_std"), col("precession_rate"), col("body_rate"), col("residual_rms"),
+            col("ambiguous", bool), col("n_samples", np.int64), tuple(fits),
+        )
+
+
+@dataclass(frozen=True)
+class DeviationEnvelope:
+    """Per window: max and min deviation (rad) and what they give without a fit.
+
+    larger = (max + min) / 2 and smaller = (max - min) / 2 are max(theta, beta)
+    and min(theta, beta) for torque-free coning over whole precession cycles;
+    which one is the coning half-angle is not determined. Noise biases max up
+    and min down (by ~2-3 sigma of the per-sample angle noise).
+    """
+
+    t: NDArray[np.float64]
+    maximum: NDArray[np.float64]
+    minimum: NDArray[np.float64]
+    larger: NDArray[np.float64]
+    smaller: NDArray[np.float64]
+    n_samples: NDArray[np.int64]
+
+
+@dataclass(frozen=True)
+class TrueConingSeries:
+    """Window means (and extremes) of the true measures, rad; ``t`` = window centres, s."""
+
+    t: NDArray[np.float64]
+    coning: NDArray[np.float64]
+    coning_min: NDArray[np.float64]
+    coning_max: NDArray[np.float64]
+    momentum_offset: NDArray[np.float64]
+    n_samples: NDArray[np.int64]
+
+
+# ----------------------------------------------------------------------------------------------
+# Per-sample deviation
+# ----------------------------------------------------------------------------------------------
+def _body_directions(field: ArrayLike, mount: ArrayLike | None, name: str = "field") -> NDArray[np.float64]:
+    b = np.asarray(field, dtype=float)
+    if b.ndim == 1:
+        b = b[None, :]
+    if b.ndim != 2 or b.shape[1] != 3:
+        raise ConingError(f"{name}: must have shape (N, 3), got {b.shape}")
+    if not np.all(np.isfinite(b)):
+        raise ConingError(f"{name}: samples must be finite")
+    n = np.linalg.norm(b, axis=1)
+    if b.shape[0] and n.min() <= 0.0:
+        raise ConingError(f"{name}: sample {int(np.argmin(n))} is the zero vector (no direction)")
+    if mount is not None and b.shape[0]:
+        q = np.asarray(mount, dtype=float)
+        if q.shape != (4,) or not np.all(np.isfinite(q)) or abs(np.linalg.norm(q) - 1.0) > 1e-3:
+            raise ConingError(f"mount: must be a unit quaternion [x, y, z, w] (sensor -> body), got {mount!r}")
+        b = Rotation.from_quat(q).apply(b).reshape(-1, 3)
+    return b / np.linalg.norm(b, axis=1, keepdims=True) if b.shape[0] else b
+
+
+def field_deviation(field: ArrayLike, *, mount: ArrayLike | None = None) -> NDArray[np.float64]:
+    """Angle between the spin axis (body z) and the measured field, rad (N,).
+
+    ``field``: (N, 3) body components, or sensor components with ``mount``
+    (sensor -> body quaternion). With an inertially fixed field this is the
+    true deviation of :func:`.measures.deviation` up to the sensor errors.
+    """
+    u = _body_directions(field, mount)
+    return angle_between(u, np.broadcast_to([0.0, 0.0, 1.0], u.shape))
+
+
+def _times(t: ArrayLike, n: int) -> NDArray[np.float64]:
+    tt = np.asarray(t, dtype=float)
+    if tt.shape != (n,):
+        raise ConingError(f"t: must have shape ({n},) to match the samples, got {tt.shape}")
+    if not np.all(np.isfinite(tt)) or np.any(np.diff(tt) <= 0.0):
+        raise ConingError("t: sample times must be finite and strictly increasing")
+    return tt
+
+
+def _windows(t: NDArray[np.float64], config: WindowConfig) -> Iterator[tuple[int, NDArray[np.bool_]]]:
+    if t.size == 0:
+        return
+    for i in config.covered(float(t[0]), float(t[-1])):
+        m = config.members(t, i)
+        if int(m.sum()) >= config.min_samples:
+            yield i, m
+
+
+def deviation_envelope(t: ArrayLike, deviation: ArrayLike, config: WindowConfig = WindowConfig()) -> DeviationEnvelope:
+    """Max / min of the deviation (rad) per window of ``config``."""
+    d = np.asarray(deviation, dtype=float)
+    if d.ndim != 1:
+        raise ConingError(f"deviation: must have shape (N,), got {d.shape}")
+    tt = _times(t, d.size)
+    rows = []
+    for i, m in _windows(tt, config):
+        a, b = config.bounds(i)
+        hi, lo = float(d[m].max()), float(d[m].min())
+        rows.append((0.5 * (a + b), hi, lo, 0.5 * (hi + lo), 0.5 * (hi - lo), int(m.sum())))
+    cols = list(zip(*rows)) if rows else [()] * 6
+    return DeviationEnvelope(*(np.array(c, dtype=float) for c in cols[:5]), np.array(cols[5], dtype=np.int64))
+
+
+def windowed_truth(
+    t: ArrayLike, coning: ArrayLike, momentum_offset: ArrayLike, config: WindowConfig = WindowConfig()
+) -> TrueConingSeries:
+    """Window means of true coning half-angle and momentum offset (rad), e.g. ``Trajectory.coning``
+    and ``Trajectory.momentum_offset``, on the windows :func:`windowed_cone_fit` uses."""
+    c = np.asarray(coning, dtype=float)
+    o = np.asarray(momentum_offset, dtype=float)
+    if c.ndim != 1 or o.shape != c.shape:
+        raise ConingError(f"coning, momentum_offset: must both have shape (N,), got {c.shape} and {o.shape}")
+    tt = _times(t, c.size)
+    rows = []
+    for i, m in _windows(tt, config):
+        a, b = config.bounds(i)
+        rows.append((0.5 * (a + b), c[m].mean(), c[m].min(), c[m].max(), o[m].mean(), int(m.sum())))
+    cols = list(zip(*rows)) if rows else [()] * 6
+    return TrueConingSeries(*(np.array(x, dtype=float) for x in cols[:5]), np.array(cols[5], dtype=np.int64))
+
+
+# ----------------------------------------------------------------------------------------------
+# The cone fit
+# ----------------------------------------------------------------------------------------------
+def _model(p: NDArray[np.float64], tau: NDArray[np.float64], jac: bool = False):
+    """Body-frame unit field (N, 3) of the torque-free cone, and its Jacobian (N, 3, 6)."""
+    th, be, ph0, phd, ps0, psd = p
+    ph = ph0 + phd * tau
+    ps = ps0 + psd * tau
+    sb, cb = np.sin(be), np.cos(be)
+    cph, sph = np.cos(ph), np.sin(ph)
+    c, s = np.cos(th), np.sin(th)
+    cps, sps = np.cos(ps), np.sin(ps)
+
+    def apply(v0, v1, v2):  # Rz(-psi) Rx(-theta) v
+        vy = c * v1 + s * v2
+        vz = -s * v1 + c * v2
+        return np.stack(np.broadcast_arrays(cps * v0 + sps * vy, -sps * v0 + cps * vy, vz), axis=-1)
+
+    w1x, w1y, w1z = sb * cph, -sb * sph, cb
+    m = apply(w1x, w1y, w1z)
+    if not jac:
+        return m
+    w2y = c * w1y + s * w1z
+    w2z = -s * w1y + c * w1z
+    J = np.empty(tau.shape + (3, 6))
+    J[:, :, 0] = np.stack([sps * w2z, cps * w2z, -w2y], axis=-1)
+    J[:, :, 1] = apply(cb * cph, -cb * sph, -sb)
+    dphi = apply(-sb * sph, -sb * cph, 0.0)
+    J[:, :, 2] = dphi
+    J[:, :, 3] = dphi * tau[:, None]
+    dpsi = np.stack([m[:, 1], -m[:, 0], np.zeros_like(tau)], axis=-1)
+    J[:, :, 4] = dpsi
+    J[:, :, 5] = dpsi * tau[:, None]
+    return m, J
+
+
+def _peak_rate(tau: NDArray[np.float64], s: NDArray[np.complex128], lo: float, hi: float) -> float:
+    """Angular frequency in [lo, hi] maximising the Hann-tapered periodogram of s(tau), rad/s."""
+    span = tau[-1] - tau[0]
+    taper = np.sin(np.pi * (tau - tau[0]) / span) ** 2
+    sw = s * taper
+    power = lambda w: -float(np.abs(np.exp(-1j * w * tau) @ sw))  # noqa: E731
+    dt = np.diff(tau)
+    if np.all(np.abs(dt - dt.mean()) <= 1e-6 * dt.mean()):
+        # Uniform sampling: zero-padded FFT, 4 bins per 2 pi / span.
+        nfft = 4 * tau.size
+        grid = 2.0 * np.pi * np.fft.fftfreq(nfft, d=float(dt.mean()))
+        P = np.abs(np.fft.fft(sw, nfft))
+        inside = (grid >= lo) & (grid <= hi)
+        if not inside.any():
+            return 0.5 * (lo + hi)
+        grid, P = grid[inside], P[inside]
+        dw = 2.0 * np.pi / (nfft * float(dt.mean()))
+    else:
+        dw = 2.0 * np.pi / span / 4.0
+        grid = np.arange(lo, hi + dw, dw)
+        if grid.size == 0:
+            return 0.5 * (lo + hi)
+        P = np.abs(np.exp(-1j * np.outer(grid, tau)) @ sw)
+    k = int(np.argmax(P))
+    a, b = max(lo, grid[k] - dw), min(hi, grid[k] + dw)
+    return float(minimize_scalar(power, bounds=(a, b), method="bounded", options={"xatol": 1e-6}).x) if b > a else float(grid[k])
+
+
+def _starts(tau: NDArray[np.float64], u: NDArray[np.float64]) -> list[NDArray[np.float64]]:
+    """Initial parameter vectors for both labellings and three candidate body rates."""
+    dev = np.arccos(np.clip(u[:, 2], -1.0, 1.0))
+    hi, lo = float(dev.max()), float(dev.min())
+    big, small = 0.5 * (hi + lo), 0.5 * (hi - lo)
+    span = float(tau[-1] - tau[0])
+    w_nyq = np.pi / float(np.median(np.diff(tau)))
+    # Precession rate: the deviation oscillates at phidot.
+    uz = u[:, 2] - u[:, 2].mean()
+    phd = _peak_rate(tau, uz.astype(complex), np.pi / span, w_nyq)
+    # Phase of that oscillation: u_z = a + A sin(phi0 + phd tau).
+    X = np.stack([np.ones_like(tau), np.sin(phd * tau), np.cos(phd * tau)], axis=1)
+    _, bs, bc = np.linalg.lstsq(X, u[:, 2], rcond=None)[0]
+    ph0 = float(np.arctan2(bc, bs))
+    # Field rotation rate in the body frame.
+    nu = _peak_rate(tau, u[:, 0] + 1j * u[:, 1], -w_nyq, w_nyq)
+    k0 = int(np.argmin(np.abs(tau)))
+    alpha0 = float(np.arctan2(u[k0, 1], u[k0, 0]))
+    starts = []
+    for th0, be0 in ((big, small), (small, big)):
+        m0 = _model(np.array([th0, be0, ph0, phd, 0.0, 0.0]), np.array([tau[k0]]))[0]
+        ps0 = float(np.arctan2(m0[1], m0[0])) - alpha0
+        for psd in (-nu, -nu - phd, -nu + phd):
+            starts.append(np.array([th0, be0, ph0, phd, ps0 - psd * tau[k0], psd]))
+    return starts
+
+
+def _solve(tau: NDArray[np.float64], u: NDArray[np.float64], p0: NDArray[np.float64]):
+    fun = lambda p: (_model(p, tau) - u).ravel()  # noqa: E731
+    jac = lambda p: _model(p, tau, jac=True)[1].reshape(-1, 6)  # noqa: E731
+    lb = np.array([-np.inf, -np.inf, -np.inf, 0.0, -np.inf, -np.inf])
+    p0 = p0.copy()
+    p0[3] = max(p0[3], 1e-9)
+    return least_squares(fun, p0, jac=jac, bounds=(lb, np.full(6, np.inf)), method="trf", x_scale="jac",
+                         xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=200)
+
+
+def _wrap_angles(p: NDArray[np.float64]) -> tuple[float, float]:
+    """(theta, beta) in [0, pi] from the signed fit parameters."""
+    return float(abs(np.arctan2(np.sin(p[0]), np.cos(p[0])))), float(abs(np.arctan2(np.sin(p[1]), np.cos(p[1]))))
+
+
+def fit_cone(
+    t: ArrayLike, field: ArrayLike, *, mount: ArrayLike | None = None, prior: SpinPrior | None = None,
+    t_start: float | None = None, t_end: float | None = None,
+) -> ConeFit:
+    """Fit the torque-free cone to one window of field samples (all of ``t``, ``field``).
+
+    ``field``: (N, 3), body frame or sensor frame with ``mount``. ``prior``
+    labels the angles when the data cannot (see :class:`SpinPrior`).
+    ``t_start``, ``t_end``: the window bounds to report (default: first and last sample).
+    """
+    u = _body_directions(field, mount)
+    tt = _times(t, u.shape[0])
+    if u.shape[0] < 12:
+        raise ConingError(f"field: a cone fit needs >= 12 samples, got {u.shape[0]}")
+    a = float(tt[0]) if t_start is None else float(t_start)
+    b = float(tt[-1]) if t_end is None else float(t_end)
+    tc = 0.5 * (a + b)
+    tau = tt - tc
+    sols = [_solve(tau, u, p0) for p0 in _starts(tau, u)]
+    sols = [s for s in sols if np.all(np.isfinite(s.x))]
+    if not sols:
+        raise ConingError("field: the cone fit did not converge for any start (data not cone-like?)")
+    cost = np.array([s.cost for s in sols])
+    best = sols[int(np.argmin(cost))]
+    n = u.shape[0]
+    dof = max(2 * n - 6, 1)
+    sigma2 = max(2.0 * best.cost / dof, _SIGMA_FLOOR**2)
+    # The best solution with the other labelling (theta <-> beta), if any.
+    lab = lambda s: (lambda tb: tb[0] >= tb[1])(_wrap_angles(s.x))  # noqa: E731
+    others = [s for s in sols if lab(s) != lab(best)]
+    ambiguous = False
+    if others:
+        alt = min(others, key=lambda s: s.cost)
+        # Indistinguishable if the cost difference is below a 3-sigma chi-square margin.
+        # Ambiguous: the swapped labelling fits within a 3-sigma chi-square margin and
+        # gives materially different angles (theta = beta is not ambiguous).
+        ambiguous = 2.0 * (alt.cost - best.cost) < 9.0 * sigma2 and (
+            np.abs(np.subtract(_wrap_angles(alt.x), _wrap_angles(best.x))).max() > 3.0 * np.sqrt(sigma2) + 1e-9
+        )
+        if ambiguous and prior is not None:
+            def miss(s) -> float:
+                th, be = _wrap_angles(s.x)
+                nu = -s.x[5] if th >= be else -(s.x[5] + s.x[3])
+                return abs(nu - prior.field_rate(th, be))
+            best = min((best, alt), key=miss)
+    theta, beta = _wrap_angles(best.x)
+    J = best.jac
+    cov = sigma2 * np.linalg.pinv(J.T @ J)
+    std = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    # Rates the data do not determine: phidot when beta ~ 0 (the field lies on the precession
+    # axis), phidot and psidot separately when theta ~ 0 (only their sum is seen).
+    phidot, psidot = float(best.x[3]), float(best.x[5])
+    if beta <= 3.0 * std[1] + 1e-6:
+        phidot = float("nan")
+    if theta <= 3.0 * std[0] + 1e-6:
+        phidot = psidot = float("nan")
+    return ConeFit(
+        t_center=tc, t_start=a, t_end=b, coning=theta, momentum_offset=beta,
+        coning_std=float(std[0]), momentum_offset_std=float(std[1]),
+        precession_rate=phidot, body_rate=psidot,
+        residual_rms=float(np.sqrt(2.0 * best.cost / n)), ambiguous=bool(ambiguous), n_samples=n,
+    )
+
+
+def windowed_cone_fit(
+    t: ArrayLike, field: ArrayLike, config: WindowConfig = WindowConfig(), *,
+    mount: ArrayLike | None = None, prior: SpinPrior | None = None,
+) -> ConeFitSeries:
+    """:func:`fit_cone` on every window of ``config`` covered by the samples."""
+    u = _body_directions(field, mount)
+    tt = _times(t, u.shape[0])
+    fits = []
+    for i, m in _windows(tt, config):
+        a, b = config.bounds(i)
+        fits.append(fit_cone(tt[m], u[m], prior=prior, t_start=a, t_end=b))
+    return ConeFitSeries.from_fits(fits)
+
+
+class ConeFitStream:
+    """:func:`windowed_cone_fit` fed incrementally: :meth:`push` samples in time order and
+    collect the fits of the windows they complete. Identical windows and values to the
+    batch function on the concatenated samples, whatever the chunking."""
+
+    def __init__(self, config: WindowConfig = WindowConfig(), *, mount: ArrayLike | None = None,
+                 prior: SpinPrior | None = None) -> None:
+        self.config = config
+        self._mount = None if mount is None else np.asarray(mount, dtype=float)
+        self._prior = prior
+        self._t = np.empty(0)
+        self._u = np.empty((0, 3))
+        self._t_first: float | None = None
+        self._next_window: int | None = None
+
+    def push(self, t: ArrayLike, field: ArrayLike) -> list[ConeFit]:
+        """Add samples (t (N,) s, field (N, 3)); return the fits of the windows now complete."""
+        u = _body_directions(field, self._mount)
+        tt = _times(np.atleast_1d(np.asarray(t, dtype=float)), u.shape[0])
+        if tt.size == 0:
+            return []
+        if self._t.size and tt[0] <= self._t[-1]:
+            raise ConingError(f"t: samples must arrive in time order; got {tt[0]} s after {self._t[-1]} s")
+        if self._t_first is None:
+            self._t_first = float(tt[0])
+            self._next_window = self.config.first(self._t_first)
+        self._t = np.concatenate([self._t, tt])
+        self._u = np.concatenate([self._u, u])
+        out = []
+        assert self._next_window is not None
+        done = self.config.covered(self._t_first, float(self._t[-1]))
+        for i in range(self._next_window, done.stop):
+            m = self.config.members(self._t, i)
+            if int(m.sum()) >= self.config.min_samples:
+                a, b = self.config.bounds(i)
+                out.append(fit_cone(self._t[m], self._u[m], prior=self._prior, t_start=a, t_end=b))
+            self._next_window = i + 1
+        keep = self._t >= self.config.bounds(self._next_window)[0] - _EPS_T
+        self._t, self._u = self._t[keep], self._u[keep]
+        return out

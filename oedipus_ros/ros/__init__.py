@@ -1,0 +1,1 @@
+"""ROS 2 shell helpers: parameters, QoS, topic names, message conversion (rclpy imported here)."""

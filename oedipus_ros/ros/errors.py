@@ -1,0 +1,7 @@
+"""Exceptions of the ROS shell layer."""
+
+from __future__ import annotations
+
+
+class NodeConfigError(ValueError):
+    """A node's parameters are missing, malformed or out of range; the message names the parameter."""
