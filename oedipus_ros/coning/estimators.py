@@ -61,8 +61,14 @@ __all__ = [
 
 #: Sample-time tolerance on window boundaries, s.
 _EPS_T = 1e-9
-#: Floor of the residual standard deviation (rad) used in the ambiguity test.
+#: Floor of the residual standard deviation (rad) in the standard errors.
 _SIGMA_FLOOR = 1e-6
+#: A start whose RMS misfit is within this factor of the best one (or within the floor, rad)
+#: is a solution the data cannot reject.
+_COMPARABLE_RATIO = 10.0
+_COMPARABLE_FLOOR = 5e-4
+#: An angle below this many standard errors is indistinguishable from 0 (see _Candidate).
+_OBSERVABLE_SIGMAS = 5.0
 
 
 # ----------------------------------------------------------------------------------------------
@@ -146,16 +152,21 @@ class SpinPrior:
     spin_rate: w_z at small coning, rad/s, > 0 (OEDIPUS-A: 2 pi 0.71).
     inertia_ratio: C / A, axial over transverse moment of inertia, in (0, 2],
         != 1 (aft payload: 5.88 / 37.9 = 0.155).
+    tolerance: relative uncertainty of the predicted rates, in (0, 1)
+        (boom flexibility, |H| drift, transverse asymmetry).
     """
 
     spin_rate: float
     inertia_ratio: float
+    tolerance: float = 0.1
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.spin_rate) and self.spin_rate > 0.0):
             raise ConingError(f"spin_rate: must be > 0 rad/s, got {self.spin_rate}")
         if not (np.isfinite(self.inertia_ratio) and 0.0 < self.inertia_ratio <= 2.0) or abs(self.inertia_ratio - 1.0) < 1e-3:
             raise ConingError(f"inertia_ratio: C/A must be in (0, 2] and not 1, got {self.inertia_ratio}")
+        if not (np.isfinite(self.tolerance) and 0.0 < self.tolerance < 1.0):
+            raise ConingError(f"tolerance: must be in (0, 1), got {self.tolerance}")
 
     def field_rate(self, theta: float, beta: float) -> float:
         """Predicted mean rotation rate of the field about body z, rad/s (signed)."""
@@ -444,6 +455,56 @@ def _wrap_angles(p: NDArray[np.float64]) -> tuple[float, float]:
     return float(abs(np.arctan2(np.sin(p[0]), np.cos(p[0])))), float(abs(np.arctan2(np.sin(p[1]), np.cos(p[1]))))
 
 
+@dataclass(frozen=True)
+class _Candidate:
+    """One converged start: parameters, cost, (theta, beta) in [0, pi], covariance, RMS misfit."""
+
+    x: NDArray[np.float64]
+    cost: float
+    theta: float
+    beta: float
+    cov: NDArray[np.float64]
+    rms: float
+
+    @classmethod
+    def of(cls, sol, n: int) -> "_Candidate":
+        sigma2 = max(2.0 * sol.cost / max(2 * n - 6, 1), _SIGMA_FLOOR**2)
+        J = sol.jac
+        th, be = _wrap_angles(sol.x)
+        return cls(sol.x.copy(), float(sol.cost), th, be, sigma2 * np.linalg.pinv(J.T @ J), float(np.sqrt(2.0 * sol.cost / n)))
+
+    @property
+    def std(self) -> NDArray[np.float64]:
+        return np.sqrt(np.clip(np.diag(self.cov), 0.0, None))
+
+    # An angle is "observed" above 5 standard errors: the fit searches the rates, so a noise-only
+    # angle is the largest of ~N Rayleigh draws (~3.5 sigma for N = 400), not one draw.
+    @property
+    def theta_observable(self) -> bool:
+        return self.theta > _OBSERVABLE_SIGMAS * self.std[0] + 1e-6
+
+    @property
+    def beta_observable(self) -> bool:
+        return self.beta > _OBSERVABLE_SIGMAS * self.std[1] + 1e-6
+
+    def prior_misfit(self, prior: SpinPrior) -> float:
+        """Chi-square-like disagreement of the fitted rates with the prior's: the field rate about
+        body z always, the precession rate |H|/A = (C/A) w_z when both angles make it observable.
+        Each term is scaled by the fit's standard error and the prior's tolerance."""
+        coning_labelled = self.theta >= self.beta
+        g = np.zeros(6)
+        g[5] = -1.0
+        if not coning_labelled:
+            g[3] = -1.0
+        nu, var_nu = float(g @ self.x), float(g @ self.cov @ g)
+        scale = prior.tolerance * prior.spin_rate
+        miss = (nu - prior.field_rate(self.theta, self.beta)) ** 2 / (max(var_nu, 0.0) + scale**2)
+        if self.theta_observable and self.beta_observable:
+            phd = prior.inertia_ratio * prior.spin_rate
+            miss += (self.x[3] - phd) ** 2 / (max(self.cov[3, 3], 0.0) + (prior.tolerance * phd) ** 2)
+        return float(miss)
+
+
 def fit_cone(
     t: ArrayLike, field: ArrayLike, *, mount: ArrayLike | None = None, prior: SpinPrior | None = None,
     t_start: float | None = None, t_end: float | None = None,
@@ -466,45 +527,32 @@ def fit_cone(
     sols = [s for s in sols if np.all(np.isfinite(s.x))]
     if not sols:
         raise ConingError("field: the cone fit did not converge for any start (data not cone-like?)")
-    cost = np.array([s.cost for s in sols])
-    best = sols[int(np.argmin(cost))]
     n = u.shape[0]
-    dof = max(2 * n - 6, 1)
-    sigma2 = max(2.0 * best.cost / dof, _SIGMA_FLOOR**2)
-    # The best solution with the other labelling (theta <-> beta), if any.
-    lab = lambda s: (lambda tb: tb[0] >= tb[1])(_wrap_angles(s.x))  # noqa: E731
-    others = [s for s in sols if lab(s) != lab(best)]
-    ambiguous = False
-    if others:
-        alt = min(others, key=lambda s: s.cost)
-        # Indistinguishable if the cost difference is below a 3-sigma chi-square margin.
-        # Ambiguous: the swapped labelling fits within a 3-sigma chi-square margin and
-        # gives materially different angles (theta = beta is not ambiguous).
-        ambiguous = 2.0 * (alt.cost - best.cost) < 9.0 * sigma2 and (
-            np.abs(np.subtract(_wrap_angles(alt.x), _wrap_angles(best.x))).max() > 3.0 * np.sqrt(sigma2) + 1e-9
-        )
-        if ambiguous and prior is not None:
-            def miss(s) -> float:
-                th, be = _wrap_angles(s.x)
-                nu = -s.x[5] if th >= be else -(s.x[5] + s.x[3])
-                return abs(nu - prior.field_rate(th, be))
-            best = min((best, alt), key=miss)
-    theta, beta = _wrap_angles(best.x)
-    J = best.jac
-    cov = sigma2 * np.linalg.pinv(J.T @ J)
-    std = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    cands = [_Candidate.of(s, n) for s in sols]
+    best = min(cands, key=lambda c: c.cost)
+    # Solutions the data cannot reject against the best one: the asymmetric or flexible
+    # body's departure from the axisymmetric model makes the best residual a poor yardstick,
+    # hence a ratio, plus a floor for noise-free data.
+    limit = max(_COMPARABLE_RATIO * best.rms, best.rms + _COMPARABLE_FLOOR)
+    comparable = [c for c in cands if c.rms <= limit]
+    tol = 3.0 * max(best.std[0], best.std[1]) + 1e-6
+    ambiguous = any(max(abs(c.theta - best.theta), abs(c.beta - best.beta)) > tol for c in comparable)
+    chosen = best
+    if ambiguous and prior is not None:
+        chosen = min(comparable, key=lambda c: (c.prior_misfit(prior), c.cost))
+    theta, beta, std = chosen.theta, chosen.beta, chosen.std
     # Rates the data do not determine: phidot when beta ~ 0 (the field lies on the precession
     # axis), phidot and psidot separately when theta ~ 0 (only their sum is seen).
-    phidot, psidot = float(best.x[3]), float(best.x[5])
-    if beta <= 3.0 * std[1] + 1e-6:
+    phidot, psidot = float(chosen.x[3]), float(chosen.x[5])
+    if not chosen.beta_observable:
         phidot = float("nan")
-    if theta <= 3.0 * std[0] + 1e-6:
+    if not chosen.theta_observable:
         phidot = psidot = float("nan")
     return ConeFit(
         t_center=tc, t_start=a, t_end=b, coning=theta, momentum_offset=beta,
         coning_std=float(std[0]), momentum_offset_std=float(std[1]),
         precession_rate=phidot, body_rate=psidot,
-        residual_rms=float(np.sqrt(2.0 * best.cost / n)), ambiguous=bool(ambiguous), n_samples=n,
+        residual_rms=chosen.rms, ambiguous=bool(ambiguous), n_samples=n,
     )
 
 

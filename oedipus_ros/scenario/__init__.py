@@ -31,6 +31,9 @@ from .schema import (
     DampingConfig,
     FieldConfig,
     FlightConfig,
+    GraphConfig,
+    MagnetometerSection,
+    ConingSection,
     InitialConfig,
     IntegratorOptionsConfig,
     KeyInfo,
@@ -50,7 +53,7 @@ from .schema import (
 
 __all__ = [
     "CONFIG_ENV", "IGNORED_ROS_KEYS", "PRESETS", "PRESET_NAMES", "SECTIONS",
-    "BoomsConfig", "DampingConfig", "FieldConfig", "FlightConfig", "InitialConfig", "IntegratorOptionsConfig",
+    "BoomsConfig", "DampingConfig", "FieldConfig", "FlightConfig", "GraphConfig", "MagnetometerSection", "ConingSection", "InitialConfig", "IntegratorOptionsConfig",
     "KeyInfo", "KeySpec", "OutputConfig", "PayloadConfig", "Scenario", "ScenarioError", "ScenarioInfo",
     "Simulation", "SpinConfig", "TetherConfig",
     "all_keys", "build", "build_options", "build_payload", "build_tether", "config_dirs", "describe_keys",

@@ -41,6 +41,9 @@ __all__ = [
     "FieldConfig",
     "IntegratorOptionsConfig",
     "OutputConfig",
+    "GraphConfig",
+    "MagnetometerSection",
+    "ConingSection",
     "Scenario",
     "SECTIONS",
     "PRESETS",
@@ -476,6 +479,11 @@ class TetherConfig(_Section):
         in its Fig. 9 implies a_t F / H ~ 2 pi / 100 s, i.e. a_t ~ 0.5 m.
     residual_tension: N, [0, 10], after separation completes; default 0.0
         (the paper mentions ~0.13 N from the gravity gradient).
+    history_csv: path, default empty; a tension history (CSV with columns
+        flight_time_s, tension_N, linearly interpolated, 0 outside) that the
+        tether node publishes instead of the two-level profile (direction
+        still from theta/phi). Relative paths are relative to the working
+        directory. The core alone (oedipus-sim) ignores it.
     """
 
     SECTION: ClassVar[str] = "tether"
@@ -490,6 +498,10 @@ class TetherConfig(_Section):
     )
     residual_tension: float = _key(
         0.0, "float", "tension after separation completes (~0.13 N gravity gradient)", unit="N", lo=0.0, hi=10.0
+    )
+    history_csv: str = _key(
+        "", "str", "optional tension history CSV (columns flight_time_s, tension_N) replacing the two-level "
+        "profile in the node graph; empty = none",
     )
 
 
@@ -574,6 +586,108 @@ class OutputConfig(_Section):
     sample_dt: float = _key(0.1, "float", "output sample interval", unit="s", lo=0.0, hi=100.0, lo_open=True)
 
 
+@dataclass(frozen=True, kw_only=True)
+class GraphConfig(_Section):
+    """``graph.*``: how the ROS 2 node graph runs a scenario (ignored by the core alone).
+
+    step: s, (0, 10], lock-step interval: the flight-sequence node advances
+        /clock by this much once every node has finished the previous step; the
+        tether force is held (inertially) over a step; default 0.5.
+    telemetry_rate_hz: Hz, [1, 1000], attitude / rates / momentum / modes /
+        energy publication rate; default 20. step * rate must be a whole number
+        and 1e9 / rate an integer number of nanoseconds.
+    magnetometer_rate_hz: Hz, [1, 1000], magnetometer sample rate, same rules;
+        default 20.
+    rate: real-time factor, [0, 1000]; 0 (default) runs as fast as possible.
+    """
+
+    SECTION: ClassVar[str] = "graph"
+    step: float = _key(0.5, "float", "lock-step interval of /clock", unit="s", lo=0.0, hi=10.0, lo_open=True)
+    telemetry_rate_hz: float = _key(20.0, "float", "payload telemetry rate", unit="Hz", lo=1.0, hi=1000.0)
+    magnetometer_rate_hz: float = _key(20.0, "float", "magnetometer sample rate", unit="Hz", lo=1.0, hi=1000.0)
+    rate: float = _key(0.0, "float", "real-time factor (0 = as fast as possible)", lo=0.0, hi=1000.0)
+
+    def _check(self) -> None:
+        for key in ("telemetry_rate_hz", "magnetometer_rate_hz"):
+            r = getattr(self, key)
+            per_step = self.step * r
+            period_ns = 1e9 / r
+            if abs(per_step - round(per_step)) > 1e-9 or abs(period_ns - round(period_ns)) > 1e-6:
+                raise ScenarioError(
+                    f"{_fmt(r)} Hz does not fit the lock-step grid: graph.step * rate = {per_step:g} must be a "
+                    f"whole number and 1e9 / rate an integer (e.g. 1, 2, 4, 5, 10, 20, 25, 40, 50, 100 Hz "
+                    f"with step 0.5 s)", key=f"graph.{key}",
+                )
+
+
+@dataclass(frozen=True, kw_only=True)
+class MagnetometerSection(_Section):
+    """``magnetometer.*``: the emulated three-axis magnetometer (graph only).
+
+    See :class:`oedipus_ros.magnetometer.MagnetometerConfig` for the
+    measurement chain. The field direction is ``field.direction``; the sample
+    rate is ``graph.magnetometer_rate_hz``.
+
+    field_strength: T, (0, 1e-3], |B|; default 5.3e-5 (auroral zone).
+    mount_rpy_deg: deg, each in [-180, 180], sensor orientation in the body
+        frame as roll, pitch, yaw (sensor -> body); default [0, 0, 0].
+    bias: T, each in [-1e-3, 1e-3], additive per sensor axis; default 0.
+    scale_factor: each in [0.5, 2], gain per sensor axis; default 1.
+    misalignment: each in [-0.1, 0.1], symmetric cross-axis coupling
+        (xy, xz, yz); default 0.
+    noise_std: T, each in [0, 1e-5], white noise per sample and axis;
+        default 5e-9 (5 nT).
+    saturation: T, [0, 1e-2], symmetric full scale; 0 = none; default
+        6.5536e-5 (+/-65536 nT).
+    lsb: T, [0, 1e-5], quantisation step (round half away from zero);
+        0 = none; default 2e-9 (16 bits over +/-65536 nT).
+    seed: int, [0, 2147483647], noise seed; default 0.
+    """
+
+    SECTION: ClassVar[str] = "magnetometer"
+    field_strength: float = _key(5.3e-5, "float", "field magnitude |B|", unit="T", lo=0.0, hi=1e-3, lo_open=True)
+    mount_rpy_deg: tuple[float, float, float] = _key(
+        (0.0, 0.0, 0.0), "vec3", "sensor orientation in the body frame (roll, pitch, yaw)", unit="deg",
+        lo=-180.0, hi=180.0,
+    )
+    bias: tuple[float, float, float] = _key((0.0, 0.0, 0.0), "vec3", "bias per sensor axis", unit="T",
+                                            lo=-1e-3, hi=1e-3)
+    scale_factor: tuple[float, float, float] = _key((1.0, 1.0, 1.0), "vec3", "gain per sensor axis", lo=0.5, hi=2.0)
+    misalignment: tuple[float, float, float] = _key(
+        (0.0, 0.0, 0.0), "vec3", "symmetric cross-axis coupling (xy, xz, yz)", lo=-0.1, hi=0.1
+    )
+    noise_std: tuple[float, float, float] = _key((5e-9, 5e-9, 5e-9), "vec3", "white noise 1-sigma per sample",
+                                                 unit="T", lo=0.0, hi=1e-5)
+    saturation: float = _key(6.5536e-5, "float", "symmetric full scale (0 = none)", unit="T", lo=0.0, hi=1e-2)
+    lsb: float = _key(2e-9, "float", "quantisation step (0 = none)", unit="T", lo=0.0, hi=1e-5)
+    seed: int = _key(0, "int", "noise seed", lo=0, hi=2147483647)
+
+    def _check(self) -> None:
+        if self.saturation and self.lsb > self.saturation:
+            raise ScenarioError(f"{self.lsb:g} T exceeds magnetometer.saturation = {self.saturation:g} T",
+                                key="magnetometer.lsb")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ConingSection(_Section):
+    """``coning.*``: the coning node's windowed estimator (graph only).
+
+    window_s: s, (0, 600], analysis window; cover >= 2 precession periods
+        2 pi A/|H| (aft ~8.6 s); default 20.
+    window_step_s: s, [0, 600], spacing of window starts; 0 (default) = window_s
+        (adjacent windows). Must not exceed window_s.
+    """
+
+    SECTION: ClassVar[str] = "coning"
+    window_s: float = _key(20.0, "float", "estimator window", unit="s", lo=0.0, hi=600.0, lo_open=True)
+    window_step_s: float = _key(0.0, "float", "spacing of windows (0 = window_s)", unit="s", lo=0.0, hi=600.0)
+
+    def _check(self) -> None:
+        if self.window_step_s > self.window_s:
+            raise ScenarioError(f"{self.window_step_s:g} s exceeds coning.window_s = {self.window_s:g} s",
+                                key="coning.window_step_s")
+
+
 #: Section name -> dataclass, in file order.
 SECTIONS: dict[str, type[_Section]] = {
     "scenario": ScenarioInfo,
@@ -587,6 +701,9 @@ SECTIONS: dict[str, type[_Section]] = {
     "field": FieldConfig,
     "integrator": IntegratorOptionsConfig,
     "output": OutputConfig,
+    "graph": GraphConfig,
+    "magnetometer": MagnetometerSection,
+    "coning": ConingSection,
 }
 
 
@@ -676,6 +793,9 @@ class Scenario:
     field: FieldConfig = dataclasses.field(default_factory=FieldConfig)
     integrator: IntegratorOptionsConfig = dataclasses.field(default_factory=IntegratorOptionsConfig)
     output: OutputConfig = dataclasses.field(default_factory=OutputConfig)
+    graph: GraphConfig = dataclasses.field(default_factory=GraphConfig)
+    magnetometer: MagnetometerSection = dataclasses.field(default_factory=MagnetometerSection)
+    coning: ConingSection = dataclasses.field(default_factory=ConingSection)
     source: str | None = dataclasses.field(default=None, compare=False)
 
     def __post_init__(self) -> None:

@@ -1,0 +1,103 @@
+"""flight_sequence_node: owns /clock and the flight phases, drives the lock-step.
+
+Publishes rosgraph_msgs/Clock on /clock (flight time T, s) from
+flight.separation_start to flight.end in steps of graph.step, and
+std_msgs/String on /flight/phase (transient-local): ``separation`` at the
+start, ``separation_complete`` at flight.separation_end, ``end`` when every
+participant has finished the last step. The clock advances only when every
+participant (``participants`` parameter: node names under the payload
+namespace) has published its sync at the current time; with graph.rate > 0 it
+also waits for the wall clock (rate x real time), so paced and fast runs
+produce identical messages.
+"""
+
+from __future__ import annotations
+
+import time
+
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Header, String
+
+from ..ros import qos, timebase, topics
+from ..ros.common import GraphMember
+from ..ros.params import declare
+from ..ros.lockstep import PHASE_END, run_node
+
+DEFAULT_PARTICIPANTS = ["tether_node", "payload_node", "magnetometer_node", "coning_node"]
+
+
+class FlightSequenceNode(GraphMember, Node):
+    def __init__(self, **kwargs) -> None:  # noqa: ANN003
+        super().__init__("flight_sequence_node", **kwargs)  # the clock source runs on wall time
+        self._setup_member()
+        self.participants = list(declare(self, "participants", DEFAULT_PARTICIPANTS,
+                                         "node names (under the payload namespace) the clock waits for"))
+        f, g = self.scenario.flight, self.scenario.graph
+        self.start_ns = timebase.to_ns(f.separation_start)
+        self.sep_end_ns = timebase.to_ns(f.separation_end)
+        self.end_ns = timebase.to_ns(f.end)
+        self.step_ns = timebase.to_ns(g.step)
+        self.rate = g.rate
+        self.progress: dict[str, int] = {}
+        self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos.CLOCK)
+        self.phase_pub = self.create_publisher(String, topics.PHASE, qos.PHASE)
+        for name in self.participants:
+            self.create_subscription(Header, topics.sync_topic(self.ns, name),
+                                     lambda m, n=name: self._on_sync(n, m), qos.LATCHED)
+        self.now_ns: int | None = None
+        self.wall_start: float | None = None
+        self.steps = 0
+        self._pending_timer = None
+        self.create_timer(0.02, self._poll)  # start-up and paced stepping
+
+    # -- protocol
+    def _all_at(self, t_ns: int) -> bool:
+        return len(self.progress) == len(self.participants) and min(self.progress.values()) >= t_ns
+
+    def _on_sync(self, name: str, msg: Header) -> None:
+        self.progress[name] = max(self.progress.get(name, -1), timebase.from_msg(msg.stamp))
+        self._try_step()
+
+    def _poll(self) -> None:
+        if self.now_ns is None:
+            ready = len(self.progress) == len(self.participants)
+            if ready and self.clock_pub.get_subscription_count() >= len(self.participants):
+                self.wall_start = time.monotonic()
+                self._publish_phase("separation")
+                self._emit(self.start_ns)
+            return
+        self._try_step()
+
+    def _try_step(self) -> None:
+        if self.now_ns is None or self.finished.done() or not self._all_at(self.now_ns):
+            return
+        if self.now_ns >= self.end_ns:
+            self._publish_phase(PHASE_END)
+            self.finished.set_result(True)
+            return
+        nxt = min(self.now_ns + self.step_ns, self.end_ns)
+        if self.rate > 0:  # pace: T - T0 = rate * wall time
+            due = self.wall_start + (nxt - self.start_ns) / 1e9 / self.rate
+            if time.monotonic() < due:
+                return  # the 20 ms poll timer comes back
+        self._emit(nxt)
+
+    def _emit(self, t_ns: int) -> None:
+        self.now_ns = t_ns
+        self.steps += 1
+        if self.start_ns < t_ns and t_ns - self.step_ns < self.sep_end_ns <= t_ns:
+            self._publish_phase("separation_complete")
+        self.clock_pub.publish(Clock(clock=timebase.to_msg(t_ns)))
+
+    def _publish_phase(self, phase: str) -> None:
+        self.phase_pub.publish(String(data=phase))
+        self.get_logger().info(f"phase {phase} at T+{(self.now_ns or self.start_ns) / 1e9:.1f} s")
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(FlightSequenceNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

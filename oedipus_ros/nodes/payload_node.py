@@ -1,0 +1,117 @@
+"""payload_node: integrates the flexible payload with the core's stepping API.
+
+Subscribes /clock and <ns>/tether/force (inertial force held over the step that
+starts at its stamp). On /clock = T it integrates from the last time to T,
+holding that inertial force (the torque is recomputed from the attitude inside
+the integrator), and publishes every telemetry sample in (previous, T]:
+
+- <ns>/attitude          geometry_msgs/QuaternionStamped, body -> inertial
+- <ns>/angular_velocity  geometry_msgs/Vector3Stamped, body frame, rad/s
+- <ns>/angular_momentum  geometry_msgs/Vector3Stamped, inertial frame, N m s
+- <ns>/boom_modes        sensor_msgs/JointState, modal coordinates (1) and rates (1/s)
+- <ns>/energy            geometry_msgs/Vector3Stamped, x = kinetic J, y = strain J, z = dissipation W
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+
+from ..dynamics.errors import IntegrationError
+from ..dynamics.integrate import Stepper, Trajectory
+from ..ros import convert, qos, timebase, topics
+from ..ros.common import GraphMember
+from ..ros.lockstep import run_node
+
+
+class PayloadNode(GraphMember, Node):
+    def __init__(self, **kwargs) -> None:  # noqa: ANN003 - rclpy Node kwargs
+        super().__init__("payload_node", **kwargs)
+        self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+        self._setup_member()
+        sim = self.sim
+        self.stepper = Stepper(sim.model, sim.state0, options=sim.options)
+        self.offset_ns = timebase.to_ns(sim.flight_time_offset)
+        self.end_ns = timebase.to_ns(self.scenario.flight.end)
+        self.period_ns = timebase.to_ns(1.0 / self.scenario.graph.telemetry_rate_hz)
+        self.t_ns = self.offset_ns  # state time (flight time)
+        self.target_ns = self.offset_ns
+        self.forces: dict[int, np.ndarray] = {}
+        self.published_initial = False
+        self.names = [lab.joint_name for lab in sim.model.coefficients.labels]
+        fr = topics.frames(self.ns)
+        self.frame_inertial, self.frame_body = fr["inertial"], fr["body"]
+        t = topics.ns_topics(self.ns)
+        self.pub_att = self.create_publisher(QuaternionStamped, t["attitude"], qos.DATA)
+        self.pub_w = self.create_publisher(Vector3Stamped, t["angular_velocity"], qos.DATA)
+        self.pub_h = self.create_publisher(Vector3Stamped, t["angular_momentum"], qos.DATA)
+        self.pub_q = self.create_publisher(JointState, t["boom_modes"], qos.DATA)
+        self.pub_e = self.create_publisher(Vector3Stamped, t["energy"], qos.DATA)
+        self.create_subscription(Vector3Stamped, t["tether_force"], self._on_force, qos.DATA)
+        self.create_subscription(Clock, topics.CLOCK, self._on_clock, qos.CLOCK)
+        self.sync.done(0)  # ready
+
+    def _on_force(self, msg: Vector3Stamped) -> None:
+        self.forces[timebase.from_msg(msg.header.stamp)] = convert.vec(msg.vector)
+        self._advance()
+
+    def _on_clock(self, msg: Clock) -> None:
+        t = min(timebase.from_msg(msg.clock), self.end_ns)
+        if t > self.target_ns:
+            self.target_ns = t
+        if not self.published_initial and t >= self.offset_ns:
+            self._publish(Trajectory(self.sim.model, np.array([0.0]), self.sim.state0.vector[None, :]), [self.offset_ns])
+            self.published_initial = True
+            self.sync.done(self.offset_ns)
+        self._advance()
+
+    def _advance(self) -> None:
+        """Integrate step by step while the force for the current step is known (lock-step)."""
+        while self.t_ns < self.target_ns:
+            force = self.forces.get(self.t_ns)
+            if force is None:
+                return  # wait for the tether force of this step
+            # The force holds until the next one starts: one step at a time.
+            nxt = min((k for k in self.forces if k > self.t_ns), default=self.target_ns)
+            t1 = min(self.target_ns, nxt)
+            n = (t1 - self.t_ns) // self.period_ns
+            if n < 1 or (t1 - self.t_ns) % self.period_ns:
+                self.get_logger().error(
+                    f"step {self.t_ns / 1e9:.3f}..{t1 / 1e9:.3f} s is not a multiple of the telemetry period "
+                    f"{self.period_ns / 1e9:g} s (graph.step / graph.telemetry_rate_hz)")
+                self.finished.set_result(False)
+                return
+            try:
+                tr = self.stepper.step((t1 - self.t_ns) / 1e9, force, n_samples=int(n))
+            except IntegrationError as exc:
+                self.get_logger().error(f"integration failed at flight time T+{exc.time + self.sim.flight_time_offset:.3f} s: {exc}")
+                self.finished.set_result(False)
+                return
+            stamps = [self.t_ns + (k + 1) * self.period_ns for k in range(int(n))]
+            self._publish(tr, stamps)
+            del self.forces[self.t_ns]
+            self.t_ns = t1
+            self.sync.done(t1)
+
+    def _publish(self, tr: Trajectory, stamps: list[int]) -> None:
+        H, w, quat = tr.h_inertial, tr.omega, tr.quat
+        energy = np.stack([tr.kinetic_energy, tr.potential_energy, tr.dissipation], axis=1)
+        q, v = tr.q, tr.qdot
+        for k, s in enumerate(stamps):
+            self.pub_att.publish(convert.quaternion_stamped(s, self.frame_inertial, quat[k]))
+            self.pub_w.publish(convert.vector3_stamped(s, self.frame_body, w[k]))
+            self.pub_h.publish(convert.vector3_stamped(s, self.frame_inertial, H[k]))
+            self.pub_q.publish(convert.joint_state(s, self.frame_body, self.names, q[k], v[k]))
+            self.pub_e.publish(convert.vector3_stamped(s, self.frame_body, energy[k]))
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(PayloadNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,92 @@
+"""Lock-step protocol shared by the graph's nodes.
+
+The flight-sequence node advances ``/clock`` by one step (``graph.step``) at a
+time. Every participant publishes on its sync topic (std_msgs/Header, stamp =
+the sim time up to which it has finished, transient-local) and the clock moves
+on only when every participant has reached the current time. Inputs that a
+node needs for an interval (the tether force for the next step, attitude
+samples up to the step end) are therefore always published before the clock
+passes that interval, and a node that is still missing one simply waits for
+it: nobody integrates past data it has not received, whatever the executor or
+process layout, and results do not depend on timing.
+
+Ending: the flight node publishes the phase ``end`` on /flight/phase; every
+node resolves its ``finished`` future and its ``main`` returns.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import TYPE_CHECKING, Callable
+
+from rclpy.task import Future
+from std_msgs.msg import Header, String
+
+from . import qos, timebase, topics
+
+if TYPE_CHECKING:
+    from rclpy.node import Node
+
+PHASE_END = "end"
+
+
+class SyncPublisher:
+    """Publishes a node's progress on its sync topic."""
+
+    def __init__(self, node: "Node", ns: str) -> None:
+        self._node_name = node.get_name()
+        self._pub = node.create_publisher(Header, topics.sync_topic(ns, self._node_name), qos.LATCHED)
+        self.done_ns = -1
+
+    def done(self, t_ns: int) -> None:
+        if t_ns > self.done_ns:
+            self.done_ns = t_ns
+            self._pub.publish(Header(stamp=timebase.to_msg(t_ns), frame_id=self._node_name))
+
+
+def watch_end(node: "Node", finished: Future, on_end: Callable[[], None] | None = None) -> None:
+    """Resolve ``finished`` when /flight/phase announces the end of the run."""
+
+    def cb(msg: String) -> None:
+        if msg.data == PHASE_END and not finished.done():
+            if on_end is not None:
+                on_end()
+            finished.set_result(True)
+
+    node.create_subscription(String, topics.PHASE, cb, qos.PHASE)
+
+
+def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> int:
+    """main() body shared by the nodes: init, build, spin until the run ends or SIGINT, destroy.
+
+    Configuration errors print one line naming the parameter and return 2.
+    """
+    from ..ros_env import ensure_ros_environment
+
+    ensure_ros_environment()
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+
+    from .errors import NodeConfigError
+
+    rclpy.init(args=args)
+    node = None
+    try:
+        try:
+            node = make_node()
+        except NodeConfigError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        from rclpy.experimental.events_executor import EventsExecutor
+
+        executor = EventsExecutor()
+        executor.add_node(node)
+        executor.spin_until_future_complete(node.finished)  # type: ignore[attr-defined]
+        return 0
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 0
+    finally:
+        if node is not None:
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
