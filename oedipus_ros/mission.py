@@ -120,8 +120,9 @@ def run_mission(
                 last_report = now
                 progress(flight.now_ns / 1e9, (flight.now_ns / 1e9 - t0) / max(now - start, 1e-9))
         wall = time.perf_counter() - start
-        # Let the nodes see the end phase, then report.
-        for _ in range(10):
+        # Drain: deliver what is still in flight to non-participants (probes, the end phase).
+        drain_until = time.perf_counter() + 0.3
+        while time.perf_counter() < drain_until:
             ex.spin_once(timeout_sec=0.01)
         ok = bool(flight.finished.result()) and all(
             (not n.finished.done()) or n.finished.result() is not False for n in nodes if hasattr(n, "finished"))

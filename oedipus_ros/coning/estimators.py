@@ -583,6 +583,7 @@ class ConeFitStream:
         self._t = np.empty(0)
         self._u = np.empty((0, 3))
         self._t_first: float | None = None
+        self._t_last: float | None = None
         self._next_window: int | None = None
 
     def push(self, t: ArrayLike, field: ArrayLike) -> list[ConeFit]:
@@ -591,8 +592,9 @@ class ConeFitStream:
         tt = _times(np.atleast_1d(np.asarray(t, dtype=float)), u.shape[0])
         if tt.size == 0:
             return []
-        if self._t.size and tt[0] <= self._t[-1]:
-            raise ConingError(f"t: samples must arrive in time order; got {tt[0]} s after {self._t[-1]} s")
+        if self._t_last is not None and tt[0] <= self._t_last:
+            raise ConingError(f"t: samples must arrive in time order; got {tt[0]} s after {self._t_last} s")
+        self._t_last = float(tt[-1])
         if self._t_first is None:
             self._t_first = float(tt[0])
             self._next_window = self.config.first(self._t_first)
@@ -600,7 +602,7 @@ class ConeFitStream:
         self._u = np.concatenate([self._u, u])
         out = []
         assert self._next_window is not None
-        done = self.config.covered(self._t_first, float(self._t[-1]))
+        done = self.config.covered(self._t_first, self._t_last)
         for i in range(self._next_window, done.stop):
             m = self.config.members(self._t, i)
             if int(m.sum()) >= self.config.min_samples:

@@ -17,6 +17,7 @@ def ns_topics(ns: str) -> dict[str, str]:
         "energy": f"{n}/energy",
         "magnetometer": f"{n}/magnetometer",
         "coning_measured": f"{n}/coning/measured",
+        "coning_window": f"{n}/coning/window",
         "coning_true": f"{n}/coning/true",
     }
 

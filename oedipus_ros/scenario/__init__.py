@@ -8,7 +8,7 @@ into a frozen :class:`Scenario`, applying command-line overrides, and
 allowed values. :func:`describe_keys` lists every key.
 """
 
-from .build import Simulation, build, build_options, build_payload, build_tether
+from .build import Simulation, build, build_magnetometer, build_options, build_payload, build_tether
 from .errors import ScenarioError
 from .loader import (
     CONFIG_ENV,
@@ -56,7 +56,7 @@ __all__ = [
     "BoomsConfig", "DampingConfig", "FieldConfig", "FlightConfig", "GraphConfig", "MagnetometerSection", "ConingSection", "InitialConfig", "IntegratorOptionsConfig",
     "KeyInfo", "KeySpec", "OutputConfig", "PayloadConfig", "Scenario", "ScenarioError", "ScenarioInfo",
     "Simulation", "SpinConfig", "TetherConfig",
-    "all_keys", "build", "build_options", "build_payload", "build_tether", "config_dirs", "describe_keys",
+    "all_keys", "build", "build_magnetometer", "build_options", "build_payload", "build_tether", "config_dirs", "describe_keys",
     "dumps", "format_keys", "from_ros_parameters", "key_spec", "load_scenario", "loads_scenario", "parse_override", "parse_set_args",
     "preset_defaults", "resolve_scenario_path", "scenario_names",
 ]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -28,7 +29,10 @@ from ..tether.profile import TetherProfile
 from .errors import ScenarioError
 from .schema import Scenario
 
-__all__ = ["Simulation", "build", "build_payload", "build_tether", "build_options"]
+if TYPE_CHECKING:
+    from ..magnetometer import MagnetometerConfig
+
+__all__ = ["Simulation", "build", "build_payload", "build_tether", "build_options", "build_magnetometer"]
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -135,3 +139,30 @@ def build(scenario: Scenario) -> Simulation:
         field=field,
         flight_time_offset=scenario.flight.separation_start,
     )
+
+
+def build_magnetometer(scenario: Scenario) -> "MagnetometerConfig":
+    """The magnetometer model of ``scenario`` (sample counter k at flight time
+    separation_start + k / graph.magnetometer_rate_hz)."""
+    from scipy.spatial.transform import Rotation
+
+    from ..magnetometer import MagnetometerConfig, MagnetometerError
+
+    m = scenario.magnetometer
+    xy, xz, yz = m.misalignment
+    try:
+        return MagnetometerConfig(
+            field_inertial=scenario.field.direction,
+            field_strength=m.field_strength,
+            mount=tuple(Rotation.from_euler("xyz", m.mount_rpy_deg, degrees=True).as_quat()),
+            bias=m.bias,
+            scale_factor=m.scale_factor,
+            misalignment=((0.0, xy, xz), (xy, 0.0, yz), (xz, yz, 0.0)),
+            noise_std=m.noise_std,
+            saturation=m.saturation if m.saturation > 0 else float("inf"),
+            lsb=m.lsb,
+            sample_rate=scenario.graph.magnetometer_rate_hz,
+            seed=m.seed,
+        )
+    except MagnetometerError as exc:
+        raise ScenarioError(str(exc), key="magnetometer") from None

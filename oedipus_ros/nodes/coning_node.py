@@ -1,0 +1,114 @@
+"""coning_node: coning from the magnetometer alone, and the truth for comparison.
+
+Subscribes <ns>/magnetometer, <ns>/attitude and <ns>/angular_momentum; publishes
+(geometry_msgs/Vector3Stamped, radians):
+
+- <ns>/coning/measured: per magnetometer sample, x = deviation of the spin axis
+  from the field (from the calibrated sensor), y = coning half-angle and
+  z = momentum offset of the latest completed window fit (NaN before the first);
+- <ns>/coning/window: per analysis window, stamped at the window centre,
+  x = coning half-angle, y = momentum offset, z = fit residual RMS;
+- <ns>/coning/true: per telemetry sample, x = deviation, y = coning half-angle
+  (body z vs H), z = momentum offset (H vs field), from attitude and H.
+
+The estimator (a least-squares fit of torque-free axisymmetric motion to the
+body-frame field direction over coning.window_s) is described in
+docs/ESTIMATORS.md with its measured error.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import MagneticField
+
+from ..coning.estimators import ConeFitStream, SpinPrior, WindowConfig, field_deviation
+from ..coning.measures import coning_half_angle, deviation, momentum_offset
+from ..magnetometer import Magnetometer
+from ..ros import convert, qos, timebase, topics
+from ..ros.common import GraphMember
+from ..ros.lockstep import run_node
+from ..scenario import build_magnetometer
+
+
+class ConingNode(GraphMember, Node):
+    def __init__(self, **kwargs) -> None:  # noqa: ANN003
+        super().__init__("coning_node", **kwargs)
+        self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+        self._setup_member()
+        sc = self.scenario
+        self.sensor = Magnetometer(build_magnetometer(sc))  # the calibration it was delivered with
+        I0 = self.sim.model.coefficients.I0
+        prior = SpinPrior(spin_rate=2 * math.pi * sc.spin.rate_rev_s,
+                          inertia_ratio=float(I0[2, 2] / (0.5 * (I0[0, 0] + I0[1, 1]))))
+        windows = WindowConfig(window=sc.coning.window_s, step=sc.coning.window_step_s or None,
+                               origin=sc.flight.separation_start)
+        self.stream = ConeFitStream(windows, prior=prior)
+        self.field = np.asarray(self.sim.field)
+        self.latest = (math.nan, math.nan)
+        self.mag_ns = -1
+        self.truth_ns = -1
+        self.att: dict[int, np.ndarray] = {}
+        self.mom: dict[int, np.ndarray] = {}
+        fr = topics.frames(self.ns)
+        self.frame_body, self.frame_inertial = fr["body"], fr["inertial"]
+        t = topics.ns_topics(self.ns)
+        self.pub_meas = self.create_publisher(Vector3Stamped, t["coning_measured"], qos.DATA)
+        self.pub_win = self.create_publisher(Vector3Stamped, t["coning_window"], qos.DATA)
+        self.pub_true = self.create_publisher(Vector3Stamped, t["coning_true"], qos.DATA)
+        self.create_subscription(MagneticField, t["magnetometer"], self._on_mag, qos.DATA)
+        self.create_subscription(QuaternionStamped, t["attitude"], self._on_att, qos.DATA)
+        self.create_subscription(Vector3Stamped, t["angular_momentum"], self._on_mom, qos.DATA)
+        self.sync.done(0)
+
+    def _on_mag(self, msg: MagneticField) -> None:
+        t_ns = timebase.from_msg(msg.header.stamp)
+        b = self.sensor.calibrate(convert.vec(msg.magnetic_field)[None, :])
+        dev = float(field_deviation(b)[0])
+        for fit in self.stream.push([t_ns / 1e9], b):
+            self.latest = (fit.coning, fit.momentum_offset)
+            self.pub_win.publish(convert.vector3_stamped(
+                timebase.to_ns(fit.t_center), self.frame_body, (fit.coning, fit.momentum_offset, fit.residual_rms)))
+        self.pub_meas.publish(convert.vector3_stamped(t_ns, self.frame_body, (dev, *self.latest)))
+        self.mag_ns = t_ns
+        self._sync()
+
+    def _on_att(self, msg: QuaternionStamped) -> None:
+        self.att[timebase.from_msg(msg.header.stamp)] = convert.quat(msg.quaternion)
+        self._truth()
+
+    def _on_mom(self, msg: Vector3Stamped) -> None:
+        self.mom[timebase.from_msg(msg.header.stamp)] = convert.vec(msg.vector)
+        self._truth()
+
+    def _truth(self) -> None:
+        for t_ns in sorted(self.att.keys() & self.mom.keys()):
+            q, H = self.att.pop(t_ns), self.mom.pop(t_ns)
+            R = _rotation(q)
+            v = (float(deviation(q, self.field)), float(coning_half_angle(R.T @ H)), float(momentum_offset(H, self.field)))
+            self.pub_true.publish(convert.vector3_stamped(t_ns, self.frame_inertial, v))
+            self.truth_ns = t_ns
+        self._sync()
+
+    def _sync(self) -> None:
+        done = min(self.mag_ns, self.truth_ns)
+        if done >= 0:
+            self.sync.done(done)
+
+
+def _rotation(q: np.ndarray) -> np.ndarray:
+    from ..dynamics.equations import rotation_matrix
+
+    return rotation_matrix(q)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(ConingNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

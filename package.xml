@@ -1,0 +1,37 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<!--
+  ament_python manifest: `colcon build` installs the executables to lib/oedipus_ros/ so that
+  `ros2 run oedipus_ros payload_node --ros-args --params-file config/aft_tether.yaml` works.
+  Keep <version> equal to [project].version in pyproject.toml (tests/test_packaging.py checks it).
+  Python packages that are pinned in pyproject.toml and have no rosdep key for ROS 2 Jazzy's
+  platforms (numba 0.68.1, mcap 1.6.0) are installed with pip: `pip install .` from this directory.
+-->
+<package format="3">
+  <name>oedipus_ros</name>
+  <version>0.1.0</version>
+  <description>OEDIPUS-A tethered sounding-rocket payload mission replay: flexible spinning-body dynamics core and ROS 2 node graph (tether, payload, magnetometer, coning, flight sequence).</description>
+  <maintainer email="maintainers@users.noreply.oedipusros.example">oedipus_ros maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <buildtool_depend>ament_python</buildtool_depend>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

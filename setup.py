@@ -1,0 +1,81 @@
+"""Build stub: all metadata is in pyproject.toml; colcon's ament_python build needs this file.
+
+The one thing here is the ament layout of the executables (``ros2 run oedipus_ros <exe>``
+runs ``<prefix>/lib/oedipus_ros/<exe>``):
+
+* colcon (``setup.py install``/``develop``) writes the console scripts themselves into
+  ``lib/oedipus_ros/`` because setup.cfg sets ``install_scripts``/``script_dir`` to
+  ``$base/lib/oedipus_ros``.
+* A wheel (``pip install .``, ``pip install -e .``) cannot do that: pip writes console scripts
+  to ``<prefix>/bin`` only. So :class:`install_data` below adds, for every console script, a
+  small ``/bin/sh`` launcher ``lib/oedipus_ros/<exe>`` (mode 0755; the wheel records the mode
+  and pip restores the executable bit) that ``exec``s ``<prefix>/bin/<exe>``, the script pip
+  generated with the right interpreter. It is skipped when the console scripts already go to
+  that directory, so colcon's real scripts are never overwritten.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+
+import setuptools  # noqa: F401  (imported first: provides the distutils below)
+from distutils.command.install_data import install_data as _install_data  # noqa: E402
+from setuptools import setup  # noqa: E402
+
+PACKAGE = "oedipus_ros"
+_SAFE_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
+
+LAUNCHER = """\
+#!/bin/sh
+# ament-layout launcher for the oedipus_ros executable '{name}' (written by setup.py at install).
+# `ros2 run oedipus_ros {name}` executes <prefix>/lib/oedipus_ros/{name}; the console script that
+# pip generated (with the interpreter of this environment in its shebang) is <prefix>/bin/{name}.
+self=$(readlink -f -- "$0" 2>/dev/null) || self=$0
+prefix=$(CDPATH= cd -- "$(dirname -- "$self")/../.." && pwd) || exit 127
+if [ ! -x "$prefix/bin/{name}" ]; then
+    echo "oedipus_ros: $prefix/bin/{name} not found; reinstall the package with pip" >&2
+    exit 127
+fi
+exec "$prefix/bin/{name}" "$@"
+"""
+
+
+def console_script_names(dist) -> list[str]:  # noqa: ANN001
+    """Names of the distribution's console scripts ([project.scripts] in pyproject.toml)."""
+    eps = dist.entry_points or {}
+    spec = eps.get("console_scripts", []) if isinstance(eps, dict) else []
+    if isinstance(spec, str):
+        spec = spec.splitlines()
+    elif isinstance(spec, dict):
+        spec = [f"{k} = {v}" for k, v in spec.items()]
+    names = []
+    for line in spec:
+        name = line.split("=", 1)[0].strip()
+        if name:
+            if not _SAFE_NAME.match(name):
+                raise ValueError(f"console script name {name!r} is not usable as a file name")
+            names.append(name)
+    return sorted(set(names))
+
+
+class install_data(_install_data):  # noqa: N801 - distutils command name
+    """install_data plus the ``lib/oedipus_ros/<exe>`` launchers when the scripts go elsewhere."""
+
+    def run(self) -> None:
+        super().run()
+        lib_dir = os.path.join(self.install_dir, "lib", PACKAGE)
+        scripts_dir = self.get_finalized_command("install").install_scripts
+        if os.path.normpath(os.path.abspath(scripts_dir)) == os.path.normpath(os.path.abspath(lib_dir)):
+            return  # colcon / setup.cfg: the console scripts themselves are installed there
+        self.mkpath(lib_dir)
+        for name in console_script_names(self.distribution):
+            path = os.path.join(lib_dir, name)
+            if not self.dry_run:
+                with open(path, "w", encoding="utf-8", newline="\n") as f:
+                    f.write(LAUNCHER.format(name=name))
+                os.chmod(path, 0o755)
+            self.outfiles.append(path)
+
+
+setup(cmdclass={"install_data": install_data})
