@@ -6,7 +6,7 @@ runs ``<prefix>/lib/oedipus_ros/<exe>``):
 * colcon (``setup.py install``/``develop``) writes the console scripts themselves into
   ``lib/oedipus_ros/`` because setup.cfg sets ``install_scripts``/``script_dir`` to
   ``$base/lib/oedipus_ros``.
-* A wheel (``pip install .``, ``pip install -e .``) cannot do that: pip writes console scripts
+* A wheel (``pip install .``, and ``pip install -e .`` with :class:`_Distribution`) cannot do that: pip writes console scripts
   to ``<prefix>/bin`` only. So :class:`install_data` below adds, for every console script, a
   small ``/bin/sh`` launcher ``lib/oedipus_ros/<exe>`` (mode 0755; the wheel records the mode
   and pip restores the executable bit) that ``exec``s ``<prefix>/bin/<exe>``, the script pip
@@ -22,6 +22,7 @@ import re
 import setuptools  # noqa: F401  (imported first: provides the distutils below)
 from distutils.command.install_data import install_data as _install_data  # noqa: E402
 from setuptools import setup  # noqa: E402
+from setuptools.dist import Distribution  # noqa: E402
 
 PACKAGE = "oedipus_ros"
 _SAFE_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
@@ -78,4 +79,27 @@ class install_data(_install_data):  # noqa: N801 - distutils command name
             self.outfiles.append(path)
 
 
-setup(cmdclass={"install_data": install_data})
+class _Distribution(Distribution):
+    """Two workarounds, both harmless where they are not needed.
+
+    * setuptools' editable_wheel installs data files only if ``dist.has_data()`` exists (it looks
+      up ``has_<category>``, distutils calls it ``has_data_files``), so ``pip install -e .`` would
+      leave out the ament layout: provide the alias.
+    * colcon-python-setup-py reads the configured distribution back with ``ast.literal_eval`` of
+      its repr, which fails on the ``SpecifierSet`` that setuptools makes of pyproject's
+      ``requires-python`` (colcon/colcon-python-setup-py#56): keep it a string, as a setup.py
+      argument would be.
+    """
+
+    def has_data(self) -> bool:
+        return self.has_data_files()
+
+    def parse_config_files(self, *args, **kwargs) -> None:  # noqa: ANN002, ANN003
+        super().parse_config_files(*args, **kwargs)
+        for obj in (self, self.metadata):
+            value = getattr(obj, "python_requires", None)
+            if value is not None and not isinstance(value, str):
+                obj.python_requires = str(value)
+
+
+setup(cmdclass={"install_data": install_data}, distclass=_Distribution)

@@ -69,6 +69,8 @@ _COMPARABLE_RATIO = 10.0
 _COMPARABLE_FLOOR = 5e-4
 #: An angle below this many standard errors is indistinguishable from 0 (see _Candidate).
 _OBSERVABLE_SIGMAS = 5.0
+#: Fit parameters: theta, beta, phi0, phidot, psi0, psidot, thetadot, betadot.
+_NP = 8
 
 
 # ----------------------------------------------------------------------------------------------
@@ -353,8 +355,14 @@ def windowed_truth(
 # The cone fit
 # ----------------------------------------------------------------------------------------------
 def _model(p: NDArray[np.float64], tau: NDArray[np.float64], jac: bool = False):
-    """Body-frame unit field (N, 3) of the torque-free cone, and its Jacobian (N, 3, 6)."""
-    th, be, ph0, phd, ps0, psd = p
+    """Body-frame unit field (N, 3) of the cone, and its Jacobian (N, 3, 8).
+
+    p = [theta, beta, phi0, phidot, psi0, psidot, thetadot, betadot]; theta and beta
+    drift linearly about their window-centre values (slow coning growth, tether precession).
+    """
+    th0, be0, ph0, phd, ps0, psd, thd, bed = p
+    th = th0 + thd * tau
+    be = be0 + bed * tau
     ph = ph0 + phd * tau
     ps = ps0 + psd * tau
     sb, cb = np.sin(be), np.cos(be)
@@ -373,7 +381,7 @@ def _model(p: NDArray[np.float64], tau: NDArray[np.float64], jac: bool = False):
         return m
     w2y = c * w1y + s * w1z
     w2z = -s * w1y + c * w1z
-    J = np.empty(tau.shape + (3, 6))
+    J = np.empty(tau.shape + (3, _NP))
     J[:, :, 0] = np.stack([sps * w2z, cps * w2z, -w2y], axis=-1)
     J[:, :, 1] = apply(cb * cph, -cb * sph, -sb)
     dphi = apply(-sb * sph, -sb * cph, 0.0)
@@ -382,6 +390,8 @@ def _model(p: NDArray[np.float64], tau: NDArray[np.float64], jac: bool = False):
     dpsi = np.stack([m[:, 1], -m[:, 0], np.zeros_like(tau)], axis=-1)
     J[:, :, 4] = dpsi
     J[:, :, 5] = dpsi * tau[:, None]
+    J[:, :, 6] = J[:, :, 0] * tau[:, None]
+    J[:, :, 7] = J[:, :, 1] * tau[:, None]
     return m, J
 
 
@@ -433,20 +443,21 @@ def _starts(tau: NDArray[np.float64], u: NDArray[np.float64]) -> list[NDArray[np
     alpha0 = float(np.arctan2(u[k0, 1], u[k0, 0]))
     starts = []
     for th0, be0 in ((big, small), (small, big)):
-        m0 = _model(np.array([th0, be0, ph0, phd, 0.0, 0.0]), np.array([tau[k0]]))[0]
+        m0 = _model(np.array([th0, be0, ph0, phd, 0.0, 0.0, 0.0, 0.0]), np.array([tau[k0]]))[0]
         ps0 = float(np.arctan2(m0[1], m0[0])) - alpha0
         for psd in (-nu, -nu - phd, -nu + phd):
-            starts.append(np.array([th0, be0, ph0, phd, ps0 - psd * tau[k0], psd]))
+            starts.append(np.array([th0, be0, ph0, phd, ps0 - psd * tau[k0], psd, 0.0, 0.0]))
     return starts
 
 
 def _solve(tau: NDArray[np.float64], u: NDArray[np.float64], p0: NDArray[np.float64]):
     fun = lambda p: (_model(p, tau) - u).ravel()  # noqa: E731
-    jac = lambda p: _model(p, tau, jac=True)[1].reshape(-1, 6)  # noqa: E731
-    lb = np.array([-np.inf, -np.inf, -np.inf, 0.0, -np.inf, -np.inf])
+    jac = lambda p: _model(p, tau, jac=True)[1].reshape(-1, _NP)  # noqa: E731
+    lb = np.full(_NP, -np.inf)
+    lb[3] = 0.0
     p0 = p0.copy()
     p0[3] = max(p0[3], 1e-9)
-    return least_squares(fun, p0, jac=jac, bounds=(lb, np.full(6, np.inf)), method="trf", x_scale="jac",
+    return least_squares(fun, p0, jac=jac, bounds=(lb, np.full(_NP, np.inf)), method="trf", x_scale="jac",
                          xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=200)
 
 
@@ -468,7 +479,7 @@ class _Candidate:
 
     @classmethod
     def of(cls, sol, n: int) -> "_Candidate":
-        sigma2 = max(2.0 * sol.cost / max(2 * n - 6, 1), _SIGMA_FLOOR**2)
+        sigma2 = max(2.0 * sol.cost / max(2 * n - _NP, 1), _SIGMA_FLOOR**2)
         J = sol.jac
         th, be = _wrap_angles(sol.x)
         return cls(sol.x.copy(), float(sol.cost), th, be, sigma2 * np.linalg.pinv(J.T @ J), float(np.sqrt(2.0 * sol.cost / n)))
@@ -492,7 +503,7 @@ class _Candidate:
         body z always, the precession rate |H|/A = (C/A) w_z when both angles make it observable.
         Each term is scaled by the fit's standard error and the prior's tolerance."""
         coning_labelled = self.theta >= self.beta
-        g = np.zeros(6)
+        g = np.zeros(_NP)
         g[5] = -1.0
         if not coning_labelled:
             g[3] = -1.0

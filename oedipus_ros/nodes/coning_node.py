@@ -50,6 +50,9 @@ class ConingNode(GraphMember, Node):
         self.stream = ConeFitStream(windows, prior=prior)
         self.field = np.asarray(self.sim.field)
         self.latest = (math.nan, math.nan)
+        self.origin_ns = timebase.to_ns(sc.flight.separation_start)
+        self.step_ns = timebase.to_ns(sc.graph.step)
+        self.mag_buf: list[tuple[int, np.ndarray]] = []
         self.mag_ns = -1
         self.truth_ns = -1
         self.att: dict[int, np.ndarray] = {}
@@ -67,14 +70,27 @@ class ConingNode(GraphMember, Node):
 
     def _on_mag(self, msg: MagneticField) -> None:
         t_ns = timebase.from_msg(msg.header.stamp)
-        b = self.sensor.calibrate(convert.vec(msg.magnetic_field)[None, :])
-        dev = float(field_deviation(b)[0])
-        for fit in self.stream.push([t_ns / 1e9], b):
-            self.latest = (fit.coning, fit.momentum_offset)
+        self.mag_buf.append((t_ns, convert.vec(msg.magnetic_field)))
+        if (t_ns - self.origin_ns) % self.step_ns == 0:  # lock-step boundary: process the step
+            self._process_mag()
+
+    def _process_mag(self) -> None:
+        t = np.array([p[0] for p in self.mag_buf], dtype=np.int64)
+        b = self.sensor.calibrate(np.array([p[1] for p in self.mag_buf]))
+        self.mag_buf = []
+        dev = field_deviation(b)
+        fits = self.stream.push(t / 1e9, b)
+        for fit in fits:
             self.pub_win.publish(convert.vector3_stamped(
                 timebase.to_ns(fit.t_center), self.frame_body, (fit.coning, fit.momentum_offset, fit.residual_rms)))
-        self.pub_meas.publish(convert.vector3_stamped(t_ns, self.frame_body, (dev, *self.latest)))
-        self.mag_ns = t_ns
+        ends = [timebase.to_ns(f.t_end) for f in fits]
+        j = 0
+        for k, t_ns in enumerate(t.tolist()):
+            while j < len(fits) and ends[j] <= t_ns:  # a window's estimate is known from its end on
+                self.latest = (fits[j].coning, fits[j].momentum_offset)
+                j += 1
+            self.pub_meas.publish(convert.vector3_stamped(t_ns, self.frame_body, (float(dev[k]), *self.latest)))
+        self.mag_ns = int(t[-1])
         self._sync()
 
     def _on_att(self, msg: QuaternionStamped) -> None:
@@ -86,12 +102,17 @@ class ConingNode(GraphMember, Node):
         self._truth()
 
     def _truth(self) -> None:
-        for t_ns in sorted(self.att.keys() & self.mom.keys()):
-            q, H = self.att.pop(t_ns), self.mom.pop(t_ns)
-            R = _rotation(q)
-            v = (float(deviation(q, self.field)), float(coning_half_angle(R.T @ H)), float(momentum_offset(H, self.field)))
-            self.pub_true.publish(convert.vector3_stamped(t_ns, self.frame_inertial, v))
-            self.truth_ns = t_ns
+        both = sorted(self.att.keys() & self.mom.keys())
+        if not both or (both[-1] - self.origin_ns) % self.step_ns:
+            return  # wait for the step boundary, then do the whole step at once
+        q = np.array([self.att.pop(k) for k in both])
+        H = np.array([self.mom.pop(k) for k in both])
+        R = _rotations(q)
+        h_body = np.einsum("tba,tb->ta", R, H)
+        v = np.stack([deviation(q, self.field), coning_half_angle(h_body), momentum_offset(H, self.field)], axis=1)
+        for t_ns, row in zip(both, v):
+            self.pub_true.publish(convert.vector3_stamped(t_ns, self.frame_inertial, row))
+        self.truth_ns = both[-1]
         self._sync()
 
     def _sync(self) -> None:
@@ -100,10 +121,11 @@ class ConingNode(GraphMember, Node):
             self.sync.done(done)
 
 
-def _rotation(q: np.ndarray) -> np.ndarray:
-    from ..dynamics.equations import rotation_matrix
+def _rotations(q: np.ndarray) -> np.ndarray:
+    """Body -> inertial rotation matrices of quaternions [x, y, z, w] (N, 4) -> (N, 3, 3)."""
+    from scipy.spatial.transform import Rotation
 
-    return rotation_matrix(q)
+    return Rotation.from_quat(q).as_matrix()
 
 
 def main(args: list[str] | None = None) -> int:

@@ -3,8 +3,10 @@
 Subscribes <ns>/attitude (geometry_msgs/QuaternionStamped, body -> inertial) and
 publishes <ns>/magnetometer (sensor_msgs/MagneticField, tesla, frame
 ``<ns>/magnetometer``, covariance per REP 145) at graph.magnetometer_rate_hz on
-the flight-time grid. Samples between attitude samples are slerped; with equal
-rates they coincide. Sample k (flight time separation_start + k / rate) always
+the flight-time grid. Attitude samples are buffered and processed at each
+lock-step boundary (the payload's last sample of a step), so the batching is
+set by stamps, not by arrival. Samples between attitude samples are slerped;
+with equal rates they coincide. Sample k (flight time separation_start + k / rate) always
 gets the noise of (seed, k), so any process layout gives the same values.
 """
 
@@ -33,8 +35,10 @@ class MagnetometerNode(GraphMember, Node):
         self.covariance = list(self.sensor.covariance_row_major())
         self.origin_ns = timebase.to_ns(self.scenario.flight.separation_start)
         self.period_ns = timebase.to_ns(1.0 / self.scenario.graph.magnetometer_rate_hz)
+        self.step_ns = timebase.to_ns(self.scenario.graph.step)
         self.next_k = 0
         self.last: tuple[int, np.ndarray] | None = None
+        self.buffer: list[tuple[int, np.ndarray]] = []
         self.frame = topics.frames(self.ns)["magnetometer"]
         t = topics.ns_topics(self.ns)
         self.pub = self.create_publisher(MagneticField, t["magnetometer"], qos.DATA)
@@ -43,29 +47,36 @@ class MagnetometerNode(GraphMember, Node):
 
     def _on_attitude(self, msg: QuaternionStamped) -> None:
         t_ns = timebase.from_msg(msg.header.stamp)
-        q = convert.quat(msg.quaternion)
-        ks, qs = [], []
-        while self.origin_ns + self.next_k * self.period_ns <= t_ns:
-            s_ns = self.origin_ns + self.next_k * self.period_ns
-            if s_ns == t_ns:
-                qs.append(q)
-            elif self.last is not None and self.last[0] < s_ns:
-                slerp = Slerp([self.last[0] / 1e9, t_ns / 1e9], Rotation.from_quat([self.last[1], q]))
-                qs.append(slerp([s_ns / 1e9]).as_quat()[0])
-            else:  # before the first attitude sample: nothing to measure
-                self.next_k += 1
-                continue
-            ks.append(self.next_k)
+        self.buffer.append((t_ns, convert.quat(msg.quaternion)))
+        if (t_ns - self.origin_ns) % self.step_ns == 0:  # step boundary: process the step at once
+            self._process()
+
+    def _process(self) -> None:
+        """Measure every sample time covered by the buffered attitude samples."""
+        pts = ([self.last] if self.last is not None else []) + self.buffer
+        t = np.array([p[0] for p in pts], dtype=np.int64)
+        q = np.array([p[1] for p in pts])
+        ks = []
+        while self.origin_ns + self.next_k * self.period_ns <= t[-1]:
+            if self.origin_ns + self.next_k * self.period_ns >= t[0]:
+                ks.append(self.next_k)
             self.next_k += 1
         if ks:
-            b = self.sensor.measure(np.array(qs), index=np.array(ks))
-            for k, v in zip(ks, b):
-                m = MagneticField(header=convert.header(self.origin_ns + k * self.period_ns, self.frame),
-                                  magnetic_field=Vector3(x=float(v[0]), y=float(v[1]), z=float(v[2])),
-                                  magnetic_field_covariance=self.covariance)
-                self.pub.publish(m)
-        self.last = (t_ns, q)
-        self.sync.done(t_ns)
+            s_ns = self.origin_ns + np.array(ks, dtype=np.int64) * self.period_ns
+            if len(t) >= 2:
+                # times relative to the first point keep the slerp well conditioned
+                rel = (t - t[0]) / 1e9
+                qs = Slerp(rel, Rotation.from_quat(q))((s_ns - t[0]) / 1e9).as_quat()
+            else:
+                qs = q
+            b = self.sensor.measure(qs, index=np.array(ks))
+            for sn, v in zip(s_ns.tolist(), b):
+                self.pub.publish(MagneticField(header=convert.header(sn, self.frame),
+                                               magnetic_field=Vector3(x=float(v[0]), y=float(v[1]), z=float(v[2])),
+                                               magnetic_field_covariance=self.covariance))
+        self.last = self.buffer[-1]
+        self.buffer = []
+        self.sync.done(int(t[-1]))
 
 
 def main(args: list[str] | None = None) -> int:

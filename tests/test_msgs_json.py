@@ -1,0 +1,119 @@
+"""Every topic the nodes publish is documented in msgs_json/ and its messages validate."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import jsonschema
+import pytest
+import rclpy
+from rclpy.context import Context
+from rclpy.serialization import deserialize_message
+
+from graph_probe import TYPES, probe_factory
+from oedipus_ros.mission import node_classes, run_mission, scenario_parameters
+from oedipus_ros.ros import topics
+from oedipus_ros.scenario import load_scenario
+
+SCHEMAS = Path(__file__).resolve().parents[1] / "msgs_json" / "topics"
+NS = "aft"
+IGNORED = {"/rosout", "/parameter_events"}
+
+
+def _schemas() -> dict[str, dict]:
+    return {p.stem: json.loads(p.read_text()) for p in sorted(SCHEMAS.glob("*.json"))}
+
+
+def _topic(schema: dict, node: str = "") -> str:
+    return schema["x-ros-topic"].replace("{ns}", NS).replace("{node}", node)
+
+
+def _type_name(cls: type) -> str:
+    return f"{cls.__module__.split('.')[0]}/msg/{cls.__name__}"
+
+
+def _to_dict(msg) -> object:
+    if hasattr(msg, "get_fields_and_field_types"):
+        return {k: _to_dict(getattr(msg, k)) for k in msg.get_fields_and_field_types()}
+    if isinstance(msg, (list, tuple)) or type(msg).__name__ in ("array", "ndarray"):
+        return [_to_dict(x) for x in msg]
+    if hasattr(msg, "item"):  # numpy scalar
+        return msg.item()
+    return msg
+
+
+def _substitute(schema: object) -> object:
+    if isinstance(schema, dict):
+        return {k: _substitute(v) for k, v in schema.items()}
+    if isinstance(schema, list):
+        return [_substitute(v) for v in schema]
+    if isinstance(schema, str):
+        return schema.replace("{ns}", NS)
+    return schema
+
+
+def test_schemas_are_valid_json_schema():
+    for name, s in _schemas().items():
+        jsonschema.Draft202012Validator.check_schema(s)
+        for key in ("x-ros-topic", "x-ros-type", "x-publisher", "x-qos", "description"):
+            assert key in s, (name, key)
+
+
+def test_every_published_topic_is_documented_with_its_type():
+    sc = load_scenario("aft_tether")
+    ctx = Context()
+    rclpy.init(context=ctx)
+    nodes = []
+    try:
+        for cls in node_classes().values():
+            nodes.append(cls(context=ctx, namespace="/" + NS, parameter_overrides=scenario_parameters(sc)))
+        schemas = _schemas()
+        documented = set()
+        for node in nodes:
+            for pub in node.publishers:
+                if pub.topic_name in IGNORED:
+                    continue
+                match = [s for s in schemas.values() if _topic(s, node.get_name()) == pub.topic_name]
+                assert match, f"{pub.topic_name} ({node.get_name()}) has no schema in msgs_json/topics"
+                assert match[0]["x-ros-type"] == _type_name(pub.msg_type), pub.topic_name
+                documented.add(match[0]["$id"])
+        stale = {s["$id"] for s in schemas.values()} - documented
+        assert not stale, f"schemas for topics nobody publishes: {stale}"
+    finally:
+        for n in nodes:
+            n.destroy_node()
+        rclpy.shutdown(context=ctx)
+
+
+@pytest.fixture(scope="module")
+def recorded():
+    store: list = []
+    sc = load_scenario("aft_tether", overrides={"flight.end": "136", "coning.window_s": "5"})
+    assert run_mission(sc, extra_nodes=probe_factory(store)).ok
+    return store[0].raw
+
+
+def test_published_messages_validate(recorded):
+    schemas = _schemas()
+    by_topic = {_topic(s): s for s in schemas.values()}
+    for key, raws in recorded.items():
+        topic = topics.ns_topics(NS)[key]
+        validator = jsonschema.Draft202012Validator(_substitute(by_topic[topic]))
+        for raw in raws[:: max(1, len(raws) // 25)]:
+            validator.validate(_to_dict(deserialize_message(raw, TYPES[key])))
+
+
+def test_schema_fields_carry_units():
+    def walk(node, path):
+        if isinstance(node, dict):
+            if node.get("type") == "number":
+                assert "x-unit" in node, path
+            for k, v in node.items():
+                walk(v, f"{path}/{k}")
+        elif isinstance(node, list):
+            for i, v in enumerate(node):
+                walk(v, f"{path}/{i}")
+
+    for name, s in _schemas().items():
+        walk(s, name)
