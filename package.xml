@@ -2,10 +2,11 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <!--
   ament_python manifest: `colcon build` installs the executables to lib/oedipus_ros/ so that
-  `ros2 run oedipus_ros payload_node --ros-args --params-file config/aft_tether.yaml` works.
+  `ros2 run oedipus_ros payload_node` (with a parameter file from config/) works.
   Keep <version> equal to [project].version in pyproject.toml (tests/test_packaging.py checks it).
-  Python packages that are pinned in pyproject.toml and have no rosdep key for ROS 2 Jazzy's
-  platforms (numba 0.68.1, mcap 1.6.0) are installed with pip: `pip install .` from this directory.
+  numba 0.68.1 and mcap 1.6.0 (pinned in pyproject.toml) have no rosdep key for Ubuntu noble, the
+  platform of ROS 2 Jazzy, so they are not listed here: `pip install .` from this directory
+  installs them (and every other pin) into the environment that runs the nodes.
 -->
 <package format="3">
   <name>oedipus_ros</name>
@@ -27,7 +28,6 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-numba</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -1,23 +1,27 @@
 """Build stub: all metadata is in pyproject.toml; colcon's ament_python build needs this file.
 
-The one thing here is the ament layout of the executables (``ros2 run oedipus_ros <exe>``
-runs ``<prefix>/lib/oedipus_ros/<exe>``):
+What it adds is the ament layout of the executables (``ros2 run oedipus_ros <exe>`` runs
+``<prefix>/lib/oedipus_ros/<exe>``):
 
 * colcon (``setup.py install``/``develop``) writes the console scripts themselves into
-  ``lib/oedipus_ros/`` because setup.cfg sets ``install_scripts``/``script_dir`` to
+  ``lib/oedipus_ros/``, because setup.cfg sets ``install_scripts``/``script_dir`` to
   ``$base/lib/oedipus_ros``.
-* A wheel (``pip install .``, and ``pip install -e .`` with :class:`_Distribution`) cannot do that: pip writes console scripts
-  to ``<prefix>/bin`` only. So :class:`install_data` below adds, for every console script, a
-  small ``/bin/sh`` launcher ``lib/oedipus_ros/<exe>`` (mode 0755; the wheel records the mode
-  and pip restores the executable bit) that ``exec``s ``<prefix>/bin/<exe>``, the script pip
-  generated with the right interpreter. It is skipped when the console scripts already go to
-  that directory, so colcon's real scripts are never overwritten.
+* A wheel (``pip install .``; ``pip install -e .`` too, see :class:`_Distribution`) cannot:
+  pip writes console scripts to ``<prefix>/bin`` only. So :class:`install_data` adds, for every
+  console script, a small ``/bin/sh`` launcher ``lib/oedipus_ros/<exe>`` (mode 0755: the wheel
+  records the mode and pip restores the executable bit) that ``exec``s ``<prefix>/bin/<exe>``,
+  the script pip generated with this environment's interpreter. It is skipped when the console
+  scripts already go to that directory, so colcon's real scripts are never overwritten.
+
+Plus workarounds for setuptools/colcon gaps (:class:`_Distribution`,
+:func:`_link_project_files_for_colcon_symlink_install`). tests/test_packaging.py covers all of it.
 """
 
 from __future__ import annotations
 
 import os
 import re
+from pathlib import Path
 
 import setuptools  # noqa: F401  (imported first: provides the distutils below)
 from distutils.command.install_data import install_data as _install_data  # noqa: E402
@@ -102,4 +106,18 @@ class _Distribution(Distribution):
                 obj.python_requires = str(value)
 
 
+def _link_project_files_for_colcon_symlink_install() -> None:
+    """``colcon build --symlink-install`` runs ``setup.py develop`` from a symlink to this file in
+    its build directory, where it links the packages, setup.cfg and the data files but not
+    pyproject.toml (all the metadata) nor the README it names: link those in as well."""
+    here = Path(__file__).resolve().parent
+    cwd = Path.cwd()
+    if cwd.resolve() == here or not Path(__file__).is_symlink():
+        return
+    for name in ("pyproject.toml", "README.md"):
+        if not (cwd / name).exists() and (here / name).exists():
+            (cwd / name).symlink_to(here / name)
+
+
+_link_project_files_for_colcon_symlink_install()
 setup(cmdclass={"install_data": install_data}, distclass=_Distribution)

@@ -17,7 +17,8 @@ Tolerances (measured values in docs/ESTIMATORS.md):
   sigma_a = sqrt(1e-14 + 1e-14/12) / 5.3e-5 = 1.96e-3 rad; the fit's standard error is
   sigma_a / sqrt(N) (N samples per window; derived from the fit's Jacobian, checked here
   within 25 %); errors must be < 5 standard errors + the 0.01 deg model allowance. A zero
-  angle comes out positive (it is a magnitude; measured mean 2.3 sigma), bound 6 sigma.
+  angle comes out positive (it is a magnitude; measured mean 2 sigma), bound 6 sigma;
+- tethered phase: 0.3 deg (see the test: a forced wobble the cone model does not have).
 """
 
 from __future__ import annotations
@@ -111,6 +112,20 @@ def test_deviation_envelope_cannot_tell_theta_from_beta_but_the_fit_can():
     np.testing.assert_allclose(np.degrees(fits[3, 10].coning), 3.0, atol=1e-7)
 
 
+def test_cone_fit_follows_linear_drift_of_both_angles():
+    """Kinematic reference: Euler angles about a field-tilted axis with theta and beta
+    ramping linearly (as coning growth and tether precession make them)."""
+    t = np.arange(0.0, 20.0 + 1e-9, 0.05)
+    tc = 10.0
+    th = np.radians(8.0) + np.radians(0.05) * (t - tc)
+    be = np.radians(5.0) - np.radians(0.1) * (t - tc)
+    rot = Rotation.from_euler("y", be[:, None]) * Rotation.from_euler(
+        "ZXZ", np.stack([0.3 + 0.72 * t, th, 1.1 + 3.75 * t], axis=1))
+    f = fit_cone(t, rot.inv().apply([0.0, 0.0, 1.0]), t_start=0.0, t_end=20.0)
+    assert abs(f.coning - np.radians(8.0)) < 1e-9 and abs(f.momentum_offset - np.radians(5.0)) < 1e-9
+    assert abs(f.coning_rate - np.radians(0.05)) < 1e-10 and abs(f.momentum_offset_rate + np.radians(0.1)) < 1e-10
+
+
 @pytest.mark.parametrize("theta, beta", [(10, 0), (0, 10)])
 def test_degenerate_cases_are_flagged_and_the_prior_labels_them(theta, beta):
     """Coning about a field-aligned H and a tilted pure spin give the same body-frame field;
@@ -176,6 +191,35 @@ def test_simulated_aft_payload_noisy_quantised_sensor(aft_runs, attitude):
     # Per-sample deviation error is the along-meridian angle noise.
     err = field_deviation(b) - tr.deviation
     assert abs(err.std() / sigma_a - 1) < 0.1
+
+
+def test_tethered_aft_payload_during_and_after_separation():
+    """1 N tether for 60 s (theta_t = 7 deg, as aft_tether_damped), then free; 160 % loss.
+
+    During tension the inertially fixed torque forces a wobble of theta and beta at the
+    spin frequency (d theta/dt swings by +/- 0.2 deg/s) that the cone model does not have:
+    measured window errors up to 0.09 deg (coning) and 0.25 deg (offset); bound 0.3 deg.
+    Once free, the model holds again: measured < 0.001 deg; bound MODEL_ALLOWANCE."""
+    from oedipus_ros.dynamics import build_model, initial_state, oedipus_aft, simulate
+    from oedipus_ros.tether import TetherProfile
+
+    model = build_model(oedipus_aft(loss_per_cycle=1.6, n_modes=1))
+    I0 = model.coefficients.I0
+    prior = SpinPrior(spin_rate=SPIN, inertia_ratio=I0[2, 2] / (0.5 * (I0[0, 0] + I0[1, 1])))
+    tether = TetherProfile(tension=1.0, theta=np.radians(7.0), phi0=np.radians(126.0), phi_rate=np.radians(0.65),
+                           separation_duration=60.0)
+    s0 = initial_state(model, spin_rate=SPIN, coning_half_angle=np.radians(3.5))
+    tr = simulate(model, s0, t_end=120.0, sample_dt=0.05, tether=tether)
+    cfg = WindowConfig(window=20.0)
+    mag = Magnetometer()
+    fit = windowed_cone_fit(tr.t, mag.calibrate(mag.measure(tr.quat)), cfg, prior=prior)
+    truth = windowed_truth(tr.t, tr.coning, tr.momentum_offset, cfg)
+    err = np.abs(np.stack([fit.coning - truth.coning, fit.momentum_offset - truth.momentum_offset]))
+    tension = fit.t_end <= 60.0
+    assert tension.sum() == 3 and (~tension).sum() == 3
+    assert err[:, tension].max() < np.radians(0.3)
+    assert err[:, ~tension].max() < MODEL_ALLOWANCE
+    assert not fit.ambiguous.any()
 
 
 def test_stream_gives_the_batch_result_bit_for_bit_for_any_chunking(aft_runs):

@@ -90,8 +90,9 @@ def _check_ament_prefix(prefix: Path) -> None:
     assert manifest.read_bytes() == (REPO / "package.xml").read_bytes()
     for yaml in (REPO / "config").glob("*.yaml"):
         assert (prefix / "share" / PKG / "config" / yaml.name).is_file(), yaml.name
-    for schema in (REPO / "msgs_json").glob("*.json"):
-        assert (prefix / "share" / PKG / "msgs_json" / schema.name).is_file(), schema.name
+    for schema in (REPO / "msgs_json").rglob("*.json"):  # a new subfolder needs a data-files entry
+        rel = schema.relative_to(REPO)
+        assert (prefix / "share" / PKG / rel).is_file(), f"{rel} not installed (pyproject.toml data-files)"
     for name in SCRIPTS:
         exe = prefix / "lib" / PKG / name
         assert exe.is_file(), f"{exe} missing"
@@ -123,7 +124,8 @@ def _run_node_until_it_publishes(exe: Path, params: Path, env: dict[str, str], t
     got: list[str] = []
     subs: dict[str, object] = {}
     with out.open("w") as fo, err.open("w") as fe:
-        proc = subprocess.Popen([str(exe), "--ros-args", "--params-file", str(params)], env=env, stdout=fo, stderr=fe)
+        proc = subprocess.Popen([str(exe), "--ros-args", "--params-file", str(params)],
+                                env=env, cwd=tmp, stdout=fo, stderr=fe)
     try:
         deadline = time.monotonic() + STARTUP_TIMEOUT
         while not got and proc.poll() is None and time.monotonic() < deadline:
@@ -278,11 +280,12 @@ def test_pip_install_gives_ament_prefix(pip_venv, monkeypatch):
         assert os.access(pip_venv / "bin" / name, os.X_OK)
 
 
-def test_pip_launcher_runs_the_installed_console_script(pip_venv):
+def test_pip_launcher_runs_the_installed_console_script(pip_venv, tmp_path):
     env = _node_env(str(pip_venv))
-    where = _run([str(pip_venv / "bin/python"), "-c", "import oedipus_ros; print(oedipus_ros.__file__)"], env=env)
+    code = "import oedipus_ros; print(oedipus_ros.__file__)"
+    where = _run([str(pip_venv / "bin/python"), "-c", code], env=env, cwd=tmp_path)  # not the repo as cwd
     assert Path(where.stdout.strip()).is_relative_to(pip_venv), where.stdout
-    res = _run([str(pip_venv / "lib" / PKG / "oedipus-sim"), "list"], env=env, timeout=120)
+    res = _run([str(pip_venv / "lib" / PKG / "oedipus-sim"), "list"], env=env, cwd=tmp_path, timeout=120)
     assert "aft_tether" in res.stdout.split()
 
 
@@ -297,19 +300,22 @@ def test_pip_payload_node_starts_publishes_and_stops_on_sigint(pip_venv, tmp_pat
 # ---------------------------------------------------------------------------------- colcon
 
 
-@pytest.fixture(scope="module")
-def colcon_install(tmp_path_factory) -> Path:
+def _colcon_build(ws: Path, *options: str) -> Path:
     pytest.importorskip("colcon_core", reason="colcon is in the test extra: pip install -e '.[test]'")
     pytest.importorskip("colcon_ros")
-    ws = tmp_path_factory.mktemp("colcon_ws")
     src = _copy_repo(ws / "src" / PKG)
     env = dict(os.environ, COLCON_HOME=str(ws / "colcon_home"))  # no user defaults.yaml
     for var in ("AMENT_PREFIX_PATH", "COLCON_PREFIX_PATH", "PYTHONPATH"):
         env.pop(var, None)
     _run([sys.executable, "-c", "import sys; from colcon_core.command import main; sys.exit(main())",
           "--log-base", str(ws / "log"), "build", "--base-paths", str(src.parent),
-          "--build-base", str(ws / "build"), "--install-base", str(ws / "install")], env=env, cwd=ws)
+          "--build-base", str(ws / "build"), "--install-base", str(ws / "install"), *options], env=env, cwd=ws)
     return ws / "install" / PKG
+
+
+@pytest.fixture(scope="module")
+def colcon_install(tmp_path_factory) -> Path:
+    return _colcon_build(tmp_path_factory.mktemp("colcon_ws"))
 
 
 def _colcon_env(install: Path) -> tuple[str, str]:
@@ -327,12 +333,13 @@ def test_colcon_build_gives_ament_prefix(colcon_install, monkeypatch):
         assert first.startswith("#!") and "python" in first, first
 
 
-def test_colcon_executable_runs_the_installed_copy(colcon_install):
+def test_colcon_executable_runs_the_installed_copy(colcon_install, tmp_path):
     ament, pythonpath = _colcon_env(colcon_install)
     env = _node_env(ament, pythonpath)
-    where = _run([sys.executable, "-c", "import oedipus_ros; print(oedipus_ros.__file__)"], env=env)
+    code = "import oedipus_ros; print(oedipus_ros.__file__)"
+    where = _run([sys.executable, "-c", code], env=env, cwd=tmp_path)  # not the repo as cwd
     assert Path(where.stdout.strip()).is_relative_to(colcon_install), where.stdout
-    res = _run([str(colcon_install / "lib" / PKG / "oedipus-sim"), "list"], env=env, timeout=120)
+    res = _run([str(colcon_install / "lib" / PKG / "oedipus-sim"), "list"], env=env, cwd=tmp_path, timeout=120)
     assert "aft_tether" in res.stdout.split()
 
 
@@ -343,3 +350,17 @@ def test_colcon_payload_node_starts_publishes_and_stops_on_sigint(colcon_install
     exe = colcon_install / "lib" / PKG / "payload_node"
     params = colcon_install / "share" / PKG / "config" / PARAMS_FILE
     _run_node_until_it_publishes(exe, params, _node_env(ament, pythonpath), tmp_path)
+
+
+def test_colcon_symlink_install(tmp_path, monkeypatch):
+    """`colcon build --symlink-install` (setup.py develop from colcon's build directory) works too."""
+    install = _colcon_build(tmp_path, "--symlink-install")
+    prefix = _package_prefix(monkeypatch, os.pathsep.join([str(install), sys.prefix]))
+    assert prefix == install
+    _check_ament_prefix(prefix)
+    # What `source install/setup.sh` puts on PYTHONPATH for a symlink install: the build directory.
+    env = _node_env(os.pathsep.join([str(install), sys.prefix]), str(tmp_path / "build" / PKG))
+    where = _run([sys.executable, "-c", "import oedipus_ros; print(oedipus_ros.__file__)"], env=env, cwd=tmp_path)
+    assert Path(where.stdout.strip()).resolve().is_relative_to(tmp_path / "src"), where.stdout
+    res = _run([str(install / "lib" / PKG / "oedipus-sim"), "list"], env=env, cwd=tmp_path, timeout=120)
+    assert "aft_tether" in res.stdout.split()

@@ -20,15 +20,18 @@ Angles in radians, rates in rad/s, times in s. See ``docs/ESTIMATORS.md``.
 - :class:`ConeFitStream`: the windowed fit fed sample by sample (a ROS node);
   it yields exactly the windows and values of the batch function.
 
-The fitted model (Euler 3-1-3 angles about H: precession phi, constant
+The fitted model (Euler 3-1-3 angles about H: precession phi,
 nutation theta, spin psi, with H at angle beta from the field):
 
-    b(t) = Rz(-psi(t)) Rx(-theta) Rz(-phi(t)) (sin beta, 0, cos beta),
-    phi = phi0 + phidot (t - tc),  psi = psi0 + psidot (t - tc),
+    b(t) = Rz(-psi(t)) Rx(-theta(t)) Rz(-phi(t)) (sin beta(t), 0, cos beta(t)),
+    phi = phi0 + phidot tau,  psi = psi0 + psidot tau,
+    theta = theta0 + thetadot tau,  beta = beta0 + betadot tau,  tau = t - tc,
 
-the exact body-frame field of a torque-free axisymmetric body (phidot = |H|/A,
-psidot = (A - C)/A w_z). Assumes H . z > 0 (spin about +z), hence phidot >= 0,
-which is what separates theta from beta.
+which with thetadot = betadot = 0 is the exact body-frame field of a
+torque-free axisymmetric body (phidot = |H|/A, psidot = (A - C)/A w_z); the
+drift terms follow slow coning growth and tether precession of H. Assumes
+H . z > 0 (spin about +z), hence phidot >= 0, which is what separates theta
+from beta. Reported theta, beta are the window-centre values.
 """
 
 from __future__ import annotations
@@ -91,7 +94,7 @@ class WindowConfig:
         (aft payload: ~8.6 s, so the default 20 s).
     step: s, in (0, window]; ``None`` = window (adjacent, non-overlapping).
     origin: s, finite.
-    min_samples: >= 12 (the fit has 6 parameters, 2 equations per sample).
+    min_samples: >= 12 (the fit has 8 parameters, 2 equations per sample).
     """
 
     window: float = 20.0
@@ -190,6 +193,8 @@ class ConeFit:
     precession_rate: phidot = |H|/A, rad/s (NaN when beta ~ 0 or theta ~ 0:
     not observable). body_rate: psidot, rad/s, the rate H circles body z (NaN
     when theta ~ 0). residual_rms: RMS angular misfit per sample, rad.
+    coning_rate, momentum_offset_rate: the fitted linear drift of theta and
+    beta across the window, rad/s (coning growth, tether precession).
     ambiguous: the swapped labelling (theta <-> beta) fits as well, so the
     labels came from the :class:`SpinPrior` (or, without one, from the residual
     alone and are unreliable). n_samples: samples in the window.
@@ -207,6 +212,8 @@ class ConeFit:
     residual_rms: float
     ambiguous: bool
     n_samples: int
+    coning_rate: float = 0.0
+    momentum_offset_rate: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -225,6 +232,8 @@ class ConeFitSeries:
     residual_rms: NDArray[np.float64]
     ambiguous: NDArray[np.bool_]
     n_samples: NDArray[np.int64]
+    coning_rate: NDArray[np.float64]
+    momentum_offset_rate: NDArray[np.float64]
     fits: tuple[ConeFit, ...] = field(repr=False, default=())
 
     @classmethod
@@ -233,7 +242,8 @@ class ConeFitSeries:
         return cls(
             col("t_center"), col("t_start"), col("t_end"), col("coning"), col("momentum_offset"), col("coning_std"),
             col("momentum_offset_std"), col("precession_rate"), col("body_rate"), col("residual_rms"),
-            col("ambiguous", bool), col("n_samples", np.int64), tuple(fits),
+            col("ambiguous", bool), col("n_samples", np.int64), col("coning_rate"), col("momentum_offset_rate"),
+            tuple(fits),
         )
 
 
@@ -450,15 +460,40 @@ def _starts(tau: NDArray[np.float64], u: NDArray[np.float64]) -> list[NDArray[np
     return starts
 
 
-def _solve(tau: NDArray[np.float64], u: NDArray[np.float64], p0: NDArray[np.float64]):
-    fun = lambda p: (_model(p, tau) - u).ravel()  # noqa: E731
-    jac = lambda p: _model(p, tau, jac=True)[1].reshape(-1, _NP)  # noqa: E731
-    lb = np.full(_NP, -np.inf)
-    lb[3] = 0.0
-    p0 = p0.copy()
-    p0[3] = max(p0[3], 1e-9)
-    return least_squares(fun, p0, jac=jac, bounds=(lb, np.full(_NP, np.inf)), method="trf", x_scale="jac",
-                         xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=200)
+@dataclass(frozen=True)
+class _Solution:
+    x: NDArray[np.float64]
+    cost: float
+    jac: NDArray[np.float64]
+
+
+def _solve(tau: NDArray[np.float64], u: NDArray[np.float64], p0: NDArray[np.float64]) -> _Solution:
+    """Levenberg-Marquardt (MINPACK) from ``p0``; phidot = rho^2 keeps it >= 0.
+
+    MINPACK's own QR is used rather than an SVD-based trust region: it needs
+    no threaded BLAS, which on a loaded machine made the SVDs 50x slower.
+    """
+
+    def to_p(y: NDArray[np.float64]) -> NDArray[np.float64]:
+        p = y.copy()
+        p[3] = y[3] ** 2
+        return p
+
+    def fun(y: NDArray[np.float64]) -> NDArray[np.float64]:
+        return (_model(to_p(y), tau) - u).ravel()
+
+    def jac(y: NDArray[np.float64]) -> NDArray[np.float64]:
+        J = _model(to_p(y), tau, jac=True)[1].reshape(-1, _NP)
+        J[:, 3] *= 2.0 * y[3]
+        return J
+
+    y0 = p0.copy()
+    y0[3] = np.sqrt(max(p0[3], 1e-12))
+    r = least_squares(fun, y0, jac=jac, method="lm", x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=400)
+    p = to_p(r.x)
+    m, J = _model(p, tau, jac=True)
+    res = (m - u).ravel()
+    return _Solution(p, float(0.5 * np.einsum("i,i->", res, res)), J.reshape(-1, _NP))
 
 
 def _wrap_angles(p: NDArray[np.float64]) -> tuple[float, float]:
@@ -481,8 +516,9 @@ class _Candidate:
     def of(cls, sol, n: int) -> "_Candidate":
         sigma2 = max(2.0 * sol.cost / max(2 * n - _NP, 1), _SIGMA_FLOOR**2)
         J = sol.jac
+        JtJ = np.einsum("ki,kj->ij", J, J)  # no threaded BLAS (see _solve)
         th, be = _wrap_angles(sol.x)
-        return cls(sol.x.copy(), float(sol.cost), th, be, sigma2 * np.linalg.pinv(J.T @ J), float(np.sqrt(2.0 * sol.cost / n)))
+        return cls(sol.x.copy(), float(sol.cost), th, be, sigma2 * np.linalg.pinv(JtJ), float(np.sqrt(2.0 * sol.cost / n)))
 
     @property
     def std(self) -> NDArray[np.float64]:
@@ -564,6 +600,8 @@ def fit_cone(
         coning_std=float(std[0]), momentum_offset_std=float(std[1]),
         precession_rate=phidot, body_rate=psidot,
         residual_rms=chosen.rms, ambiguous=bool(ambiguous), n_samples=n,
+        coning_rate=float(chosen.x[6] * np.sign(np.sin(chosen.x[0]))),
+        momentum_offset_rate=float(chosen.x[7] * np.sign(np.sin(chosen.x[1]))),
     )
 
 

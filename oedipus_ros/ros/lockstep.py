@@ -81,8 +81,12 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
 
         executor = EventsExecutor()
         executor.add_node(node)
-        executor.spin_until_future_complete(node.finished)  # type: ignore[attr-defined]
-        return 0
+        # Spin in slices: rclpy 7.1's EventsExecutor does not wake on SIGINT inside one
+        # long spin_until_future_complete, so check the context between slices.
+        while rclpy.ok() and not node.finished.done():  # type: ignore[attr-defined]
+            executor.spin_until_future_complete(node.finished, timeout_sec=0.25)  # type: ignore[attr-defined]
+        ok = not node.finished.done() or node.finished.result() is not False  # type: ignore[attr-defined]
+        return 0 if ok else 3
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0
     finally:

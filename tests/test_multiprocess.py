@@ -1,0 +1,84 @@
+"""Separate processes on localhost give the same records as one in-process executor.
+
+tether, payload, magnetometer, coning and flight-sequence nodes each run as
+their own process (``python -m oedipus_ros.nodes.<node> --ros-args
+--params-file config/aft_tether.yaml``), exactly as ``ros2 run`` would start
+them; a probe in the test process records the coning topics. The same 30 s
+flight segment in one executor must give byte-identical payloads.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import rclpy
+from rclpy.context import Context
+from rclpy.experimental.events_executor import EventsExecutor
+from std_msgs.msg import String
+
+from graph_probe import Probe, probe_factory
+from oedipus_ros.mission import run_mission
+from oedipus_ros.ros import qos, topics
+from oedipus_ros.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+NODES = ["tether_node", "payload_node", "magnetometer_node", "coning_node", "flight_sequence_node"]
+OVERRIDES = {"flight.end": "151.0", "coning.window_s": "10.0"}
+COMPARED = ["coning_measured", "coning_true", "coning_window", "magnetometer", "attitude", "tether_force"]
+
+
+def _spawn(node: str) -> subprocess.Popen:
+    cmd = [sys.executable, "-m", f"oedipus_ros.nodes.{node}", "--ros-args", "--params-file",
+           str(ROOT / "config" / "aft_tether.yaml"), "-r", "__ns:=/aft"]
+    for k, v in OVERRIDES.items():
+        cmd += ["-p", f"{k}:={v}"]
+    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "PYTHONPATH": str(ROOT)}
+    return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _multiprocess_record() -> dict[str, list[bytes]]:
+    ctx = Context()
+    rclpy.init(context=ctx)
+    probe = Probe("/aft", context=ctx)
+    ended = []
+    probe.create_subscription(String, topics.PHASE, lambda m: ended.append(m.data == "end"), qos.PHASE)
+    ex = EventsExecutor(context=ctx)
+    ex.add_node(probe)
+    procs = [_spawn(n) for n in NODES]
+    try:
+        deadline = time.monotonic() + 120
+        while not any(ended) and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.1)
+            dead = [p for p in procs if p.poll() not in (None, 0)]
+            assert not dead, dead[0].communicate()[1][-2000:]
+        assert any(ended), "the multi-process run did not finish in 120 s"
+        end = time.monotonic() + 1.0
+        while time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.02)
+        for p in procs:
+            out, err = p.communicate(timeout=30)
+            assert p.returncode == 0, err[-2000:]
+            assert "Traceback" not in err, err[-2000:]
+        return dict(probe.raw)
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.kill()
+        ex.shutdown()
+        probe.destroy_node()
+        rclpy.shutdown(context=ctx)
+
+
+def test_separate_processes_match_in_process_run():
+    multi = _multiprocess_record()
+    store: list = []
+    sc = load_scenario("aft_tether", overrides=OVERRIDES)
+    assert run_mission(sc, extra_nodes=probe_factory(store)).ok
+    single = store[0].raw
+    assert len(single["coning_true"]) == 30 * 20 + 1
+    for topic in COMPARED:
+        assert multi[topic] == single[topic], topic
