@@ -159,15 +159,47 @@ def main(argv: list[str] | None = None) -> int:
     def show(T: float, rtf: float) -> None:
         print(f"\rT+{T:7.1f} s  ({rtf:6.0f}x real time)", end="", file=sys.stderr, flush=True)
 
+    collectors: list = []
+
+    def collect(ctx: Any, params: list[Any], ns: str) -> list["Node"]:
+        from .ros.collector import ConingCollector
+
+        collectors.append(ConingCollector(ns, context=ctx))
+        return collectors
+
     try:
-        res = run_mission(scenario, executor=args.executor, progress=show)
+        res = run_mission(scenario, executor=args.executor, progress=show, extra_nodes=collect)
     except NodeConfigError as exc:
         print(f"\noedipus-mission: error: {exc}", file=sys.stderr)
         return EXIT_INPUT
     print(file=sys.stderr)
     print(f"{res.scenario}: {res.simulated_s:.0f} s of flight in {res.wall_time_s:.2f} s wall "
           f"({res.real_time_factor:.0f}x real time), {res.steps} clock steps, {'ok' if res.ok else 'FAILED'}")
+    _print_summary(collectors[0])
     return 0 if res.ok else 3
+
+
+def _print_summary(col: Any) -> None:
+    """Coning at T+450 / T+800 and maxima, true and magnetometer-only (degrees)."""
+    import numpy as np
+
+    from .analysis.metrics import coning_metrics
+
+    t, v = col.arrays("true")
+    tm, vm = col.arrays("measured")
+    if t.size == 0:
+        return
+    true = coning_metrics(t, v[:, 0], v[:, 1], v[:, 2]).to_dict()
+    meas = coning_metrics(tm, vm[:, 0], np.nan_to_num(vm[:, 1]), np.nan_to_num(vm[:, 2])).to_dict()
+    keys = ("deviation_deg", "coning_deg", "momentum_offset_deg")
+    print(f"{'(deg)':10s}{'true (attitude, H)':>30s} |{'magnetometer only':>30s}")
+    print(f"{'':10s}" + "".join(f"{h:>10s}" for h in ("deviation", "coning", "H offset")) + " |"
+          + "".join(f"{h:>10s}" for h in ("deviation", "coning", "H offset")))
+    for when in true["at"]:
+        a, b = true["at"][when], meas["at"][when]
+        print(f"{when:10s}" + "".join(f"{a[k]:>10.3f}" for k in keys) + " |" + "".join(f"{b[k]:>10.3f}" for k in keys))
+    print(f"{'max':10s}" + "".join(f"{true['max'][k]['value']:>10.3f}" for k in keys) + " |"
+          + "".join(f"{meas['max'][k]['value']:>10.3f}" for k in keys))
 
 
 if __name__ == "__main__":

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import struct
 from collections import defaultdict
 
 from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
@@ -9,6 +10,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState, MagneticField
 
 from oedipus_ros.ros import qos, topics
+from oedipus_ros.ros.lockstep import SyncPublisher
 
 TYPES = {
     "tether_force": Vector3Stamped, "attitude": QuaternionStamped, "angular_velocity": Vector3Stamped,
@@ -18,12 +20,34 @@ TYPES = {
 }
 
 
+#: Topics with a sample at every lock-step boundary (the probe's progress is their minimum).
+DENSE = ("attitude", "angular_velocity", "angular_momentum", "boom_modes", "energy", "magnetometer",
+         "coning_measured", "coning_true")
+
+
+def stamp_ns(raw: bytes) -> int:
+    """Header stamp of a CDR-serialized message that starts with std_msgs/Header."""
+    sec, nsec = struct.unpack_from("<iI", raw, 4)
+    return sec * 1_000_000_000 + nsec
+
+
 class Probe(Node):
-    def __init__(self, ns: str, **kwargs) -> None:
+    """Records raw payloads. As a lock-step participant (``participant=True``) it also
+    publishes its progress, so the run cannot end before it has everything."""
+
+    def __init__(self, ns: str, *, participant: bool = False, **kwargs) -> None:
         super().__init__("probe", **kwargs)
         self.raw: dict[str, list[bytes]] = defaultdict(list)
+        self.sync = SyncPublisher(self, ns.strip("/")) if participant else None
         for key, topic in topics.ns_topics(ns.strip("/")).items():
-            self.create_subscription(TYPES[key], topic, lambda m, k=key: self.raw[k].append(m), qos.DATA, raw=True)
+            self.create_subscription(TYPES[key], topic, lambda m, k=key: self._on(k, m), qos.DATA, raw=True)
+        if self.sync is not None:
+            self.sync.done(0)
+
+    def _on(self, key: str, raw: bytes) -> None:
+        self.raw[key].append(raw)
+        if self.sync is not None and key in DENSE and all(self.raw.get(k) for k in DENSE):
+            self.sync.done(min(stamp_ns(self.raw[k][-1]) for k in DENSE))
 
 
 def probe_factory(store: list):

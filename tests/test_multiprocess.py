@@ -31,9 +31,14 @@ OVERRIDES = {"flight.end": "151.0", "coning.window_s": "10.0"}
 COMPARED = ["coning_measured", "coning_true", "coning_window", "magnetometer", "attitude", "tether_force"]
 
 
+PARTICIPANTS = "['tether_node', 'payload_node', 'magnetometer_node', 'coning_node', 'probe']"
+
+
 def _spawn(node: str) -> subprocess.Popen:
     cmd = [sys.executable, "-m", f"oedipus_ros.nodes.{node}", "--ros-args", "--params-file",
            str(ROOT / "config" / "aft_tether.yaml"), "-r", "__ns:=/aft"]
+    if node == "flight_sequence_node":  # the recording probe takes part in the lock-step
+        cmd += ["-p", f"participants:={PARTICIPANTS}"]
     for k, v in OVERRIDES.items():
         cmd += ["-p", f"{k}:={v}"]
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "PYTHONPATH": str(ROOT)}
@@ -43,7 +48,7 @@ def _spawn(node: str) -> subprocess.Popen:
 def _multiprocess_record() -> dict[str, list[bytes]]:
     ctx = Context()
     rclpy.init(context=ctx)
-    probe = Probe("/aft", context=ctx)
+    probe = Probe("/aft", participant=True, context=ctx)
     ended = []
     probe.create_subscription(String, topics.PHASE, lambda m: ended.append(m.data == "end"), qos.PHASE)
     ex = EventsExecutor(context=ctx)
@@ -81,4 +86,6 @@ def test_separate_processes_match_in_process_run():
     single = store[0].raw
     assert len(single["coning_true"]) == 30 * 20 + 1
     for topic in COMPARED:
-        assert multi[topic] == single[topic], topic
+        a, b = multi[topic], single[topic]
+        first = next((i for i, (x, y) in enumerate(zip(a, b)) if x != y), None)
+        assert a == b, f"{topic}: {len(a)} vs {len(b)} messages, first difference at index {first}"

@@ -56,6 +56,22 @@ def watch_end(node: "Node", finished: Future, on_end: Callable[[], None] | None 
     node.create_subscription(String, topics.PHASE, cb, qos.PHASE)
 
 
+def flush_publishers(node: "Node", timeout_s: float = 2.0) -> None:
+    """Wait until every reliable subscriber acknowledged what this node published.
+
+    A process that exits right after the end phase would otherwise take samples
+    still in flight to non-participant subscribers (a viewer, a late recorder)
+    with it: DDS drops what a deleted writer had not delivered.
+    """
+    from rclpy.duration import Duration
+
+    for pub in list(node.publishers):
+        try:
+            pub.wait_for_all_acked(Duration(seconds=timeout_s))
+        except Exception:  # best effort at shutdown
+            pass
+
+
 def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> int:
     """main() body shared by the nodes: init, build, spin until the run ends or SIGINT, destroy.
 
@@ -86,6 +102,8 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
         while rclpy.ok() and not node.finished.done():  # type: ignore[attr-defined]
             executor.spin_until_future_complete(node.finished, timeout_sec=0.25)  # type: ignore[attr-defined]
         ok = not node.finished.done() or node.finished.result() is not False  # type: ignore[attr-defined]
+        if rclpy.ok():
+            flush_publishers(node)
         return 0 if ok else 3
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0
