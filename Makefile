@@ -17,6 +17,7 @@ setup: $(VENV)/.installed
 
 mission: $(VENV)/.installed
 	mkdir -p bags
+	$(VENV)/bin/oedipus-mission $(SCENARIO)
 	$(VENV)/bin/oedipus-sim run $(SCENARIO) --csv bags/$(SCENARIO).csv --summary bags/$(SCENARIO).summary.json
 
 test: $(VENV)/.installed
@@ -24,6 +25,7 @@ test: $(VENV)/.installed
 
 bench: $(VENV)/.installed
 	$(PY) benchmarks/bench_core.py
+	$(PY) benchmarks/bench_graph.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info
