@@ -36,6 +36,7 @@ class MissionResult:
     steps: int
     ok: bool
     nodes: list[str] = field(default_factory=list)
+    bag: str | None = None
 
     @property
     def real_time_factor(self) -> float:
@@ -73,13 +74,15 @@ def run_mission(
     participants: list[str] | None = None,
     progress: Callable[[float, float], None] | None = None,
     domain_id: int | None = None,
+    record: bool = False,
 ) -> MissionResult:
     """Run ``scenario`` through the whole graph in this process and return when the flight ends.
 
     ``extra_nodes(context, parameters, namespace)`` may add nodes (the recorder,
     test probes) to the same executor; ``participants`` overrides the node
     names the clock waits for. ``progress(flight_time_s, real_time_factor)`` is
-    called as the clock advances.
+    called as the clock advances. ``record=True`` adds the MCAP recorder
+    (configured by the scenario's ``record.*`` keys) as a lock-step participant.
     """
     ensure_ros_environment()
     import rclpy
@@ -97,6 +100,14 @@ def run_mission(
     params = scenario_parameters(scenario)
     try:
         classes = node_classes()
+        if record:
+            from .nodes.recorder_node import RecorderNode
+
+            classes = {"recorder_node": RecorderNode, **classes}
+            if participants is None:
+                from .nodes.flight_sequence_node import DEFAULT_PARTICIPANTS
+
+                participants = [*DEFAULT_PARTICIPANTS, "recorder_node"]
         for name, cls in classes.items():
             extra = []
             if name == "flight_sequence_node" and participants is not None:
@@ -127,8 +138,9 @@ def run_mission(
         ok = bool(flight.finished.result()) and all(
             (not n.finished.done()) or n.finished.result() is not False for n in nodes if hasattr(n, "finished"))
         ex.shutdown()
+        bag = next((str(n.writer.path) for n in nodes if n.get_name() == "recorder_node"), None)
         return MissionResult(scenario.name, wall, scenario.flight.end - t0, flight.steps, ok,
-                             [n.get_name() for n in nodes])
+                             [n.get_name() for n in nodes], bag)
     finally:
         for n in nodes:
             n.destroy_node()
@@ -168,7 +180,8 @@ def main(argv: list[str] | None = None) -> int:
         return collectors
 
     try:
-        res = run_mission(scenario, executor=args.executor, progress=show, extra_nodes=collect)
+        res = run_mission(scenario, executor=args.executor, progress=show, extra_nodes=collect,
+                          record=scenario.record.enabled)
     except NodeConfigError as exc:
         print(f"\noedipus-mission: error: {exc}", file=sys.stderr)
         return EXIT_INPUT
@@ -176,6 +189,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{res.scenario}: {res.simulated_s:.0f} s of flight in {res.wall_time_s:.2f} s wall "
           f"({res.real_time_factor:.0f}x real time), {res.steps} clock steps, {'ok' if res.ok else 'FAILED'}")
     _print_summary(collectors[0])
+    if res.bag:
+        print(f"bag: {res.bag}")
     return 0 if res.ok else 3
 
 

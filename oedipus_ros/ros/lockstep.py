@@ -85,6 +85,12 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
 
     from .errors import NodeConfigError
 
+    import signal
+
+    def _terminate(signum: int, frame: object) -> None:  # SIGTERM ends the node like Ctrl-C
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, _terminate)
     rclpy.init(args=args)
     node = None
     try:

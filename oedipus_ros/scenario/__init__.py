@@ -34,6 +34,7 @@ from .schema import (
     GraphConfig,
     MagnetometerSection,
     ConingSection,
+    RecordSection,
     InitialConfig,
     IntegratorOptionsConfig,
     KeyInfo,
@@ -53,7 +54,7 @@ from .schema import (
 
 __all__ = [
     "CONFIG_ENV", "IGNORED_ROS_KEYS", "PRESETS", "PRESET_NAMES", "SECTIONS",
-    "BoomsConfig", "DampingConfig", "FieldConfig", "FlightConfig", "GraphConfig", "MagnetometerSection", "ConingSection", "InitialConfig", "IntegratorOptionsConfig",
+    "BoomsConfig", "DampingConfig", "FieldConfig", "FlightConfig", "GraphConfig", "MagnetometerSection", "ConingSection", "RecordSection", "InitialConfig", "IntegratorOptionsConfig",
     "KeyInfo", "KeySpec", "OutputConfig", "PayloadConfig", "Scenario", "ScenarioError", "ScenarioInfo",
     "Simulation", "SpinConfig", "TetherConfig",
     "all_keys", "build", "build_magnetometer", "build_options", "build_payload", "build_tether", "config_dirs", "describe_keys",

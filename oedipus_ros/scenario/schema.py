@@ -44,6 +44,7 @@ __all__ = [
     "GraphConfig",
     "MagnetometerSection",
     "ConingSection",
+    "RecordSection",
     "Scenario",
     "SECTIONS",
     "PRESETS",
@@ -688,6 +689,26 @@ class ConingSection(_Section):
                                 key="coning.window_step_s")
 
 
+@dataclass(frozen=True, kw_only=True)
+class RecordSection(_Section):
+    """``record.*``: the MCAP recorder of the node graph.
+
+    enabled: bool, default true (oedipus-mission records every run).
+    path: output .mcap file (or directory with layout ``directory``); empty
+        (default) = ``bags/<scenario>_<UTC timestamp>.mcap`` (``bags/<scenario>_<UTC>/``).
+    layout: ``file`` (default: one .mcap) | ``directory`` (rosbag2 bag
+        directory: the .mcap plus metadata.yaml, for ``ros2 bag play``).
+    topics: comma-separated topic names to record; empty (default) = every
+        topic of the graph (data topics, /clock, /flight/phase, sync).
+    """
+
+    SECTION: ClassVar[str] = "record"
+    enabled: bool = _key(True, "bool", "record the run to MCAP")
+    path: str = _key("", "str", "output file or directory (empty = bags/<scenario>_<UTC>.mcap)")
+    layout: Literal["file", "directory"] = _key("file", "enum", "bag layout", choices=("file", "directory"))
+    topics: str = _key("", "str", "comma-separated topics to record (empty = all)")
+
+
 #: Section name -> dataclass, in file order.
 SECTIONS: dict[str, type[_Section]] = {
     "scenario": ScenarioInfo,
@@ -704,6 +725,7 @@ SECTIONS: dict[str, type[_Section]] = {
     "graph": GraphConfig,
     "magnetometer": MagnetometerSection,
     "coning": ConingSection,
+    "record": RecordSection,
 }
 
 
@@ -796,6 +818,7 @@ class Scenario:
     graph: GraphConfig = dataclasses.field(default_factory=GraphConfig)
     magnetometer: MagnetometerSection = dataclasses.field(default_factory=MagnetometerSection)
     coning: ConingSection = dataclasses.field(default_factory=ConingSection)
+    record: RecordSection = dataclasses.field(default_factory=RecordSection)
     source: str | None = dataclasses.field(default=None, compare=False)
 
     def __post_init__(self) -> None:

@@ -1,0 +1,97 @@
+"""recorder_node: records a run to one MCAP file, as rosbag2's MCAP storage does.
+
+Subscribes raw (serialized) to every graph topic (or ``record.topics``) and
+writes the CDR bytes unchanged through :class:`oedipus_ros.bag.BagWriter`:
+log time = receive time on the sim clock, publish time = the header stamp
+where there is one. It takes part in the lock-step (its sync reports the
+stamp up to which every dense topic has arrived), so the clock cannot outrun
+it and nothing is lost. The run manifest (scenario, every parameter, package
+version, git commit, seed, wall-clock start) is written when the file opens;
+Ctrl-C, SIGTERM and the end of the run close the file properly, and a killed
+recorder leaves every complete chunk readable.
+"""
+
+from __future__ import annotations
+
+import struct
+from datetime import datetime, timezone
+from pathlib import Path
+
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from ..bag import BagWriter, QosProfileInfo, build_manifest
+from ..ros import timebase, topics
+from ..ros.common import GraphMember
+from ..ros.errors import NodeConfigError
+from ..ros.lockstep import run_node
+
+_HEADER_FIRST = {"geometry_msgs/msg/Vector3Stamped", "geometry_msgs/msg/QuaternionStamped",
+                 "sensor_msgs/msg/JointState", "sensor_msgs/msg/MagneticField", "std_msgs/msg/Header",
+                 "rosgraph_msgs/msg/Clock"}
+
+
+def _stamp_ns(data: bytes) -> int:
+    """Stamp of a CDR message whose first field is a builtin_interfaces/Time (Header or Clock)."""
+    sec, nsec = struct.unpack_from("<iI", data, 4)
+    return sec * timebase.NS + nsec
+
+
+def _qos_info(profile) -> QosProfileInfo:  # noqa: ANN001 - rclpy QoSProfile
+    return QosProfileInfo(reliability=profile.reliability.name.lower(), durability=profile.durability.name.lower(),
+                          history=profile.history.name.lower(), depth=int(profile.depth))
+
+
+def default_bag_path(scenario_name: str, layout: str, *, now: datetime | None = None) -> Path:
+    stamp = (now or datetime.now(timezone.utc)).strftime("%Y%m%dT%H%M%SZ")
+    base = Path("bags") / f"{scenario_name}_{stamp}"
+    return base if layout == "directory" else base.with_suffix(".mcap")
+
+
+class RecorderNode(GraphMember, Node):
+    def __init__(self, **kwargs) -> None:  # noqa: ANN003
+        super().__init__("recorder_node", **kwargs)
+        self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+        self._setup_member()
+        rec = self.scenario.record
+        registry = topics.graph_topics(self.ns)
+        wanted = [t.strip() for t in rec.topics.split(",") if t.strip()] or list(registry)
+        unknown = [t for t in wanted if t not in registry]
+        if unknown:
+            raise NodeConfigError(f"record.topics: unknown topic(s) {unknown}; known: {', '.join(registry)}")
+        self.path = Path(rec.path) if rec.path else default_bag_path(self.scenario.name, rec.layout)
+        manifest = build_manifest(self.scenario)
+        try:
+            self.writer = BagWriter(self.path, layout=rec.layout, manifest=manifest)
+        except Exception as exc:  # BagError names the file and the OS error
+            raise NodeConfigError(f"record.path: {exc}") from None
+        names = topics.ns_topics(self.ns)
+        self.dense = [names[k] for k in topics.DENSE_KEYS if names[k] in wanted]
+        self.last: dict[str, int] = {}
+        for topic in wanted:
+            type_name, cls, profile = registry[topic]
+            self.writer.add_topic(topic, type_name, qos=_qos_info(profile))
+            self.create_subscription(cls, topic, lambda data, t=topic, n=type_name: self._on(t, n, data),
+                                     profile, raw=True)
+        self.sync.done(0)
+
+    def _on(self, topic: str, type_name: str, data: bytes) -> None:
+        now = self.get_clock().now().nanoseconds
+        stamp = _stamp_ns(data) if type_name in _HEADER_FIRST else None
+        self.writer.write(topic, data, log_time_ns=max(now, 0), publish_time_ns=stamp)
+        if stamp is not None and topic in self.dense:
+            self.last[topic] = stamp
+            if len(self.last) == len(self.dense):
+                self.sync.done(min(self.last.values()))
+
+    def destroy_node(self) -> None:
+        self.writer.close()
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(RecorderNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
