@@ -84,6 +84,16 @@ def _rotation_matrix(quat: NDArray[np.float64]) -> NDArray[np.float64]:
     return R
 
 
+@njit(cache=True)
+def _quaternion_rate(quat: NDArray[np.float64], w: NDArray[np.float64], out: NDArray[np.float64]) -> None:
+    """out[0:4] = quat' = 1/2 quat (x) (w, 0): Hamilton product with the body-frame rate."""
+    qv0, qv1, qv2, qw = quat[0], quat[1], quat[2], quat[3]
+    out[0] = 0.5 * (qw * w[0] + qv1 * w[2] - qv2 * w[1])
+    out[1] = 0.5 * (qw * w[1] + qv2 * w[0] - qv0 * w[2])
+    out[2] = 0.5 * (qw * w[2] + qv0 * w[1] - qv1 * w[0])
+    out[3] = -0.5 * (qv0 * w[0] + qv1 * w[1] + qv2 * w[2])
+
+
 def _rhs(
     t: float,
     y: NDArray[np.float64],
@@ -138,12 +148,7 @@ def _rhs(
     acc = np.linalg.solve(A, b)
 
     dy = np.empty_like(y)
-    qv0, qv1, qv2, qw = quat[0], quat[1], quat[2], quat[3]
-    # quat' = 1/2 quat (x) (w, 0)  (Hamilton product, body-frame rate)
-    dy[0] = 0.5 * (qw * w[0] + qv1 * w[2] - qv2 * w[1])
-    dy[1] = 0.5 * (qw * w[1] + qv2 * w[0] - qv0 * w[2])
-    dy[2] = 0.5 * (qw * w[2] + qv0 * w[1] - qv1 * w[0])
-    dy[3] = -0.5 * (qv0 * w[0] + qv1 * w[1] + qv2 * w[2])
+    _quaternion_rate(quat, w, dy)
     dy[4:7] = acc[:3]
     dy[7 : 7 + n] = v
     dy[7 + n :] = acc[3:]
@@ -334,11 +339,7 @@ def rhs_fast(
         wd[a] = (inv[a, 0] * rs[0] + inv[a, 1] * rs[1] + inv[a, 2] * rs[2]) / det
 
     dy = np.empty_like(y)
-    qv0, qv1, qv2, qw = y[0], y[1], y[2], y[3]
-    dy[0] = 0.5 * (qw * w[0] + qv1 * w[2] - qv2 * w[1])
-    dy[1] = 0.5 * (qw * w[1] + qv2 * w[0] - qv0 * w[2])
-    dy[2] = 0.5 * (qw * w[2] + qv0 * w[1] - qv1 * w[0])
-    dy[3] = -0.5 * (qv0 * w[0] + qv1 * w[1] + qv2 * w[2])
+    _quaternion_rate(y[0:4], w, dy)
     dy[4] = wd[0]
     dy[5] = wd[1]
     dy[6] = wd[2]
