@@ -62,7 +62,8 @@ class RecorderNode(GraphMember, Node):
         self.path = Path(rec.path) if rec.path else default_bag_path(self.scenario.name, rec.layout)
         manifest = build_manifest(self.scenario)
         try:
-            self.writer = BagWriter(self.path, layout=rec.layout, manifest=manifest)
+            self.writer = BagWriter(self.path, layout=rec.layout, manifest=manifest,
+                                    chunk_size=rec.chunk_size_kib * 1024)
         except Exception as exc:  # BagError names the file and the OS error
             raise NodeConfigError(f"record.path: {exc}") from None
         names = topics.ns_topics(self.ns)

@@ -700,6 +700,9 @@ class RecordSection(_Section):
         directory: the .mcap plus metadata.yaml, for ``ros2 bag play``).
     topics: comma-separated topic names to record; empty (default) = every
         topic of the graph (data topics, /clock, /flight/phase, sync).
+    chunk_size_kib: KiB, [1, 65536], uncompressed size at which a chunk is
+        compressed, written and flushed; a killed recorder loses at most the
+        chunk being built; default 256.
     """
 
     SECTION: ClassVar[str] = "record"
@@ -707,6 +710,7 @@ class RecordSection(_Section):
     path: str = _key("", "str", "output file or directory (empty = bags/<scenario>_<UTC>.mcap)")
     layout: Literal["file", "directory"] = _key("file", "enum", "bag layout", choices=("file", "directory"))
     topics: str = _key("", "str", "comma-separated topics to record (empty = all)")
+    chunk_size_kib: int = _key(256, "int", "chunk size before compression", unit="KiB", lo=1, hi=65536)
 
 
 #: Section name -> dataclass, in file order.
