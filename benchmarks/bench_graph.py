@@ -63,6 +63,14 @@ def main() -> None:
         res = run_mission(sc, executor=ex)
         assert res.ok
         rows.append((f"graph, {ex} executor", res.wall_time_s, n_msgs))
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        rec_sc = load_scenario(args.scenario, overrides={"record.path": f"{tmp}/bench.mcap"})
+        res = run_mission(rec_sc, executor="events", record=True)
+        assert res.ok
+        size = Path(res.bag).stat().st_size
+    rows.append((f"graph + MCAP recorder ({size / 1e6:.1f} MB), events", res.wall_time_s, n_msgs * 2))
     from graph_probe import probe_factory
 
     store: list = []
@@ -70,12 +78,15 @@ def main() -> None:
     received = sum(len(v) for v in store[0].raw.values())
     rows.append(("graph + raw probe on all data topics, events", res.wall_time_s, n_msgs + received))
     core = rows[0][1]
+    graph = next(w for name, w, _ in rows if name.startswith("graph, events"))
+    recw = next(w for name, w, _ in rows if "recorder" in name)
     print(f"{args.scenario}: {span:.0f} s of flight, telemetry {g.telemetry_rate_hz:g} Hz, magnetometer "
           f"{g.magnetometer_rate_hz:g} Hz, lock-step {g.step:g} s, {sim.model.n} modal DOF")
     print(f"{'variant':52s} {'wall s':>8s} {'sim/wall':>9s} {'msgs/s':>9s} {'vs core':>8s}")
     for name, wall, msgs in rows:
         mps = f"{msgs / wall:9.0f}" if msgs else f"{'-':>9s}"
         print(f"{name:52s} {wall:8.2f} {span / wall:8.0f}x {mps} {wall / core:7.1f}x")
+    print(f"recording overhead: {100 * (recw / graph - 1):.0f} % of the graph's wall time (target < 20 %)")
 
 
 if __name__ == "__main__":

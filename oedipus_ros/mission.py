@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from pathlib import Path
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Callable
 
@@ -190,8 +191,25 @@ def main(argv: list[str] | None = None) -> int:
           f"({res.real_time_factor:.0f}x real time), {res.steps} clock steps, {'ok' if res.ok else 'FAILED'}")
     _print_summary(collectors[0])
     if res.bag:
-        print(f"bag: {res.bag}")
+        _write_analysis(Path(res.bag))
     return 0 if res.ok else 3
+
+
+def _write_analysis(bag: Path) -> None:
+    """The recorded bag's paper-style plot and JSON summary beside it (msgs_json/analysis.json)."""
+    import json
+
+    from .analysis.bagdata import load_run
+    from .analysis.plots import plot_runs
+    from .analysis.summary import summarize
+
+    run = load_run(bag)
+    base = bag.with_suffix("") if bag.suffix == ".mcap" else bag
+    plot = base.parent / f"{base.name}.png"
+    summary = base.parent / f"{base.name}.summary.json"
+    plot_runs([run], plot)
+    summary.write_text(json.dumps(summarize(run).to_dict(), indent=2) + "\n")
+    print(f"bag: {bag}\nplot: {plot}\nsummary: {summary}")
 
 
 def _print_summary(col: Any) -> None:

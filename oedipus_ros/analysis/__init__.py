@@ -1,5 +1,9 @@
-"""Analysis of runs: metrics over coning histories (ROS-free)."""
+"""Analysis of runs (ROS-free): bags -> arrays (:mod:`.bagdata`), the paper's metrics
+(:mod:`.metrics`, :mod:`.summary`) and the paper-style figure (:mod:`.plots`)."""
 
+from .bagdata import RunData, TopicArrays, load_run
 from .metrics import ConingMetrics, coning_metrics, value_at
+from .summary import RunSummary, summarize
 
-__all__ = ["ConingMetrics", "coning_metrics", "value_at"]
+__all__ = ["ConingMetrics", "RunData", "RunSummary", "TopicArrays", "coning_metrics", "load_run", "summarize",
+           "value_at"]

@@ -47,7 +47,11 @@ def coning_metrics(
     *,
     report_times: tuple[float, ...] = REPORT_TIMES,
 ) -> ConingMetrics:
-    """Tip-off coning, the three measures at ``report_times`` and their maxima (with times)."""
+    """Tip-off coning, the three measures at ``report_times`` and their maxima (with times).
+
+    NaN samples (e.g. a magnetometer-only estimate before its first window) are skipped:
+    the tip-off is the first finite coning sample, maxima ignore NaN (NaN if all are).
+    """
     series = {"deviation_deg": deviation, "coning_deg": coning, "momentum_offset_deg": momentum_offset}
     at = {
         f"T+{tq:g}": {k: float(np.degrees(value_at(flight_time, v, tq))) for k, v in series.items()}
@@ -55,6 +59,12 @@ def coning_metrics(
     }
     mx = {}
     for k, v in series.items():
-        i = int(np.argmax(v))
-        mx[k] = {"value": float(np.degrees(v[i])), "flight_time_s": float(flight_time[i])}
-    return ConingMetrics(float(np.degrees(coning[0])), at, mx)
+        v = np.asarray(v, dtype=float)
+        if np.isfinite(v).any():
+            i = int(np.nanargmax(v))
+            mx[k] = {"value": float(np.degrees(v[i])), "flight_time_s": float(flight_time[i])}
+        else:
+            mx[k] = {"value": float("nan"), "flight_time_s": float("nan")}
+    finite = np.flatnonzero(np.isfinite(np.asarray(coning, dtype=float)))
+    tipoff = float(np.degrees(coning[finite[0]])) if finite.size else float("nan")
+    return ConingMetrics(tipoff, at, mx)

@@ -1,0 +1,194 @@
+"""``oedipus-analyze``: summarise recorded runs (MCAP bags) and draw the paper-style figure.
+
+    oedipus-analyze BAG [BAG ...] [--plot OUT.png] [--json] [--topics TOPIC ...]
+                    [--growth-span T0 T1] [--period-span T0 T1] [--min-period S] [--stop-ratio R]
+
+BAG is an .mcap file or a rosbag2 bag directory. For each run: tip-off coning, the deviation
+from the field, coning half-angle and momentum offset at T+450 / T+800 s and their maxima (true
+and magnetometer only), the growth time constant of the coning (exponential fit), the dominant
+period of the deviation over the separation phase, and the precession of the angular momentum
+about the field (does it stop after separation?). Definitions: oedipus_ros.analysis.summary.
+Angles in degrees, times in s of flight time T. ``--json`` output follows msgs_json/analysis.json.
+
+Exit status: 0 success (a partially readable bag is reported, its warnings on stderr); 2 bad
+input (a missing or unreadable bag, a bad option; the message names the file).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any, Sequence
+
+from .. import __version__
+
+EXIT_INPUT = 2
+PROG = "oedipus-analyze"
+DEFAULT_TOPICS = ("coning_true", "coning_measured", "coning_window", "angular_momentum", "/flight/phase", "/clock")
+
+
+def _span(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"not a finite number: {text!r}")
+    return v
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0].split(": ", 1)[1],
+                                formatter_class=argparse.RawDescriptionHelpFormatter,
+                                epilog=__doc__.split("\n\n", 2)[2])
+    p.add_argument("bags", nargs="+", metavar="BAG", help=".mcap file or bag directory")
+    p.add_argument("--plot", metavar="OUT", help="write the figure (format from the suffix: .png, .pdf, .svg)")
+    p.add_argument("--json", action="store_true", help="print the summaries as JSON (msgs_json/analysis.json)")
+    p.add_argument("--topics", nargs="+", metavar="TOPIC",
+                   help="topics to load (full names, coning/true, or short keys such as coning_true; "
+                        "comma-separated works too); default: the coning series, H, /flight/phase, /clock")
+    p.add_argument("--growth-span", nargs=2, type=_span, metavar=("T0", "T1"),
+                   help="flight-time span of the coning growth fit (default: whole run)")
+    p.add_argument("--period-span", nargs=2, type=_span, metavar=("T0", "T1"),
+                   help="flight-time span of the deviation period (default: separation phase)")
+    p.add_argument("--min-period", type=_span, default=30.0, metavar="S",
+                   help="shortest period searched for the deviation cycle, s (default 30; 0 = no limit)")
+    p.add_argument("--stop-ratio", type=_span, default=0.05, metavar="R",
+                   help="H 'stops' after separation if its path rate falls below R x the rate during (default 0.05)")
+    p.add_argument("--version", action="version", version=__version__)
+    return p
+
+
+def _check(p: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    for name in ("growth_span", "period_span"):
+        span = getattr(args, name)
+        if span is not None and not span[1] > span[0]:
+            p.error(f"--{name.replace('_', '-')}: T1 ({span[1]:g}) must be greater than T0 ({span[0]:g})")
+    if args.min_period < 0:
+        p.error("--min-period: must be >= 0")
+    if not args.stop_ratio > 0:
+        p.error("--stop-ratio: must be > 0")
+
+
+def _fmt(v: Any, spec: str = ".3f", width: int = 0) -> str:
+    s = "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, spec)
+    return s.rjust(width) if width else s
+
+
+def _print_run(d: dict[str, Any], out: Any) -> None:
+    w = out.write
+    tl = d["timeline"]
+    w(f"{d['label']}  ({d['file']})  namespace {d['namespace'] or '-'}\n")
+    src = sorted(set(tl["sources"].values()))
+    w(f"  separation T+{_fmt(tl['separation_start_s'], '.1f')} .. T+{_fmt(tl['separation_end_s'], '.1f')} s, "
+      f"end T+{_fmt(tl['end_s'], '.1f')} s (from {', '.join(src)})\n")
+    series = [(k, d[k]) for k in ("true", "magnetometer") if d[k] is not None]
+    if not series:
+        w("  no coning series in the loaded topics\n")
+    else:
+        tip = ", ".join(f"{_fmt(s['tipoff_coning_deg'])} deg {k} (T+{_fmt(s['tipoff_flight_time_s'], '.1f')})"
+                        for k, s in series)
+        w(f"  tip-off coning: {tip}\n")
+        cols = ("deviation_deg", "coning_deg", "momentum_offset_deg")
+        w(f"  {'':7s}{'':14s}{'deviation':>11s}{'coning':>11s}{'H offset':>11s}   (deg)\n")
+        keys = list(series[0][1]["at"])
+        for key in keys + ["max"]:
+            for j, (k, s) in enumerate(series):
+                row = s["at"].get(key) if key != "max" else {c: s["max"][c]["value"] for c in cols}
+                row = row or {}
+                w(f"  {key if j == 0 else '':7s}{k:14s}" + "".join(_fmt(row.get(c), ".3f", 11) for c in cols) + "\n")
+        w("  coning growth, exp. fit of the half-angle (tau, s):\n")
+        for k, s in series:
+            g, gp = s["growth"], s["growth_phases"]
+            if g is None:
+                w(f"    {k:13s}-\n")
+                continue
+            w(f"    {k:13s}{_fmt(g['time_constant_s'], '.4g')} over T+{g['t_start_s']:.0f}..T+{g['t_end_s']:.0f} "
+              f"(x{_fmt(g['growth_factor'], '.2f')}, r2 {_fmt(g['r_squared'], '.3f')}); "
+              f"separation {_fmt((gp['separation'] or {}).get('time_constant_s'), '.4g')}, "
+              f"after {_fmt((gp['after_separation'] or {}).get('time_constant_s'), '.4g')}\n")
+        w("  deviation period:\n")
+        for k, s in series:
+            p = s["deviation_period"]
+            if p is None:
+                w(f"    {k:13s}-\n")
+                continue
+            w(f"    {k:13s}{_fmt(p['period_s'], '.1f')} s over T+{p['t_start_s']:.0f}..T+{p['t_end_s']:.0f} "
+              f"(periodogram {_fmt(p['periodogram_period_s'], '.1f')}, zero crossings "
+              f"{_fmt(p['zero_crossing_period_s'], '.1f')}; amplitude {_fmt(p['amplitude_deg'], '.2f')} deg, "
+              f"{_fmt(p['n_cycles'], '.1f')} cycles; strongest overall {_fmt(p['strongest_period_s'], '.1f')} s)\n")
+    pr = d["precession"]
+    if pr is None:
+        w("  momentum precession: - (no angular momentum topic loaded)\n")
+    else:
+        stops = {True: "stops", False: "does NOT stop", None: "-"}[pr["stops_after_separation"]]
+        w(f"  momentum precession about the field: swept {_fmt(pr['swept_deg'], '.1f')} deg during separation "
+          f"({_fmt(pr['azimuth_rate_during_deg_s'], '.4f')} deg/s), after: {_fmt(pr['azimuth_rate_after_deg_s'], '.4f')}"
+          f" deg/s; path rate {_fmt(pr['path_rate_during_deg_s'], '.4f')} -> {_fmt(pr['path_rate_after_deg_s'], '.4f')}"
+          f" deg/s: {stops} after separation\n")
+        w(f"  momentum offset from the field: {_fmt(pr['offset_at_start_deg'], '.2f')} deg at separation start, "
+          f"{_fmt(pr['offset_at_separation_end_deg'], '.2f')} at its end, {_fmt(pr['offset_at_end_deg'], '.2f')} at the end\n")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    p = _parser()
+    args = p.parse_args(argv)
+    _check(p, args)
+
+    from ..analysis.bagdata import load_run
+    from ..analysis.summary import summarize
+    from ..bag.errors import BagError
+
+    topics = list(args.topics) if args.topics else list(DEFAULT_TOPICS)
+    runs, summaries = [], []
+    try:
+        for bag in args.bags:
+            run = load_run(bag, topics=topics)
+            for msg in run.warnings:
+                print(f"{PROG}: warning: {msg}", file=sys.stderr)
+            if args.topics:
+                for name in run.missing:
+                    print(f"{PROG}: warning: {bag}: topic {name} is not in the bag", file=sys.stderr)
+            runs.append(run)
+            summaries.append(summarize(run, growth_span=tuple(args.growth_span) if args.growth_span else None,
+                                       period_span=tuple(args.period_span) if args.period_span else None,
+                                       min_period_s=args.min_period or None, stop_ratio=args.stop_ratio))
+    except BagError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except OSError as exc:
+        print(f"{PROG}: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_INPUT
+
+    doc = {"tool": PROG, "version": __version__, "runs": [s.to_dict() for s in summaries]}
+    if args.plot:
+        from ..analysis.plots import plot_runs
+
+        try:
+            plot_runs(runs, args.plot)
+        except (OSError, ValueError) as exc:
+            print(f"{PROG}: error: {args.plot}: cannot write the plot: {getattr(exc, 'strerror', None) or exc}",
+                  file=sys.stderr)
+            return EXIT_INPUT
+    try:
+        if args.json:
+            json.dump(doc, sys.stdout, indent=2, allow_nan=False)
+            print()
+        else:
+            for i, d in enumerate(doc["runs"]):
+                if i:
+                    print()
+                _print_run(d, sys.stdout)
+            if args.plot:
+                print(f"\nplot: {Path(args.plot)}")
+        sys.stdout.flush()
+    except BrokenPipeError:  # output piped into e.g. head
+        return 0
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
