@@ -1,0 +1,28 @@
+"""The bag layer: MCAP files written and read like rosbag2's MCAP storage, in plain Python (no rclpy).
+
+- :class:`BagWriter` writes one run (schemas ``ros2msg``, channels ``cdr`` with rosbag2's QoS and
+  type-hash metadata, zstd chunks flushed as they fill, the run manifest at open, rosbag2's
+  ``serialized_metadata`` and the summary at close; optional bag-directory layout with
+  ``metadata.yaml`` v9).
+- :class:`BagReader` reads it back (or any ``ros2`` MCAP), indexed when the summary is intact,
+  else by a linear scan that recovers every complete, valid chunk, with warnings naming the file
+  and byte offset.
+- :func:`message_definition` / :func:`type_hash`: definition text and RIHS01 hash of a type, as
+  rosbag2 finds them; :func:`build_manifest`: the run manifest (``msgs_json/manifest.json``).
+"""
+
+from .definitions import MessageDefinition, default_share_dirs, full_definition, message_definition, type_hash
+from .errors import BagError, BagFormatError, BagWriteError, DefinitionNotFoundError
+from .manifest import MANIFEST_KEY, MANIFEST_RECORD, build_manifest, git_commit
+from .metadata_yaml import metadata_yaml_text, serialized_metadata
+from .qos import QosProfileInfo, qos_yaml
+from .reader import BagMessage, BagReader, TopicInfo
+from .writer import BagWriter
+
+__all__ = [
+    "MANIFEST_KEY", "MANIFEST_RECORD",
+    "BagError", "BagFormatError", "BagMessage", "BagReader", "BagWriteError", "BagWriter", "DefinitionNotFoundError",
+    "MessageDefinition", "QosProfileInfo", "TopicInfo",
+    "build_manifest", "default_share_dirs", "full_definition", "git_commit", "message_definition",
+    "metadata_yaml_text", "qos_yaml", "serialized_metadata", "type_hash",
+]

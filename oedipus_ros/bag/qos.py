@@ -1,0 +1,136 @@
+"""rosbag2 QoS profiles (metadata version 9) from a small dataclass, no rclpy.
+
+rosbag2 (Jazzy) stores the publishers' offered QoS as a YAML list, policies as
+lower-case names (``rmw_qos_*_policy_to_str``), durations as ``{sec, nsec}``
+(infinite = ``RMW_DURATION_INFINITE`` = 9223372036 s 854775807 ns). The MCAP
+channel metadata ``offered_qos_profiles`` holds that list as YAML text (what
+yaml-cpp's ``Dump`` writes); ``metadata.yaml`` embeds the same list.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Iterable
+
+INFINITE_NS = 2**63 - 1  # RMW_DURATION_INFINITE
+_CHOICES = {
+    "reliability": ("reliable", "best_effort", "system_default", "best_available", "unknown"),
+    "durability": ("volatile", "transient_local", "system_default", "best_available", "unknown"),
+    "history": ("keep_last", "keep_all", "system_default", "unknown"),
+    "liveliness": ("automatic", "manual_by_topic", "system_default", "best_available", "unknown"),
+}
+
+
+@dataclass(frozen=True, kw_only=True)
+class QosProfileInfo:
+    """What the recorder knows of a publisher's QoS (rosbag2 policy names, lower case).
+
+    Durations in ns; ``None`` = infinite (what rosbag2 records for a publisher that set none).
+    """
+
+    reliability: str = "reliable"
+    durability: str = "volatile"
+    history: str = "keep_last"
+    depth: int = 10
+    deadline_ns: int | None = None
+    lifespan_ns: int | None = None
+    liveliness: str = "automatic"
+    liveliness_lease_duration_ns: int | None = None
+    avoid_ros_namespace_conventions: bool = False
+
+    def __post_init__(self) -> None:
+        for key, allowed in _CHOICES.items():
+            value = getattr(self, key)
+            if value not in allowed:
+                raise ValueError(f"QosProfileInfo.{key}: expected one of {', '.join(allowed)}, got {value!r}")
+        if isinstance(self.depth, bool) or not isinstance(self.depth, int) or self.depth < 0:
+            raise ValueError(f"QosProfileInfo.depth: expected an integer >= 0, got {self.depth!r}")
+        for key in ("deadline_ns", "lifespan_ns", "liveliness_lease_duration_ns"):
+            v = getattr(self, key)
+            if v is not None and (isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= INFINITE_NS):
+                raise ValueError(f"QosProfileInfo.{key}: expected None or an integer in [0, 2^63-1] ns, got {v!r}")
+
+    @classmethod
+    def from_profile(cls, profile: Any) -> "QosProfileInfo":
+        """From an ``rclpy.qos.QoSProfile`` (duck-typed: policy enums with ``.name``, Durations with
+        ``.nanoseconds``); a zero duration (unspecified) is recorded as infinite, as rosbag2 sees it."""
+
+        def dur(d: Any) -> int | None:
+            ns = getattr(d, "nanoseconds", None)
+            return None if not ns or ns >= INFINITE_NS else int(ns)
+
+        def name(p: Any) -> str:
+            n = str(getattr(p, "name", p)).lower()
+            return "unknown" if n.startswith("unknown") else n
+
+        return cls(reliability=name(profile.reliability), durability=name(profile.durability),
+                   history=name(profile.history), depth=int(profile.depth),
+                   deadline_ns=dur(getattr(profile, "deadline", None)),
+                   lifespan_ns=dur(getattr(profile, "lifespan", None)),
+                   liveliness=name(getattr(profile, "liveliness", "automatic")),
+                   liveliness_lease_duration_ns=dur(getattr(profile, "liveliness_lease_duration", None)),
+                   avoid_ros_namespace_conventions=bool(getattr(profile, "avoid_ros_namespace_conventions", False)))
+
+
+def _time(ns: int | None) -> dict[str, int]:
+    sec, nsec = divmod(INFINITE_NS if ns is None else ns, 1_000_000_000)
+    return {"sec": sec, "nsec": nsec}
+
+
+def profile_dict(p: QosProfileInfo) -> dict[str, Any]:
+    """One profile as rosbag2 v9 encodes it (keys in rosbag2's order)."""
+    return {
+        "history": p.history,
+        "depth": p.depth,
+        "reliability": p.reliability,
+        "durability": p.durability,
+        "deadline": _time(p.deadline_ns),
+        "lifespan": _time(p.lifespan_ns),
+        "liveliness": p.liveliness,
+        "liveliness_lease_duration": _time(p.liveliness_lease_duration_ns),
+        "avoid_ros_namespace_conventions": p.avoid_ros_namespace_conventions,
+    }
+
+
+def as_list(qos: QosProfileInfo | Iterable[QosProfileInfo]) -> list[QosProfileInfo]:
+    items = [qos] if isinstance(qos, QosProfileInfo) else list(qos)
+    for q in items:
+        if not isinstance(q, QosProfileInfo):
+            raise TypeError(f"qos: expected QosProfileInfo or a list of them, got {type(q).__name__}")
+    return items
+
+
+def _scalar(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return str(v)
+
+
+def profile_lines(p: QosProfileInfo) -> list[str]:
+    """The YAML block of one profile (without the list dash), yaml-cpp layout."""
+    lines = []
+    for key, value in profile_dict(p).items():
+        if isinstance(value, dict):
+            lines.append(f"{key}:")
+            lines.extend(f"  {k}: {_scalar(v)}" for k, v in value.items())
+        else:
+            lines.append(f"{key}: {_scalar(value)}")
+    return lines
+
+
+def qos_yaml_lines(qos: QosProfileInfo | Iterable[QosProfileInfo]) -> list[str]:
+    """The list of profiles as YAML block-sequence lines (``[]`` when empty)."""
+    items = as_list(qos)
+    if not items:
+        return ["[]"]
+    out: list[str] = []
+    for p in items:
+        lines = profile_lines(p)
+        out.append("- " + lines[0])
+        out.extend("  " + line for line in lines[1:])
+    return out
+
+
+def qos_yaml(qos: QosProfileInfo | Iterable[QosProfileInfo]) -> str:
+    """The ``offered_qos_profiles`` channel metadata text (yaml-cpp ``Dump``: no trailing newline)."""
+    return "\n".join(qos_yaml_lines(qos))

@@ -1,0 +1,226 @@
+"""Crash safety with a real writer process.
+
+A child process writes messages in a loop through BagWriter (small chunks) and prints how many
+messages are in chunks already on disk. Killed with SIGKILL, its file has no summary, yet every
+message of the complete chunks reads back (at least as many as it reported flushed), in order and
+decodable, with a warning. With ``BagWriter.close_on_signals()``, SIGTERM and SIGINT finish the file:
+summary present, mcap's indexed reader and rosbags read it.
+"""
+
+from __future__ import annotations
+
+import os
+import select
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+from geometry_msgs.msg import Vector3Stamped
+from rclpy.serialization import deserialize_message
+from rosgraph_msgs.msg import Clock
+
+from oedipus_ros.bag import BagReader
+
+REPO = Path(__file__).resolve().parents[1]
+WRITER = textwrap.dedent('''
+    import struct, sys, time
+    from oedipus_ros.bag import BagWriter, build_manifest
+
+    def vector3_stamped(i):  # CDR of geometry_msgs/Vector3Stamped, stamp = i ms, x = i / 2
+        frame = b"aft/body\\x00"
+        b = b"\\x00\\x01\\x00\\x00" + struct.pack("<iII", i // 1000, (i % 1000) * 1_000_000, len(frame)) + frame
+        return b + bytes(-(len(b) - 4) % 8) + struct.pack("<ddd", i * 0.5, -i * 0.25, 1.0)
+
+    def clock(i):
+        return b"\\x00\\x01\\x00\\x00" + struct.pack("<iI", i // 1000, (i % 1000) * 1_000_000)
+
+    path, mode = sys.argv[1], sys.argv[2]
+    manifest = build_manifest(None, name="crash", parameters={"graph.step": 0.001}, seed=5, commit=None)
+    w = BagWriter(path, chunk_size=2048, manifest=manifest)
+    w.add_topic("/aft/angular_velocity", "geometry_msgs/msg/Vector3Stamped")
+    w.add_topic("/clock", "rosgraph_msgs/msg/Clock")
+    if mode == "signals":
+        w.close_on_signals()
+    flushed = 0
+    try:
+        for i in range(10**7):
+            t = 1_000_000_000 + i * 1_000_000
+            w.write("/clock", clock(i), log_time_ns=t)
+            w.write("/aft/angular_velocity", vector3_stamped(i), log_time_ns=t, publish_time_ns=t)
+            if w.flushed_message_count != flushed:
+                flushed = w.flushed_message_count
+                print(f"flushed {flushed}", flush=True)
+            time.sleep(0.0001)
+    except KeyboardInterrupt:
+        print(f"interrupted closed={w.closed}", flush=True)
+        sys.exit(130)
+''')
+
+
+def _start(tmp_path: Path, mode: str) -> tuple[subprocess.Popen, Path]:
+    script = tmp_path / "writer.py"
+    script.write_text(WRITER)
+    path = tmp_path / f"{mode}.mcap"
+    env = dict(os.environ, PYTHONPATH=str(REPO), PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen([sys.executable, str(script), str(path), mode], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, env=env)
+    return proc, path
+
+
+def _lines(proc: subprocess.Popen, until, timeout: float = 20.0) -> list[str]:
+    """Read the child's stdout lines until ``until(lines)`` or EOF (bounded by ``timeout``)."""
+    lines, buf = [], b""
+    fd = proc.stdout.fileno()
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        ready, _, _ = select.select([fd], [], [], 0.1)
+        if not ready:
+            if proc.poll() is not None:
+                break
+            continue
+        chunk = os.read(fd, 65536)
+        if not chunk:
+            break
+        buf += chunk
+        *done, buf = buf.split(b"\n")
+        lines += [x.decode() for x in done]
+        if until(lines):
+            return lines
+    return lines
+
+
+def _flushed(lines: list[str]) -> int:
+    return max([int(x.split()[1]) for x in lines if x.startswith("flushed ")], default=0)
+
+
+def _run_and_signal(tmp_path: Path, mode: str, sig: int) -> tuple[Path, int, list[str], int, str]:
+    proc, path = _start(tmp_path, mode)
+    try:
+        lines = _lines(proc, lambda ls: _flushed(ls) >= 600)
+        assert _flushed(lines) >= 600, f"writer did not get going: {lines[-3:]} {proc.stderr.read1(4000)!r}"
+        proc.send_signal(sig)
+        lines += _lines(proc, lambda ls: False, timeout=15.0)
+        rc = proc.wait(timeout=15)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        proc.stdout.close()
+        stderr = proc.stderr.read().decode(errors="replace")
+        proc.stderr.close()
+    return path, _flushed(lines), lines, rc, stderr
+
+
+def _check_messages(path: Path) -> list:
+    """Every message decodes and is the writer's sequence: a prefix, in log-time order."""
+    with BagReader(path) as r:
+        msgs = list(r.messages())
+        counts = {t: i.message_count for t, i in r.topics().items()}
+        manifest = r.manifest()
+    assert manifest is not None and manifest["scenario"]["name"] == "crash" and manifest["seed"] == 5
+    assert [m.log_time_ns for m in msgs] == sorted(m.log_time_ns for m in msgs)
+    v = [m for m in msgs if m.topic == "/aft/angular_velocity"]
+    c = [m for m in msgs if m.topic == "/clock"]
+    assert counts == {"/aft/angular_velocity": len(v), "/clock": len(c)}
+    for i, m in enumerate(v):
+        d = deserialize_message(m.data, Vector3Stamped)
+        assert (d.vector.x, d.vector.y, d.header.frame_id) == (i * 0.5, -i * 0.25, "aft/body")
+        assert m.log_time_ns == m.publish_time_ns == 1_000_000_000 + i * 1_000_000
+        assert m.type_name == "geometry_msgs/msg/Vector3Stamped"
+    for i, m in enumerate(c):
+        assert deserialize_message(m.data, Clock).clock.nanosec == (i % 1000) * 1_000_000
+    assert abs(len(v) - len(c)) <= 1
+    return msgs
+
+
+def test_sigkill_leaves_every_complete_chunk_readable(tmp_path) -> None:
+    path, flushed, lines, rc, _ = _run_and_signal(tmp_path, "kill", signal.SIGKILL)
+    assert rc == -signal.SIGKILL
+    with BagReader(path) as r:
+        assert not r.complete
+        assert any(str(path) in w and "no MCAP footer" in w and "byte offset" in w for w in r.warnings), r.warnings
+    msgs = _check_messages(path)
+    assert len(msgs) >= flushed >= 600
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+def test_sigterm_and_sigint_finish_the_file(tmp_path, sig) -> None:
+    path, flushed, lines, rc, stderr = _run_and_signal(tmp_path, "signals", sig)
+    assert "Traceback" not in stderr, stderr
+    if sig == signal.SIGTERM:
+        assert rc == -signal.SIGTERM  # file finished, then the default action of the signal
+    else:
+        assert rc == 130 and "interrupted closed=True" in lines  # KeyboardInterrupt after closing
+    with BagReader(path) as r:
+        assert r.complete and r.warnings == []
+    msgs = _check_messages(path)
+    assert len(msgs) >= flushed >= 600
+
+    from mcap.reader import make_reader
+    from rosbags.highlevel import AnyReader
+
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        assert summary is not None and summary.statistics.message_count == len(msgs)
+        assert sum(1 for _ in reader.iter_messages()) == len(msgs)
+        assert any(m.name == "rosbag2" for m in reader.iter_metadata())
+    with AnyReader([path]) as ar:
+        assert ar.message_count == len(msgs)
+
+
+@pytest.mark.parametrize("threshold", [40, 250, 1500])
+def test_sigkill_at_various_points(tmp_path, threshold) -> None:
+    proc, path = _start(tmp_path, "kill")
+    try:
+        lines = _lines(proc, lambda ls: _flushed(ls) >= threshold)
+        proc.kill()
+        lines += _lines(proc, lambda ls: False, timeout=10.0)
+        proc.wait(timeout=10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        proc.stdout.close()
+        proc.stderr.close()
+    msgs = _check_messages(path)
+    assert len(msgs) >= _flushed(lines) >= threshold
+    print(f"\nSIGKILL after {threshold}: {_flushed(lines)} reported flushed, {len(msgs)} recovered")
+
+
+def test_signal_during_write_is_deferred_to_its_end(tmp_path) -> None:
+    """A signal landing inside write() (here: while a chunk is being written) closes the file only
+    after that write, then runs the previous handler."""
+    from oedipus_ros.bag import BagWriter
+
+    calls = []
+    prev = signal.signal(signal.SIGUSR1, lambda s, f: calls.append(s))
+    try:
+        w = BagWriter(tmp_path / "deferred.mcap", chunk_size=512)
+        w.add_topic("/clock", "rosgraph_msgs/msg/Clock")
+        w.close_on_signals([signal.SIGUSR1])
+        real = w._finish_chunk
+        raised = []
+
+        def interrupted() -> None:
+            if not raised:
+                raised.append(True)
+                signal.raise_signal(signal.SIGUSR1)  # the handler runs right here, inside write()
+                assert not w.closed and calls == []
+            real()
+
+        w._finish_chunk = interrupted
+        i = 0
+        while not w.closed:
+            w.write("/clock", b"\x00\x01\x00\x00" + i.to_bytes(4, "little") * 2, log_time_ns=i)
+            i += 1
+        assert calls == [signal.SIGUSR1]
+        assert signal.getsignal(signal.SIGUSR1) is not w._on_signal  # close() restored the handler
+        with BagReader(w.path) as r:
+            assert r.complete and r.warnings == [] and r.message_count() == i
+    finally:
+        signal.signal(signal.SIGUSR1, prev)
