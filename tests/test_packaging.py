@@ -39,8 +39,14 @@ SCRIPTS: dict[str, str] = PYPROJECT["project"]["scripts"]
 NODES = ["tether_node", "payload_node", "magnetometer_node", "coning_node", "flight_sequence_node"]
 EXPECTED_SCRIPTS = {
     **{n: f"oedipus_ros.nodes.{n}:main" for n in NODES},
+    "recorder_node": "oedipus_ros.nodes.recorder_node:main",
     "oedipus-sim": "oedipus_ros.cli.sim:main",
     "oedipus-mission": "oedipus_ros.mission:main",
+    "oedipus-replay": "oedipus_ros.cli.replay:main",
+    "oedipus-analyze": "oedipus_ros.cli.analyze:main",
+    "oedipus-reproduce": "oedipus_ros.cli.reproduce:main",
+    "oedipus-sweep": "oedipus_ros.cli.sweep:main",
+    "oedipus-fit": "oedipus_ros.cli.fit:main",
 }
 PARAMS_FILE = "aft_tether.yaml"
 STARTUP_TIMEOUT = 60.0  # s until the node's first message (cold start: imports, scenario build)

@@ -128,6 +128,7 @@ def _report(runs: dict[str, Any], sens: dict[str, Any], figs: dict[str, str], el
     at = lambda k, when, q: tr[k]["at"][f"T+{when}"][f"{q}_deg"]  # noqa: E731
     mx = lambda k, q: tr[k]["max"][f"{q}_deg"]["value"]  # noqa: E731
     pre = S["aft_tether"]["precession"]
+    fpre = S["forward_tether"]["precession"]
     fwd = runs["forward_tether"]["run"]
     fwd_period = tr["forward_tether"]["deviation_period"]
     fwd_mean_sep = _mean_deviation(fwd, 121.0, 450.0)
@@ -164,7 +165,8 @@ def _report(runs: dict[str, Any], sens: dict[str, Any], figs: dict[str, str], el
          "agrees, but by construction: a_t was chosen from this period"),
         ("Forward payload: mean deviation about constant; flight ≈ 7° (Figs. 3, 9)", "≈ 7°, steady",
          f"mean deviation {fwd_mean_sep:.1f}° during separation, {fwd_mean_after:.1f}° after; max {_deg(mx('forward_tether', 'deviation'))}",
-         "steady after separation; higher than flight during it"),
+         f"cyclic as in the paper, but the mean is {fwd_mean_sep / 7:.1f}× (during) and {fwd_mean_after / 7:.1f}× "
+         "(after) the flight's ~7°"),
     ]
     lines = [
         "# Reproduction of Tyc & Han (OEDIPUS-A attitude dynamics)",
@@ -226,7 +228,7 @@ def _report(runs: dict[str, Any], sens: dict[str, Any], figs: dict[str, str], el
         "",
         "| variant | coning T+800 | deviation max |",
         "|---|---|---|",
-        *[f"| {n} modes per direction | {_deg(m['coning_800'])} | {_deg(m['deviation_max'])} |" for n, m in sens["modes"].items()],
+        *[f"| {n} mode{'s' if n != 1 else ''} per direction | {_deg(m['coning_800'])} | {_deg(m['deviation_max'])} |" for n, m in sens["modes"].items()],
         *[f"| θ = {th:g}° | {_deg(m['coning_800'])} | {_deg(m['deviation_max'])} |" for th, m in sens["theta"].items()],
         "",
         "tests/test_convergence.py holds the 3 → 5 mode change of the coning at T+800 s below 0.1°.",
@@ -239,13 +241,15 @@ def _report(runs: dict[str, Any], sens: dict[str, Any], figs: dict[str, str], el
         "large while the coning stays small. Both are recorded (`/aft/coning/true`), and so is the magnetometer-only estimate "
         "(`/aft/coning/measured`, `/aft/coning/window`; docs/ESTIMATORS.md).",
         "",
-        "### 5. The forward payload during separation",
+        "### 5. The forward payload",
         "",
-        "With the paper's tether model, which uses the same θ, φ0 and φ̇ for both payloads, H circles the "
-        "force line at a_t F/H. It starts 7° from the field, so the deviation swings by up to twice the cone "
-        "angle. The measured mean during separation is therefore above the flight's ~7°. After separation H "
-        "freezes and the mean is steady, as the paper says. The paper itself calls the forward configuration "
-        "'only estimated'.",
+        "The paper's tether model uses the same θ, φ0 and φ̇ for both payloads. On the forward payload, with "
+        f"H = {H_fwd:.2f} N m s, the force line makes H circle it at a_t F/H. The momentum offset from the field "
+        f"goes from {fpre['offset_at_start_deg']:.1f}° at separation to {_deg(mx('forward_tether', 'momentum_offset'))} "
+        f"at most, and ends separation at {fpre['offset_at_separation_end_deg']:.1f}°. The deviation, which "
+        "oscillates between |θ − β| and θ + β, therefore has a larger mean than the flight's ~7°. Once H "
+        f"freezes after separation ({fpre['path_rate_after_deg_s']:.1e}°/s), the deviation keeps its "
+        f"{fwd_mean_after:.1f}° mean. The paper itself calls the forward configuration 'only estimated'.",
         "",
         "## Runs",
         "",
