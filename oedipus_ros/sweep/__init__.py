@@ -1,0 +1,22 @@
+"""Parameter sweeps on the dynamics core's fast path (no rclpy).
+
+    from oedipus_ros.sweep import load_sweep, prepare, run_sweep
+    plan = prepare(load_sweep("config/sweeps/example_tether.yaml"))  # every case validated up front
+    result = run_sweep(plan, engine="process", workers=2)            # or engine="dask", scheduler=ADDRESS
+
+:mod:`.spec` is the sweep-file schema, :mod:`.cases` the deterministic case
+list with stable ids, :mod:`.run` the engines and :mod:`.table` the
+interrupt-safe results table (CSV or Parquet). The command is ``oedipus-sweep``
+(:mod:`oedipus_ros.cli.sweep`).
+"""
+
+from .cases import Case, build_cases, case_id
+from .errors import SweepError, SweepRunError
+from .run import ENGINES, CaseTask, History, Plan, SweepResult, columns, execute, prepare, run_sweep
+from .spec import SweepSpec, load_sweep, loads_sweep
+from .table import read_table
+
+__all__ = [
+    "ENGINES", "Case", "CaseTask", "History", "Plan", "SweepError", "SweepResult", "SweepRunError", "SweepSpec",
+    "build_cases", "case_id", "columns", "execute", "load_sweep", "loads_sweep", "prepare", "read_table", "run_sweep",
+]
