@@ -38,7 +38,6 @@ import difflib
 import hashlib
 import math
 import os
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -48,6 +47,7 @@ import yaml
 from yaml.nodes import MappingNode, Node, SequenceNode
 
 from ..scenario import ScenarioError, all_keys, key_spec, resolve_scenario_path
+from ..scenario.loader import _Loader  # SafeLoader reading 1e-8 as a float, as ROS 2 does
 from .errors import SweepError
 
 __all__ = ["SweepSpec", "Distribution", "ReferenceSpec", "load_sweep", "loads_sweep", "TOP_KEYS", "RUNNERS",
@@ -63,15 +63,6 @@ DEFAULT_REPORT_TIMES = (450.0, 800.0)
 _MAX_CASES = 1_000_000
 
 
-class _Loader(yaml.SafeLoader):
-    """SafeLoader that reads ``1e-8`` as a float (as ROS 2 and the scenario loader do)."""
-
-
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
-    list("-+0123456789."),
-)
 
 
 @dataclass(frozen=True)
