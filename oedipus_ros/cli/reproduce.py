@@ -152,7 +152,10 @@ def _report(runs: dict[str, Any], sens: dict[str, Any], figs: dict[str, str], el
         ("Tether, 10 % loss: coning grows, but slower than in flight (Fig. 7)", "grows, ≪ 40°",
          f"coning {_deg(at('aft_tether', 450, 'coning'))} at T+450 s, {_deg(at('aft_tether', 800, 'coning'))} at T+800 s; "
          f"deviation max {_deg(mx('aft_tether', 'deviation'))} (from the precessed H)",
-         "agrees qualitatively: the coning barely grows"),
+         ("agrees: it grows, far below the flight's ~40°" if at('aft_tether', 800, 'coning') > 1.1 * tr['aft_tether']['tipoff_coning_deg']
+          else f"partly: the deviation grows (through the precessed H) but the coning does not "
+               f"({_deg(tr['aft_tether']['tipoff_coning_deg'])} → {_deg(at('aft_tether', 800, 'coning'))}) with the "
+               "energy-fraction reading of 10 %; see section 1")),
         ("Tether, 160 % loss: approaches ~40° near T+800 s, good agreement with flight (Fig. 8)", "~40°",
          f"energy-fraction convention: coning {_deg(at('aft_tether_damped', 800, 'coning'))}, deviation max "
          f"{_deg(mx('aft_tether_damped', 'deviation'))}; paper's literal η term: coning "
