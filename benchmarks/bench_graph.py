@@ -86,7 +86,7 @@ def main() -> None:
     for name, wall, msgs in rows:
         mps = f"{msgs / wall:9.0f}" if msgs else f"{'-':>9s}"
         print(f"{name:52s} {wall:8.2f} {span / wall:8.0f}x {mps} {wall / core:7.1f}x")
-    print(f"recording overhead: {100 * (recw / graph - 1):.0f} % of the graph's wall time (target < 20 %)")
+    print(f"recording overhead: {100 * (recw / graph - 1):.1f} % of the graph's wall time (target < 20 %)")
 
 
 if __name__ == "__main__":
