@@ -68,7 +68,7 @@ def csv_rows(path: Path) -> list[dict[str, str]]:
         ("grid:\n  booms.n_modes: [1, 2]\n", "grid.booms.n_modes: is both fixed"),  # fixed and swept
         ("grid:\n  tether.tension: [1]\nreference: no_such.csv\n", "reference"),
         ("grid:\n  tether.tension: [1]\noutput: out.txt\n", "output"),
-        ("grid:\n  tether.tension: [1]\nrunner: graph\n", "runner"),
+        ("grid:\n  tether.tension: [1]\nrunner: gpu\n", "runner"),
     ],
 )
 def test_bad_sweep_files_fail_before_any_case_runs(tmp_path, capsys, body, fragment):
@@ -396,3 +396,30 @@ def test_example_sweep_file_is_valid():
     assert spec.keys == ("tether.tension", "booms.loss_per_cycle") and len(plan.cases) == 6
     assert spec.scenario_source.name == "aft_tether.yaml"
     assert loads_sweep(spec.path.read_text(), path=spec.path).output == spec.output
+
+
+def test_graph_runner_records_one_bag_per_case(tmp_path, capsys):
+    """runner: graph goes through the node graph and leaves a bag per case whose coning
+    matches the table row (the row is computed from the bag)."""
+    from oedipus_ros.analysis.bagdata import load_run
+    from oedipus_ros.sweep import load_sweep, prepare, run_sweep
+
+    bags = tmp_path / "bags"
+    p = tmp_path / "g.yaml"
+    p.write_text(
+        "scenario: aft_tether\n"
+        f"set:\n  flight.end: 131\n  booms.n_modes: 1\n  record.path: {bags}/\n"
+        "grid:\n  tether.tension: [0.5, 1.5]\n"
+        "metrics:\n  report_times: [131]\n"
+        f"runner: graph\noutput: {tmp_path / 'out.csv'}\n")
+    res = run_sweep(prepare(load_sweep(p)), workers=1, progress=False)
+    assert res.failed == 0 and res.ran == 2
+    files = sorted(bags.glob("*.mcap"))
+    assert len(files) == 2
+    import csv
+
+    rows = list(csv.DictReader((tmp_path / "out.csv").open()))
+    for row in rows:
+        bag = next(f for f in files if row["case_id"] in f.name)
+        ct = load_run(bag, topics=["coning_true"]).coning_true
+        assert abs(float(row["coning_T131_deg"]) - np.degrees(ct.coning[-1])) < 1e-9

@@ -19,7 +19,7 @@ A sweep file is YAML::
     reference: flight.csv           # optional: or {path: ..., quantity: deviation|coning|momentum_offset,
                                     #               grid: reference|model}
     output: sweeps/tension.csv      # .csv or .parquet; default sweeps/<sweep file stem>.csv
-    runner: core                    # how a case runs (only 'core', the fast path, so far)
+    runner: core                    # how a case runs: 'core' (fast path) or 'graph' (node graph, a bag per case)
 
 Every key under ``set``, ``grid`` and ``random`` is a dotted scenario key (see
 ``oedipus-sim keys``), in the scenario's units (degrees for ``*_deg``). Paths:
@@ -57,7 +57,7 @@ TOP_KEYS = ("scenario", "description", "set", "grid", "random", "metrics", "refe
 #: runner name -> "module:function" that turns a CaseTask into a History (imported in the worker, so a
 #: runner added here works in every engine). A graph runner (one bag per case, through the rclpy node
 #: graph) is the planned second entry; the core runner never imports rclpy.
-RUNNERS = {"core": "oedipus_ros.sweep.run:run_core"}
+RUNNERS = {"core": "oedipus_ros.sweep.run:run_core", "graph": "oedipus_ros.sweep.graph_runner:run_graph"}
 OUTPUT_FORMATS = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}
 DEFAULT_REPORT_TIMES = (450.0, 800.0)
 _MAX_CASES = 1_000_000

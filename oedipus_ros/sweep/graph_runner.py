@@ -1,0 +1,49 @@
+"""Sweep runner through the full ROS 2 node graph, one MCAP bag per case (``runner: graph``).
+
+Each case runs every node in one executor in the worker process (``run_mission``
+with the recorder), on a ROS domain of its own per worker process so parallel
+workers never hear each other, and the history comes back from the bag
+(``<ns>/coning/true``). Bags go to ``record.path`` if the sweep sets it to a
+directory (ending in ``/``), else ``bags/sweep/``; the file is
+``<scenario>_<case_id>.mcap``. Much slower than the core runner (the graph runs
+~60x real time against ~400x), so use it when the bags themselves are wanted.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..scenario import Scenario
+
+if TYPE_CHECKING:
+    from .run import CaseTask, History
+
+
+def case_bag_path(scenario: Scenario, case_id: str) -> Path:
+    base = scenario.record.path
+    directory = Path(base) if base.endswith("/") else Path("bags") / "sweep"
+    return directory / f"{scenario.name}_{case_id}.mcap"
+
+
+def run_graph(task: "CaseTask") -> "History":
+    from ..analysis.bagdata import load_run
+    from ..mission import run_mission
+    from .run import History
+
+    sc = Scenario.from_flat(task.flat, source=task.source)
+    bag = case_bag_path(sc, task.case_id)
+    bag.parent.mkdir(parents=True, exist_ok=True)
+    bag.unlink(missing_ok=True)  # a rerun of a failed case starts over
+    sc = sc.replace(**{"record.path": str(bag), "record.layout": "file"})
+    start = time.perf_counter()
+    res = run_mission(sc, record=True, domain_id=10 + os.getpid() % 90)
+    if not res.ok:
+        raise RuntimeError(f"graph run of case {task.case_id} failed (bag {bag})")
+    ct = load_run(bag, topics=["coning_true"]).coning_true
+    return History(np.asarray(ct.t), np.asarray(ct.deviation), np.asarray(ct.coning), np.asarray(ct.momentum_offset),
+                   time.perf_counter() - start, None)
