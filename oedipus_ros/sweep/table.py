@@ -210,9 +210,11 @@ class CsvTable(ResultTable):
     def append(self, row: dict[str, Any]) -> None:
         if row["case_id"] in self.rows:
             return
+        # Keep the row in memory first: an interrupt between the two steps must not leave a
+        # journal line that the final rewrite (from self.rows) then drops.
+        self.rows[row["case_id"]] = row
         self._w.writerow([_csv_text(row.get(c.name), c.type) for c in self.columns])
         _fsync(self._fh)
-        self.rows[row["case_id"]] = row
 
     def close(self) -> None:
         if self._fh.closed:
@@ -269,9 +271,9 @@ class ParquetTable(ResultTable):
     def append(self, row: dict[str, Any]) -> None:
         if row["case_id"] in self.rows:
             return
+        self.rows[row["case_id"]] = row  # first: the merge at an interrupt writes from self.rows
         self._fh.write(json.dumps({c.name: row.get(c.name) for c in self.columns}) + "\n")
         _fsync(self._fh)
-        self.rows[row["case_id"]] = row
 
     def _arrow_table(self):
         import pyarrow as pa
