@@ -12,7 +12,7 @@ from rclpy.context import Context
 from rclpy.serialization import deserialize_message
 
 from graph_probe import TYPES, probe_factory
-from oedipus_ros.mission import node_classes, run_mission, scenario_parameters
+from oedipus_ros.ros.mission import node_classes, run_mission, scenario_parameters
 from oedipus_ros.ros import topics
 from oedipus_ros.scenario import load_scenario
 

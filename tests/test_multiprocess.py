@@ -21,7 +21,7 @@ from rclpy.experimental.events_executor import EventsExecutor
 from std_msgs.msg import String
 
 from graph_probe import Probe, probe_factory
-from oedipus_ros.mission import run_mission
+from oedipus_ros.ros.mission import run_mission
 from oedipus_ros.ros import qos, topics
 from oedipus_ros.scenario import load_scenario
 

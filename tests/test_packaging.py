@@ -41,7 +41,7 @@ EXPECTED_SCRIPTS = {
     **{n: f"oedipus_ros.nodes.{n}:main" for n in NODES},
     "recorder_node": "oedipus_ros.nodes.recorder_node:main",
     "oedipus-sim": "oedipus_ros.cli.sim:main",
-    "oedipus-mission": "oedipus_ros.mission:main",
+    "oedipus-mission": "oedipus_ros.cli.mission:main",
     "oedipus-replay": "oedipus_ros.cli.replay:main",
     "oedipus-analyze": "oedipus_ros.cli.analyze:main",
     "oedipus-reproduce": "oedipus_ros.cli.reproduce:main",

@@ -20,7 +20,7 @@ import pytest
 from rclpy.serialization import deserialize_message
 
 from graph_probe import TYPES, probe_factory
-from oedipus_ros.mission import run_mission
+from oedipus_ros.ros.mission import run_mission
 from oedipus_ros.ros import topics
 from oedipus_ros.scenario import load_scenario
 

@@ -42,7 +42,7 @@ def _deg(x: float | None) -> str:
 
 def _record(out: Path) -> dict[str, Any]:
     from ..analysis import load_run, summarize
-    from ..mission import run_mission
+    from ..ros.mission import run_mission
     from ..scenario import load_scenario
 
     runs: dict[str, Any] = {}

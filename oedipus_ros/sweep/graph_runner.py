@@ -32,7 +32,7 @@ def case_bag_path(scenario: Scenario, case_id: str) -> Path:
 
 def run_graph(task: "CaseTask") -> "History":
     from ..analysis.bagdata import load_run
-    from ..mission import run_mission
+    from ..ros.mission import run_mission
     from .run import History
 
     sc = Scenario.from_flat(task.flat, source=task.source)
