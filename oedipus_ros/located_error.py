@@ -2,7 +2,7 @@
 
 Each layer keeps its own exception type (:class:`~oedipus_ros.scenario.ScenarioError`,
 :class:`~oedipus_ros.sweep.SweepError`, :class:`~oedipus_ros.fit.FitError`); this
-mixin only gives them one message format, ``<file>:<line>: <key>: <reason>`` with
+base (an :class:`~oedipus_ros.errors.InputError`) only gives them one message format, ``<file>:<line>: <key>: <reason>`` with
 the unknown parts left out, and pickling that keeps the attributes (process
 pools, Dask).
 """
@@ -11,10 +11,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .errors import InputError
+
 __all__ = ["LocatedError"]
 
 
-class LocatedError(ValueError):
+class LocatedError(InputError, ValueError):
     """An invalid input, located by file, line and key.
 
     Attributes: ``reason`` (the message without the location), ``key`` (dotted

@@ -50,7 +50,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..bag.errors import BagError
-from ..ros import topics as _topics
+from .. import graph_names as _names
 
 __all__ = [
     "BagDataError",
@@ -63,10 +63,11 @@ __all__ = [
     "analysis_topics",
     "decode_topic",
     "load_run",
+    "nothing_loaded_reason",
 ]
 
 NAMESPACES = ("aft", "forward")
-#: Short keys (see :func:`oedipus_ros.ros.topics.ns_topics`) the summary and plots use.
+#: Short keys (see :func:`oedipus_ros.graph_names.ns_topics`) the summary and plots use.
 ANALYSIS_KEYS = ("coning_true", "coning_measured", "coning_window", "angular_momentum")
 
 
@@ -201,9 +202,15 @@ class RunData:
         return find_parameter(self.manifest, self.metadata, key, default)
 
     # ---------------------------------------------------------------- series
+    def _series(self, key: str) -> TopicArrays | None:
+        """The topic of ``key`` if it was loaded and holds messages (a recorded topic can be empty:
+        a flight that ends before the first coning window), else None."""
+        a = self.get(key)
+        return a if a is not None and len(a) else None
+
     @property
     def coning_true(self) -> ConingSeries | None:
-        a = self.get("coning_true")
+        a = self._series("coning_true")
         if a is None:
             return None
         return ConingSeries(a.t, a["x"], a["y"], a["z"])
@@ -211,21 +218,21 @@ class RunData:
     @property
     def coning_measured(self) -> ConingSeries | None:
         """Magnetometer only: x = deviation per sample, y/z = latest completed window fit (NaN before)."""
-        a = self.get("coning_measured")
+        a = self._series("coning_measured")
         if a is None:
             return None
         return ConingSeries(a.t, a["x"], a["y"], a["z"])
 
     @property
     def coning_window(self) -> WindowSeries | None:
-        a = self.get("coning_window")
+        a = self._series("coning_window")
         if a is None:
             return None
         return WindowSeries(a.t, a["x"], a["y"], a["z"])
 
     @property
     def angular_momentum(self) -> MomentumSeries | None:
-        a = self.get("angular_momentum")
+        a = self._series("angular_momentum")
         if a is None:
             return None
         return MomentumSeries(a.t, a.stack("x", "y", "z"))
@@ -233,7 +240,7 @@ class RunData:
     @property
     def phases(self) -> list[tuple[str, float]]:
         """``/flight/phase`` announcements as (phase, flight time s); time NaN when unknown."""
-        a = self.topics.get(_topics.PHASE)
+        a = self.topics.get(_names.PHASE)
         if a is None or not len(a):
             return []
         return [(str(p), float(t)) for p, t in zip(a["data"], a.t)]
@@ -268,7 +275,7 @@ def resolve_topic(key: str, namespace: str | None) -> str:
     if key.startswith("/"):
         return key
     if namespace:
-        short = _topics.ns_topics(namespace)
+        short = _names.ns_topics(namespace)
         if key in short:
             return short[key]
         return f"/{namespace}/{key}"
@@ -277,8 +284,8 @@ def resolve_topic(key: str, namespace: str | None) -> str:
 
 def analysis_topics(namespace: str) -> list[str]:
     """Topics the summary and plots need: the coning series, H, phases and /clock."""
-    t = _topics.ns_topics(namespace)
-    return [t[k] for k in ANALYSIS_KEYS] + [_topics.PHASE, _topics.CLOCK]
+    t = _names.ns_topics(namespace)
+    return [t[k] for k in ANALYSIS_KEYS] + [_names.PHASE, _names.CLOCK]
 
 
 def detect_namespace(topic_names: Iterable[str], preset: Any = None) -> str | None:
@@ -636,7 +643,7 @@ def load_run(path: str | Path, *, topics: Iterable[str] | None = None, namespace
     """Load a bag (``.mcap`` file or rosbag2 directory) into :class:`RunData`.
 
     ``topics``: names to decode (full ``/aft/coning/true``, relative ``coning/true`` or short keys
-    ``coning_true`` of :func:`oedipus_ros.ros.topics.ns_topics`); None = every topic. Only these
+    ``coning_true`` of :func:`oedipus_ros.graph_names.ns_topics`); None = every topic. Only these
     are decoded. ``namespace``: ``aft`` / ``forward``; default detected from the topic names.
     ``fast=False`` forces the generic per-message decoder. Raises :class:`BagDataError` for a
     missing or unreadable file; a partial read keeps what was read and lists ``warnings`` (so
@@ -687,6 +694,28 @@ def load_run(path: str | Path, *, topics: Iterable[str] | None = None, namespace
                    {n: (i.type_name, int(i.message_count)) for n, i in infos.items()}, missing)
 
 
+def nothing_loaded_reason(run: RunData) -> str | None:
+    """Why no topic of ``run`` could be loaded (one line naming the file), or None if one was."""
+    if run.topics:
+        return None
+    path = run.path
+    if not run.available:
+        return f"{path}: nothing to analyse: the bag holds no topics"
+    decode = [w for w in run.warnings if "cannot decode" in w]
+    if decode:
+        return (f"{path}: nothing could be loaded: no requested topic decodes with its schema "
+                f"({len(decode)} skipped; first: {decode[0].removeprefix(f'{path}: ')})")
+    has = ", ".join(f"{n} ({ty})" for n, (ty, _) in sorted(run.available.items())[:6])
+    more = f" and {len(run.available) - 6} more" if len(run.available) > 6 else ""
+    ros = any(_ROS_TYPE.match(ty) for ty, _ in run.available.values())
+    why = "none of the requested topics is in the bag" if ros else "it holds no ROS 2 messages"
+    asked = f" (looked for {', '.join(run.missing)})" if run.missing else ""
+    return f"{path}: nothing could be loaded: {why}{asked}; it has {has}{more}"
+
+
+_ROS_TYPE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*/(msg/)?[A-Za-z][A-Za-z0-9_]*$")
+
+
 def _split_topics(topics: Iterable[str]) -> list[str]:
     if isinstance(topics, str):
         topics = [topics]
@@ -696,10 +725,10 @@ def _split_topics(topics: Iterable[str]) -> list[str]:
 def _phase_times(arrays: dict[str, TopicArrays]) -> None:
     """Give ``/flight/phase`` (no header) flight times: the ``/clock`` value in force at each
     message's log time, else its log time when that looks like sim time, else NaN."""
-    ph = arrays.get(_topics.PHASE)
+    ph = arrays.get(_names.PHASE)
     if ph is None or not len(ph):
         return
-    clk = arrays.get(_topics.CLOCK)
+    clk = arrays.get(_names.CLOCK)
     if clk is not None and len(clk):
         order = np.argsort(clk.log_time_ns, kind="stable")
         lt, ct = clk.log_time_ns[order], clk.t[order]

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..errors import InputError
 
-class BagError(Exception):
+
+class BagError(InputError):
     """A bag could not be written or read.
 
     ``path``: the file concerned (``None`` for a lookup that has no file, such as an unknown

@@ -10,8 +10,10 @@ period of the deviation over the separation phase, and the precession of the ang
 about the field (does it stop after separation?). Definitions: oedipus_ros.analysis.summary.
 Angles in degrees, times in s of flight time T. ``--json`` output follows msgs_json/analysis.json.
 
-Exit status: 0 success (a partially readable bag is reported, its warnings on stderr); 2 bad
-input (a missing or unreadable bag, a bad option; the message names the file).
+Exit status (cli/_entry.py): 0 success (a partially readable bag is reported, its warnings on
+stderr); 2 bad input (a missing or unreadable bag, a bag of which no topic could be loaded -- not
+ROS 2, undecodable CDR, none of the requested topics --, a bad option; the message names the file
+and says why); 130 interrupted.
 """
 
 from __future__ import annotations
@@ -24,8 +26,10 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from .. import __version__
+from ..graph_names import EXIT_OK
+from ._entry import command
+from .errors import OptionError
 
-EXIT_INPUT = 2
 PROG = "oedipus-analyze"
 DEFAULT_TOPICS = ("coning_true", "coning_measured", "coning_window", "angular_momentum", "/flight/phase", "/clock")
 
@@ -133,35 +137,31 @@ def _print_run(d: dict[str, Any], out: Any) -> None:
           f"{_fmt(pr['offset_at_separation_end_deg'], '.2f')} at its end, {_fmt(pr['offset_at_end_deg'], '.2f')} at the end\n")
 
 
+@command(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
     p = _parser()
     args = p.parse_args(argv)
     _check(p, args)
 
-    from ..analysis.bagdata import load_run
+    from ..analysis.bagdata import BagDataError, load_run, nothing_loaded_reason
     from ..analysis.summary import summarize
-    from ..bag.errors import BagError
 
     topics = list(args.topics) if args.topics else list(DEFAULT_TOPICS)
     runs, summaries = [], []
-    try:
-        for bag in args.bags:
-            run = load_run(bag, topics=topics)
-            for msg in run.warnings:
-                print(f"{PROG}: warning: {msg}", file=sys.stderr)
-            if args.topics:
-                for name in run.missing:
-                    print(f"{PROG}: warning: {bag}: topic {name} is not in the bag", file=sys.stderr)
-            runs.append(run)
-            summaries.append(summarize(run, growth_span=tuple(args.growth_span) if args.growth_span else None,
-                                       period_span=tuple(args.period_span) if args.period_span else None,
-                                       min_period_s=args.min_period or None, stop_ratio=args.stop_ratio))
-    except BagError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return EXIT_INPUT
-    except OSError as exc:
-        print(f"{PROG}: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
-        return EXIT_INPUT
+    for bag in args.bags:
+        run = load_run(bag, topics=topics)
+        for msg in run.warnings:
+            print(f"{PROG}: warning: {msg}", file=sys.stderr)
+        if args.topics:
+            for name in run.missing:
+                print(f"{PROG}: warning: {bag}: topic {name} is not in the bag", file=sys.stderr)
+        why = nothing_loaded_reason(run)
+        if why is not None:
+            raise BagDataError(why, path=bag)
+        runs.append(run)
+        summaries.append(summarize(run, growth_span=tuple(args.growth_span) if args.growth_span else None,
+                                   period_span=tuple(args.period_span) if args.period_span else None,
+                                   min_period_s=args.min_period or None, stop_ratio=args.stop_ratio))
 
     doc = {"tool": PROG, "version": __version__, "runs": [s.to_dict() for s in summaries]}
     if args.plot:
@@ -170,24 +170,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             plot_runs(runs, args.plot)
         except (OSError, ValueError) as exc:
-            print(f"{PROG}: error: {args.plot}: cannot write the plot: {getattr(exc, 'strerror', None) or exc}",
-                  file=sys.stderr)
-            return EXIT_INPUT
-    try:
-        if args.json:
-            json.dump(doc, sys.stdout, indent=2, allow_nan=False)
-            print()
-        else:
-            for i, d in enumerate(doc["runs"]):
-                if i:
-                    print()
-                _print_run(d, sys.stdout)
-            if args.plot:
-                print(f"\nplot: {Path(args.plot)}")
-        sys.stdout.flush()
-    except BrokenPipeError:  # output piped into e.g. head
-        return 0
-    return 0
+            raise OptionError(f"{args.plot}: cannot write the plot: {getattr(exc, 'strerror', None) or exc}",
+                              key="--plot") from None
+    if args.json:
+        json.dump(doc, sys.stdout, indent=2, allow_nan=False)
+        print()
+    else:
+        for i, d in enumerate(doc["runs"]):
+            if i:
+                print()
+            _print_run(d, sys.stdout)
+        if args.plot:
+            print(f"\nplot: {Path(args.plot)}")
+    sys.stdout.flush()  # a closed pipe (| head) ends quietly: cli/_entry.py
+    return EXIT_OK
 
 
 if __name__ == "__main__":

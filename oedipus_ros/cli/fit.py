@@ -26,8 +26,9 @@ import sys
 from typing import Any
 
 from .. import __version__
+from ..graph_names import EXIT_NOT_CONVERGED, EXIT_OK
+from ._entry import command
 
-EXIT_OK, EXIT_INPUT, EXIT_INTEGRATION, EXIT_NOT_CONVERGED = 0, 2, 3, 4
 PROG = "oedipus-fit"
 
 
@@ -74,37 +75,26 @@ def _print(res: Any) -> None:
         print("warning: the data do not determine every parameter (singular Jacobian; infinite sigma)")
 
 
+@command(PROG)
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    from ..dynamics.errors import IntegrationError, ModelError
     from ..fit import FitError, calibrate, load_reference
-    from ..scenario import ScenarioError, parse_set_args
-    from ..tether.errors import TetherError
+    from ..scenario import parse_set_args
 
-    try:
-        params = [k.strip() for k in args.params.split(",") if k.strip()]
-        overrides = parse_set_args(args.set or [])
-        start_raw = parse_set_args(args.start or [])
-        start: dict[str, float] = {}
-        for k, v in start_raw.items():
-            try:
-                start[k] = float(v)
-            except ValueError:
-                raise FitError(f"start value {v!r} is not a number", key=k) from None
-        if args.max_evals < 1:
-            raise FitError(f"must be >= 1, got {args.max_evals}", key="--max-evals")
-        ref = load_reference(args.reference, args.quantity)
-        res = calibrate(args.scenario, ref, params, overrides=overrides, start=start, grid=args.grid,
-                        max_evals=args.max_evals)
-    except (FitError, ScenarioError, ModelError, TetherError) as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return EXIT_INPUT
-    except IntegrationError as exc:
-        print(f"{PROG}: integration failed: {exc}", file=sys.stderr)
-        return EXIT_INTEGRATION
-    except OSError as exc:
-        print(f"{PROG}: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
-        return EXIT_INPUT
+    params = [k.strip() for k in args.params.split(",") if k.strip()]
+    overrides = parse_set_args(args.set or [])
+    start_raw = parse_set_args(args.start or [])
+    start: dict[str, float] = {}
+    for k, v in start_raw.items():
+        try:
+            start[k] = float(v)
+        except ValueError:
+            raise FitError(f"start value {v!r} is not a number", key=k) from None
+    if args.max_evals < 1:
+        raise FitError(f"must be >= 1, got {args.max_evals}", key="--max-evals")
+    ref = load_reference(args.reference, args.quantity)
+    res = calibrate(args.scenario, ref, params, overrides=overrides, start=start, grid=args.grid,
+                    max_evals=args.max_evals)
     if args.json:
         json.dump(res.to_dict(), sys.stdout, indent=2)
         print()

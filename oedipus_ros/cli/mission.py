@@ -3,8 +3,11 @@
     oedipus-mission SCENARIO [--rate 0|FACTOR] [--set key=value ...] [--executor events|single|multi]
 
 Runs the scenario through :func:`oedipus_ros.ros.mission.run_mission`, shows
-progress (simulated flight time, real-time factor), prints the coning summary
-and writes the bag's plot and JSON summary beside it.
+progress (a tqdm bar over the flight time, with the real-time factor), prints the
+coning summary and writes the bag's plot and JSON summary beside it.
+
+Exit status (cli/_entry.py): 0 ok; 2 bad input (the message names the key or
+file); 3 the run failed; 130 interrupted (Ctrl-C).
 """
 
 from __future__ import annotations
@@ -14,18 +17,23 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..graph_names import EXIT_FAILED, EXIT_OK
 from ..ros.mission import EXECUTORS, run_mission
+from ._entry import command
 
 if TYPE_CHECKING:
     from rclpy.node import Node
 
+PROG = "oedipus-mission"
 
+
+@command(PROG, newline=True)
 def main(argv: list[str] | None = None) -> int:
-    from .sim import EXIT_INPUT
-    from ..ros.errors import NodeConfigError
-    from ..scenario import ScenarioError, load_scenario, parse_set_args, scenario_names
+    from tqdm import tqdm
 
-    p = argparse.ArgumentParser(prog="oedipus-mission", description=__doc__.split("\n\n")[0])
+    from ..scenario import load_scenario, parse_set_args, scenario_names
+
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
     p.add_argument("scenario", help=f"name ({', '.join(scenario_names())}) or path")
     p.add_argument("--rate", type=float, default=None, help="real-time factor (0 = as fast as possible)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key (repeatable)")
@@ -34,14 +42,16 @@ def main(argv: list[str] | None = None) -> int:
     overrides = parse_set_args(args.set or [])
     if args.rate is not None:
         overrides["graph.rate"] = str(args.rate)
-    try:
-        scenario = load_scenario(args.scenario, overrides=overrides)
-    except ScenarioError as exc:
-        print(f"oedipus-mission: error: {exc}", file=sys.stderr)
-        return EXIT_INPUT
+    scenario = load_scenario(args.scenario, overrides=overrides)
+    t0, t1 = scenario.flight.separation_start, scenario.flight.end
+    bar = tqdm(total=round(t1 - t0, 3), initial=0, unit="s", desc=f"T+{t0:.1f} s", file=sys.stderr,
+               bar_format="{desc} {bar} {percentage:3.0f}% [{elapsed}<{remaining}{postfix}]",
+               disable=None, dynamic_ncols=True)
 
     def show(T: float, rtf: float) -> None:
-        print(f"\rT+{T:7.1f} s  ({rtf:6.0f}x real time)", end="", file=sys.stderr, flush=True)
+        bar.set_description_str(f"T+{T:7.1f} s", refresh=False)
+        bar.set_postfix_str(f"{rtf:.0f}x real time", refresh=False)
+        bar.update(round(min(T, t1) - t0, 3) - bar.n)
 
     collectors: list = []
 
@@ -54,16 +64,14 @@ def main(argv: list[str] | None = None) -> int:
     try:
         res = run_mission(scenario, executor=args.executor, progress=show, extra_nodes=collect,
                           record=scenario.record.enabled)
-    except NodeConfigError as exc:
-        print(f"\noedipus-mission: error: {exc}", file=sys.stderr)
-        return EXIT_INPUT
-    print(file=sys.stderr)
+    finally:
+        bar.close()
     print(f"{res.scenario}: {res.simulated_s:.0f} s of flight in {res.wall_time_s:.2f} s wall "
           f"({res.real_time_factor:.0f}x real time), {res.steps} clock steps, {'ok' if res.ok else 'FAILED'}")
     _print_summary(collectors[0])
     if res.bag:
         _write_analysis(Path(res.bag))
-    return 0 if res.ok else 3
+    return EXIT_OK if res.ok else EXIT_FAILED
 
 
 def _write_analysis(bag: Path) -> None:

@@ -27,6 +27,8 @@ from typing import Any
 
 import numpy as np
 
+from ._entry import command
+
 GRAPH_RUNS = {
     "aft_free": ("aft_free", {}),
     "aft_tether": ("aft_tether", {}),
@@ -264,6 +266,7 @@ def _report(runs: dict[str, Any], sens: dict[str, Any], figs: dict[str, str], el
     return "\n".join(lines)
 
 
+@command("oedipus-reproduce", newline=True)
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="oedipus-reproduce", description=__doc__.split("\n\n")[0])
     p.add_argument("--out", default="docs", help="directory of REPRODUCTION.md and figures/ (default docs)")

@@ -22,15 +22,12 @@ import numpy as np
 
 from .. import __version__
 from ..analysis.metrics import coning_metrics
-from ..dynamics.errors import IntegrationError, ModelError
-from ..scenario import ScenarioError, build, format_keys, load_scenario, parse_set_args, scenario_names
-from ..tether.errors import TetherError
+from ..scenario import build, format_keys, load_scenario, parse_set_args, scenario_names
+from ._entry import command
 
 if TYPE_CHECKING:
     from ..dynamics.integrate import Trajectory
     from ..scenario import Simulation
-
-EXIT_INPUT, EXIT_INTEGRATION = 2, 3
 
 
 def _load(args: argparse.Namespace) -> "Simulation":
@@ -186,19 +183,10 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+@command("oedipus-sim")
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    try:
-        return int(args.fn(args))
-    except (ScenarioError, ModelError, TetherError) as exc:
-        print(f"oedipus-sim: error: {exc}", file=sys.stderr)
-        return EXIT_INPUT
-    except IntegrationError as exc:
-        print(f"oedipus-sim: integration failed: {exc}", file=sys.stderr)
-        return EXIT_INTEGRATION
-    except OSError as exc:
-        print(f"oedipus-sim: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
-        return EXIT_INPUT
+    return int(args.fn(args))
 
 
 if __name__ == "__main__":

@@ -25,8 +25,9 @@ import threading
 from typing import Any
 
 from .. import __version__
-
-EXIT_OK, EXIT_INPUT, EXIT_FAILED, EXIT_INTERRUPTED = 0, 2, 3, 130
+from ..graph_names import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK
+from ._entry import command
+from .errors import OptionError
 PROG = "oedipus-sweep"
 
 
@@ -62,24 +63,19 @@ def _sigterm(signum: int, frame: Any) -> None:
     raise KeyboardInterrupt
 
 
+@command(PROG)
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    from ..sweep import SweepError, SweepRunError, load_sweep, prepare, run_sweep
+    from ..sweep import load_sweep, prepare, run_sweep
 
-    try:
-        spec = load_sweep(args.sweep, output=args.output)
-        if spec.n > 200 and not args.no_progress:
-            print(f"{PROG}: checking {spec.n} cases...", file=sys.stderr, flush=True)
-        plan = prepare(spec)
-    except SweepError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return EXIT_INPUT
+    spec = load_sweep(args.sweep, output=args.output)
+    if spec.n > 200 and not args.no_progress:
+        print(f"{PROG}: checking {spec.n} cases...", file=sys.stderr, flush=True)
+    plan = prepare(spec)
     if args.workers is not None and args.workers < 1:
-        print(f"{PROG}: error: --workers: must be >= 1, got {args.workers}", file=sys.stderr)
-        return EXIT_INPUT
+        raise OptionError(f"must be >= 1, got {args.workers}", key="--workers")
     if args.scheduler and args.engine != "dask":
-        print(f"{PROG}: error: --scheduler: needs --engine dask", file=sys.stderr)
-        return EXIT_INPUT
+        raise OptionError("needs --engine dask", key="--scheduler")
     if args.dry_run:
         cases = [{"case_index": c.index, "case_id": c.case_id, **c.params} for c in plan.cases]
         if args.json:
@@ -97,15 +93,6 @@ def main(argv: list[str] | None = None) -> int:
     try:
         res = run_sweep(plan, engine=args.engine, workers=args.workers, scheduler=args.scheduler,
                         progress=not args.no_progress, retry_failed=args.retry_failed)
-    except SweepError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return EXIT_INPUT
-    except SweepRunError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return EXIT_FAILED
-    except OSError as exc:
-        print(f"{PROG}: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
-        return EXIT_INPUT
     finally:
         if old is not None:
             signal.signal(signal.SIGTERM, old)

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from ..errors import InputError
+
 __all__ = ["ConingError"]
 
 
-class ConingError(ValueError):
+class ConingError(InputError, ValueError):
     """An estimator configuration value or input array is invalid.
 
     The message names the offending field (``window``, ``field``, ...) and the

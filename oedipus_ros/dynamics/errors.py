@@ -2,19 +2,21 @@
 
 from __future__ import annotations
 
+from ..errors import InputError, OedipusError, RunError
 
-class DynamicsError(Exception):
+
+class DynamicsError(OedipusError):
     """Base class of every error raised by :mod:`oedipus_ros.dynamics`."""
 
 
-class ModelError(DynamicsError, ValueError):
+class ModelError(DynamicsError, InputError, ValueError):
     """A boom, payload or coefficient definition is physically invalid.
 
     The message names the offending field and the allowed range.
     """
 
 
-class IntegrationError(DynamicsError, RuntimeError):
+class IntegrationError(DynamicsError, RunError, RuntimeError):
     """The integration failed: non-finite state, divergence or solver failure.
 
     Attributes
@@ -25,6 +27,8 @@ class IntegrationError(DynamicsError, RuntimeError):
         Short machine-friendly reason (``"non-finite state"``, ``"divergence"``,
         ``"solver failure"``).
     """
+
+    label = "integration failed"
 
     def __init__(self, message: str, *, time: float, reason: str) -> None:
         super().__init__(message)

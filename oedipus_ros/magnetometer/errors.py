@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from ..errors import InputError
+
 __all__ = ["MagnetometerError"]
 
 
-class MagnetometerError(ValueError):
+class MagnetometerError(InputError, ValueError):
     """A magnetometer configuration value or measurement input is invalid.
 
     The message names the offending field (``saturation``, ``quat``, ...) and

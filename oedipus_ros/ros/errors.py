@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ..errors import InputError
 
-class NodeConfigError(ValueError):
+
+class NodeConfigError(InputError, ValueError):
     """A node's parameters are missing, malformed or out of range; the message names the parameter."""

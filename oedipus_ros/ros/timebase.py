@@ -2,18 +2,17 @@
 
 The graph's ROS time is the flight time T (s after launch), so T+450 s reads as
 450 s in every tool. Steps live on an integer-nanosecond grid: stamps compare
-exactly and never drift, in any process layout.
+exactly and never drift, in any process layout. ``NS`` and ``to_ns`` come from the
+neutral :mod:`oedipus_ros.graph_names`; this module adds the message conversions.
 """
 
 from __future__ import annotations
 
 from builtin_interfaces.msg import Time
 
-NS = 1_000_000_000
+from ..graph_names import NS, to_ns
 
-
-def to_ns(seconds: float) -> int:
-    return int(round(seconds * NS))
+__all__ = ["NS", "to_ns", "to_msg", "from_msg"]
 
 
 def to_msg(ns: int) -> Time:

@@ -1,35 +1,10 @@
-"""Topic names (one payload namespace per run: /aft or /forward). Documented in msgs_json/."""
+"""Topic names (from the neutral :mod:`oedipus_ros.graph_names`) and the graph's topic registry with message types."""
 
 from __future__ import annotations
 
-CLOCK = "/clock"
-PHASE = "/flight/phase"
+from ..graph_names import CLOCK, DENSE_KEYS, PHASE, SYNC_NODES, frames, ns_topics, sync_topic
 
-
-def ns_topics(ns: str) -> dict[str, str]:
-    n = "/" + ns.strip("/")
-    return {
-        "tether_force": f"{n}/tether/force",
-        "attitude": f"{n}/attitude",
-        "angular_velocity": f"{n}/angular_velocity",
-        "angular_momentum": f"{n}/angular_momentum",
-        "boom_modes": f"{n}/boom_modes",
-        "energy": f"{n}/energy",
-        "magnetometer": f"{n}/magnetometer",
-        "coning_measured": f"{n}/coning/measured",
-        "coning_window": f"{n}/coning/window",
-        "coning_true": f"{n}/coning/true",
-    }
-
-
-def sync_topic(ns: str, node: str) -> str:
-    """Lock-step acknowledgement of ``node``: std_msgs/Header, stamp = sim time it has completed."""
-    return f"/{ns.strip('/')}/sync/{node}"
-
-
-def frames(ns: str) -> dict[str, str]:
-    n = ns.strip("/")
-    return {"inertial": "inertial", "body": f"{n}/body", "magnetometer": f"{n}/magnetometer"}
+__all__ = ["CLOCK", "PHASE", "DENSE_KEYS", "SYNC_NODES", "ns_topics", "sync_topic", "frames", "graph_topics"]
 
 
 def graph_topics(ns: str) -> dict[str, tuple[str, "type", object]]:
@@ -60,11 +35,7 @@ def graph_topics(ns: str) -> dict[str, tuple[str, "type", object]]:
         t["coning_window"]: v3,
         t["coning_true"]: v3,
     }
-    for node in ("tether_node", "payload_node", "magnetometer_node", "coning_node"):
+    for node in SYNC_NODES:
         out[sync_topic(ns, node)] = ("std_msgs/msg/Header", Header, qos.LATCHED)
     return out
 
-
-#: Data topics with a sample at every lock-step boundary (a recorder's progress is their minimum).
-DENSE_KEYS = ("attitude", "angular_velocity", "angular_momentum", "boom_modes", "energy", "magnetometer",
-              "coning_measured", "coning_true")

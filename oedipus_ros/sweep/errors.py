@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..errors import RunError
 from ..located_error import LocatedError
 
 __all__ = ["SweepError", "SweepRunError"]
@@ -17,7 +18,7 @@ class SweepError(LocatedError):
     """
 
 
-class SweepRunError(RuntimeError):
+class SweepRunError(RunError, RuntimeError):
     """The sweep machinery failed while running (a worker process died, the Dask cluster was lost).
 
     Rows already finished are in the table; a rerun continues from there.

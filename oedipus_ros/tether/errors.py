@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ..errors import InputError
 
-class TetherError(ValueError):
+
+class TetherError(InputError, ValueError):
     """A tether profile parameter is invalid; the message names it and its allowed range."""

@@ -1,0 +1,83 @@
+"""Names and numbers that the ROS shell and the ROS-free side share (imports nothing of either).
+
+* Topic names (one payload namespace per run: ``/aft`` or ``/forward``; documented in
+  ``msgs_json/``), the sync topics of the lock-step protocol and the frame ids.
+* The time base: simulated time as integer nanoseconds of flight time T (s after launch), so
+  T+450 s reads as 450 s in every tool; stamps on an integer-nanosecond grid compare exactly.
+* The exit codes of every command (``oedipus-*``) and node.
+
+:mod:`oedipus_ros.ros.topics` and :mod:`oedipus_ros.ros.timebase` re-export these for the shell;
+:mod:`oedipus_ros.analysis` reads bags with them without importing ``ros``.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "CLOCK", "PHASE", "ns_topics", "sync_topic", "frames", "SYNC_NODES", "DENSE_KEYS",
+    "NS", "to_ns",
+    "EXIT_OK", "EXIT_INPUT", "EXIT_FAILED", "EXIT_NOT_CONVERGED", "EXIT_INTERRUPTED",
+]
+
+# --- topics and frames -------------------------------------------------------------------------
+
+CLOCK = "/clock"
+PHASE = "/flight/phase"
+
+#: Nodes that acknowledge each lock step on :func:`sync_topic`.
+SYNC_NODES = ("tether_node", "payload_node", "magnetometer_node", "coning_node")
+
+#: Data topics with a sample at every lock-step boundary (a recorder's progress is their minimum).
+DENSE_KEYS = ("attitude", "angular_velocity", "angular_momentum", "boom_modes", "energy", "magnetometer",
+              "coning_measured", "coning_true")
+
+
+def ns_topics(ns: str) -> dict[str, str]:
+    """Short key -> full topic name of the data topics of payload namespace ``ns``."""
+    n = "/" + ns.strip("/")
+    return {
+        "tether_force": f"{n}/tether/force",
+        "attitude": f"{n}/attitude",
+        "angular_velocity": f"{n}/angular_velocity",
+        "angular_momentum": f"{n}/angular_momentum",
+        "boom_modes": f"{n}/boom_modes",
+        "energy": f"{n}/energy",
+        "magnetometer": f"{n}/magnetometer",
+        "coning_measured": f"{n}/coning/measured",
+        "coning_window": f"{n}/coning/window",
+        "coning_true": f"{n}/coning/true",
+    }
+
+
+def sync_topic(ns: str, node: str) -> str:
+    """Lock-step acknowledgement of ``node``: std_msgs/Header, stamp = sim time it has completed."""
+    return f"/{ns.strip('/')}/sync/{node}"
+
+
+def frames(ns: str) -> dict[str, str]:
+    """Frame ids: the inertial frame N, the body frame B and the magnetometer frame of ``ns``."""
+    n = ns.strip("/")
+    return {"inertial": "inertial", "body": f"{n}/body", "magnetometer": f"{n}/magnetometer"}
+
+
+# --- time base ---------------------------------------------------------------------------------
+
+#: Nanoseconds per second.
+NS = 1_000_000_000
+
+
+def to_ns(seconds: float) -> int:
+    """Flight time in s -> integer ns (rounded to the nearest ns)."""
+    return int(round(seconds * NS))
+
+
+# --- exit codes (declared once; every command maps exceptions to them via cli/_entry.py) -------
+
+EXIT_OK = 0
+#: Bad input: a key, file, option or parameter outside what is allowed (the message names it).
+EXIT_INPUT = 2
+#: A run failed: integration failure, a failed node or case, a worker that died.
+EXIT_FAILED = 3
+#: An optimiser stopped without converging (oedipus-fit).
+EXIT_NOT_CONVERGED = 4
+#: Interrupted by Ctrl-C / SIGINT (128 + 2, the shell convention).
+EXIT_INTERRUPTED = 130
