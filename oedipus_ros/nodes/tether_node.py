@@ -3,16 +3,14 @@
 On /clock = T it publishes <ns>/tether/force (geometry_msgs/Vector3Stamped,
 frame ``inertial``, N) stamped T: the inertial force to hold over [T, T + step],
 evaluated at the step's midpoint (second-order accurate for the slowly rotating
-direction). The magnitude follows the scenario's two-level profile (tension
-until separation completes, then the residual tension) or, with
-``tether.history_csv``, a tension history (flight_time_s, tension_N; linear
-interpolation, 0 outside). Direction: theta from inertial Z, azimuth
+direction). The magnitude is the scenario's tether profile
+(:func:`oedipus_ros.scenario.build.build_tether`: the two-level tension, or the
+``tether.history_csv`` history of :mod:`oedipus_ros.tether.history`, the same
+profile the core integrates). Direction: theta from inertial Z, azimuth
 phi0 + phi_rate t (the paper's Eq. 11).
 """
 
 from __future__ import annotations
-
-from pathlib import Path
 
 import numpy as np
 from geometry_msgs.msg import Vector3Stamped
@@ -22,31 +20,7 @@ from rosgraph_msgs.msg import Clock
 
 from ..ros import convert, qos, timebase, topics
 from ..ros.common import GraphMember
-from ..ros.errors import NodeConfigError
 from ..ros.lockstep import run_node
-
-
-def load_tension_history(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """(flight time s, tension N) from a CSV with a header row; validated."""
-    p = Path(path)
-    try:
-        data = np.genfromtxt(p, delimiter=",", names=True)
-    except OSError as exc:
-        raise NodeConfigError(f"tether.history_csv: cannot read {p}: {exc}") from None
-    except ValueError as exc:
-        raise NodeConfigError(f"tether.history_csv: {p} is not a valid CSV: {exc}") from None
-    names = data.dtype.names or ()
-    if data.dtype.names is None or not {"flight_time_s", "tension_N"} <= set(names):
-        raise NodeConfigError(f"tether.history_csv: {p} needs the columns flight_time_s, tension_N; has {list(names)}")
-    t = np.atleast_1d(data["flight_time_s"]).astype(float)
-    f = np.atleast_1d(data["tension_N"]).astype(float)
-    if t.size < 2 or not (np.all(np.isfinite(t)) and np.all(np.isfinite(f))):
-        raise NodeConfigError(f"tether.history_csv: {p} needs at least 2 rows of finite numbers")
-    if np.any(np.diff(t) <= 0):
-        raise NodeConfigError(f"tether.history_csv: {p}: flight_time_s must increase strictly")
-    if np.any(f < 0):
-        raise NodeConfigError(f"tether.history_csv: {p}: tension_N must be >= 0 N")
-    return t, f
 
 
 class TetherNode(GraphMember, Node):
@@ -58,7 +32,6 @@ class TetherNode(GraphMember, Node):
         self.offset = self.sim.flight_time_offset
         self.step_ns = timebase.to_ns(self.scenario.graph.step)
         self.end_ns = timebase.to_ns(self.scenario.flight.end)
-        self.history = load_tension_history(self.scenario.tether.history_csv) if self.scenario.tether.history_csv else None
         self.enabled = self.scenario.tether.enabled
         self.frame = topics.frames(self.ns)["inertial"]
         self.pub = self.create_publisher(Vector3Stamped, topics.ns_topics(self.ns)["tether_force"], qos.DATA)
@@ -71,10 +44,7 @@ class TetherNode(GraphMember, Node):
         t = flight_time - self.offset
         if not self.enabled:
             return np.zeros(3)
-        if self.history is None:
-            return self.profile.force(t)
-        mag = float(np.interp(flight_time, *self.history, left=0.0, right=0.0))
-        return mag * self.profile.direction(t)
+        return self.profile.force(t)
 
     def _on_clock(self, msg: Clock) -> None:
         now = timebase.from_msg(msg.clock)

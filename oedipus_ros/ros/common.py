@@ -6,7 +6,8 @@ from typing import TYPE_CHECKING
 
 from rclpy.task import Future
 
-from ..scenario import build
+from ..scenario import ScenarioError, build
+from .errors import NodeConfigError
 from .lockstep import SyncPublisher, watch_end
 from .params import declare_scenario_parameters, scenario_from_node
 
@@ -28,7 +29,10 @@ class GraphMember:
     def _setup_member(self: "Node") -> None:  # type: ignore[misc]
         declare_scenario_parameters(self)
         self.scenario = scenario_from_node(self)
-        self.sim = build(self.scenario)
+        try:
+            self.sim = build(self.scenario)  # e.g. an unreadable tether.history_csv
+        except ScenarioError as exc:
+            raise NodeConfigError(str(exc)) from None
         ns = self.get_namespace().strip("/")
         self.ns = ns or self.scenario.payload.preset
         self.finished = Future()

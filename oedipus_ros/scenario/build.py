@@ -25,6 +25,8 @@ from ..dynamics.integrate import (
     simulate,
 )
 from ..dynamics.payload import Payload, radial_pair
+from ..tether.errors import TetherError
+from ..tether.history import load_tension_history
 from ..tether.profile import TetherProfile
 from .errors import ScenarioError
 from .schema import Scenario
@@ -79,9 +81,17 @@ def build_payload(scenario: Scenario) -> Payload:
 
 
 def build_tether(scenario: Scenario) -> TetherProfile:
-    """The tension profile; no force at all when tether.enabled is false."""
+    """The tension profile; no force at all when tether.enabled is false. A ``tether.history_csv``
+    replaces the two levels, held over the graph's lock steps (``graph.step``) as the node does."""
     t, f = scenario.tether, scenario.flight
     on = t.enabled
+    history = None
+    if on and t.history_csv:
+        try:
+            history = load_tension_history(t.history_csv, separation_start=f.separation_start,
+                                           hold_step=scenario.graph.step)
+        except TetherError as exc:
+            raise ScenarioError(str(exc), key="tether.history_csv") from None
     return TetherProfile(
         tension=t.tension if on else 0.0,
         theta=math.radians(t.theta_deg),
@@ -89,6 +99,7 @@ def build_tether(scenario: Scenario) -> TetherProfile:
         phi_rate=math.radians(t.phi_rate_deg_s),
         separation_duration=f.separation_end - f.separation_start,
         residual_tension=t.residual_tension if on else 0.0,
+        history=history,
     )
 
 

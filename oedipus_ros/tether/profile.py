@@ -5,6 +5,8 @@ The tether pulls the payload with magnitude F_t(t) along the inertial unit vecto
 after separation (s). The tension is ``tension`` during separation, i.e. for
 0 <= t < ``separation_duration`` (T+121 s to T+450 s in flight), then
 ``residual_tension`` (0, or ~0.13 N from gravity gradient). Angles in radians.
+With a ``history`` (:class:`~oedipus_ros.tether.history.TensionHistory`, from
+``tether.history_csv``) the magnitude follows that history instead, held over lock steps.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import TetherError
+from .history import TensionHistory
 
 __all__ = ["TetherProfile", "TetherSegment", "NO_TETHER", "held_force_params"]
 
@@ -44,6 +47,7 @@ class TetherProfile:
     phi_rate: rad/s, azimuth rate.
     separation_duration: s, separation phase length after separation start.
     residual_tension: N, after separation completes.
+    history: a tension history replacing tension / residual_tension (None: the two levels).
     """
 
     tension: float = 0.0
@@ -52,6 +56,7 @@ class TetherProfile:
     phi_rate: float = 0.0
     separation_duration: float = 329.0
     residual_tension: float = 0.0
+    history: TensionHistory | None = None
 
     def __post_init__(self) -> None:
         for key in ("tension", "residual_tension", "separation_duration"):
@@ -65,6 +70,8 @@ class TetherProfile:
     def magnitude(self, t: ArrayLike) -> NDArray[np.float64]:
         """Tension magnitude (N) at times ``t`` after separation (s)."""
         t = np.asarray(t, dtype=float)
+        if self.history is not None:
+            return self.history.magnitude(t)
         return np.where(t < self.separation_duration, self.tension, self.residual_tension)
 
     def direction(self, t: ArrayLike) -> NDArray[np.float64]:
@@ -78,7 +85,11 @@ class TetherProfile:
         return self.magnitude(t)[..., None] * self.direction(t)
 
     def segments(self, t_start: float, t_end: float) -> list[TetherSegment]:
-        """Split [t_start, t_end] at the tension discontinuity (integrate each piece separately)."""
+        """Split [t_start, t_end] at the tension discontinuity (integrate each piece separately);
+        with a history, into the lock steps over which the graph holds the force."""
+        if self.history is not None:
+            return [TetherSegment(a, b, np.array([F, self.theta, self.phi0, self.phi_rate]))
+                    for a, b, F in self.history.held_segments(t_start, t_end)]
         cuts = [t_start]
         if t_start < self.separation_duration < t_end:
             cuts.append(self.separation_duration)
