@@ -32,6 +32,8 @@ from pathlib import Path
 
 import pytest
 
+from child_signals import default_sigint
+
 REPO = Path(__file__).resolve().parents[1]
 PKG = "oedipus_ros"
 PYPROJECT = tomllib.loads((REPO / "pyproject.toml").read_text(encoding="utf-8"))
@@ -131,7 +133,7 @@ def _run_node_until_it_publishes(exe: Path, params: Path, env: dict[str, str], t
     subs: dict[str, object] = {}
     with out.open("w") as fo, err.open("w") as fe:
         proc = subprocess.Popen([str(exe), "--ros-args", "--params-file", str(params)],
-                                env=env, cwd=tmp, stdout=fo, stderr=fe)
+                                env=env, cwd=tmp, stdout=fo, stderr=fe, preexec_fn=default_sigint)
     try:
         deadline = time.monotonic() + STARTUP_TIMEOUT
         while not got and proc.poll() is None and time.monotonic() < deadline:
@@ -204,7 +206,7 @@ def test_package_xml_is_format_3_ament_python_with_dependencies():
 
 
 def test_package_xml_parses_with_catkin_pkg():
-    package = pytest.importorskip("catkin_pkg.package")
+    from catkin_pkg import package  # test extra (via colcon-ros): a missing one is a failure
     pkg = package.parse_package(str(REPO / "package.xml"))  # validates, raises InvalidPackage
     assert pkg.name == PKG and pkg.package_format == 3
     assert pkg.get_build_type() == "ament_python"
@@ -296,8 +298,7 @@ def test_pip_launcher_runs_the_installed_console_script(pip_venv, tmp_path):
 
 
 def test_pip_payload_node_starts_publishes_and_stops_on_sigint(pip_venv, tmp_path):
-    pytest.importorskip("oedipus_ros.nodes.payload_node", reason="payload_node not written yet")
-    pytest.importorskip("rclpy")
+    importlib.import_module("oedipus_ros.nodes.payload_node")  # a broken import fails the test
     env = _node_env(os.pathsep.join([str(pip_venv), sys.prefix]))
     exe = pip_venv / "lib" / PKG / "payload_node"
     _run_node_until_it_publishes(exe, pip_venv / "share" / PKG / "config" / PARAMS_FILE, env, tmp_path)
@@ -307,8 +308,8 @@ def test_pip_payload_node_starts_publishes_and_stops_on_sigint(pip_venv, tmp_pat
 
 
 def _colcon_build(ws: Path, *options: str) -> Path:
-    pytest.importorskip("colcon_core", reason="colcon is in the test extra: pip install -e '.[test]'")
-    pytest.importorskip("colcon_ros")
+    importlib.import_module("colcon_core")  # the test extra: pip install -e '.[test]'
+    importlib.import_module("colcon_ros")
     src = _copy_repo(ws / "src" / PKG)
     env = dict(os.environ, COLCON_HOME=str(ws / "colcon_home"))  # no user defaults.yaml
     for var in ("AMENT_PREFIX_PATH", "COLCON_PREFIX_PATH", "PYTHONPATH"):
@@ -350,8 +351,7 @@ def test_colcon_executable_runs_the_installed_copy(colcon_install, tmp_path):
 
 
 def test_colcon_payload_node_starts_publishes_and_stops_on_sigint(colcon_install, tmp_path):
-    pytest.importorskip("oedipus_ros.nodes.payload_node", reason="payload_node not written yet")
-    pytest.importorskip("rclpy")
+    importlib.import_module("oedipus_ros.nodes.payload_node")  # a broken import fails the test
     ament, pythonpath = _colcon_env(colcon_install)
     exe = colcon_install / "lib" / PKG / "payload_node"
     params = colcon_install / "share" / PKG / "config" / PARAMS_FILE

@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message
 
+from child_signals import default_sigint
 from graph_probe import TYPES, probe_factory
 from oedipus_ros.ros.mission import run_mission
 from oedipus_ros.ros import topics
@@ -98,7 +99,8 @@ def test_manifest_carries_the_scenario(recorded):
 def _spawn(node: str, env: dict, extra: list[str]) -> subprocess.Popen:
     cmd = [sys.executable, "-m", f"oedipus_ros.nodes.{node}", "--ros-args", "--params-file",
            str(ROOT / "config" / "aft_tether.yaml"), "-r", "__ns:=/aft", *extra]
-    return subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=default_sigint)  # SIGINT works even if this process ignores it
 
 
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM, signal.SIGINT])

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from child_signals import default_sigint
 from oedipus_ros.cli.sweep import main
 from oedipus_ros.scenario import build, load_scenario
 from oedipus_ros.sweep import SweepError, load_sweep, loads_sweep, prepare, read_table, run_sweep
@@ -327,7 +328,8 @@ def _start(sweep: Path, *args: str) -> subprocess.Popen:
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")])}
     return subprocess.Popen([sys.executable, "-m", "oedipus_ros.cli.sweep", str(sweep), "--no-progress", *args],
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)  # own process group: the kill reaches the workers too
+                            start_new_session=True,  # own process group: the kill reaches the workers too
+                            preexec_fn=default_sigint)  # SIGINT works even if this process ignores it
 
 
 def _wait_for_lines(path: Path, n: int, proc: subprocess.Popen, timeout: float = 60.0) -> None:
@@ -368,26 +370,40 @@ def test_kill_9_mid_sweep_loses_nothing_and_rerun_completes_the_rest(tmp_path):
 
 
 def test_ctrl_c_stops_cleanly_and_parquet_keeps_finished_cases(tmp_path):
-    p = write_sweep(tmp_path, INTERRUPT_GRID, base={"flight.end": 260}, output="out.parquet")
+    """The interrupt cannot race the sweep finishing: the third case's tension history is a FIFO,
+    so that case blocks (opening it) until the test lets it go; the SIGINT arrives while it waits."""
+    flat = tmp_path / "flat.csv"
+    flat.write_text("flight_time_s,tension_N\n100,1.0\n900,1.0\n")
+    gate = tmp_path / "gate.csv"
+    os.mkfifo(gate)
+    grid = f"grid:\n  tether.history_csv: [{flat}, {gate}]\n  tether.theta_deg: [6, 8]\n"  # 4 cases, gate 3rd
+    p = write_sweep(tmp_path, grid, base={"flight.end": 260}, output="out.parquet")
     journal = tmp_path / "out.parquet.partial.jsonl"
     proc = _start(p, "--workers", "1")
     try:
-        _wait_for_lines(journal, 1, proc)
+        _wait_for_lines(journal, 2, proc)  # the two cases before the gate
         os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in a terminal does: the whole foreground group
         _, err = proc.communicate(timeout=60)
     finally:
+        try:  # let a still-waiting reader go (no reader: ENXIO)
+            os.close(os.open(gate, os.O_WRONLY | os.O_NONBLOCK))
+        except OSError:
+            pass
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.communicate()
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
     done = read_table(tmp_path / "out.parquet")  # merged at the interrupt
-    assert not journal.exists() and 1 <= len(done) < 8
+    assert not journal.exists() and len(done) == 2
+    assert {str(r["tether.history_csv"]) for r in done} == {str(flat)}
+    gate.unlink()
+    gate.write_text(flat.read_text())  # the gate opens: the rerun completes the rest
     res = run_sweep(prepare(load_sweep(p)), workers=2, progress=False)
     assert res.complete and res.skipped == len(done)
     rows = read_table(tmp_path / "out.parquet")
-    assert len(rows) == 8 and len({r["case_id"] for r in rows}) == 8
-    assert [r["case_index"] for r in rows] == list(range(8))
+    assert len(rows) == 4 and len({r["case_id"] for r in rows}) == 4
+    assert [r["case_index"] for r in rows] == list(range(4))
 
 
 def test_example_sweep_file_is_valid():
