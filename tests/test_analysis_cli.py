@@ -139,3 +139,54 @@ def test_bad_options_exit_2(capsys: pytest.CaptureFixture[str], bags: dict[str, 
         main(([str(bags["forward"])] if argv else []) + argv)
     assert ei.value.code == 2
     assert "Traceback" not in capsys.readouterr().err
+
+
+# ----------------------------------------------------------- nothing loadable: say why, exit 2 (issue 8, item 11)
+
+
+def _foreign_mcap(path: Path) -> Path:
+    """A valid MCAP file that is not a ROS 2 bag (JSON messages with a JSON schema)."""
+    from mcap.writer import Writer
+
+    with path.open("wb") as f:
+        w = Writer(f)
+        w.start()
+        sid = w.register_schema(name="Pose", encoding="jsonschema", data=b'{"type": "object"}')
+        cid = w.register_channel(topic="/pose", message_encoding="json", schema_id=sid)
+        for i in range(3):
+            w.add_message(channel_id=cid, log_time=i * 10**9, publish_time=i * 10**9, data=json.dumps({"x": i}).encode())
+        w.finish()
+    return path
+
+
+def _undecodable_mcap(path: Path) -> Path:
+    """A ROS 2 bag whose CDR payloads are too short for their schema."""
+    from mcap.writer import Writer
+
+    schema = ("std_msgs/Header header\ngeometry_msgs/Vector3 vector\n" + "=" * 80 + "\nMSG: std_msgs/Header\n"
+              "builtin_interfaces/Time stamp\nstring frame_id\n" + "=" * 80 + "\nMSG: builtin_interfaces/Time\n"
+              "int32 sec\nuint32 nanosec\n" + "=" * 80 + "\nMSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n")
+    with path.open("wb") as f:
+        w = Writer(f)
+        w.start()
+        sid = w.register_schema(name="geometry_msgs/msg/Vector3Stamped", encoding="ros2msg", data=schema.encode())
+        cid = w.register_channel(topic="/aft/coning/true", message_encoding="cdr", schema_id=sid)
+        for i in range(3):
+            w.add_message(channel_id=cid, log_time=i * 10**9, publish_time=i * 10**9, data=b"\x00\x01\x00\x00abc")
+        w.finish()
+    return path
+
+
+@pytest.mark.parametrize(("make", "argv", "fragment"), [
+    (_foreign_mcap, [], "holds no ROS 2 messages"),
+    (_undecodable_mcap, [], "no requested topic decodes"),
+    (None, ["--topics", "/nope"], "none of the requested topics is in the bag"),
+], ids=["not-ros", "bad-cdr", "no-such-topic"])
+def test_nothing_loaded_says_why_and_exits_2(capsys: pytest.CaptureFixture[str], bags: dict[str, Path],
+                                              tmp_path: Path, make, argv: list[str], fragment: str) -> None:
+    bag = make(tmp_path / "x.mcap") if make else bags["aft"]
+    assert main([str(bag), *argv]) == 2
+    err = capsys.readouterr().err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith(f"oedipus-analyze: error: {bag}: ") and fragment in last, err
+    assert "Traceback" not in err

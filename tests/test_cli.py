@@ -65,3 +65,65 @@ def test_integration_failure_exits_3(monkeypatch, capsys):
     assert main(["run", "aft_free"]) == 3
     err = capsys.readouterr().err
     assert "integration failed" in err and "t = 12.5" in err and "Traceback" not in err
+
+
+# ------------------------------------------------------------------------------- oedipus-mission
+
+
+def test_mission_short_flight_with_an_empty_coning_window_topic(tmp_path, capfd):
+    """Issue 8 item 12: a flight that ends before the first coning window records that topic with
+    no messages; the mission summary and oedipus-analyze must not crash on it (was KeyError 'x')."""
+    from oedipus_ros.bag import BagReader
+    from oedipus_ros.cli import analyze, mission
+
+    bag = tmp_path / "short.mcap"
+    assert mission.main(["aft_tether", "--set", "flight.end=125", "--set", f"record.path={bag}"]) == 0
+    with BagReader(bag) as r:
+        assert r.topics()["/aft/coning/window"].message_count == 0  # the premise of the test
+    out = capfd.readouterr().out  # capfd: the events executor needs a real stderr (faulthandler)
+    summary = json.loads((tmp_path / "short.summary.json").read_text())
+    assert summary["magnetometer"]["growth"] is None and summary["true"]["tipoff_coning_deg"] == pytest.approx(3.5)
+    assert f"bag: {bag}" in out
+    assert analyze.main([str(bag)]) == 0
+    assert "Traceback" not in capfd.readouterr().err
+
+
+def test_mission_ctrl_c_is_one_line_and_exit_130(tmp_path):
+    """Issue 8 item 14: SIGINT mid-flight -> `oedipus-mission: interrupted`, exit 130, no traceback
+    and no node-callback error log. A real process and signal; SIGINT reset in the child."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import threading
+    import time
+    from pathlib import Path
+
+    from child_signals import default_sigint
+
+    repo = Path(__file__).resolve().parents[1]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(repo), os.environ.get("PYTHONPATH", "")])}
+    proc = subprocess.Popen([sys.executable, "-m", "oedipus_ros.cli.mission", "aft_tether", "--rate", "1",
+                             "--set", f"record.path={tmp_path / 'int.mcap'}"], env=env, cwd=tmp_path,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint)
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(proc.stderr), daemon=True)
+    reader.start()
+    try:
+        deadline = time.monotonic() + 120
+        while not any("phase separation" in ln for ln in lines) and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert proc.poll() is None, "".join(lines)
+        assert any("phase separation" in ln for ln in lines), "no separation phase within 120 s"
+        time.sleep(1.0)  # into the real-time flight (679 s at --rate 1: it cannot finish first)
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    reader.join(timeout=10)
+    err = "".join(lines)
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines()[-1] == "oedipus-mission: interrupted", err
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err and "Exception in" not in err, err

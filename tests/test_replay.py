@@ -76,3 +76,43 @@ def test_replay_rejects_unknown_topic_and_bad_file(bag, tmp_path):
     assert main([str(missing)]) == 2
     with pytest.raises(BagError):
         replay(missing)
+
+
+# ------------------------------------------------- bad arguments: one line, exit 2 (issue 8, item 10)
+
+
+@pytest.mark.parametrize(("argv", "fragment"), [
+    (["--rate", "inf"], "--rate: must be a finite number"),
+    (["--rate", "nan"], "--rate: must be a finite number"),
+    (["--rate", "0"], "--rate: must be a finite number"),
+    (["--start", "1e308"], "--start: must be a flight time in [0, 9e+09] s"),
+    (["--start", "nan"], "--start: must be a flight time"),
+    (["--end", "-1"], "--end: must be a flight time"),
+    (["--start", "200", "--end", "150"], "--end: must be greater than --start"),
+])
+def test_replay_bad_option_is_one_line_exit_2(bag, argv, fragment, capsys):
+    from oedipus_ros.cli.replay import main
+
+    assert main([str(bag), *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("oedipus-replay: error: ") and fragment in err, err
+
+
+def test_replay_of_a_non_ros_mcap_is_one_line_exit_2(tmp_path, capsys):
+    import json
+
+    from mcap.writer import Writer
+
+    from oedipus_ros.cli.replay import main
+
+    path = tmp_path / "foreign.mcap"
+    with path.open("wb") as f:
+        w = Writer(f)
+        w.start()
+        sid = w.register_schema(name="Pose", encoding="jsonschema", data=b'{"type": "object"}')
+        cid = w.register_channel(topic="/pose", message_encoding="json", schema_id=sid)
+        w.add_message(channel_id=cid, log_time=10**9, publish_time=10**9, data=json.dumps({"x": 1}).encode())
+        w.finish()
+    assert main([str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{path}: not a ROS 2 bag: topic /pose" in err, err

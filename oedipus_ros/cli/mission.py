@@ -13,7 +13,10 @@ file); 3 the run failed; 130 interrupted (Ctrl-C).
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -46,9 +49,12 @@ def main(argv: list[str] | None = None) -> int:
     t0, t1 = scenario.flight.separation_start, scenario.flight.end
     bar = tqdm(total=round(t1 - t0, 3), initial=0, unit="s", desc=f"T+{t0:.1f} s", file=sys.stderr,
                bar_format="{desc} {bar} {percentage:3.0f}% [{elapsed}<{remaining}{postfix}]",
-               disable=None, dynamic_ncols=True)
+               disable=not _is_tty(sys.stderr))
+
+    ctrl_c = _DeferredInterrupt()
 
     def show(T: float, rtf: float) -> None:
+        ctrl_c.poll()
         bar.set_description_str(f"T+{T:7.1f} s", refresh=False)
         bar.set_postfix_str(f"{rtf:.0f}x real time", refresh=False)
         bar.update(round(min(T, t1) - t0, 3) - bar.n)
@@ -62,8 +68,9 @@ def main(argv: list[str] | None = None) -> int:
         return collectors
 
     try:
-        res = run_mission(scenario, executor=args.executor, progress=show, extra_nodes=collect,
-                          record=scenario.record.enabled)
+        with ctrl_c:
+            res = run_mission(scenario, executor=args.executor, progress=show, extra_nodes=collect,
+                              record=scenario.record.enabled)
     finally:
         bar.close()
     print(f"{res.scenario}: {res.simulated_s:.0f} s of flight in {res.wall_time_s:.2f} s wall "
@@ -72,6 +79,44 @@ def main(argv: list[str] | None = None) -> int:
     if res.bag:
         _write_analysis(Path(res.bag))
     return EXIT_OK if res.ok else EXIT_FAILED
+
+
+def _is_tty(stream: Any) -> bool:
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError):
+        return False
+
+
+class _DeferredInterrupt:
+    """Ctrl-C raises KeyboardInterrupt in the mission's own loop (at the next :meth:`poll`, from the
+    progress callback), not inside whichever node callback is running: the nodes' executor would
+    log it there as a callback failure. If the loop has not polled for a second (start-up, a long
+    step), or on a second Ctrl-C, it is raised at once. Only in the main thread."""
+
+    def __init__(self) -> None:
+        self.pending = False
+        self.last_poll = 0.0
+        self._old: Any = None
+
+    def __enter__(self) -> "_DeferredInterrupt":
+        if threading.current_thread() is threading.main_thread():
+            self._old = signal.signal(signal.SIGINT, self._on_sigint)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
+
+    def _on_sigint(self, signum: int, frame: Any) -> None:
+        if self.pending or time.monotonic() - self.last_poll > 1.0:
+            raise KeyboardInterrupt
+        self.pending = True
+
+    def poll(self) -> None:
+        self.last_poll = time.monotonic()
+        if self.pending:
+            raise KeyboardInterrupt
 
 
 def _write_analysis(bag: Path) -> None:
