@@ -5,12 +5,16 @@ SCENARIO ?= aft_tether_damped
 # No DDS traffic may leave loopback; tests pick their own ROS_DOMAIN_ID.
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 
-.PHONY: setup mission test bench clean
+# The exact tested versions (constraints.txt) within pyproject's ranges; the test extra pulls the
+# optional features (dask, parquet) so their tests run too.
+EXTRAS  ?= test,dask,parquet
 
-$(VENV)/.installed: pyproject.toml
+.PHONY: setup mission test bench constraints clean
+
+$(VENV)/.installed: pyproject.toml constraints.txt
 	python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[test]'
+	$(PY) -m pip install -q -c constraints.txt -e '.[$(EXTRAS)]'
 	touch $@
 
 setup: $(VENV)/.installed
@@ -26,6 +30,11 @@ test: $(VENV)/.installed
 bench: $(VENV)/.installed
 	$(PY) benchmarks/bench_core.py
 	$(PY) benchmarks/bench_graph.py
+
+# Rewrite constraints.txt from the venv after a dependency change (then run `make test`).
+constraints: $(VENV)/.installed
+	{ head -n 3 constraints.txt; $(PY) -m pip freeze --exclude-editable | grep -v '^#'; } > constraints.txt.new
+	mv constraints.txt.new constraints.txt
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -1,20 +1,18 @@
 """Build stub: all metadata is in pyproject.toml; colcon's ament_python build needs this file.
 
-What it adds is the ament layout of the executables (``ros2 run oedipus_ros <exe>`` runs
-``<prefix>/lib/oedipus_ros/<exe>``):
+``ros2 run oedipus_ros <exe>`` runs ``<prefix>/lib/oedipus_ros/<exe>``. What stays here, each for
+one reason (tests/test_packaging.py covers every one):
 
-* colcon (``setup.py install``/``develop``) writes the console scripts themselves into
-  ``lib/oedipus_ros/``, because setup.cfg sets ``install_scripts``/``script_dir`` to
-  ``$base/lib/oedipus_ros``.
-* A wheel (``pip install .``; ``pip install -e .`` too, see :class:`_Distribution`) cannot:
-  pip writes console scripts to ``<prefix>/bin`` only. So :class:`install_data` adds, for every
-  console script, a small ``/bin/sh`` launcher ``lib/oedipus_ros/<exe>`` (mode 0755: the wheel
-  records the mode and pip restores the executable bit) that ``exec``s ``<prefix>/bin/<exe>``,
-  the script pip generated with this environment's interpreter. It is skipped when the console
-  scripts already go to that directory, so colcon's real scripts are never overwritten.
-
-Plus workarounds for setuptools/colcon gaps (:class:`_Distribution`,
-:func:`_link_project_files_for_colcon_symlink_install`). tests/test_packaging.py covers all of it.
+1. :class:`install_data` -- pip puts console scripts only in ``<prefix>/bin``: add a ``/bin/sh``
+   launcher ``lib/oedipus_ros/<exe>`` per script (skipped under colcon, whose setup.cfg already
+   installs the scripts there).
+2. ``_Distribution.has_data`` -- setuptools' editable_wheel looks up ``has_data`` (distutils names
+   it ``has_data_files``): without the alias ``pip install -e .`` drops the ament index and share/.
+3. ``_Distribution.parse_config_files`` -- colcon-python-setup-py ``literal_eval``s the
+   distribution's repr and fails on the ``SpecifierSet`` of ``requires-python``
+   (colcon/colcon-python-setup-py#56): keep it a string.
+4. :func:`_link_project_files_for_colcon_symlink_install` -- ``colcon build --symlink-install``
+   runs from a build directory without pyproject.toml (all the metadata) or README.md: link them.
 """
 
 from __future__ import annotations
