@@ -127,3 +127,19 @@ def test_mission_ctrl_c_is_one_line_and_exit_130(tmp_path):
     assert proc.returncode == 130, err
     assert err.strip().splitlines()[-1] == "oedipus-mission: interrupted", err
     assert "Traceback" not in err and "KeyboardInterrupt" not in err and "Exception in" not in err, err
+
+
+def test_keys_markdown_is_generated_from_the_schema(capsys):
+    """`oedipus-sim keys --markdown`: one well-formed table row per schema key, nothing kept by hand."""
+    import re
+
+    from oedipus_ros.scenario import describe_keys
+
+    assert main(["keys", "--markdown"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert lines[0].startswith("| key | type | default |") and set(lines[1]) <= {"|", "-"}
+    rows = [re.split(r"(?<!\\)\|", ln)[1:-1] for ln in lines[2:]]
+    assert all(len(r) == 6 for r in rows), [r for r in rows if len(r) != 6][:3]
+    keys = [r[0].strip().strip("`") for r in rows]
+    assert keys == [k.key for k in describe_keys()] and len(set(keys)) == len(keys)
+    assert "tether.history_csv" in keys and "graph.step" in keys

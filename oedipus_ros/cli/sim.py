@@ -2,7 +2,7 @@
 
     oedipus-sim run SCENARIO [--set key=value ...] [--csv PATH] [--summary PATH] [--json]
     oedipus-sim modes SCENARIO [--set key=value ...] [--json]
-    oedipus-sim keys | list
+    oedipus-sim keys [--markdown] | list
 
 SCENARIO is a name in config/ (aft_free, aft_tether, aft_tether_damped,
 forward_tether) or a path to a scenario / ROS 2 parameter file. Exit status: 0
@@ -22,7 +22,7 @@ import numpy as np
 
 from .. import __version__
 from ..analysis.metrics import coning_metrics
-from ..scenario import build, format_keys, load_scenario, parse_set_args, scenario_names
+from ..scenario import build, describe_keys, format_keys, load_scenario, parse_set_args, scenario_names
 from ._entry import command
 
 if TYPE_CHECKING:
@@ -162,6 +162,17 @@ def cmd_modes(args: argparse.Namespace) -> int:
     return 0
 
 
+def markdown_keys() -> str:
+    """Every scenario key as a Markdown table, generated from the schema (never kept by hand)."""
+    def cell(text: str) -> str:
+        return str(text).replace("|", "\\|").replace("\n", " ") or " "
+
+    lines = ["| key | type | default | unit | allowed | description |", "|---|---|---|---|---|---|"]
+    lines += [f"| `{r.key}` | {cell(r.type)} | {cell(r.default_text)} | {cell(r.unit)} | {cell(r.range)} | "
+              f"{cell(r.description)} |" for r in describe_keys()]
+    return "\n".join(lines)
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="oedipus-sim", description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -177,7 +188,9 @@ def _parser() -> argparse.ArgumentParser:
             sp.add_argument("--csv", metavar="PATH", help="write the time series (SI, radians)")
             sp.add_argument("--summary", metavar="PATH", help="write the JSON summary to a file")
         sp.set_defaults(fn=fn)
-    sub.add_parser("keys", help="list every scenario key").set_defaults(fn=lambda a: print(format_keys()) or 0)
+    keys = sub.add_parser("keys", help="list every scenario key (type, default, unit, allowed range)")
+    keys.add_argument("--markdown", action="store_true", help="as a Markdown table (for docs)")
+    keys.set_defaults(fn=lambda a: print(markdown_keys() if a.markdown else format_keys()) or 0)
     sub.add_parser("list", help="list the scenarios in config/").set_defaults(
         fn=lambda a: print("\n".join(scenario_names())) or 0)
     return p
