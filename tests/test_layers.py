@@ -137,3 +137,63 @@ def test_allowed_imports_pass():
     mods["oedipus_ros.cli.fake"] = ("from ..ros.mission import run_mission\nfrom ._entry import command\n", False)
     mods["oedipus_ros.analysis.fake"] = ("from .. import graph_names\nfrom ..bag import BagReader\n", False)
     assert violations(mods) == []
+
+
+# ------------------------------------------------------------------------ one error root, one exit map
+
+
+def test_every_layer_error_derives_from_oedipus_error():
+    import importlib
+    import inspect
+
+    from oedipus_ros.errors import OedipusError
+
+    mods = [m for m in package_modules() if m.endswith(".errors") or m == "oedipus_ros.located_error"]
+    assert len(mods) >= 12
+    found = {}
+    for name in mods:
+        mod = importlib.import_module(name)
+        for cls_name, cls in inspect.getmembers(mod, inspect.isclass):
+            if issubclass(cls, BaseException) and cls.__module__ == name:
+                found[f"{name}.{cls_name}"] = cls
+    assert {"oedipus_ros.scenario.errors.ScenarioError", "oedipus_ros.dynamics.errors.IntegrationError",
+            "oedipus_ros.bag.errors.BagError", "oedipus_ros.ros.errors.NodeConfigError",
+            "oedipus_ros.coning.errors.ConingError", "oedipus_ros.magnetometer.errors.MagnetometerError",
+            "oedipus_ros.tether.errors.TetherError", "oedipus_ros.sweep.errors.SweepRunError",
+            "oedipus_ros.fit.errors.FitError", "oedipus_ros.located_error.LocatedError"} <= set(found)
+    assert [n for n, c in found.items() if not issubclass(c, OedipusError)] == []
+
+
+@pytest.mark.parametrize(("make", "code", "line"), [
+    (lambda: __import__("oedipus_ros.scenario", fromlist=["x"]).ScenarioError("bad", key="a.b"), 2,
+     "prog: error: a.b: bad"),
+    (lambda: __import__("oedipus_ros.dynamics.errors", fromlist=["x"]).IntegrationError(
+        "diverged at t = 3 s", time=3.0, reason="divergence"), 3, "prog: integration failed: diverged at t = 3 s"),
+    (lambda: __import__("oedipus_ros.bag.errors", fromlist=["x"]).BagFormatError("f.mcap: bad magic"), 2,
+     "prog: error: f.mcap: bad magic"),
+    (lambda: __import__("oedipus_ros.sweep.errors", fromlist=["x"]).SweepRunError("worker died"), 3,
+     "prog: error: worker died"),
+    (lambda: FileNotFoundError(2, "No such file or directory", "x.yaml"), 2,
+     "prog: error: x.yaml: No such file or directory"),
+    (KeyboardInterrupt, 130, "prog: interrupted"),
+])
+def test_the_entry_helper_maps_errors_to_one_line_and_exit_code(make, code, line, capsys):
+    from oedipus_ros.cli._entry import command
+
+    @command("prog")
+    def main(argv=None):
+        raise make()
+
+    assert main([]) == code
+    assert capsys.readouterr().err == line + "\n"
+
+
+def test_the_entry_helper_keeps_the_traceback_of_a_bug():
+    from oedipus_ros.cli._entry import command
+
+    @command("prog")
+    def main(argv=None):
+        raise ZeroDivisionError
+
+    with pytest.raises(ZeroDivisionError):
+        main([])
