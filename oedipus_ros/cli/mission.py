@@ -91,25 +91,30 @@ def _is_tty(stream: Any) -> bool:
 class _DeferredInterrupt:
     """Ctrl-C raises KeyboardInterrupt in the mission's own loop (at the next :meth:`poll`, from the
     progress callback), not inside whichever node callback is running: the nodes' executor would
-    log it there as a callback failure. If the loop has not polled for a second (start-up, a long
-    step), or on a second Ctrl-C, it is raised at once. Only in the main thread."""
+    log it there as a callback failure. If the loop has not polled for 5 s (start-up, a stalled
+    loop), or on a second Ctrl-C, it is raised at once. Only in the main thread."""
 
     def __init__(self) -> None:
         self.pending = False
         self.last_poll = 0.0
+        self._installed = False
         self._old: Any = None
 
     def __enter__(self) -> "_DeferredInterrupt":
-        if threading.current_thread() is threading.main_thread():
+        # An inherited ignored SIGINT (nohup, a background job) stays ignored, as Python leaves it.
+        if (threading.current_thread() is threading.main_thread()
+                and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN):
             self._old = signal.signal(signal.SIGINT, self._on_sigint)
+            self._installed = True
         return self
 
     def __exit__(self, *exc: object) -> None:
-        if self._old is not None:
-            signal.signal(signal.SIGINT, self._old)
+        if self._installed:
+            signal.signal(signal.SIGINT, self._old if self._old is not None else signal.default_int_handler)
+            self._installed = False
 
     def _on_sigint(self, signum: int, frame: Any) -> None:
-        if self.pending or time.monotonic() - self.last_poll > 1.0:
+        if self.pending or time.monotonic() - self.last_poll > 5.0:
             raise KeyboardInterrupt
         self.pending = True
 
