@@ -3,29 +3,40 @@
     oedipus-mission SCENARIO [--rate 0|FACTOR] [--set key=value ...] [--executor events|single|multi]
 
 Runs the scenario through :func:`oedipus_ros.ros.mission.run_mission`, shows
-progress (simulated flight time, real-time factor), prints the coning summary
-and writes the bag's plot and JSON summary beside it.
+progress (a tqdm bar over the flight time, with the real-time factor), prints the
+coning summary and writes the bag's plot and JSON summary beside it.
+
+Exit status (cli/_entry.py): 0 ok; 2 bad input (the message names the key or
+file); 3 the run failed; 130 interrupted (Ctrl-C).
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..graph_names import EXIT_FAILED, EXIT_OK
 from ..ros.mission import EXECUTORS, run_mission
+from ._entry import command
 
 if TYPE_CHECKING:
     from rclpy.node import Node
 
+PROG = "oedipus-mission"
 
+
+@command(PROG, newline=True)
 def main(argv: list[str] | None = None) -> int:
-    from .sim import EXIT_INPUT
-    from ..ros.errors import NodeConfigError
-    from ..scenario import ScenarioError, load_scenario, parse_set_args, scenario_names
+    from tqdm import tqdm
 
-    p = argparse.ArgumentParser(prog="oedipus-mission", description=__doc__.split("\n\n")[0])
+    from ..scenario import load_scenario, parse_set_args, scenario_names
+
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
     p.add_argument("scenario", help=f"name ({', '.join(scenario_names())}) or path")
     p.add_argument("--rate", type=float, default=None, help="real-time factor (0 = as fast as possible)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key (repeatable)")
@@ -34,14 +45,19 @@ def main(argv: list[str] | None = None) -> int:
     overrides = parse_set_args(args.set or [])
     if args.rate is not None:
         overrides["graph.rate"] = str(args.rate)
-    try:
-        scenario = load_scenario(args.scenario, overrides=overrides)
-    except ScenarioError as exc:
-        print(f"oedipus-mission: error: {exc}", file=sys.stderr)
-        return EXIT_INPUT
+    scenario = load_scenario(args.scenario, overrides=overrides)
+    t0, t1 = scenario.flight.separation_start, scenario.flight.end
+    bar = tqdm(total=round(t1 - t0, 3), initial=0, unit="s", desc=f"T+{t0:.1f} s", file=sys.stderr,
+               bar_format="{desc} {bar} {percentage:3.0f}% [{elapsed}<{remaining}{postfix}]",
+               disable=not _is_tty(sys.stderr))
+
+    ctrl_c = _DeferredInterrupt()
 
     def show(T: float, rtf: float) -> None:
-        print(f"\rT+{T:7.1f} s  ({rtf:6.0f}x real time)", end="", file=sys.stderr, flush=True)
+        ctrl_c.poll()
+        bar.set_description_str(f"T+{T:7.1f} s", refresh=False)
+        bar.set_postfix_str(f"{rtf:.0f}x real time", refresh=False)
+        bar.update(round(min(T, t1) - t0, 3) - bar.n)
 
     collectors: list = []
 
@@ -52,18 +68,60 @@ def main(argv: list[str] | None = None) -> int:
         return collectors
 
     try:
-        res = run_mission(scenario, executor=args.executor, progress=show, extra_nodes=collect,
-                          record=scenario.record.enabled)
-    except NodeConfigError as exc:
-        print(f"\noedipus-mission: error: {exc}", file=sys.stderr)
-        return EXIT_INPUT
-    print(file=sys.stderr)
+        with ctrl_c:
+            res = run_mission(scenario, executor=args.executor, progress=show, extra_nodes=collect,
+                              record=scenario.record.enabled)
+    finally:
+        bar.close()
     print(f"{res.scenario}: {res.simulated_s:.0f} s of flight in {res.wall_time_s:.2f} s wall "
           f"({res.real_time_factor:.0f}x real time), {res.steps} clock steps, {'ok' if res.ok else 'FAILED'}")
     _print_summary(collectors[0])
     if res.bag:
         _write_analysis(Path(res.bag))
-    return 0 if res.ok else 3
+    return EXIT_OK if res.ok else EXIT_FAILED
+
+
+def _is_tty(stream: Any) -> bool:
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError):
+        return False
+
+
+class _DeferredInterrupt:
+    """Ctrl-C raises KeyboardInterrupt in the mission's own loop (at the next :meth:`poll`, from the
+    progress callback), not inside whichever node callback is running: the nodes' executor would
+    log it there as a callback failure. If the loop has not polled for 5 s (start-up, a stalled
+    loop), or on a second Ctrl-C, it is raised at once. Only in the main thread."""
+
+    def __init__(self) -> None:
+        self.pending = False
+        self.last_poll = 0.0
+        self._installed = False
+        self._old: Any = None
+
+    def __enter__(self) -> "_DeferredInterrupt":
+        # An inherited ignored SIGINT (nohup, a background job) stays ignored, as Python leaves it.
+        if (threading.current_thread() is threading.main_thread()
+                and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN):
+            self._old = signal.signal(signal.SIGINT, self._on_sigint)
+            self._installed = True
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._installed:
+            signal.signal(signal.SIGINT, self._old if self._old is not None else signal.default_int_handler)
+            self._installed = False
+
+    def _on_sigint(self, signum: int, frame: Any) -> None:
+        if self.pending or time.monotonic() - self.last_poll > 5.0:
+            raise KeyboardInterrupt
+        self.pending = True
+
+    def poll(self) -> None:
+        self.last_poll = time.monotonic()
+        if self.pending:
+            raise KeyboardInterrupt
 
 
 def _write_analysis(bag: Path) -> None:
