@@ -1,0 +1,69 @@
+"""Write speed of BagWriter: N messages of recorder-like CDR (Vector3Stamped 64 B, JointState ~200 B,
+Clock 12 B) through ``BagWriter.write`` into zstd chunks of the recorder's default size, then close.
+
+    python benchmarks/bench_bag_write.py [--n 200000] [--repeat 5] [--fsync] [--json PATH]
+
+Reports the best of ``--repeat`` runs (messages per second and microseconds per message), after one
+warm-up. Single-machine numbers: compare runs of this script on the same machine only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import struct
+import tempfile
+import time
+from pathlib import Path
+
+from oedipus_ros.bag import BagWriter
+
+TOPICS = [("/aft/angular_velocity", "geometry_msgs/msg/Vector3Stamped"),
+          ("/aft/boom_modes", "sensor_msgs/msg/JointState"),
+          ("/clock", "rosgraph_msgs/msg/Clock")]
+
+
+def _payloads() -> list[bytes]:
+    head = b"\x00\x01\x00\x00" + struct.pack("<iII", 121, 5, 9) + b"aft/body\x00" + bytes(3)
+    v3 = head + struct.pack("<ddd", 0.5, -0.25, 1.0)
+    js = head + struct.pack("<I", 4) + b"".join(struct.pack("<I", 15) + b"boom1/mode1/t1\x00" + bytes(1)
+                                               for _ in range(4)) + struct.pack("<I", 4) + bytes(36)
+    ck = b"\x00\x01\x00\x00" + struct.pack("<iI", 121, 5)
+    return [v3, js, ck]
+
+
+def run(n: int, directory: Path, *, fsync: bool) -> float:
+    payloads = _payloads()
+    path = directory / "bench.mcap"
+    path.unlink(missing_ok=True)
+    t0 = time.perf_counter()
+    with BagWriter(path, fsync=fsync) as w:
+        for topic, type_name in TOPICS:
+            w.add_topic(topic, type_name)
+        names = [t for t, _ in TOPICS]
+        for i in range(n):
+            k = i % 3
+            t = 121_000_000_000 + i * 1_000_000
+            w.write(names[k], payloads[k], log_time_ns=t, publish_time_ns=t)
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=200_000)
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--fsync", action="store_true")
+    ap.add_argument("--json", type=Path)
+    args = ap.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        run(min(args.n, 20_000), Path(tmp), fsync=args.fsync)
+        best = min(run(args.n, Path(tmp), fsync=args.fsync) for _ in range(args.repeat))
+    out = {"messages": args.n, "best_s": round(best, 4), "messages_per_s": round(args.n / best),
+           "us_per_message": round(best / args.n * 1e6, 3), "fsync": args.fsync}
+    print(json.dumps(out))
+    if args.json:
+        args.json.write_text(json.dumps(out, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
