@@ -3,8 +3,10 @@
 A child process writes messages in a loop through BagWriter (small chunks) and prints how many
 messages are in chunks already on disk. Killed with SIGKILL, its file has no summary, yet every
 message of the complete chunks reads back (at least as many as it reported flushed), in order and
-decodable, with a warning. With ``BagWriter.close_on_signals()``, SIGTERM and SIGINT finish the file:
-summary present, mcap's indexed reader and rosbags read it.
+decodable, with a warning. A program that closes its writer on the way out (``with BagWriter``,
+SIGTERM turned into SystemExit, SIGINT's KeyboardInterrupt) finishes the file on SIGTERM and SIGINT:
+summary present, mcap's indexed reader and rosbags read it. The child sets both dispositions itself
+(nothing depends on what it inherits).
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from oedipus_ros.bag import BagReader
 
 REPO = Path(__file__).resolve().parents[1]
 WRITER = textwrap.dedent('''
-    import struct, sys, time
+    import signal, struct, sys, time
     from oedipus_ros.bag import BagWriter, build_manifest
 
     def vector3_stamped(i):  # CDR of geometry_msgs/Vector3Stamped, stamp = i ms, x = i / 2
@@ -38,26 +40,34 @@ WRITER = textwrap.dedent('''
     def clock(i):
         return b"\\x00\\x01\\x00\\x00" + struct.pack("<iI", i // 1000, (i % 1000) * 1_000_000)
 
+    def on_term(signum, frame):
+        raise SystemExit(128 + signum)
+
     path, mode = sys.argv[1], sys.argv[2]
+    if mode == "signals":  # as a program does: the writer closes on the way out of the with block
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, on_term)
     manifest = build_manifest(None, name="crash", parameters={"graph.step": 0.001}, seed=5, commit=None)
     w = BagWriter(path, chunk_size=2048, manifest=manifest)
-    w.add_topic("/aft/angular_velocity", "geometry_msgs/msg/Vector3Stamped")
-    w.add_topic("/clock", "rosgraph_msgs/msg/Clock")
-    if mode == "signals":
-        w.close_on_signals()
     flushed = 0
     try:
-        for i in range(10**7):
-            t = 1_000_000_000 + i * 1_000_000
-            w.write("/clock", clock(i), log_time_ns=t)
-            w.write("/aft/angular_velocity", vector3_stamped(i), log_time_ns=t, publish_time_ns=t)
-            if w.flushed_message_count != flushed:
-                flushed = w.flushed_message_count
-                print(f"flushed {flushed}", flush=True)
-            time.sleep(0.0001)
+        with w:
+            w.add_topic("/aft/angular_velocity", "geometry_msgs/msg/Vector3Stamped")
+            w.add_topic("/clock", "rosgraph_msgs/msg/Clock")
+            for i in range(10**7):
+                t = 1_000_000_000 + i * 1_000_000
+                w.write("/clock", clock(i), log_time_ns=t)
+                w.write("/aft/angular_velocity", vector3_stamped(i), log_time_ns=t, publish_time_ns=t)
+                if w.flushed_message_count != flushed:
+                    flushed = w.flushed_message_count
+                    print(f"flushed {flushed}", flush=True)
+                time.sleep(0.0001)
     except KeyboardInterrupt:
         print(f"interrupted closed={w.closed}", flush=True)
         sys.exit(130)
+    except SystemExit:
+        print(f"terminated closed={w.closed}", flush=True)
+        raise
 ''')
 
 
@@ -152,7 +162,7 @@ def test_sigterm_and_sigint_finish_the_file(tmp_path, sig) -> None:
     path, flushed, lines, rc, stderr = _run_and_signal(tmp_path, "signals", sig)
     assert "Traceback" not in stderr, stderr
     if sig == signal.SIGTERM:
-        assert rc == -signal.SIGTERM  # file finished, then the default action of the signal
+        assert rc == 128 + signal.SIGTERM and "terminated closed=True" in lines  # SystemExit after closing
     else:
         assert rc == 130 and "interrupted closed=True" in lines  # KeyboardInterrupt after closing
     with BagReader(path) as r:
@@ -192,35 +202,77 @@ def test_sigkill_at_various_points(tmp_path, threshold) -> None:
     print(f"\nSIGKILL after {threshold}: {_flushed(lines)} reported flushed, {len(msgs)} recovered")
 
 
-def test_signal_during_write_is_deferred_to_its_end(tmp_path) -> None:
-    """A signal landing inside write() (here: while a chunk is being written) closes the file only
-    after that write, then runs the previous handler."""
+def test_close_from_a_handler_during_write_is_deferred_to_its_end(tmp_path) -> None:
+    """A signal handler that calls close() while write() is running (here: while a chunk is being
+    written) closes the file only after that write; the file is complete and holds every message."""
     from oedipus_ros.bag import BagWriter
+    from oedipus_ros.bag.writer import _DiskStream
 
-    calls = []
-    prev = signal.signal(signal.SIGUSR1, lambda s, f: calls.append(s))
+    w = BagWriter(tmp_path / "deferred.mcap", chunk_size=512)
+    w.add_topic("/clock", "rosgraph_msgs/msg/Clock")
+    prev = signal.signal(signal.SIGUSR1, lambda s, f: w.close())
+    real = _DiskStream.write
+    state = {"raised": False, "open_after": None}
+
+    def interrupted(self, data):  # noqa: ANN001
+        if not state["raised"] and data[:1] == b"\x06":  # the first chunk record
+            state["raised"] = True
+            signal.raise_signal(signal.SIGUSR1)  # handled in the main thread, while this write runs
+            state["open_after"] = not w.closed
+        return real(self, data)
+
     try:
-        w = BagWriter(tmp_path / "deferred.mcap", chunk_size=512)
-        w.add_topic("/clock", "rosgraph_msgs/msg/Clock")
-        w.close_on_signals([signal.SIGUSR1])
-        real = w._finish_chunk
-        raised = []
-
-        def interrupted() -> None:
-            if not raised:
-                raised.append(True)
-                signal.raise_signal(signal.SIGUSR1)  # the handler runs right here, inside write()
-                assert not w.closed and calls == []
-            real()
-
-        w._finish_chunk = interrupted
+        _DiskStream.write = interrupted
         i = 0
         while not w.closed:
             w.write("/clock", b"\x00\x01\x00\x00" + i.to_bytes(4, "little") * 2, log_time_ns=i)
             i += 1
-        assert calls == [signal.SIGUSR1]
-        assert signal.getsignal(signal.SIGUSR1) is not w._on_signal  # close() restored the handler
-        with BagReader(w.path) as r:
-            assert r.complete and r.warnings == [] and r.message_count() == i
     finally:
+        _DiskStream.write = real
         signal.signal(signal.SIGUSR1, prev)
+    assert state == {"raised": True, "open_after": True}
+    with BagReader(w.path) as r:
+        assert r.complete and r.warnings == [] and r.message_count() == i
+
+
+def test_keyboard_interrupt_during_a_chunk_write_keeps_the_file_whole(tmp_path) -> None:
+    """KeyboardInterrupt raised while a chunk is on its way to the file: the chunk is still written
+    whole, ``with`` closes the file, and every message acknowledged (and the interrupted one) reads back."""
+    from oedipus_ros.bag import BagWriter
+    from oedipus_ros.bag.writer import _DiskStream
+
+    def handler(signum, frame):  # noqa: ANN001
+        raise KeyboardInterrupt
+
+    prev = signal.signal(signal.SIGUSR1, handler)
+    real = _DiskStream.write
+    fired = []
+
+    def slow(self, data):  # noqa: ANN001
+        if data[:1] == b"\x06" and not fired:  # the first chunk record
+            fired.append(True)
+            os.kill(os.getpid(), signal.SIGUSR1)  # process-directed, like Ctrl-C / kill
+            time.sleep(0.05)  # the handler may run in the main thread meanwhile
+        return real(self, data)
+
+    path = tmp_path / "interrupted.mcap"
+    acknowledged = 0
+    try:
+        _DiskStream.write = slow
+        with pytest.raises(KeyboardInterrupt):
+            with BagWriter(path, chunk_size=512) as w:
+                w.add_topic("/clock", "rosgraph_msgs/msg/Clock")
+                for i in range(10_000):
+                    w.write("/clock", b"\x00\x01\x00\x00" + i.to_bytes(4, "little") * 2, log_time_ns=i)
+                    acknowledged += 1
+    finally:
+        _DiskStream.write = real
+        signal.signal(signal.SIGUSR1, prev)
+    assert fired and w.closed and w.error is None
+    with BagReader(path) as r:
+        assert r.complete and r.warnings == []
+        assert r.message_count() == acknowledged + 1 == w.message_count
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        assert make_reader(f).get_summary().statistics.message_count == acknowledged + 1

@@ -9,11 +9,19 @@ bad chunk is skipped. Each problem becomes an entry of :attr:`BagReader.warnings
 and the byte offset ("<file>: ... at byte offset N"); anything that makes the file unreadable as a
 whole raises :class:`BagError` (:class:`BagFormatError`) naming it. Loops are bounded by the file
 size: no hang, no read past the end of the file.
+
+Records are parsed with mcap's own record classes (``mcap.records``: ``Header.read``,
+``Schema.read``, ``ChunkIndex.read``, ...) over its ``ReadDataStream``; this module adds only what
+mcap's readers do not do: bounds (a field may not run past its record, :class:`_Exact`), the
+consistency checks between a record and the index that points to it, and the resynchronising scan.
+A chunk record's header is read field by field with the same stream functions, in ``Chunk.read``'s
+order, without loading its data (the scan must not read every candidate chunk whole).
 """
 
 from __future__ import annotations
 
 import heapq
+import io
 import json
 import os
 import struct
@@ -22,16 +30,19 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Iterator, NamedTuple
 
+from mcap.data_stream import ReadDataStream
+from mcap.exceptions import EndOfFile
+from mcap.opcode import Opcode
+from mcap.records import ChunkIndex, DataEnd, Footer, Header, Message, Metadata, MetadataIndex, Schema
+from mcap.records import Channel as ChannelRecord
+
 from .errors import BagError, BagFormatError
 from .manifest import MANIFEST_CRC_KEY, MANIFEST_KEY, MANIFEST_RECORD
 
 MAGIC = b"\x89MCAP0\r\n"
-_U16, _U32, _U64 = struct.Struct("<H"), struct.Struct("<I"), struct.Struct("<Q")
-_REC = struct.Struct("<BQ")
-_MSG = struct.Struct("<HIQQ")
-_CHUNK_HEAD = struct.Struct("<QQQII")  # start, end, uncompressed size, crc, compression length
-_FOOTER = struct.Struct("<BQQQI")  # opcode, length (20), summary start, summary offset start, crc
-_FOOTER_LEN = 1 + 8 + 20
+_FOOTER_LEN = 1 + 8 + 20  # opcode, length (20), summary start, summary offset start, crc
+_CHUNK_FIXED = 8 + 8 + 8 + 4 + 4  # start, end, uncompressed size, crc, compression length
+_MSG_FIXED = 2 + 4 + 8 + 8  # channel, sequence, log time, publish time
 _KNOWN_OPS = frozenset(range(0x01, 0x10))
 _MAX_SMALL_RECORD = 64 * 1024 * 1024  # schema / channel / metadata / summary records
 _MAX_CHUNK = 2**31  # uncompressed bytes of one chunk
@@ -64,48 +75,37 @@ class _Corrupt(Exception):
         self.offset = offset
 
 
-class _Buf:
-    """Bounds-checked little-endian reader over a bytes object."""
+class _Exact(io.BytesIO):
+    """A record body for mcap's ReadDataStream whose ``read(n)`` returns exactly ``n`` bytes or
+    raises _Corrupt (ReadDataStream accepts a short read of a length-prefixed field silently)."""
 
-    __slots__ = ("b", "pos", "end", "base")
-
-    def __init__(self, b: bytes, base: int = 0) -> None:
-        self.b, self.pos, self.end, self.base = b, 0, len(b), base
-
-    def take(self, n: int) -> bytes:
-        if n < 0 or self.pos + n > self.end:
-            raise _Corrupt(f"field of {n} bytes runs past the end of its record", self.base + self.pos)
-        out = self.b[self.pos:self.pos + n]
-        self.pos += n
+    def read(self, n: int | None = -1) -> bytes:
+        out = super().read(n)
+        if n is not None and 0 <= n != len(out):
+            raise _Corrupt(f"a field of {n} bytes runs past the end of its record")
         return out
 
-    def u16(self) -> int:
-        return _U16.unpack(self.take(2))[0]
 
-    def u32(self) -> int:
-        return _U32.unpack(self.take(4))[0]
+def _stream(data: bytes) -> ReadDataStream:
+    return ReadDataStream(_Exact(data))
 
-    def u64(self) -> int:
-        return _U64.unpack(self.take(8))[0]
 
-    def string(self) -> str:
-        at = self.base + self.pos
-        try:
-            return self.take(self.u32()).decode("utf-8")
-        except UnicodeDecodeError:
-            raise _Corrupt("string is not valid UTF-8", at) from None
+def _frame(head: bytes) -> tuple[int, int]:
+    """(opcode, length) of the 9-byte record head ``head``."""
+    st = _stream(head)
+    return st.read1(), st.read8()
 
-    def blob(self) -> bytes:
-        return self.take(self.u32())
 
-    def str_map(self) -> dict[str, str]:
-        n = self.u32()
-        sub = _Buf(self.take(n), self.base + self.pos - n)
-        out: dict[str, str] = {}
-        while sub.pos < sub.end:
-            k = sub.string()
-            out[k] = sub.string()
-        return out
+def _parse(cls: Any, body: bytes, at: int, *args: Any) -> Any:
+    """``cls.read`` (an ``mcap.records`` class) over ``body``; _Corrupt naming the record at ``at``."""
+    try:
+        return cls.read(_stream(body), *args)
+    except _Corrupt as exc:
+        raise _Corrupt(f"{cls.__name__} record: {exc}", at) from None
+    except (EndOfFile, struct.error):
+        raise _Corrupt(f"{cls.__name__} record truncated", at) from None
+    except UnicodeDecodeError:
+        raise _Corrupt(f"{cls.__name__} record: a string is not valid UTF-8", at) from None
 
 
 @dataclass
@@ -266,13 +266,12 @@ class BagReader:
 
     def _read_header(self) -> None:
         head = self._pread(8, 9)
-        if len(head) == 9 and head[0] == 0x01:
-            length = _U64.unpack_from(head, 1)[0]
-            if length <= _MAX_SMALL_RECORD:
+        if len(head) == 9:
+            op, length = _frame(head)
+            if op == Opcode.HEADER and length <= _MAX_SMALL_RECORD:
                 try:
-                    b = _Buf(self._pread(17, length), 17)
-                    self.profile = b.string()
-                    self.library = b.string()
+                    header = _parse(Header, self._pread(17, length), 8)
+                    self.profile, self.library = header.profile, header.library
                 except _Corrupt:
                     pass
 
@@ -284,9 +283,12 @@ class BagReader:
         if size < 8 + 9 + _FOOTER_LEN + 8 or self._pread(size - 8, 8) != MAGIC:
             return "no MCAP footer (recording not finished: killed or truncated file)", size
         foot_at = size - 8 - _FOOTER_LEN
-        op, length, summary_start, offset_start, crc = _FOOTER.unpack(self._pread(foot_at, _FOOTER_LEN))
-        if op != 0x02 or length != 20:
+        raw_footer = self._pread(foot_at, _FOOTER_LEN)
+        op, length = _frame(raw_footer[:9])
+        if op != Opcode.FOOTER or length != 20:
             return "corrupt MCAP footer", foot_at
+        footer = _parse(Footer, raw_footer[9:], foot_at)
+        summary_start, crc = footer.summary_start, footer.summary_crc
         if summary_start == 0:
             return "file has no summary section", foot_at
         if not 8 < summary_start <= foot_at or foot_at - summary_start > _MAX_SMALL_RECORD * 4:
@@ -294,7 +296,7 @@ class BagReader:
         summary = self._pread(summary_start, foot_at - summary_start)
         if crc:
             actual = zlib.crc32(summary)
-            actual = zlib.crc32(struct.pack("<BQQQ", 0x02, 20, summary_start, offset_start), actual)
+            actual = zlib.crc32(raw_footer[:-4], actual)  # the footer up to its CRC field
             if actual != crc:
                 return "summary CRC mismatch (damaged summary)", summary_start
         try:
@@ -310,9 +312,9 @@ class BagReader:
         CRC of their own (header, schemas, channels, metadata) -- chunks are checked one by one."""
         at = summary_start - 13
         rec = self._pread(at, 13) if at >= 8 else b""
-        if len(rec) != 13 or rec[0] != 0x0F or _U64.unpack_from(rec, 1)[0] != 4:
+        if len(rec) != 13 or _frame(rec[:9]) != (Opcode.DATA_END, 4):
             return
-        expected = _U32.unpack_from(rec, 9)[0]
+        expected = _parse(DataEnd, rec[9:], at).data_section_crc
         if not expected:
             return
         crc, pos = 0, 0
@@ -328,67 +330,55 @@ class BagReader:
 
     def _parse_summary(self, summary: bytes, base: int) -> None:
         pos, n = 0, len(summary)
-        metadata_indexes: list[tuple[int, int, str]] = []
+        metadata_indexes: list[MetadataIndex] = []
         while pos < n:
             if n - pos < 9:
                 raise _Corrupt("truncated summary record", base + pos)
-            op, length = _REC.unpack_from(summary, pos)
+            op, length = _frame(summary[pos:pos + 9])
             if pos + 9 + length > n:
                 raise _Corrupt("summary record runs past the summary", base + pos)
-            body = _Buf(summary[pos + 9:pos + 9 + length], base + pos + 9)
-            if op == 0x03:
-                self._add_schema(body, base + pos)
-            elif op == 0x04:
-                self._add_channel(body, base + pos)
-            elif op == 0x08:
-                start, end, coff, clen = body.u64(), body.u64(), body.u64(), body.u64()
-                body.take(body.u32())  # message index offsets
-                body.u64()  # message index length
-                comp = body.string()
-                csize, usize = body.u64(), body.u64()
-                head = 8 + 8 + 8 + 4 + 4 + len(comp.encode()) + 8
-                if (comp not in _COMPRESSIONS or not 8 <= coff < base or coff + clen > base or clen != 9 + head + csize
-                        or usize > _MAX_CHUNK):
-                    raise _Corrupt("inconsistent chunk index", base + pos)
-                self._chunks.append(_ChunkRef(offset=coff, start=start, end=end, compression=comp,
-                                              uncompressed_size=usize, crc=0, data_offset=coff + 9 + head,
-                                              data_length=csize, verify_header=True))
-            elif op == 0x0D:
-                off, ln = body.u64(), body.u64()
-                metadata_indexes.append((off, ln, body.string()))
+            body = summary[pos + 9:pos + 9 + length]
+            at = base + pos
+            if op == Opcode.SCHEMA:
+                self._add_schema(_parse(Schema, body, at), at)
+            elif op == Opcode.CHANNEL:
+                self._add_channel(_parse(ChannelRecord, body, at), at)
+            elif op == Opcode.CHUNK_INDEX:
+                ci = _parse(ChunkIndex, body, at)
+                comp, coff, clen, usize = ci.compression, ci.chunk_start_offset, ci.chunk_length, ci.uncompressed_size
+                head = _CHUNK_FIXED + len(comp.encode()) + 8
+                if (comp not in _COMPRESSIONS or not 8 <= coff < base or coff + clen > base
+                        or clen != 9 + head + ci.compressed_size or usize > _MAX_CHUNK):
+                    raise _Corrupt("inconsistent chunk index", at)
+                self._chunks.append(_ChunkRef(offset=coff, start=ci.message_start_time, end=ci.message_end_time,
+                                              compression=comp, uncompressed_size=usize, crc=0,
+                                              data_offset=coff + 9 + head, data_length=ci.compressed_size,
+                                              verify_header=True))
+            elif op == Opcode.METADATA_INDEX:
+                metadata_indexes.append(_parse(MetadataIndex, body, at))
             pos += 9 + length
-        for off, ln, name in metadata_indexes:
+        for mi in metadata_indexes:
+            off, ln = mi.offset, mi.length
             rec = self._pread(off, ln) if 8 <= off < base and 9 <= ln <= _MAX_SMALL_RECORD else b""
             try:
-                if len(rec) != ln or rec[0] != 0x0C or _U64.unpack_from(rec, 1)[0] != ln - 9:
+                if len(rec) != ln or _frame(rec[:9]) != (Opcode.METADATA, ln - 9):
                     raise _Corrupt("metadata record does not match its index", off)
-                self._add_metadata(_Buf(rec[9:], off + 9), off)
+                self._add_metadata(_parse(Metadata, rec[9:], off), off)
             except _Corrupt as exc:
-                self._warn(f"metadata record {name!r} unreadable ({exc})", off)
+                self._warn(f"metadata record {mi.name!r} unreadable ({exc})", off)
 
     # ------------------------------------------------------------------ records
 
-    def _add_schema(self, b: _Buf, at: int) -> None:
-        sid = b.u16()
-        name = b.string()
-        enc = b.string()
-        data = b.blob()
-        self._schemas.setdefault(sid, _Schema(sid, name, enc, data, at))
+    def _add_schema(self, r: Schema, at: int) -> None:
+        self._schemas.setdefault(r.id, _Schema(r.id, r.name, r.encoding, r.data, at))
 
-    def _add_channel(self, b: _Buf, at: int) -> None:
-        cid = b.u16()
-        sid = b.u16()
-        topic = b.string()
-        enc = b.string()
-        meta = b.str_map()
-        self._channels.setdefault(cid, _Channel(cid, sid, topic, enc, meta, at))
+    def _add_channel(self, r: ChannelRecord, at: int) -> None:
+        self._channels.setdefault(r.id, _Channel(r.id, r.schema_id, r.topic, r.message_encoding, r.metadata, at))
 
-    def _add_metadata(self, b: _Buf, at: int) -> None:
-        name = b.string()
-        data = b.str_map()
-        if name not in self._metadata:
-            self._metadata[name] = data
-            self._metadata_at[name] = at
+    def _add_metadata(self, r: Metadata, at: int) -> None:
+        if r.name not in self._metadata:
+            self._metadata[r.name] = r.metadata
+            self._metadata_at[r.name] = at
 
     # ------------------------------------------------------------------ linear scan
 
@@ -401,19 +391,19 @@ class BagReader:
             head = self._pread(pos, 9)
             if len(head) < 9:
                 return "truncated record header", pos
-            op, length = _REC.unpack(head)
+            op, length = _frame(head)
             problem = None
             if op not in _KNOWN_OPS and op < 0x80:
                 problem = f"invalid record opcode 0x{op:02x}"
             elif length > size - pos - 9:
                 problem = f"record (opcode 0x{op:02x}) of {length} bytes runs past the end of the file"
-            elif op in (0x02, 0x0F):  # footer / data end: the summary follows, not data
+            elif op in (Opcode.FOOTER, Opcode.DATA_END):  # the summary follows, not data
                 self._data_end = pos
                 return None
             else:
                 try:
                     self._scan_record(op, pos, length)
-                except (_Corrupt, struct.error) as exc:
+                except _Corrupt as exc:
                     problem = f"corrupt record (opcode 0x{op:02x}: {exc})"
             if problem is not None:
                 nxt = self._resync(pos + 1)
@@ -427,36 +417,39 @@ class BagReader:
         return None
 
     def _scan_record(self, op: int, pos: int, length: int) -> None:
-        if op == 0x06:
+        if op == Opcode.CHUNK:
             self._chunks.append(self._chunk_header(pos, length))
-        elif op in (0x03, 0x04, 0x0C, 0x05):
-            if length > _MAX_SMALL_RECORD and op != 0x05:
+        elif op in (Opcode.SCHEMA, Opcode.CHANNEL, Opcode.METADATA, Opcode.MESSAGE):
+            if length > _MAX_SMALL_RECORD and op != Opcode.MESSAGE:
                 raise _Corrupt(f"implausible record length {length}", pos)
-            b = _Buf(self._pread(pos + 9, length), pos + 9)
-            if op == 0x03:
-                self._add_schema(b, pos)
-            elif op == 0x04:
-                self._add_channel(b, pos)
-            elif op == 0x0C:
-                self._add_metadata(b, pos)
+            body = self._pread(pos + 9, length)
+            if op == Opcode.SCHEMA:
+                self._add_schema(_parse(Schema, body, pos), pos)
+            elif op == Opcode.CHANNEL:
+                self._add_channel(_parse(ChannelRecord, body, pos), pos)
+            elif op == Opcode.METADATA:
+                self._add_metadata(_parse(Metadata, body, pos), pos)
             else:
-                cid, _seq, log, pub = _MSG.unpack(b.take(_MSG.size))
-                self._loose.append((cid, log, pub, pos, b.take(b.end - b.pos)))
+                if length < _MSG_FIXED:
+                    raise _Corrupt("message record too short", pos)
+                m = _parse(Message, body, pos, length)
+                self._loose.append((m.channel_id, m.log_time, m.publish_time, pos, m.data))
 
     def _chunk_header(self, pos: int, length: int) -> _ChunkRef:
-        """Parse a chunk record's header (not its data); _Corrupt if inconsistent."""
-        head = self._pread(pos + 9, min(length, _CHUNK_HEAD.size + 16 + 8))
-        if len(head) < _CHUNK_HEAD.size:
-            raise _Corrupt("truncated chunk header", pos)
-        start, end, usize, crc, clen = _CHUNK_HEAD.unpack_from(head)
-        if clen > 16 or len(head) < _CHUNK_HEAD.size + clen + 8:
-            raise _Corrupt("bad chunk compression field", pos)
+        """A chunk record's header (not its data): ``Chunk.read``'s fields up to the data length, read
+        with the same ReadDataStream functions; _Corrupt if inconsistent."""
+        head = self._pread(pos + 9, min(length, _CHUNK_FIXED + 16 + 8))
+        st = _stream(head)
         try:
-            comp = head[_CHUNK_HEAD.size:_CHUNK_HEAD.size + clen].decode("ascii")
-        except UnicodeDecodeError:
-            raise _Corrupt("bad chunk compression field", pos) from None
-        rlen = _U64.unpack_from(head, _CHUNK_HEAD.size + clen)[0]
-        hl = _CHUNK_HEAD.size + clen + 8
+            start, end, usize, crc = st.read8(), st.read8(), st.read8(), st.read4()
+            clen = st.read4()
+            if clen > 16:
+                raise _Corrupt("bad chunk compression field", pos)
+            comp = str(st.read(clen), "ascii")
+            rlen = st.read8()
+        except (_Corrupt, EndOfFile, struct.error, UnicodeDecodeError):
+            raise _Corrupt("truncated or bad chunk header", pos) from None
+        hl = _CHUNK_FIXED + clen + 8
         if comp not in _COMPRESSIONS or rlen != length - hl or usize > _MAX_CHUNK:
             raise _Corrupt("inconsistent chunk header", pos)
         return _ChunkRef(offset=pos, start=start, end=end, compression=comp, uncompressed_size=usize, crc=crc,
@@ -470,17 +463,17 @@ class BagReader:
             data = self._pread(pos, block + 64)
             if not data:
                 return None
-            i = data.find(b"\x06")
+            i = data.find(bytes([Opcode.CHUNK]))
             while 0 <= i < min(block, len(data)):
                 q = pos + i
                 try:
-                    length = _U64.unpack(self._pread(q + 1, 8))[0] if q + 9 <= self.size else None
+                    length = _stream(self._pread(q + 1, 8)).read8() if q + 9 <= self.size else None
                     if length is not None and length <= self.size - q - 9:
                         self._chunk_header(q, length)
                         return q
-                except (_Corrupt, struct.error):
+                except _Corrupt:
                     pass
-                i = data.find(b"\x06", i + 1)
+                i = data.find(bytes([Opcode.CHUNK]), i + 1)
             pos += block
         return None
 
@@ -493,9 +486,9 @@ class BagReader:
         try:
             if ref.verify_header:
                 head = self._pread(ref.offset, 9)
-                if len(head) < 9 or head[0] != 0x06:
+                if len(head) < 9 or head[0] != Opcode.CHUNK:
                     raise _Corrupt("no chunk record where the index points")
-                length = _U64.unpack_from(head, 1)[0]
+                length = _frame(head)[1]
                 if length > self.size - ref.offset - 9:
                     raise _Corrupt("chunk record runs past the end of the file")
                 actual = self._chunk_header(ref.offset, length)
@@ -511,23 +504,27 @@ class BagReader:
             if ref.crc and zlib.crc32(data) != ref.crc:
                 raise _Corrupt("chunk CRC mismatch")
             out = []
-            pos, n = 0, len(data)
-            while pos < n:
-                if n - pos < 9:
+            st, n = ReadDataStream(io.BytesIO(data)), len(data)
+            while st.count < n:
+                if n - st.count < 9:
                     raise _Corrupt("truncated record inside the chunk")
-                op, length = _REC.unpack_from(data, pos)
-                if length > n - pos - 9:
+                op, length = st.read1(), st.read8()
+                if length > n - st.count:
                     raise _Corrupt("record runs past the end of the chunk")
-                if op == 0x05:
-                    if length < _MSG.size:
+                if op == Opcode.MESSAGE:  # bounded by the check above: read on the chunk's stream
+                    if length < _MSG_FIXED:
                         raise _Corrupt("message record too short")
-                    cid, _seq, log, pub = _MSG.unpack_from(data, pos + 9)
-                    out.append((cid, log, pub, data[pos + 9 + _MSG.size:pos + 9 + length]))
-                elif op in (0x03, 0x04):
-                    b = _Buf(data[pos + 9:pos + 9 + length])
-                    (self._add_schema if op == 0x03 else self._add_channel)(b, ref.offset)
-                pos += 9 + length
-        except (_Corrupt, struct.error) as exc:
+                    m = Message.read(st, length)
+                    out.append((m.channel_id, m.log_time, m.publish_time, m.data))
+                elif op in (Opcode.SCHEMA, Opcode.CHANNEL):
+                    body = st.read(length)
+                    if op == Opcode.SCHEMA:
+                        self._add_schema(_parse(Schema, body, ref.offset), ref.offset)
+                    else:
+                        self._add_channel(_parse(ChannelRecord, body, ref.offset), ref.offset)
+                else:
+                    st.read(length)
+        except (_Corrupt, EndOfFile, struct.error) as exc:
             ref.bad = True
             self._warn(f"skipped a corrupt chunk ({exc})", ref.offset)
             return None

@@ -1,39 +1,51 @@
-"""BagWriter: one MCAP file written like rosbag2's MCAP storage plugin, crash-safe (no rclpy).
+"""BagWriter: one MCAP file written like rosbag2's MCAP storage plugin, on ``mcap.writer.Writer`` (no rclpy).
 
 File layout (MCAP, profile ``ros2``)::
 
     magic, Header(profile "ros2")
     Metadata "oedipus_ros.manifest"            (at open: a killed run still has it)
     Schema / Channel records                   (top level, outside chunks, as topics are added)
-    Chunk + MessageIndex records ...           (each written and flushed as soon as it is full)
+    Chunk + MessageIndex records ...           (each handed to the OS as soon as it is full)
     Metadata "rosbag2" {serialized_metadata}   (at close)
     DataEnd, summary (schemas, channels, statistics, chunk and metadata indexes, offsets), Footer, magic
+
+Records, chunking, compression, CRCs (chunk, data section, summary) and the summary are
+``mcap.writer.Writer``'s. One difference from it, kept from rosbag2's C++ writer: Schema and Channel
+records go to the top level (before the chunk that first uses them), not into the chunk being built,
+so every chunk decodes on its own and a killed recording still lists all its topics
+(:class:`_Rosbag2McapWriter`, two lines on mcap's private state; mcap is pinned in pyproject.toml
+and ``tests/test_bag_format.py`` checks the layout).
 
 Schemas: name ``pkg/msg/Type``, encoding ``ros2msg``, data = rosbag2's complete definition text
 (:mod:`.definitions`). Channels: message encoding ``cdr``, metadata ``offered_qos_profiles``
 (rosbag2 v9 YAML, :mod:`.qos`) and ``topic_type_hash`` (RIHS01 from the type's ``.json``).
 
-Crash safety: every record reaches the OS (unbuffered writes) when it is complete, so a
-SIGKILL loses at most the chunk being built (``chunk_size`` bounds the loss); the reader
-recovers every complete chunk of such a file. Ctrl-C / SIGTERM: close the writer from the
-program's shutdown path (``with BagWriter(...)`` / ``try: ... finally: writer.close()``), or call
-:meth:`BagWriter.close_on_signals` to have SIGINT/SIGTERM finish the file before the previous
-handler runs. I/O errors raise :class:`BagWriteError` naming the file, the offset and the OS error.
+Crash safety: the output stream (:class:`_DiskStream`) is unbuffered: every record mcap writes is
+handed to the OS (``os.write``) at once, so a SIGKILL loses at most the chunk being built
+(``chunk_size`` bounds the loss) and the reader recovers every complete chunk. ``fsync=True``
+also fsyncs each chunk as it closes (survives power loss too). Ctrl-C / SIGTERM: close the writer
+from the program's shutdown path (``with BagWriter(...)`` / node teardown). :meth:`close` is
+idempotent and safe to call from a signal handler: called while this thread is inside
+:meth:`write` (the handler interrupted it), the close happens at the end of that write.
+
+Errors: I/O errors raise :class:`BagWriteError` naming the file, the byte offset and the OS error;
+after one, the writer refuses further writes and :meth:`close` only releases the file. A writer
+that cannot write its header and manifest at open (disk full) removes the file it created.
 """
 
 from __future__ import annotations
 
 import os
-import signal
+import stat
 import struct
 import threading
-import zlib
 from pathlib import Path
-from typing import Any, Callable, Iterable, Literal
+from typing import Any, Literal
 
-from mcap.data_stream import RecordBuilder
-from mcap.records import (Channel, Chunk, ChunkIndex, DataEnd, Footer, Header, Metadata, MetadataIndex,
-                          MessageIndex, Schema, Statistics, SummaryOffset)
+from mcap._chunk_builder import ChunkBuilder
+from mcap.opcode import Opcode
+from mcap.records import Message, MessageIndex
+from mcap.writer import CompressionType, Writer
 
 from .definitions import DefinitionNotFoundError, full_definition, normalize_type_name, type_hash
 from .errors import BagError, BagWriteError
@@ -41,12 +53,10 @@ from .manifest import MANIFEST_RECORD, manifest_record
 from .metadata_yaml import TopicEntry, serialized_metadata, write_metadata_yaml
 from .qos import QosProfileInfo, as_list, qos_yaml
 
-MAGIC = b"\x89MCAP0\r\n"
 PROFILE = "ros2"
 _U64 = 2**64 - 1
 _MSG_HEAD = struct.Struct("<BQHIQQ")  # opcode, length, channel, sequence, log time, publish time
-_OP_SCHEMA, _OP_CHANNEL, _OP_CHUNK_INDEX, _OP_ATTACHMENT_INDEX, _OP_STATISTICS, _OP_METADATA_INDEX = (
-    0x03, 0x04, 0x08, 0x0A, 0x0B, 0x0D)
+_COMPRESSION = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
 
 
 def _library() -> str:
@@ -55,19 +65,106 @@ def _library() -> str:
     return f"oedipus_ros/{__version__} (rosbag2_storage_mcap layout)"
 
 
-def _compressor(kind: str) -> tuple[str, Callable[[bytes], bytes]]:
-    if kind == "zstd":
-        import zstandard
+class _DiskStream:
+    """The binary output mcap's Writer writes to: unbuffered (each ``write`` goes to the OS with
+    ``os.write``, looping over partial writes), ``tell`` = bytes written. Not an ``io.RawIOBase``
+    on purpose (the Writer would wrap that in a BufferedWriter and hold chunks back). An OSError
+    propagates with ``.offset`` = the byte offset where the failing write started."""
 
-        c = zstandard.ZstdCompressor(level=3)
-        return "zstd", c.compress
-    if kind == "lz4":
-        import lz4.frame
+    __slots__ = ("fd", "offset")
 
-        return "lz4", lz4.frame.compress
-    if kind == "none":
-        return "", bytes
-    raise ValueError(f"compression: expected 'zstd', 'lz4' or 'none', got {kind!r}")
+    def __init__(self, fd: int) -> None:
+        self.fd = fd
+        self.offset = 0
+
+    def write(self, data: bytes | bytearray | memoryview) -> int:
+        view = memoryview(data)
+        total = len(view)
+        while view:
+            n = os.write(self.fd, view)
+            if n <= 0:
+                raise OSError(0, "write returned 0 bytes")
+            self.offset += n
+            view = view[n:]
+        return total
+
+    def tell(self) -> int:
+        return self.offset
+
+    def flush(self) -> None:  # nothing buffered here
+        pass
+
+    def sync(self) -> None:
+        os.fsync(self.fd)
+
+
+class _ChunkBuilder(ChunkBuilder):
+    """mcap's ChunkBuilder with a faster ``add_message`` (one ``struct.pack`` for the record head
+    instead of seven RecordBuilder calls: the same bytes, half the writer's time per message; see
+    ``benchmarks/bench_bag_write.py``) and a hook when the Writer has written a chunk out (``reset``)."""
+
+    def __init__(self, on_chunk_written: Any) -> None:
+        super().__init__()
+        self._on_chunk_written = on_chunk_written
+        self._write = self.record_writer.write
+
+    def add_message(self, message: Message) -> None:
+        log = message.log_time
+        if self.num_messages == 0:
+            self.message_start_time = self.message_end_time = log
+        elif log < self.message_start_time:
+            self.message_start_time = log
+        elif log > self.message_end_time:
+            self.message_end_time = log
+        index = self.message_indices.get(message.channel_id)
+        if index is None:
+            index = self.message_indices[message.channel_id] = MessageIndex(channel_id=message.channel_id, records=[])
+        at = self.record_writer.count
+        data = message.data
+        # one write per record: an exception (KeyboardInterrupt) between two writes cannot tear it
+        self.record_writer.write(_MSG_HEAD.pack(Opcode.MESSAGE, 22 + len(data), message.channel_id,
+                                                message.sequence, log, message.publish_time) + data)
+        index.records.append((log, at))
+        self.num_messages += 1
+
+    def reset(self) -> None:
+        written = self.num_messages
+        super().reset()
+        if written:
+            self._on_chunk_written(written)
+
+
+class _Rosbag2McapWriter(Writer):
+    """``mcap.writer.Writer`` with Schema and Channel records at the top level, as rosbag2's C++
+    writer places them (mcap-python writes them into the chunk being built), and the chunk builder
+    above.
+
+    Registration runs with the chunk builder detached, so the Writer puts the record into its own
+    record builder, which is then written out at once (it is empty between public calls of a
+    chunked Writer). The records count in the data-section CRC and the summary as usual."""
+
+    def __init__(self, output: "_DiskStream", *, on_chunk_written: Any, **kwargs: Any) -> None:
+        super().__init__(output, **kwargs)
+        self.chunk_builder = self._Writer__chunk_builder = _ChunkBuilder(on_chunk_written)
+
+    def register_schema(self, name: str, encoding: str, data: bytes) -> int:
+        builder, self._Writer__chunk_builder = self._Writer__chunk_builder, None
+        try:
+            sid = super().register_schema(name, encoding, data)
+        finally:
+            self._Writer__chunk_builder = builder
+        self._Writer__flush()
+        return sid
+
+    def register_channel(self, topic: str, message_encoding: str, schema_id: int,
+                         metadata: dict[str, str] | None = None) -> int:
+        builder, self._Writer__chunk_builder = self._Writer__chunk_builder, None
+        try:
+            cid = super().register_channel(topic, message_encoding, schema_id, metadata or {})
+        finally:
+            self._Writer__chunk_builder = builder
+        self._Writer__flush()
+        return cid
 
 
 class _ChannelInfo:
@@ -85,9 +182,10 @@ class BagWriter:
     ``layout="file"``: ``path`` is the ``.mcap`` file. ``layout="directory"``: ``path`` is a rosbag2
     bag directory (created; must not exist or be empty): the data go to ``<dir>/<dirname>_0.mcap``
     and :meth:`close` writes ``<dir>/metadata.yaml`` (rosbag2 version 9). An existing file is not
-    overwritten unless ``overwrite=True``. ``share_dirs``: where message definitions are looked up
-    (default: ``AMENT_PREFIX_PATH``/share entries, then ``sys.prefix/share``). ``manifest``: the run
-    manifest (:func:`build_manifest`), written at open as the metadata record ``oedipus_ros.manifest``.
+    overwritten unless ``overwrite=True``. ``chunk_size``: uncompressed bytes at which a chunk is
+    compressed and written. ``share_dirs``: where message definitions are looked up (default:
+    ``AMENT_PREFIX_PATH``/share entries, then ``sys.prefix/share``). ``manifest``: the run manifest
+    (:func:`build_manifest`), written at open as the metadata record ``oedipus_ros.manifest``.
     ``fsync=True`` also fsyncs after every chunk (survives power loss, not only a killed process).
     """
 
@@ -99,7 +197,8 @@ class BagWriter:
             raise ValueError(f"layout: expected 'file' or 'directory', got {layout!r}")
         if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
             raise ValueError(f"chunk_size: expected an integer >= 1 (bytes), got {chunk_size!r}")
-        self._compression, self._compress = _compressor(compression)
+        if compression not in _COMPRESSION:
+            raise ValueError(f"compression: expected 'zstd', 'lz4' or 'none', got {compression!r}")
         self.layout = layout
         self.chunk_size = chunk_size
         self.share_dirs = None if share_dirs is None else [Path(d) for d in share_dirs]
@@ -113,29 +212,28 @@ class BagWriter:
         self.error: BagWriteError | None = None
         self._lock = threading.RLock()
         self._busy_thread: int | None = None
-        self._pending_signal: int | None = None
-        self._prev_handlers: dict[int, Any] = {}
+        self._close_pending = False
+        self._inflight: threading.Event | None = None  # set when the step run by _atomic has ended
         self._fd: int | None = None
-        self._offset = 0
-        self._crc = 0
-        self._schemas: dict[str, Schema] = {}
+        self._stream: _DiskStream | None = None
+        self._mcap: _Rosbag2McapWriter | None = None
+        self._schemas: dict[str, int] = {}
         self._channels: dict[str, _ChannelInfo] = {}
-        self._channel_records: list[Channel] = []
-        self._chunk_indexes: list[ChunkIndex] = []
-        self._metadata_indexes: list[MetadataIndex] = []
-        self._chunk_count = 0
+        self._chunk_messages = 0  # in the chunk being built
         self._t_min: int | None = None
         self._t_max = 0
-        self._reset_chunk()
 
         target = Path(path)
+        made_dir: Path | None = None
         if layout == "directory":
             self.directory: Path | None = target
             self.path = target / f"{target.name}_0.mcap"
             try:
                 if target.exists() and (not target.is_dir() or any(target.iterdir())) and not overwrite:
                     raise BagWriteError(f"{target}: bag directory already exists and is not empty "
-                                        "(choose another path or remove it)", path=target)
+                                        "(choose another path, remove it or overwrite)", path=target)
+                if not target.exists():
+                    made_dir = target
                 target.mkdir(parents=True, exist_ok=True)
             except OSError as exc:
                 raise BagWriteError(f"{target}: cannot create the bag directory: {exc.strerror or exc}",
@@ -153,163 +251,99 @@ class BagWriter:
             self._fd = os.open(self.path, flags, 0o644)
         except FileExistsError:
             raise BagWriteError(f"{self.path}: file already exists (not overwritten; choose another path "
-                                "or pass overwrite=True)", path=self.path) from None
+                                "or overwrite it: overwrite=True, record.overwrite, oedipus-mission --overwrite)",
+                                path=self.path) from None
         except OSError as exc:
             raise BagWriteError(f"{self.path}: cannot create the bag file: {exc.strerror or exc}",
                                 path=self.path) from None
+        self._stream = _DiskStream(self._fd)
+        self._mcap = _Rosbag2McapWriter(self._stream, on_chunk_written=self._chunk_written, chunk_size=chunk_size,
+                                        compression=_COMPRESSION[compression], enable_crcs=True,
+                                        enable_data_crcs=True)
         try:
-            b = RecordBuilder()
-            Header(profile=PROFILE, library=_library()).write(b)
-            self._emit(MAGIC + b.end(), "the file header")
+            self._io("the file header", lambda: self._mcap.start(profile=PROFILE, library=_library()))
             if manifest is not None:
-                self._add_metadata(MANIFEST_RECORD, manifest_record(manifest))
-            self._sync()
+                record = manifest_record(manifest)
+                self._io(f"the metadata record {MANIFEST_RECORD!r}", lambda: self._mcap.add_metadata(MANIFEST_RECORD,
+                                                                                                       record))
+            self._sync("(fsync)")
         except BaseException:
-            self._abort()
+            self._discard(made_dir)
             raise
 
     # ------------------------------------------------------------------ low level
 
-    def _reset_chunk(self) -> None:
-        self._chunk = bytearray()
-        self._chunk_index: dict[int, list[tuple[int, int]]] = {}
-        self._chunk_start = 0
-        self._chunk_end = 0
-        self._chunk_messages = 0
-
-    def _fail(self, what: str, exc: OSError) -> BagWriteError:
-        err = BagWriteError(f"{self.path}: writing {what} failed at byte offset {self._offset}: "
-                            f"{exc.strerror or exc} (errno {exc.errno})", path=self.path, offset=self._offset)
-        self.error = err
-        return err
-
-    def _emit(self, data: bytes | bytearray, what: str) -> None:
-        """Write ``data`` completely at the end of the file (loops over partial writes)."""
+    def _io(self, what: str, call: Any) -> Any:
+        """Run one mcap Writer call; an OSError becomes BagWriteError (kept in ``.error``)."""
         if self.error is not None:
             raise BagWriteError(f"{self.path}: the writer failed earlier ({self.error}); nothing more is written",
-                                path=self.path, offset=self._offset)
-        view = memoryview(data)
+                                path=self.path, offset=self.error.offset)
         try:
-            while view:
-                n = os.write(self._fd, view)
-                if n <= 0:
-                    raise OSError(0, "write returned 0 bytes")
-                self._crc = zlib.crc32(view[:n], self._crc)
-                self._offset += n
-                view = view[n:]
+            return call()
         except OSError as exc:
-            raise self._fail(what, exc) from None
+            raise self._failed(what, exc) from None
 
-    def _sync(self) -> None:
+    def _failed(self, what: str, exc: OSError) -> BagWriteError:
+        offset = self._stream.offset if self._stream is not None else 0
+        self.error = BagWriteError(f"{self.path}: writing {what} failed at byte offset {offset}: "
+                                   f"{exc.strerror or exc} (errno {exc.errno})", path=self.path, offset=offset)
+        return self.error
+
+    def _sync(self, what: str) -> None:
         if self.fsync:
+            self._io(what, self._stream.sync)
+
+    def _release(self) -> OSError | None:
+        fd, self._fd = self._fd, None
+        self.closed = True
+        if fd is not None:
             try:
-                os.fsync(self._fd)
+                os.close(fd)
             except OSError as exc:
-                raise self._fail("(fsync)", exc) from None
+                return exc
+        return None
 
-    def _add_metadata(self, name: str, data: dict[str, str]) -> None:
-        b = RecordBuilder()
-        Metadata(name=name, metadata=data).write(b)
-        raw = b.end()
-        self._metadata_indexes.append(MetadataIndex(offset=self._offset, length=len(raw), name=name))
-        self._emit(raw, f"the metadata record {name!r}")
-
-    def _finish_chunk(self) -> None:
-        if not self._chunk_messages:
-            return
-        raw = bytes(self._chunk)
-        compressed = self._compress(raw)
-        b = RecordBuilder()
-        Chunk(compression=self._compression, data=compressed, message_start_time=self._chunk_start,
-              message_end_time=self._chunk_end, uncompressed_crc=zlib.crc32(raw), uncompressed_size=len(raw)).write(b)
-        chunk_len = b.count
-        chunk_offset = self._offset
-        offsets: dict[int, int] = {}
-        for cid, entries in self._chunk_index.items():
-            offsets[cid] = chunk_offset + b.count
-            MessageIndex(channel_id=cid, records=entries).write(b)
-        data = b.end()
-        index = ChunkIndex(message_start_time=self._chunk_start, message_end_time=self._chunk_end,
-                           chunk_start_offset=chunk_offset, chunk_length=chunk_len, message_index_offsets=offsets,
-                           message_index_length=len(data) - chunk_len, compression=self._compression,
-                           compressed_size=len(compressed), uncompressed_size=len(raw))
-        n = self._chunk_messages
-        self._emit(data, f"a chunk of {n} messages")
-        self._chunk_indexes.append(index)
-        self._chunk_count += 1
-        self.flushed_message_count += n
-        self._reset_chunk()
-        self._sync()
-
-    def _abort(self) -> None:
+    def _discard(self, made_dir: Path | None) -> None:
+        """Open failed: close and remove the (partial or empty) file created here; never a device."""
+        regular = False
         if self._fd is not None:
             try:
-                os.close(self._fd)
+                regular = stat.S_ISREG(os.fstat(self._fd).st_mode)
+            except OSError:
+                regular = False
+        self._release()
+        if regular:
+            try:
+                self.path.unlink()
             except OSError:
                 pass
-            self._fd = None
-        self.closed = True
+        if made_dir is not None:
+            try:
+                made_dir.rmdir()
+            except OSError:
+                pass
 
-    # ------------------------------------------------------------------ concurrency / signals
+    # ------------------------------------------------------------------ concurrency
 
     def _enter(self, op: str) -> None:
         self._lock.acquire()
-        self._busy_thread = threading.get_ident()
+        self._wait_inflight()
         if self.closed or self.error is not None:
-            self._leave()
+            self._lock.release()
             if self.error is not None:
                 raise BagWriteError(f"{self.path}: {op} after an earlier write error ({self.error})",
                                     path=self.path, offset=self.error.offset)
             raise BagWriteError(f"{self.path}: {op} on a closed BagWriter", path=self.path)
+        self._busy_thread = threading.get_ident()
 
     def _leave(self) -> None:
         self._busy_thread = None
-        pending, self._pending_signal = self._pending_signal, None
-        self._lock.release()
-        if pending is not None:
-            self._on_signal(pending, None)
-
-    def close_on_signals(self, signals: Iterable[int] = (signal.SIGINT, signal.SIGTERM)) -> None:
-        """Finish the file on these signals (main thread only), then run the previous handler.
-
-        A signal arriving while this writer is inside :meth:`write` is deferred to the end of that
-        call. After closing, the previous handler runs: a Python handler is called, the default
-        SIGINT handler raises KeyboardInterrupt, ``SIG_DFL`` re-delivers the signal (the process
-        ends with it), ``SIG_IGN`` does nothing. :meth:`close` restores the previous handlers.
-        """
-        for sig in signals:
-            sig = signal.Signals(sig)
-            if sig in self._prev_handlers:
-                continue
-            self._prev_handlers[sig] = signal.signal(sig, self._on_signal)
-
-    def _restore_signals(self) -> None:
-        if not self._prev_handlers or threading.current_thread() is not threading.main_thread():
-            return
-        for sig, prev in self._prev_handlers.items():
-            try:
-                if signal.getsignal(sig) == self._on_signal:
-                    signal.signal(sig, prev if prev is not None else signal.SIG_DFL)
-            except (ValueError, OSError, TypeError):
-                pass
-
-    def _on_signal(self, signum: int, frame: Any) -> None:
-        if self._busy_thread == threading.get_ident():  # interrupted inside write(): finish it first
-            self._pending_signal = signum
-            return
-        prev = self._prev_handlers.get(signum, signal.SIG_DFL)
+        pending, self._close_pending = self._close_pending, False
         try:
-            self.close()
+            if pending:
+                self.close()
         finally:
-            if callable(prev):
-                prev(signum, frame)
-            elif prev == signal.SIG_IGN:
-                pass
-            elif signum == signal.SIGINT and prev is None:
-                raise KeyboardInterrupt
-            else:
-                signal.signal(signum, signal.SIG_DFL)
-                os.kill(os.getpid(), signum)
+            self._lock.release()
 
     # ------------------------------------------------------------------ public API
 
@@ -329,26 +363,21 @@ class BagWriter:
                                    f"{known.type_name!r}, not {type_name!r}", path=self.path)
                 return
             name = normalize_type_name(type_name)
-            schema = self._schemas.get(name)
-            records = RecordBuilder()
-            if schema is None:
+            sid = self._schemas.get(name)
+            if sid is None:
                 d = full_definition(name, share_dirs=self.share_dirs)
-                schema = Schema(id=len(self._schemas) + 1, name=name, encoding=d.encoding,
-                                data=d.text.encode("utf-8", errors="surrogateescape"))
-                schema.write(records)
+                data = d.text.encode("utf-8", errors="surrogateescape")
+                sid = self._io(f"the schema of {topic!r}", lambda: self._mcap.register_schema(name, d.encoding, data))
+                self._schemas[name] = sid
             try:
                 thash = type_hash(name, share_dirs=self.share_dirs)
             except DefinitionNotFoundError as exc:
                 thash = ""
                 self.warnings.append(f"{self.path}: topic {topic!r}: no type hash recorded ({exc})")
-            cid = len(self._channel_records) + 1
-            channel = Channel(id=cid, topic=topic, message_encoding="cdr", schema_id=schema.id,
-                              metadata={"offered_qos_profiles": qos_yaml(profiles), "topic_type_hash": thash})
-            channel.write(records)
-            self._emit(records.end(), f"the schema/channel of {topic!r}")
-            self._schemas[name] = schema
+            metadata = {"offered_qos_profiles": qos_yaml(profiles), "topic_type_hash": thash}
+            cid = self._io(f"the channel of {topic!r}",
+                           lambda: self._mcap.register_channel(topic, "cdr", sid, metadata))
             self._channels[topic] = _ChannelInfo(cid, topic, name, thash, profiles)
-            self._channel_records.append(channel)
         finally:
             self._leave()
 
@@ -363,34 +392,81 @@ class BagWriter:
                                f"{', '.join(self._channels) or 'none'})", path=self.path)
             if publish_time_ns is None:
                 publish_time_ns = log_time_ns
-            for label, t in (("log_time_ns", log_time_ns), ("publish_time_ns", publish_time_ns)):
-                if isinstance(t, bool) or not isinstance(t, int) or not 0 <= t <= _U64:
-                    raise BagError(f"{self.path}: {label} must be an integer in [0, 2^64), got {t!r}", path=self.path)
+            if type(log_time_ns) is not int or not 0 <= log_time_ns <= _U64:  # bool is not an int here
+                raise BagError(f"{self.path}: log_time_ns must be an integer in [0, 2^64), got {log_time_ns!r}",
+                               path=self.path)
+            if type(publish_time_ns) is not int or not 0 <= publish_time_ns <= _U64:
+                raise BagError(f"{self.path}: publish_time_ns must be an integer in [0, 2^64), got "
+                               f"{publish_time_ns!r}", path=self.path)
             payload = bytes(data)
-            if not self._chunk_messages:
-                self._chunk_start = self._chunk_end = log_time_ns
+            if self._mcap.chunk_builder.count + 31 + len(payload) > self.chunk_size:
+                self._atomic(lambda: self._commit(ch, payload, log_time_ns, publish_time_ns))  # writes a chunk
             else:
-                self._chunk_start = min(self._chunk_start, log_time_ns)
-                self._chunk_end = max(self._chunk_end, log_time_ns)
-            self._chunk_index.setdefault(ch.id, []).append((log_time_ns, len(self._chunk)))
-            self._chunk += _MSG_HEAD.pack(0x05, 22 + len(payload), ch.id, ch.sequence, log_time_ns, publish_time_ns)
-            self._chunk += payload
-            ch.sequence = (ch.sequence + 1) & 0xFFFFFFFF
-            ch.count += 1
-            self._chunk_messages += 1
-            self.message_count += 1
-            self._t_min = log_time_ns if self._t_min is None else min(self._t_min, log_time_ns)
-            self._t_max = max(self._t_max, log_time_ns)
-            if len(self._chunk) >= self.chunk_size:
-                self._finish_chunk()
+                self._commit(ch, payload, log_time_ns, publish_time_ns)
         finally:
             self._leave()
+
+    def _commit(self, ch: _ChannelInfo, payload: bytes, log_time_ns: int, publish_time_ns: int) -> None:
+        self._chunk_messages += 1
+        try:
+            self._mcap.add_message(ch.id, log_time_ns, payload, publish_time_ns, ch.sequence)
+        except OSError as exc:
+            raise self._failed(f"a chunk of {self._chunk_messages} messages", exc) from None
+        ch.sequence = (ch.sequence + 1) & 0xFFFFFFFF
+        ch.count += 1
+        self.message_count += 1
+        if log_time_ns > self._t_max:
+            self._t_max = log_time_ns
+        if self._t_min is None or log_time_ns < self._t_min:
+            self._t_min = log_time_ns
+        if self._chunk_messages == 0:  # the chunk closed in this call: fsync it if asked
+            self._sync("(fsync of a chunk)")
+
+    def _atomic(self, call: Any) -> Any:
+        """Run ``call`` (a step that writes records to the file) so that a signal handler's exception
+        cannot cut it in half. Python runs signal handlers in the main thread only: there the step
+        runs in a helper thread that the main thread joins; if a handler raises during the join, the
+        step still completes, and the next operation (``close`` from ``with`` / teardown) waits for
+        it. The helper is not a daemon: interpreter exit waits for it too. Elsewhere: run directly."""
+        if threading.current_thread() is not threading.main_thread():
+            return call()
+        box: dict[str, Any] = {}
+        done = threading.Event()  # not Thread.join: an interrupted join marks a running thread stopped
+
+        def run() -> None:
+            try:
+                box["result"] = call()
+            except BaseException as exc:  # noqa: BLE001 - handed to the caller below
+                box["error"] = exc
+            finally:
+                done.set()
+
+        self._inflight = done
+        threading.Thread(target=run, name="bag-writer", daemon=False).start()
+        done.wait()
+        self._inflight = None
+        if "error" in box:
+            raise box["error"]
+        return box.get("result")
+
+    def _wait_inflight(self) -> None:
+        done = self._inflight
+        if done is not None:
+            done.wait()
+            self._inflight = None
+
+    def _chunk_written(self, n: int) -> None:
+        """mcap's Writer has handed a chunk of ``n`` messages (and its message indexes) to the OS."""
+        self.flushed_message_count += n
+        self._chunk_messages = 0
 
     def flush(self) -> None:
         """Write the chunk being built now (a smaller chunk; everything so far survives a kill)."""
         self._enter("flush")
         try:
-            self._finish_chunk()
+            if self._chunk_messages:
+                self._io(f"a chunk of {self._chunk_messages} messages", self._mcap.flush)
+                self._sync("(fsync of a chunk)")
         finally:
             self._leave()
 
@@ -407,80 +483,49 @@ class BagWriter:
         return {"topics": self._topic_entries(), "relative_file": self.path.name, "ros_distro": self.ros_distro,
                 "starting_time_ns": start, "duration_ns": 0 if start is None else self._t_max - start}
 
-    def _write_summary(self) -> None:
-        self._finish_chunk()
-        self._add_metadata("rosbag2", {"serialized_metadata": serialized_metadata(**self._metadata_kwargs())})
-        b = RecordBuilder()
-        DataEnd(data_section_crc=self._crc).write(b)
-        self._emit(b.end(), "the data end record")
-
-        summary_start = self._offset
-        s = RecordBuilder()
-        groups: list[SummaryOffset] = []
-
-        def group(opcode: int, records: Iterable[Any]) -> None:
-            start = s.count
-            for r in records:
-                r.write(s)
-            if s.count > start:
-                groups.append(SummaryOffset(group_opcode=opcode, group_start=summary_start + start,
-                                            group_length=s.count - start))
-
-        counts = {c.id: c.count for c in self._channels.values()}
-        stats = Statistics(attachment_count=0, channel_count=len(self._channel_records),
-                           channel_message_counts=counts, chunk_count=self._chunk_count,
-                           message_count=self.message_count, message_end_time=self._t_max,
-                           message_start_time=self._t_min or 0, metadata_count=len(self._metadata_indexes),
-                           schema_count=len(self._schemas))
-        group(_OP_SCHEMA, self._schemas.values())
-        group(_OP_CHANNEL, self._channel_records)
-        group(_OP_STATISTICS, [stats])
-        group(_OP_CHUNK_INDEX, self._chunk_indexes)
-        group(_OP_METADATA_INDEX, self._metadata_indexes)
-        offset_start = summary_start + s.count
-        for g in groups:
-            g.write(s)
-        summary = s.end()
-        crc = zlib.crc32(summary)
-        crc = zlib.crc32(struct.pack("<BQQQ", 0x02, 20, summary_start, offset_start), crc)
-        f = RecordBuilder()
-        Footer(summary_start=summary_start, summary_offset_start=offset_start, summary_crc=crc).write(f)
-        self._emit(summary + f.end() + MAGIC, "the summary")
-        try:
-            os.fsync(self._fd)
-        except OSError as exc:
-            raise self._fail("(fsync at close)", exc) from None
+    def _finish(self) -> None:
+        if self._chunk_messages:
+            self._io(f"a chunk of {self._chunk_messages} messages", self._mcap.flush)
+        meta = {"serialized_metadata": serialized_metadata(**self._metadata_kwargs())}
+        self._io("the metadata record 'rosbag2'", lambda: self._mcap.add_metadata("rosbag2", meta))
+        self._io("the summary", self._mcap.finish)
+        self._io("(fsync at close)", self._stream.sync)
 
     def close(self) -> None:
         """Finish the file: last chunk, rosbag2 ``serialized_metadata`` record, summary, footer; then
-        ``metadata.yaml`` for the directory layout. Idempotent. After a write error it only releases
-        the file (the error was raised where it happened and is kept in ``.error``)."""
-        self._lock.acquire()
-        self._busy_thread = threading.get_ident()  # a signal during close waits for its end
-        try:
+        ``metadata.yaml`` for the directory layout. Idempotent. Called while this thread is inside
+        :meth:`write` / :meth:`add_topic` (from a signal handler), it runs when that call ends. After a
+        write error it only releases the file (the error was raised where it happened, kept in ``.error``)."""
+        if self._busy_thread is not None and self._busy_thread == threading.get_ident():
+            self._close_pending = True  # interrupted inside write(): finish that first
+            return
+        with self._lock:
+            self._wait_inflight()
             if self.closed:
                 return
+            self._busy_thread = threading.get_ident()  # a signal during close: the close in progress wins
             try:
-                if self.error is None:
-                    self._write_summary()
+                try:
+                    if self.error is None:
+                        self._atomic(self._finish)
+                finally:
+                    exc = self._release()
+                    if exc is not None and self.error is None:
+                        self.error = BagWriteError(f"{self.path}: closing the file failed: {exc.strerror or exc}",
+                                                   path=self.path, offset=self._stream.offset)
+                        raise self.error from None
+                if self.directory is not None and self.error is None:
+                    write_metadata_yaml(self.directory, **self._metadata_kwargs())
             finally:
-                fd, self._fd = self._fd, None
-                self.closed = True
-                if fd is not None:
-                    try:
-                        os.close(fd)
-                    except OSError as exc:
-                        if self.error is None:
-                            raise self._fail("(close)", exc) from None
-                self._restore_signals()
-            if self.directory is not None and self.error is None:
-                write_metadata_yaml(self.directory, **self._metadata_kwargs())
-        finally:
-            self._leave()
+                self._busy_thread = None
+                self._close_pending = False
 
     def __del__(self) -> None:  # a writer dropped without close(): finish the file anyway
         if getattr(self, "_fd", None) is not None and not getattr(self, "closed", True):
-            self.close()
+            try:
+                self.close()
+            except BagError:
+                pass
 
     def __enter__(self) -> "BagWriter":
         return self
