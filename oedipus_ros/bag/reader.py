@@ -43,6 +43,11 @@ MAGIC = b"\x89MCAP0\r\n"
 _FOOTER_LEN = 1 + 8 + 20  # opcode, length (20), summary start, summary offset start, crc
 _CHUNK_FIXED = 8 + 8 + 8 + 4 + 4  # start, end, uncompressed size, crc, compression length
 _MSG_FIXED = 2 + 4 + 8 + 8  # channel, sequence, log time, publish time
+#: Message record head inside a verified chunk (opcode, length, then Message.read's fixed fields):
+#: the one place not parsed by mcap.records. Reading 150k messages (benchmarks/bench_bag_write.py's
+#: bag) took 1.08 s with Message.read per message, 0.58 s with this, 0.51 s with the earlier
+#: hand-written reader (best of 5, one machine). tests/test_bag_interop.py checks it against mcap's reader.
+_MESSAGE_HEAD = struct.Struct("<BQHIQQ")
 _KNOWN_OPS = frozenset(range(0x01, 0x10))
 _MAX_SMALL_RECORD = 64 * 1024 * 1024  # schema / channel / metadata / summary records
 _MAX_CHUNK = 2**31  # uncompressed bytes of one chunk
@@ -504,26 +509,27 @@ class BagReader:
             if ref.crc and zlib.crc32(data) != ref.crc:
                 raise _Corrupt("chunk CRC mismatch")
             out = []
-            st, n = ReadDataStream(io.BytesIO(data)), len(data)
-            while st.count < n:
-                if n - st.count < 9:
+            pos, n = 0, len(data)
+            unpack = _MESSAGE_HEAD.unpack_from
+            while pos < n:
+                if n - pos < 9:
                     raise _Corrupt("truncated record inside the chunk")
-                op, length = st.read1(), st.read8()
-                if length > n - st.count:
+                op, length, *fields = unpack(data, pos) if n - pos >= _MESSAGE_HEAD.size else (*_frame(
+                    data[pos:pos + 9]), 0, 0, 0, 0)
+                if length > n - pos - 9:
                     raise _Corrupt("record runs past the end of the chunk")
-                if op == Opcode.MESSAGE:  # bounded by the check above: read on the chunk's stream
+                if op == Opcode.MESSAGE:
                     if length < _MSG_FIXED:
                         raise _Corrupt("message record too short")
-                    m = Message.read(st, length)
-                    out.append((m.channel_id, m.log_time, m.publish_time, m.data))
+                    cid, _seq, log, pub = fields
+                    out.append((cid, log, pub, data[pos + 9 + _MSG_FIXED:pos + 9 + length]))
                 elif op in (Opcode.SCHEMA, Opcode.CHANNEL):
-                    body = st.read(length)
+                    body = data[pos + 9:pos + 9 + length]
                     if op == Opcode.SCHEMA:
                         self._add_schema(_parse(Schema, body, ref.offset), ref.offset)
                     else:
                         self._add_channel(_parse(ChannelRecord, body, ref.offset), ref.offset)
-                else:
-                    st.read(length)
+                pos += 9 + length
         except (_Corrupt, EndOfFile, struct.error) as exc:
             ref.bad = True
             self._warn(f"skipped a corrupt chunk ({exc})", ref.offset)
