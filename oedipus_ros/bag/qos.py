@@ -3,14 +3,16 @@
 rosbag2 (Jazzy) stores the publishers' offered QoS as a YAML list, policies as
 lower-case names (``rmw_qos_*_policy_to_str``), durations as ``{sec, nsec}``
 (infinite = ``RMW_DURATION_INFINITE`` = 9223372036 s 854775807 ns). The MCAP
-channel metadata ``offered_qos_profiles`` holds that list as YAML text (what
-yaml-cpp's ``Dump`` writes); ``metadata.yaml`` embeds the same list.
+channel metadata ``offered_qos_profiles`` holds that list as YAML text (emitted
+with PyYAML); ``metadata.yaml`` embeds the same list.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Any, Iterable
+
+import yaml
 
 INFINITE_NS = 2**63 - 1  # RMW_DURATION_INFINITE
 _CHOICES = {
@@ -100,37 +102,20 @@ def as_list(qos: QosProfileInfo | Iterable[QosProfileInfo]) -> list[QosProfileIn
     return items
 
 
-def _scalar(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    return str(v)
+class _Dumper(yaml.SafeDumper):
+    """PyYAML's safe dumper without anchors/aliases (rosbag2's files have none)."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        return True
 
 
-def profile_lines(p: QosProfileInfo) -> list[str]:
-    """The YAML block of one profile (without the list dash), yaml-cpp layout."""
-    lines = []
-    for key, value in profile_dict(p).items():
-        if isinstance(value, dict):
-            lines.append(f"{key}:")
-            lines.extend(f"  {k}: {_scalar(v)}" for k, v in value.items())
-        else:
-            lines.append(f"{key}: {_scalar(value)}")
-    return lines
-
-
-def qos_yaml_lines(qos: QosProfileInfo | Iterable[QosProfileInfo]) -> list[str]:
-    """The list of profiles as YAML block-sequence lines (``[]`` when empty)."""
-    items = as_list(qos)
-    if not items:
-        return ["[]"]
-    out: list[str] = []
-    for p in items:
-        lines = profile_lines(p)
-        out.append("- " + lines[0])
-        out.extend("  " + line for line in lines[1:])
-    return out
+def dump_yaml(value: Any) -> str:
+    """Block-style YAML of ``value`` (keys in insertion order), as PyYAML emits it, with a final newline."""
+    return yaml.dump(value, Dumper=_Dumper, sort_keys=False, default_flow_style=False, allow_unicode=True,
+                     width=2**16)
 
 
 def qos_yaml(qos: QosProfileInfo | Iterable[QosProfileInfo]) -> str:
-    """The ``offered_qos_profiles`` channel metadata text (yaml-cpp ``Dump``: no trailing newline)."""
-    return "\n".join(qos_yaml_lines(qos))
+    """The ``offered_qos_profiles`` channel metadata text: the list of profiles as a YAML block
+    sequence (``[]`` when empty), without a final newline as yaml-cpp's ``Dump`` writes it."""
+    return dump_yaml([profile_dict(p) for p in as_list(qos)]).rstrip("\n")
