@@ -22,6 +22,7 @@ if TYPE_CHECKING:
 
 def main(argv: list[str] | None = None) -> int:
     from .sim import EXIT_INPUT
+    from ..bag import BagError
     from ..ros.errors import NodeConfigError
     from ..scenario import ScenarioError, load_scenario, parse_set_args, scenario_names
 
@@ -30,10 +31,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--rate", type=float, default=None, help="real-time factor (0 = as fast as possible)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key (repeatable)")
     p.add_argument("--executor", choices=EXECUTORS, default="events")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing bag at record.path")
     args = p.parse_args(argv)
     overrides = parse_set_args(args.set or [])
     if args.rate is not None:
         overrides["graph.rate"] = str(args.rate)
+    if args.overwrite:
+        overrides["record.overwrite"] = "true"
     try:
         scenario = load_scenario(args.scenario, overrides=overrides)
     except ScenarioError as exc:
@@ -54,7 +58,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         res = run_mission(scenario, executor=args.executor, progress=show, extra_nodes=collect,
                           record=scenario.record.enabled)
-    except NodeConfigError as exc:
+    except (NodeConfigError, BagError) as exc:  # BagError: disk full while recording (file, byte offset)
         print(f"\noedipus-mission: error: {exc}", file=sys.stderr)
         return EXIT_INPUT
     print(file=sys.stderr)

@@ -7,20 +7,28 @@ where there is one. It takes part in the lock-step (its sync reports the
 stamp up to which every dense topic has arrived), so the clock cannot outrun
 it and nothing is lost. The run manifest (scenario, every parameter, package
 version, git commit, seed, wall-clock start) is written when the file opens;
-Ctrl-C, SIGTERM and the end of the run close the file properly, and a killed
-recorder leaves every complete chunk readable.
+Ctrl-C, SIGTERM and the end of the run close the file properly (node teardown),
+and a killed recorder leaves every complete chunk readable.
+
+Default file name: :func:`oedipus_ros.bag.names.default_bag_path` (sub-second UTC time and the
+process id: unique per run). ``record.overwrite`` replaces an existing file. A write error (disk
+full) stops the recording: the node keeps the BagWriteError (file, byte offset, OS error) in
+``write_error`` and resolves ``finished`` with False; what was written stays readable. The
+in-process mission raises it (``oedipus-mission`` prints one line, exit 2); a recorder process's
+``main`` prints it as one line and returns 2. Nothing escapes a callback (rclpy would log a traceback).
 """
 
 from __future__ import annotations
 
 import struct
-from datetime import datetime, timezone
+import sys
 from pathlib import Path
 
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from ..bag import BagWriter, QosProfileInfo, build_manifest
+from ..bag import BagError, BagWriteError, BagWriter, QosProfileInfo, build_manifest
+from ..bag.names import default_bag_path
 from ..ros import timebase, topics
 from ..ros.common import GraphMember
 from ..ros.errors import NodeConfigError
@@ -42,10 +50,8 @@ def _qos_info(profile) -> QosProfileInfo:  # noqa: ANN001 - rclpy QoSProfile
                           history=profile.history.name.lower(), depth=int(profile.depth))
 
 
-def default_bag_path(scenario_name: str, layout: str, *, now: datetime | None = None) -> Path:
-    stamp = (now or datetime.now(timezone.utc)).strftime("%Y%m%dT%H%M%SZ")
-    base = Path("bags") / f"{scenario_name}_{stamp}"
-    return base if layout == "directory" else base.with_suffix(".mcap")
+__all__ = ["RecorderNode", "default_bag_path", "main"]
+_WRITE_ERRORS: list[BagWriteError] = []  # of this process's recorders, for main()
 
 
 class RecorderNode(GraphMember, Node):
@@ -60,10 +66,11 @@ class RecorderNode(GraphMember, Node):
         if unknown:
             raise NodeConfigError(f"record.topics: unknown topic(s) {unknown}; known: {', '.join(registry)}")
         self.path = Path(rec.path) if rec.path else default_bag_path(self.scenario.name, rec.layout)
+        self.write_error: BagWriteError | None = None
         manifest = build_manifest(self.scenario)
         try:
             self.writer = BagWriter(self.path, layout=rec.layout, manifest=manifest,
-                                    chunk_size=rec.chunk_size_kib * 1024)
+                                    chunk_size=rec.chunk_size_kib * 1024, overwrite=rec.overwrite)
         except Exception as exc:  # BagError names the file and the OS error
             raise NodeConfigError(f"record.path: {exc}") from None
         names = topics.ns_topics(self.ns)
@@ -77,9 +84,18 @@ class RecorderNode(GraphMember, Node):
         self.sync.done(0)
 
     def _on(self, topic: str, type_name: str, data: bytes) -> None:
+        if self.write_error is not None:
+            return
         now = self.get_clock().now().nanoseconds
         stamp = _stamp_ns(data) if type_name in _HEADER_FIRST else None
-        self.writer.write(topic, data, log_time_ns=max(now, 0), publish_time_ns=stamp)
+        try:
+            self.writer.write(topic, data, log_time_ns=max(now, 0), publish_time_ns=stamp)
+        except BagWriteError as exc:  # disk full: stop recording, end this node's run as failed
+            self.write_error = exc
+            _WRITE_ERRORS.append(exc)
+            if not self.finished.done():
+                self.finished.set_result(False)
+            return
         if stamp is not None and topic in self.dense:
             self.last[topic] = stamp
             if len(self.last) == len(self.dense):
@@ -91,7 +107,15 @@ class RecorderNode(GraphMember, Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(RecorderNode, args)
+    try:
+        rc = run_node(RecorderNode, args)
+    except BagError as exc:
+        _WRITE_ERRORS.append(exc)  # type: ignore[arg-type]
+        rc = 2
+    if _WRITE_ERRORS:  # disk full while recording: the file and the byte offset, in one line
+        print(f"error: {_WRITE_ERRORS[0]}", file=sys.stderr)
+        return 2
+    return rc
 
 
 if __name__ == "__main__":

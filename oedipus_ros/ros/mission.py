@@ -120,8 +120,11 @@ def run_mission(
         start = time.perf_counter()
         t0 = scenario.flight.separation_start
         last_report = 0.0
+        recorder = next((n for n in nodes if n.get_name() == "recorder_node"), None)
         while not flight.finished.done():
             ex.spin_once(timeout_sec=0.1)
+            if recorder is not None and recorder.write_error is not None:
+                raise recorder.write_error  # disk full while recording: end the run (BagWriteError)
             now = time.perf_counter()
             if progress is not None and now - last_report > 0.2 and flight.now_ns is not None:
                 last_report = now

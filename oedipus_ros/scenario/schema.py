@@ -695,7 +695,8 @@ class RecordSection(_Section):
 
     enabled: bool, default true (oedipus-mission records every run).
     path: output .mcap file (or directory with layout ``directory``); empty
-        (default) = ``bags/<scenario>_<UTC timestamp>.mcap`` (``bags/<scenario>_<UTC>/``).
+        (default) = ``bags/<scenario>_<UTC time to the microsecond>Z-p<pid>.mcap``
+        (directory layout: the same without ``.mcap``), unique per run.
     layout: ``file`` (default: one .mcap) | ``directory`` (rosbag2 bag
         directory: the .mcap plus metadata.yaml, for ``ros2 bag play``).
     topics: comma-separated topic names to record; empty (default) = every
@@ -703,6 +704,8 @@ class RecordSection(_Section):
     chunk_size_kib: KiB, [1, 65536], uncompressed size at which a chunk is
         compressed, written and flushed; a killed recorder loses at most the
         chunk being built; default 256.
+    overwrite: bool, default false: replace an existing file at ``path``
+        (``oedipus-mission --overwrite``); otherwise an existing file is an error.
     """
 
     SECTION: ClassVar[str] = "record"
@@ -711,6 +714,7 @@ class RecordSection(_Section):
     layout: Literal["file", "directory"] = _key("file", "enum", "bag layout", choices=("file", "directory"))
     topics: str = _key("", "str", "comma-separated topics to record (empty = all)")
     chunk_size_kib: int = _key(256, "int", "chunk size before compression", unit="KiB", lo=1, hi=65536)
+    overwrite: bool = _key(False, "bool", "replace an existing bag at record.path")
 
 
 #: Section name -> dataclass, in file order.
