@@ -1,9 +1,9 @@
 """The bag layer: MCAP files written and read like rosbag2's MCAP storage, in plain Python (no rclpy).
 
-- :class:`BagWriter` writes one run (schemas ``ros2msg``, channels ``cdr`` with rosbag2's QoS and
-  type-hash metadata, zstd chunks flushed as they fill, the run manifest at open, rosbag2's
-  ``serialized_metadata`` and the summary at close; optional bag-directory layout with
-  ``metadata.yaml`` v9).
+- :class:`BagWriter` writes one run through ``mcap.writer.Writer`` (schemas ``ros2msg``, channels
+  ``cdr`` with rosbag2's QoS and type-hash metadata, zstd chunks handed to the OS as they close,
+  the run manifest at open, rosbag2's ``serialized_metadata`` and the summary at close; optional
+  bag-directory layout with ``metadata.yaml`` v9); :func:`default_bag_path` names a run's bag.
 - :class:`BagReader` reads it back (or any ``ros2`` MCAP), indexed when the summary is intact,
   else by a linear scan that recovers every complete, valid chunk, with warnings naming the file
   and byte offset.
@@ -15,6 +15,7 @@ from .definitions import MessageDefinition, default_share_dirs, full_definition,
 from .errors import BagError, BagFormatError, BagWriteError, DefinitionNotFoundError
 from .manifest import MANIFEST_KEY, MANIFEST_RECORD, build_manifest, git_commit
 from .metadata_yaml import metadata_yaml_text, serialized_metadata
+from .names import default_bag_path
 from .qos import QosProfileInfo, qos_yaml
 from .reader import BagMessage, BagReader, TopicInfo
 from .writer import BagWriter
@@ -23,6 +24,6 @@ __all__ = [
     "MANIFEST_KEY", "MANIFEST_RECORD",
     "BagError", "BagFormatError", "BagMessage", "BagReader", "BagWriteError", "BagWriter", "DefinitionNotFoundError",
     "MessageDefinition", "QosProfileInfo", "TopicInfo",
-    "build_manifest", "default_share_dirs", "full_definition", "git_commit", "message_definition",
+    "build_manifest", "default_bag_path", "default_share_dirs", "full_definition", "git_commit", "message_definition",
     "metadata_yaml_text", "qos_yaml", "serialized_metadata", "type_hash",
 ]

@@ -441,8 +441,13 @@ class BagWriter:
             finally:
                 done.set()
 
-        self._inflight = done
-        threading.Thread(target=run, name="bag-writer", daemon=False).start()
+        try:
+            worker = threading.Thread(target=run, name="bag-writer", daemon=False)
+            self._inflight = done
+            worker.start()
+        except RuntimeError:  # no new threads (interpreter shutdown, __del__): run it here
+            self._inflight = None
+            return call()
         done.wait()
         self._inflight = None
         if "error" in box:
