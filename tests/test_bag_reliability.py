@@ -246,3 +246,38 @@ def test_mission_on_a_full_filesystem(tiny_fs, tmp_path) -> None:
     lines = _error_lines(res.stderr)
     assert len(lines) == 1 and "again.mcap" in lines[0] and "No space left" in lines[0], res.stderr[-3000:]
     assert not (tiny_fs / "again.mcap").exists()
+
+
+def test_recorder_process_on_a_full_filesystem(tiny_fs) -> None:
+    """The recorder as its own process in a multi-process graph, recording onto a disk that fills
+    up: it exits 2 with one line naming the file and the byte offset; the bag so far is readable."""
+    env = _env()
+    env["ROS_DOMAIN_ID"] = os.environ.get("ROS_DOMAIN_ID", "43")
+    bag = tiny_fs / "rec.mcap"
+
+    def spawn(node: str, extra: list[str]) -> subprocess.Popen:
+        cmd = [sys.executable, "-m", f"oedipus_ros.nodes.{node}", "--ros-args", "--params-file",
+               str(REPO / "config" / "aft_tether.yaml"), "-r", "__ns:=/aft", "-p", "flight.end:=800.0", *extra]
+        return subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+
+    parts = "['tether_node', 'payload_node', 'magnetometer_node', 'coning_node', 'recorder_node']"
+    procs = {n: spawn(n, []) for n in ("tether_node", "payload_node", "magnetometer_node", "coning_node")}
+    procs["recorder_node"] = spawn("recorder_node", ["-p", f"record.path:={bag}", "-p", "record.chunk_size_kib:=8"])
+    procs["flight_sequence_node"] = spawn("flight_sequence_node", ["-p", f"participants:={parts}"])
+    rec = procs["recorder_node"]
+    try:
+        rc = rec.wait(timeout=180)
+        stderr = rec.stderr.read()
+    finally:
+        for p in procs.values():
+            if p.poll() is None:
+                p.kill()
+            p.wait()
+            p.stderr.close()
+    assert rc == 2, stderr[-3000:]
+    assert "Traceback" not in stderr and "FATAL" not in stderr, stderr[-3000:]
+    lines = _error_lines(stderr)
+    assert len(lines) == 1 and str(bag) in lines[0] and "byte offset" in lines[0], stderr[-3000:]
+    assert "No space left on device" in lines[0]
+    with BagReader(bag) as r:
+        assert r.message_count() > 0
