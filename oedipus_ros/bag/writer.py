@@ -13,8 +13,9 @@ Records, chunking, compression, CRCs (chunk, data section, summary) and the summ
 ``mcap.writer.Writer``'s. One difference from it, kept from rosbag2's C++ writer: Schema and Channel
 records go to the top level (before the chunk that first uses them), not into the chunk being built,
 so every chunk decodes on its own and a killed recording still lists all its topics
-(:class:`_Rosbag2McapWriter`, two lines on mcap's private state; mcap is pinned in pyproject.toml
-and ``tests/test_bag_format.py`` checks the layout).
+(:class:`_Rosbag2McapWriter`; it touches mcap's private ``_Writer__chunk_builder`` and
+``_Writer__flush`` and subclasses ``mcap._chunk_builder.ChunkBuilder``: mcap is pinned to 1.6.0 in
+pyproject.toml and ``tests/test_bag_format.py`` checks the layout).
 
 Schemas: name ``pkg/msg/Type``, encoding ``ros2msg``, data = rosbag2's complete definition text
 (:mod:`.definitions`). Channels: message encoding ``cdr``, metadata ``offered_qos_profiles``
@@ -69,7 +70,7 @@ class _DiskStream:
     """The binary output mcap's Writer writes to: unbuffered (each ``write`` goes to the OS with
     ``os.write``, looping over partial writes), ``tell`` = bytes written. Not an ``io.RawIOBase``
     on purpose (the Writer would wrap that in a BufferedWriter and hold chunks back). An OSError
-    propagates with ``.offset`` = the byte offset where the failing write started."""
+    propagates; ``offset`` then counts the bytes that did reach the file."""
 
     __slots__ = ("fd", "offset")
 
@@ -99,14 +100,15 @@ class _DiskStream:
 
 
 class _ChunkBuilder(ChunkBuilder):
-    """mcap's ChunkBuilder with a faster ``add_message`` (one ``struct.pack`` for the record head
-    instead of seven RecordBuilder calls: the same bytes, half the writer's time per message; see
-    ``benchmarks/bench_bag_write.py``) and a hook when the Writer has written a chunk out (``reset``)."""
+    """mcap's ChunkBuilder with a faster ``add_message`` and a hook when the Writer has written a
+    chunk out (``reset``). ``add_message`` writes the same bytes as ``Message.write`` with one
+    ``struct.pack`` and one write instead of seven RecordBuilder calls: profiling
+    ``benchmarks/bench_bag_write.py`` (100k messages), the chunk builder's share went from 1.09 s
+    to 0.36 s; the writer stayed slower than the hand-assembled one (see the benchmark's doc)."""
 
     def __init__(self, on_chunk_written: Any) -> None:
         super().__init__()
         self._on_chunk_written = on_chunk_written
-        self._write = self.record_writer.write
 
     def add_message(self, message: Message) -> None:
         log = message.log_time
