@@ -2,7 +2,8 @@
 
 ``tests/data/legacy_v1.mcap`` was written by the hand-assembled writer of commit d388642 and
 ``legacy_v1.json`` holds what that commit's reader read from it (whole, and cut at 60 % of its
-length like a killed recording); ``tests/data/make_legacy_bag.py`` made both. This is a
+length like a killed recording; the message list as a SHA-256 of every message's topic, type,
+times and bytes); ``tests/data/make_legacy_bag.py`` made both. This is a
 regression test: the reference is the earlier code's own output, frozen. The second test writes
 the same content with today's writer and checks that the reader gets the same topics, messages
 and metadata (the byte layout may differ; what is read may not).
@@ -32,7 +33,7 @@ def test_legacy_bag_reads_as_before() -> None:
     got = _plain(expected_read(DATA / "legacy_v1.mcap"))
     want = {k: v for k, v in EXPECTED.items() if k not in ("cut", "cut_at")}
     assert got == want
-    assert got["complete"] and len(got["messages"]) == 804 and got["topics"]["/aft/coning_window"][2] == 0
+    assert got["complete"] and got["messages"]["count"] == 804 and got["topics"]["/aft/coning_window"][2] == 0
 
 
 def test_cut_legacy_bag_recovers_as_before(tmp_path) -> None:
@@ -40,7 +41,7 @@ def test_cut_legacy_bag_recovers_as_before(tmp_path) -> None:
     cut.write_bytes((DATA / "legacy_v1.mcap").read_bytes()[:EXPECTED["cut_at"]])
     got = _plain(expected_read(cut))
     assert got == EXPECTED["cut"]
-    assert not got["complete"] and 0 < len(got["messages"]) < 804
+    assert not got["complete"] and 0 < got["messages"]["count"] < 804
 
 
 def test_todays_writer_reads_like_the_legacy_bag(tmp_path) -> None:

@@ -53,6 +53,13 @@ def write(path: Path) -> None:
                 w.write("/flight/phase", string(f"phase {i // 100}"), log_time_ns=t)
 
 
+def _digest(messages: list) -> dict:
+    """The message list as its length, first and last entries and one SHA-256 of the whole list."""
+    text = json.dumps(messages, separators=(",", ":"))
+    return {"count": len(messages), "first": messages[:2], "last": messages[-2:],
+            "sha256": hashlib.sha256(text.encode()).hexdigest()}
+
+
 def expected_read(path: Path) -> dict:
     """What BagReader reads: topics, every message (sha256 of its bytes), metadata, manifest."""
     with BagReader(path) as r:
@@ -61,8 +68,8 @@ def expected_read(path: Path) -> dict:
             "warnings": r.warnings,
             "profile": r.profile,
             "topics": {t: list(i) for t, i in r.topics().items()},
-            "messages": [[m.topic, m.type_name, m.log_time_ns, m.publish_time_ns, hashlib.sha256(m.data).hexdigest()]
-                         for m in r.messages()],
+            "messages": _digest([[m.topic, m.type_name, m.log_time_ns, m.publish_time_ns,
+                                  hashlib.sha256(m.data).hexdigest()] for m in r.messages()]),
             "metadata": r.metadata(),
             "manifest": r.manifest(),
             "rosbag2_metadata": r.rosbag2_metadata(),
