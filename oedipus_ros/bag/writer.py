@@ -109,29 +109,34 @@ class _ChunkBuilder(ChunkBuilder):
     def __init__(self, on_chunk_written: Any) -> None:
         super().__init__()
         self._on_chunk_written = on_chunk_written
+        self.size = 0  # bytes in the chunk (= count; messages only: schemas and channels stay outside)
 
     def add_message(self, message: Message) -> None:
-        log = message.log_time
+        self.add(message.channel_id, message.sequence, message.log_time, message.publish_time, message.data)
+
+    def add(self, channel_id: int, sequence: int, log: int, publish: int, data: bytes) -> None:
+        """``add_message`` without a Message object."""
+        at = self.size
+        # one write per record: an exception (KeyboardInterrupt) between two writes cannot tear it
+        self.record_writer.write(_MSG_HEAD.pack(Opcode.MESSAGE, 22 + len(data), channel_id, sequence, log, publish)
+                                 + data)
+        self.size = at + 31 + len(data)
         if self.num_messages == 0:
             self.message_start_time = self.message_end_time = log
         elif log < self.message_start_time:
             self.message_start_time = log
         elif log > self.message_end_time:
             self.message_end_time = log
-        index = self.message_indices.get(message.channel_id)
+        index = self.message_indices.get(channel_id)
         if index is None:
-            index = self.message_indices[message.channel_id] = MessageIndex(channel_id=message.channel_id, records=[])
-        at = self.record_writer.count
-        data = message.data
-        # one write per record: an exception (KeyboardInterrupt) between two writes cannot tear it
-        self.record_writer.write(_MSG_HEAD.pack(Opcode.MESSAGE, 22 + len(data), message.channel_id,
-                                                message.sequence, log, message.publish_time) + data)
+            index = self.message_indices[channel_id] = MessageIndex(channel_id=channel_id, records=[])
         index.records.append((log, at))
         self.num_messages += 1
 
     def reset(self) -> None:
         written = self.num_messages
         super().reset()
+        self.size = 0
         if written:
             self._on_chunk_written(written)
 
@@ -148,6 +153,25 @@ class _Rosbag2McapWriter(Writer):
     def __init__(self, output: "_DiskStream", *, on_chunk_written: Any, **kwargs: Any) -> None:
         super().__init__(output, **kwargs)
         self.chunk_builder = self._Writer__chunk_builder = _ChunkBuilder(on_chunk_written)
+        self._statistics = self._Writer__statistics
+        self._chunk_limit = self._Writer__chunk_size
+
+    def add_message(self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int = 0) -> None:
+        """``Writer.add_message`` without building a Message object first (the writer's hot path;
+        with it BagWriter.write cost about 0.5 us more per message): the message goes into the
+        chunk, the statistics are the Writer's, and the chunk is written out when it holds more than
+        ``chunk_size`` bytes, as Writer does."""
+        builder = self.chunk_builder
+        builder.add(channel_id, sequence, log_time, publish_time, data)
+        st = self._statistics
+        if st.message_count == 0 or log_time < st.message_start_time:
+            st.message_start_time = log_time
+        if log_time > st.message_end_time:
+            st.message_end_time = log_time
+        st.channel_message_counts[channel_id] += 1
+        st.message_count += 1
+        if builder.size > self._chunk_limit:
+            self._Writer__finalize_chunk()
 
     def register_schema(self, name: str, encoding: str, data: bytes) -> int:
         builder, self._Writer__chunk_builder = self._Writer__chunk_builder, None
@@ -329,7 +353,8 @@ class BagWriter:
 
     def _enter(self, op: str) -> None:
         self._lock.acquire()
-        self._wait_inflight()
+        if self._inflight is not None:
+            self._wait_inflight()
         if self.closed or self.error is not None:
             self._lock.release()
             if self.error is not None:
@@ -400,8 +425,8 @@ class BagWriter:
             if type(publish_time_ns) is not int or not 0 <= publish_time_ns <= _U64:
                 raise BagError(f"{self.path}: publish_time_ns must be an integer in [0, 2^64), got "
                                f"{publish_time_ns!r}", path=self.path)
-            payload = bytes(data)
-            if self._mcap.chunk_builder.count + 31 + len(payload) > self.chunk_size:
+            payload = data if type(data) is bytes else bytes(data)
+            if self._mcap.chunk_builder.size + 31 + len(payload) > self.chunk_size:
                 self._atomic(lambda: self._commit(ch, payload, log_time_ns, publish_time_ns))  # writes a chunk
             else:
                 self._commit(ch, payload, log_time_ns, publish_time_ns)
