@@ -104,7 +104,7 @@ class _ChunkBuilder(ChunkBuilder):
     chunk out (``reset``). ``add_message`` writes the same bytes as ``Message.write`` with one
     ``struct.pack`` and one write instead of seven RecordBuilder calls: profiling
     ``benchmarks/bench_bag_write.py`` (100k messages), the chunk builder's share went from 1.09 s
-    to 0.36 s; the writer stayed slower than the hand-assembled one (see the benchmark's doc)."""
+    to 0.36 s. ``size`` tracks the chunk's bytes (the Writer's rule reads it for every message)."""
 
     def __init__(self, on_chunk_written: Any) -> None:
         super().__init__()
@@ -157,10 +157,11 @@ class _Rosbag2McapWriter(Writer):
         self._chunk_limit = self._Writer__chunk_size
 
     def add_message(self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int = 0) -> None:
-        """``Writer.add_message`` without building a Message object first (the writer's hot path;
-        with it BagWriter.write cost about 0.5 us more per message): the message goes into the
-        chunk, the statistics are the Writer's, and the chunk is written out when it holds more than
-        ``chunk_size`` bytes, as Writer does."""
+        """``Writer.add_message`` without building a Message object first (the hot path: with
+        Writer's own, BagWriter.write was 30-50 % slower than the earlier hand-assembled writer in
+        ``benchmarks/bench_bag_write.py``; with this, the same within the noise). The message goes
+        into the chunk, the statistics are the Writer's, and the chunk is written out when it holds
+        more than ``chunk_size`` bytes, as Writer does."""
         builder = self.chunk_builder
         builder.add(channel_id, sequence, log_time, publish_time, data)
         st = self._statistics
