@@ -276,3 +276,42 @@ def test_keyboard_interrupt_during_a_chunk_write_keeps_the_file_whole(tmp_path) 
 
     with open(path, "rb") as f:
         assert make_reader(f).get_summary().statistics.message_count == acknowledged + 1
+
+
+def test_keyboard_interrupt_during_close_still_finishes_the_file(tmp_path) -> None:
+    """A second Ctrl-C while close() writes the summary: the file is still finished and released."""
+    from oedipus_ros.bag import BagWriter
+    from oedipus_ros.bag.writer import _DiskStream
+
+    def handler(signum, frame):  # noqa: ANN001
+        raise KeyboardInterrupt
+
+    prev = signal.signal(signal.SIGUSR1, handler)
+    real = _DiskStream.write
+    fired = []
+
+    def slow(self, data):  # noqa: ANN001
+        if data[:1] == b"\x0f" and not fired:  # the data end record: close() is under way
+            fired.append(True)
+            os.kill(os.getpid(), signal.SIGUSR1)
+            time.sleep(0.05)
+        return real(self, data)
+
+    path = tmp_path / "close.mcap"
+    w = BagWriter(path, chunk_size=512)
+    w.add_topic("/clock", "rosgraph_msgs/msg/Clock")
+    for i in range(300):
+        w.write("/clock", b"\x00\x01\x00\x00" + i.to_bytes(4, "little") * 2, log_time_ns=i)
+    try:
+        _DiskStream.write = slow
+        try:
+            w.close()
+        except KeyboardInterrupt:
+            pass
+        w.close()  # waits for the close in progress; idempotent
+    finally:
+        _DiskStream.write = real
+        signal.signal(signal.SIGUSR1, prev)
+    assert fired and w.closed and w.error is None
+    with BagReader(path) as r:
+        assert r.complete and r.warnings == [] and r.message_count() == 300

@@ -498,10 +498,13 @@ class BagWriter:
         self._enter("flush")
         try:
             if self._chunk_messages:
-                self._io(f"a chunk of {self._chunk_messages} messages", self._mcap.flush)
-                self._sync("(fsync of a chunk)")
+                self._atomic(self._flush_chunk)
         finally:
             self._leave()
+
+    def _flush_chunk(self) -> None:
+        self._io(f"a chunk of {self._chunk_messages} messages", self._mcap.flush)
+        self._sync("(fsync of a chunk)")
 
     def counts(self) -> dict[str, int]:
         """Messages written per topic, in registration order."""
@@ -538,20 +541,23 @@ class BagWriter:
                 return
             self._busy_thread = threading.get_ident()  # a signal during close: the close in progress wins
             try:
-                try:
-                    if self.error is None:
-                        self._atomic(self._finish)
-                finally:
-                    exc = self._release()
-                    if exc is not None and self.error is None:
-                        self.error = BagWriteError(f"{self.path}: closing the file failed: {exc.strerror or exc}",
-                                                   path=self.path, offset=self._stream.offset)
-                        raise self.error from None
-                if self.directory is not None and self.error is None:
-                    write_metadata_yaml(self.directory, **self._metadata_kwargs())
+                self._atomic(self._close_file)  # interrupted, the helper still finishes and releases the file
             finally:
                 self._busy_thread = None
                 self._close_pending = False
+
+    def _close_file(self) -> None:
+        try:
+            if self.error is None:
+                self._finish()
+        finally:
+            exc = self._release()
+            if exc is not None and self.error is None:
+                self.error = BagWriteError(f"{self.path}: closing the file failed: {exc.strerror or exc}",
+                                           path=self.path, offset=self._stream.offset)
+                raise self.error from None
+        if self.directory is not None and self.error is None:
+            write_metadata_yaml(self.directory, **self._metadata_kwargs())
 
     def __del__(self) -> None:  # a writer dropped without close(): finish the file anyway
         if getattr(self, "_fd", None) is not None and not getattr(self, "closed", True):
