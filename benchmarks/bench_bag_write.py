@@ -6,9 +6,10 @@ Clock 12 B) through ``BagWriter.write`` into zstd chunks of the recorder's defau
 Reports the best of ``--repeat`` runs (messages per second and microseconds per message), after one
 warm-up. Single-machine numbers: compare runs of this script on the same machine only.
 
-Measured when the writer moved onto ``mcap.writer.Writer`` (the shared 2-core machine under load,
-old and new writer interleaved, 100k messages, best / median of 9): hand-assembled writer
-4.87 / 7.55 and 4.83 / 5.92 us per message, the mcap-based writer 5.16 / 6.76 and 4.67 / 5.37.
+Measured when the writer moved onto ``mcap.writer.Writer`` (the shared 2-core machine, old and new
+writer interleaved, 100k messages, best / median of 9): at load average 4.7 the hand-assembled
+writer took 2.26 / 2.32 us per message, the mcap-based one 2.32 / 2.42 (+3 %); under heavier load
+(8-9) the two were within each other's noise (4.87 / 7.55 vs 5.16 / 6.76).
 """
 
 from __future__ import annotations
