@@ -45,9 +45,11 @@ _CHUNK_FIXED = 8 + 8 + 8 + 4 + 4  # start, end, uncompressed size, crc, compress
 _MSG_FIXED = 2 + 4 + 8 + 8  # channel, sequence, log time, publish time
 #: Message record head inside a verified chunk (opcode, length, then Message.read's fixed fields):
 #: the one place not parsed by mcap.records. Reading 150k messages (benchmarks/bench_bag_write.py's
-#: bag) took 1.08 s with Message.read per message, 0.58 s with this, 0.51 s with the earlier
-#: hand-written reader (best of 5, one machine). tests/test_bag_interop.py checks it against mcap's reader.
+#: bag, best of 5, old and new reader interleaved): Message.read per message took 1.08 s against
+#: 0.51 s for the earlier hand-written reader; this unpack 0.27 s against 0.26 s (a quieter moment
+#: of the shared machine). tests/test_bag_interop.py checks the result against mcap's reader.
 _MESSAGE_HEAD = struct.Struct("<BQHIQQ")
+_OP_MESSAGE = int(Opcode.MESSAGE)  # a plain int: compared once per message
 _KNOWN_OPS = frozenset(range(0x01, 0x10))
 _MAX_SMALL_RECORD = 64 * 1024 * 1024  # schema / channel / metadata / summary records
 _MAX_CHUNK = 2**31  # uncompressed bytes of one chunk
@@ -512,16 +514,17 @@ class BagReader:
             pos, n = 0, len(data)
             unpack = _MESSAGE_HEAD.unpack_from
             while pos < n:
-                if n - pos < 9:
+                if n - pos >= _MESSAGE_HEAD.size:
+                    op, length, cid, _seq, log, pub = unpack(data, pos)
+                elif n - pos >= 9:
+                    (op, length), cid, log, pub = _frame(data[pos:pos + 9]), 0, 0, 0
+                else:
                     raise _Corrupt("truncated record inside the chunk")
-                op, length, *fields = unpack(data, pos) if n - pos >= _MESSAGE_HEAD.size else (*_frame(
-                    data[pos:pos + 9]), 0, 0, 0, 0)
                 if length > n - pos - 9:
                     raise _Corrupt("record runs past the end of the chunk")
-                if op == Opcode.MESSAGE:
+                if op == _OP_MESSAGE:
                     if length < _MSG_FIXED:
                         raise _Corrupt("message record too short")
-                    cid, _seq, log, pub = fields
                     out.append((cid, log, pub, data[pos + 9 + _MSG_FIXED:pos + 9 + length]))
                 elif op in (Opcode.SCHEMA, Opcode.CHANNEL):
                     body = data[pos + 9:pos + 9 + length]
