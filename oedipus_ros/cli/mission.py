@@ -41,10 +41,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--rate", type=float, default=None, help="real-time factor (0 = as fast as possible)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key (repeatable)")
     p.add_argument("--executor", choices=EXECUTORS, default="events")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing bag at record.path")
     args = p.parse_args(argv)
     overrides = parse_set_args(args.set or [])
     if args.rate is not None:
         overrides["graph.rate"] = str(args.rate)
+    if args.overwrite:
+        overrides["record.overwrite"] = "true"
     scenario = load_scenario(args.scenario, overrides=overrides)
     t0, t1 = scenario.flight.separation_start, scenario.flight.end
     bar = tqdm(total=round(t1 - t0, 3), initial=0, unit="s", desc=f"T+{t0:.1f} s", file=sys.stderr,
