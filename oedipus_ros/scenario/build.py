@@ -27,7 +27,7 @@ from ..dynamics.integrate import (
 from ..dynamics.payload import Payload, radial_pair
 from ..tether.profile import TetherProfile
 from .errors import ScenarioError
-from .schema import Scenario
+from .aggregate import Scenario
 
 if TYPE_CHECKING:
     from ..magnetometer import MagnetometerConfig

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import difflib
 import os
-import re
 import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -33,10 +32,13 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
+from ..yamlload import YamlMap, load_scalar, load_yaml
 from .errors import ScenarioError
-from .schema import SECTIONS, Scenario, _SPECS, key_spec, unknown_key_error
+from .aggregate import Scenario
+from .catalogue import is_key, key_spec, unknown_key_error
+from .keys import NAME_PATTERN
+from .sections import SECTIONS
 
 __all__ = [
     "load_scenario",
@@ -56,17 +58,6 @@ CONFIG_ENV = "OEDIPUS_CONFIG_DIR"
 #: ROS parameters every node has; ignored by the scenario layer.
 IGNORED_ROS_KEYS = ("use_sim_time", "qos_overrides", "start_type_description_service")
 _SUFFIXES = (".yaml", ".yml")
-
-
-class _Loader(yaml.SafeLoader):
-    """SafeLoader that also reads ``1e-8`` / ``1.0e8`` as floats, as ROS 2's parameter parser does."""
-
-
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
-    list("-+0123456789."),
-)
 
 
 @dataclass(frozen=True)
@@ -132,115 +123,65 @@ def resolve_scenario_path(source: str | os.PathLike[str]) -> Path:
 # --------------------------------------------------------------------------- YAML -> flat entries
 
 
-def _yaml_error(exc: yaml.YAMLError, path: Path | None, text: str) -> ScenarioError:
-    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
-    problem = getattr(exc, "problem", None) or str(exc)
-    parts = [f"malformed YAML: {problem}"]
-    line = None
-    if mark is not None:
-        line = mark.line + 1
-        parts[0] += f" (line {line}, column {mark.column + 1})"
-    ctx, cmark = getattr(exc, "context", None), getattr(exc, "context_mark", None)
-    if ctx:
-        parts.append(ctx + (f" at line {cmark.line + 1}, column {cmark.column + 1}" if cmark is not None else ""))
-    if "\t" in problem or (line is not None and "\t" in (text.splitlines()[line - 1:line] or [""])[0]):
-        parts.append("tabs are not allowed for indentation in YAML: use spaces")
-    return ScenarioError("; ".join(parts), path=path, line=line)
-
-
-def _construct(loader: _Loader, node: Node, path: Path | None) -> Any:
-    try:
-        return loader.construct_object(node, deep=True)
-    except yaml.YAMLError as exc:
-        raise _yaml_error(exc, path, "") from None
-
-
-def _key_of(loader: _Loader, node: Node, path: Path | None) -> Any:
-    if node.tag == "tag:yaml.org,2002:merge":
-        raise ScenarioError(
-            "YAML merge keys ('<<') are not supported in parameter files", path=path, line=node.start_mark.line + 1
-        )
-    return _construct(loader, node, path)
-
-
-def _find_sections(node: MappingNode, names: list[str], loader: _Loader, path: Path | None) -> list[tuple[str, Node, int]]:
-    """Node sections (name, ros__parameters node, line) under ``node``, or [] if there are none."""
-    found: list[tuple[str, Node, int]] = []
-    for k, v in node.value:
-        key = _key_of(loader, k, path)
+def _find_sections(node: YamlMap, names: list[str]) -> list[tuple[str, Any, int]]:
+    """Node sections (name, ros__parameters value, line) under ``node``, or [] if there are none."""
+    found: list[tuple[str, Any, int]] = []
+    for key, v in node.items():
         if key == "ros__parameters":
-            found.append(("/".join(names) or "(top level)", v, k.start_mark.line + 1))
-        elif isinstance(v, MappingNode) and len(names) < 4:
-            found += _find_sections(v, names + [str(key)], loader, path)
+            found.append(("/".join(names) or "(top level)", v, node.line_of(key)))
+        elif isinstance(v, YamlMap) and len(names) < 4:
+            found += _find_sections(v, names + [key])
     return found
 
 
-def _check_wrapper(node: MappingNode, loader: _Loader, path: Path | None, depth: int = 0) -> None:
+def _check_wrapper(node: YamlMap, path: Path | None) -> None:
     """In a ROS parameter file, everything above ros__parameters must be node / namespace names."""
-    for k, v in node.value:
-        key = _key_of(loader, k, path)
+    for key, v in node.items():
         if key == "ros__parameters":
-            others = [o for o in (_key_of(loader, kk, path) for kk, _ in node.value) if o != key]
+            others = [o for o in node if o != key]
             if others:
                 raise ScenarioError(
                     f"unexpected key(s) {others} next to 'ros__parameters'; scenario keys go inside it",
-                    path=path, line=k.start_mark.line + 1,
+                    path=path, line=node.line_of(key),
                 )
             continue
-        if not isinstance(v, MappingNode):
+        if not isinstance(v, YamlMap):
             raise ScenarioError(
                 f"unexpected key {key!r} outside 'ros__parameters'; a ROS 2 "
                 "parameter file holds node names -> ros__parameters -> parameters",
-                path=path, line=k.start_mark.line + 1,
+                path=path, line=node.line_of(key),
             )
-        _check_wrapper(v, loader, path, depth + 1)
+        _check_wrapper(v, path)
 
 
-def _flatten_node(node: Node, prefix: str, out: dict[str, _Entry], loader: _Loader, path: Path | None) -> None:
-    if not isinstance(node, MappingNode):
-        what = "a list" if isinstance(node, SequenceNode) else f"the value {_construct(loader, node, path)!r}"
-        raise ScenarioError(
-            f"expected a mapping of keys, got {what}", key=prefix or None, path=path, line=node.start_mark.line + 1
-        )
-    seen: dict[str, int] = {}
-    for k, v in node.value:
-        line = k.start_mark.line + 1
-        key = _key_of(loader, k, path)
-        if not isinstance(key, str) or not key:
-            raise ScenarioError(f"keys must be non-empty strings, got {key!r}", key=prefix or None, path=path, line=line)
+def _flatten(node: YamlMap, prefix: str, out: dict[str, _Entry], path: Path | None) -> None:
+    for key, v in node.items():
+        line = node.line_of(key)
         full = f"{prefix}.{key}" if prefix else key
-        if key in seen:
-            raise ScenarioError(f"is given twice (lines {seen[key]} and {line})", key=full, path=path, line=line)
-        seen[key] = line
-        if isinstance(v, MappingNode) and v.value:
-            _flatten_node(v, full, out, loader, path)
+        if isinstance(v, YamlMap) and v:
+            _flatten(v, full, out, path)
             continue
-        value = {} if isinstance(v, MappingNode) else _construct(loader, v, path)
         if full in out:
             raise ScenarioError(
                 f"is given twice (lines {out[full].line} and {line}, once as a dotted key)", key=full, path=path, line=line
             )
-        out[full] = _Entry(value, line)
+        out[full] = _Entry({} if isinstance(v, YamlMap) else v, line)
 
 
 def _parse(text: str, path: Path | None) -> dict[str, _Entry]:
     """YAML text -> {dotted key: (value, line)}, wrapper removed, ROS's own keys dropped."""
-    try:
-        root = yaml.compose(text, Loader=_Loader)
-    except yaml.YAMLError as exc:
-        raise _yaml_error(exc, path, text) from None
-    if root is None:
+    root, root_line = load_yaml(text, path=path, error=ScenarioError, scope_keys=("ros__parameters",))
+    if root is None and root_line is None:
         raise ScenarioError(
             "file is empty; expected a ROS 2 parameter file ('/**: ros__parameters: ...') or a mapping of "
             "scenario sections", path=path,
         )
-    if not isinstance(root, MappingNode):
+    if not isinstance(root, YamlMap):
         raise ScenarioError(
             "top level must be a mapping ('/**: ros__parameters: ...' or scenario sections)",
-            path=path, line=root.start_mark.line + 1,
+            path=path, line=root_line,
         )
-    loader = _Loader("")
-    sections = _find_sections(root, [], loader, path)
+    sections = _find_sections(root, [])
     if len(sections) > 1:
         listed = ", ".join(f"{n} (line {ln})" for n, _, ln in sections)
         raise ScenarioError(
@@ -248,14 +189,18 @@ def _parse(text: str, path: Path | None) -> dict[str, _Entry]:
             path=path, line=sections[1][2],
         )
     if sections:
-        _check_wrapper(root, loader, path)
-        params = sections[0][1]
-        if isinstance(params, ScalarNode) and _construct(loader, params, path) is None:
-            params = MappingNode("tag:yaml.org,2002:map", [], params.start_mark, params.end_mark)
+        _check_wrapper(root, path)
+        _, params, line = sections[0]
+        if params is None:
+            params = YamlMap(line=line)
     else:
-        params = root
+        params, line = root, root_line
+    if not isinstance(params, YamlMap):
+        what = "a list" if isinstance(params, list) else f"the value {params!r}"
+        raise ScenarioError(f"expected a mapping of keys, got {what}", path=path,
+                            line=getattr(params, "line", None) or line)
     out: dict[str, _Entry] = {}
-    _flatten_node(params, "", out, loader, path)
+    _flatten(params, "", out, path)
     return {k: e for k, e in out.items() if k.split(".")[0] not in IGNORED_ROS_KEYS}
 
 
@@ -264,7 +209,7 @@ def _parse(text: str, path: Path | None) -> dict[str, _Entry]:
 
 def parse_override(key: str, raw: Any) -> Any:
     """The value of ``--set key=raw``: YAML-parsed (str keys take the text as is). Raises ScenarioError."""
-    spec = key_spec(key) if key in _SPECS else None
+    spec = key_spec(key) if is_key(key) else None
     if spec is None:
         raise unknown_key_error(key)
     if not isinstance(raw, str):
@@ -272,12 +217,12 @@ def parse_override(key: str, raw: Any) -> Any:
     text = raw.strip()
     if spec.kind in ("str", "name"):
         try:
-            v = yaml.load(text, Loader=_Loader)
+            v = load_scalar(text)
         except yaml.YAMLError:
             return text
         return v if isinstance(v, str) else text
     try:
-        return yaml.load(text, Loader=_Loader)
+        return load_scalar(text)
     except yaml.YAMLError as exc:
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise ScenarioError(
@@ -307,7 +252,7 @@ def _build(entries: dict[str, _Entry], overrides: Mapping[str, Any] | None, path
     flat = {k: e.value for k, e in entries.items()}
     lines = {k: e.line for k, e in entries.items()}
     for k in flat:
-        if k not in _SPECS:
+        if not is_key(k):
             raise unknown_key_error(k).located(path=path, line=lines.get(k))
     origin: dict[str, str] = {}
     for k, raw in (overrides or {}).items():
@@ -328,7 +273,7 @@ def _build(entries: dict[str, _Entry], overrides: Mapping[str, Any] | None, path
 
 
 def _default_name(path: Path) -> str | None:
-    return path.stem if re.match(r"^[A-Za-z0-9][A-Za-z0-9_.\-]{0,63}$", path.stem) else None
+    return path.stem if NAME_PATTERN.match(path.stem) else None
 
 
 def load_scenario(source: str | os.PathLike[str], overrides: Mapping[str, str] | None = None) -> Scenario:

@@ -47,7 +47,7 @@ import yaml
 from yaml.nodes import MappingNode, Node, SequenceNode
 
 from ..scenario import ScenarioError, all_keys, key_spec, resolve_scenario_path
-from ..scenario.loader import _Loader  # SafeLoader reading 1e-8 as a float, as ROS 2 does
+from ..yamlload import RosSafeLoader as _Loader  # reads 1e-8 as a float, as ROS 2 does
 from .errors import SweepError
 
 __all__ = ["SweepSpec", "Distribution", "ReferenceSpec", "load_sweep", "loads_sweep", "TOP_KEYS", "RUNNERS",

@@ -1,0 +1,35 @@
+"""The ``record.*`` section of a scenario (see :class:`RecordSection`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar, Literal
+
+from ..keys import Section, key
+
+__all__ = ["RecordSection"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class RecordSection(Section):
+    """``record.*``: the MCAP recorder of the node graph.
+
+    enabled: bool, default true (oedipus-mission records every run).
+    path: output .mcap file (or directory with layout ``directory``); empty
+        (default) = ``bags/<scenario>_<UTC timestamp>.mcap`` (``bags/<scenario>_<UTC>/``).
+    layout: ``file`` (default: one .mcap) | ``directory`` (rosbag2 bag
+        directory: the .mcap plus metadata.yaml, for ``ros2 bag play``).
+    topics: comma-separated topic names to record; empty (default) = every
+        topic of the graph (data topics, /clock, /flight/phase, sync).
+    chunk_size_kib: KiB, [1, 65536], uncompressed size at which a chunk is
+        compressed, written and flushed; a killed recorder loses at most the
+        chunk being built; default 256.
+    """
+
+    SECTION: ClassVar[str] = "record"
+    ORDER: ClassVar[int] = 150
+    enabled: bool = key(True, "bool", "record the run to MCAP")
+    path: str = key("", "str", "output file or directory (empty = bags/<scenario>_<UTC>.mcap)")
+    layout: Literal["file", "directory"] = key("file", "enum", "bag layout", choices=("file", "directory"))
+    topics: str = key("", "str", "comma-separated topics to record (empty = all)")
+    chunk_size_kib: int = key(256, "int", "chunk size before compression", unit="KiB", lo=1, hi=65536)
