@@ -28,6 +28,8 @@ from .loader import (
     loads_scenario,
     parse_override,
     parse_set_args,
+    read_scenario_file,
+    ScenarioFile,
     resolve_scenario_path,
     scenario_names,
 )
@@ -60,6 +62,6 @@ __all__ = [
     "KeyInfo", "KeySpec", "Section", "OutputConfig", "PayloadConfig", "Scenario", "ScenarioError", "ScenarioInfo",
     "Simulation", "SpinConfig", "TetherConfig",
     "all_keys", "build", "build_magnetometer", "build_options", "build_payload", "build_tether", "config_dirs", "describe_keys",
-    "dumps", "format_keys", "from_ros_parameters", "is_key", "key_spec", "load_scenario", "loads_scenario", "parse_override", "parse_set_args",
+    "dumps", "format_keys", "from_ros_parameters", "is_key", "key_spec", "load_scenario", "loads_scenario", "parse_override", "parse_set_args", "read_scenario_file", "ScenarioFile",
     "preset_defaults", "resolve_scenario_path", "scenario_names",
 ]

@@ -16,6 +16,7 @@ loader) substitutes the chosen preset's before applying what the file sets.
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
@@ -70,26 +71,11 @@ class _ScenarioMethods:
             getattr(self, sec).check_scenario(self)
 
     def _check_hub(self) -> None:
-        from ..dynamics.payload import boom_undeformed_inertia, radial_pair
-
-        import numpy as np
-
         b = self.booms
-        pair = radial_pair(
-            "boom", along="x", root_offset=b.root_offset, length=b.length, density=b.density, EI=b.EI,
-            tip_mass=b.tip_mass, loss_per_cycle=b.loss_per_cycle, n_modes=b.n_modes, plane_offset=b.plane_offset,
-        )
-        booms_inertia = sum((boom_undeformed_inertia(x) for x in pair), np.zeros((3, 3)))
-        hub = np.diag(self.payload.inertia) - booms_inertia
-        eig = np.linalg.eigvalsh(hub)
-        if eig.min() <= 0.0:
-            raise ScenarioError(
-                f"{list(self.payload.inertia)} kg m^2 is less than the booms' own inertia "
-                f"{np.round(np.diag(booms_inertia), 4).tolist()} kg m^2 allows (hub principal values would be "
-                f"{np.round(eig, 4).tolist()}); payload.inertia includes the booms, so it must exceed their "
-                "contribution: raise it, or reduce booms.length / booms.density / booms.tip_mass / booms.root_offset",
-                key="payload.inertia",
-            )
+        reason = _hub_problem(self.payload.inertia, b.root_offset, b.length, b.density, b.EI, b.tip_mass,
+                              b.loss_per_cycle, b.n_modes, b.plane_offset)
+        if reason is not None:
+            raise ScenarioError(reason, key="payload.inertia")
 
     # ---- convenience -----------------------------------------------------
 
@@ -138,6 +124,34 @@ class _ScenarioMethods:
     def from_dict(cls, nested: Mapping[str, Any], *, source: str | None = None) -> "Scenario":
         """Build from a nested (or partly dotted) mapping, as :meth:`to_dict` produces."""
         return cls.from_flat(flatten(nested), source=source)
+
+
+@functools.lru_cache(maxsize=256)
+def _hub_problem(inertia: tuple[float, float, float], root_offset: float, length: float, density: float, EI: float,
+                 tip_mass: float, loss_per_cycle: float, n_modes: int, plane_offset: float) -> str | None:
+    """Why the hub left by the undeformed booms is not positive definite, or None.
+
+    Cached: the boom integrals take tens of ms, and the cases of a sweep mostly share their booms.
+    """
+    from ..dynamics.payload import boom_undeformed_inertia, radial_pair
+
+    import numpy as np
+
+    pair = radial_pair(
+        "boom", along="x", root_offset=root_offset, length=length, density=density, EI=EI,
+        tip_mass=tip_mass, loss_per_cycle=loss_per_cycle, n_modes=n_modes, plane_offset=plane_offset,
+    )
+    booms_inertia = sum((boom_undeformed_inertia(x) for x in pair), np.zeros((3, 3)))
+    hub = np.diag(inertia) - booms_inertia
+    eig = np.linalg.eigvalsh(hub)
+    if eig.min() <= 0.0:
+        return (
+            f"{list(inertia)} kg m^2 is less than the booms' own inertia "
+            f"{np.round(np.diag(booms_inertia), 4).tolist()} kg m^2 allows (hub principal values would be "
+            f"{np.round(eig, 4).tolist()}); payload.inertia includes the booms, so it must exceed their "
+            "contribution: raise it, or reduce booms.length / booms.density / booms.tip_mass / booms.root_offset"
+        )
+    return None
 
 
 _DOC = """A complete, validated scenario: one frozen sub-dataclass per section (keyword-only).

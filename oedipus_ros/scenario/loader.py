@@ -43,6 +43,8 @@ from .sections import SECTIONS
 __all__ = [
     "load_scenario",
     "loads_scenario",
+    "read_scenario_file",
+    "ScenarioFile",
     "scenario_names",
     "config_dirs",
     "resolve_scenario_path",
@@ -276,6 +278,32 @@ def _default_name(path: Path) -> str | None:
     return path.stem if NAME_PATTERN.match(path.stem) else None
 
 
+@dataclass(frozen=True, eq=False)
+class ScenarioFile:
+    """A scenario file read and parsed once; :meth:`scenario` validates it with any overrides (fast for many cases)."""
+
+    path: Path
+    entries: dict[str, _Entry]
+
+    def scenario(self, overrides: Mapping[str, Any] | None = None) -> Scenario:
+        """The validated scenario with ``overrides`` (as :func:`load_scenario` takes them) applied."""
+        return _build(self.entries, overrides, self.path, _default_name(self.path))
+
+
+def read_scenario_file(source: str | os.PathLike[str]) -> ScenarioFile:
+    """Resolve, read and parse a scenario file (a path or a bare name); raises :class:`ScenarioError`."""
+    path = resolve_scenario_path(source)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ScenarioError(f"cannot read: {exc.strerror or exc}", path=path) from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"not UTF-8 text (byte {exc.start}); a scenario file is YAML", path=path) from None
+    return ScenarioFile(path, _parse(text, path))
+
+
 def load_scenario(source: str | os.PathLike[str], overrides: Mapping[str, str] | None = None) -> Scenario:
     """Load and validate a scenario.
 
@@ -288,16 +316,7 @@ def load_scenario(source: str | os.PathLike[str], overrides: Mapping[str, str] |
 
     Raises :class:`ScenarioError` naming the file, line and dotted key.
     """
-    path = resolve_scenario_path(source)
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise ScenarioError(f"cannot read: {exc.strerror or exc}", path=path) from None
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(f"not UTF-8 text (byte {exc.start}); a scenario file is YAML", path=path) from None
-    return _build(_parse(text, path), overrides, path, _default_name(path))
+    return read_scenario_file(source).scenario(overrides)
 
 
 def loads_scenario(text: str, overrides: Mapping[str, str] | None = None, *, path: str | os.PathLike[str] | None = None) -> Scenario:

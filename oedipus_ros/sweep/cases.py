@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from ..scenario import Scenario, ScenarioError, load_scenario, preset_defaults
+from ..scenario import Scenario, ScenarioError, ScenarioFile, preset_defaults, read_scenario_file
 from .spec import SweepSpec, fingerprint
 
 __all__ = ["Case", "case_id", "case_overrides", "build_cases", "base_scenario"]
@@ -75,10 +75,10 @@ def case_overrides(spec: SweepSpec) -> list[dict[str, Any]]:
     return [{k: d.draw(rng) for k, d in spec.random.items()} for _ in range(spec.n)]
 
 
-def base_scenario(spec: SweepSpec) -> Scenario:
-    """The base scenario with ``set:`` applied (validated)."""
+def base_scenario(spec: SweepSpec, source: ScenarioFile | None = None) -> Scenario:
+    """The base scenario with ``set:`` applied (validated); ``source``: the base file already read."""
     try:
-        return load_scenario(spec.scenario_source, overrides=dict(spec.fixed))
+        return (source or read_scenario_file(spec.scenario_source)).scenario(dict(spec.fixed))
     except ScenarioError as exc:
         if exc.key in spec.fixed:
             raise spec.error(exc.reason, f"set.{exc.key}") from None
@@ -92,13 +92,17 @@ def build_cases(spec: SweepSpec, salt: str = "") -> list[Case]:
     a swept key, ``set.<key>`` for a fixed one, else the scenario key a
     cross-check failed on) and the case's values.
     """
-    base_scenario(spec)
+    try:
+        source = read_scenario_file(spec.scenario_source)
+    except ScenarioError as exc:
+        raise spec.error(str(exc), "scenario") from None
+    base_scenario(spec, source)
     where = spec.mode
     cases: list[Case] = []
     seen: set[str] = set()
     for params in case_overrides(spec):
         try:
-            scen = load_scenario(spec.scenario_source, overrides={**spec.fixed, **params})
+            scen = source.scenario({**spec.fixed, **params})
         except ScenarioError as exc:
             label = ", ".join(f"{k}={_text(v)}" for k, v in params.items())
             if exc.key in params:

@@ -27,42 +27,44 @@ Every key under ``set``, ``grid`` and ``random`` is a dotted scenario key (see
 file's directory; ``output`` is relative to the current working directory
 (it is a product of the run, like ``bags/``).
 
-:func:`load_sweep` checks the file's structure; :func:`oedipus_ros.sweep.cases.build_cases`
-then builds every case's validated Scenario before anything runs. Every
-problem is a :class:`SweepError` naming the file, line and key.
+The file's structure is declared once, in :data:`SWEEP_FILE` (built from the
+field types of :mod:`.fields`); :func:`load_sweep` reads the YAML with
+:func:`oedipus_ros.yamlload.load_yaml` and checks it against that
+declaration; :func:`oedipus_ros.sweep.cases.build_cases` then builds every
+case's validated Scenario before anything runs. Every problem is a
+:class:`SweepError` naming the file, line and key.
 """
 
 from __future__ import annotations
 
-import difflib
 import hashlib
+import json
 import math
 import os
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
-from yaml.nodes import MappingNode, Node, SequenceNode
 
-from ..scenario import ScenarioError, all_keys, key_spec, resolve_scenario_path
-from ..yamlload import RosSafeLoader as _Loader  # reads 1e-8 as a float, as ROS 2 does
+from ..scenario import ScenarioError, all_keys, is_key, key_spec, resolve_scenario_path
+from ..yamlload import YamlMap, load_yaml
 from .errors import SweepError
+from .fields import At, Check, Choice, Field, Integer, Numbers, Record, Text, ValueType
 
-__all__ = ["SweepSpec", "Distribution", "ReferenceSpec", "load_sweep", "loads_sweep", "TOP_KEYS", "RUNNERS",
-           "OUTPUT_FORMATS"]
+__all__ = ["SweepSpec", "Distribution", "ReferenceSpec", "load_sweep", "loads_sweep", "SWEEP_FILE", "TOP_KEYS",
+           "RUNNERS", "OUTPUT_FORMATS", "MAX_CASES", "fingerprint"]
 
-TOP_KEYS = ("scenario", "description", "set", "grid", "random", "metrics", "reference", "output", "runner")
 #: runner name -> "module:function" that turns a CaseTask into a History (imported in the worker, so a
-#: runner added here works in every engine). A graph runner (one bag per case, through the rclpy node
-#: graph) is the planned second entry; the core runner never imports rclpy.
+#: runner added here works in every engine). The core runner never imports rclpy.
 RUNNERS = {"core": "oedipus_ros.sweep.run:run_core", "graph": "oedipus_ros.sweep.graph_runner:run_graph"}
 OUTPUT_FORMATS = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}
 DEFAULT_REPORT_TIMES = (450.0, 800.0)
-_MAX_CASES = 1_000_000
-
-
+#: The most cases one sweep may have (a grid's product, ``random.n``, and the values of one grid key).
+#: Every case is validated before any runs (about 0.6 ms each on the 2-core test machine for a sweep
+#: sharing its booms: 10,000 cases dry-run in 6.5 s), so this bounds ``--dry-run`` to about a minute.
+MAX_CASES = 100_000
 
 
 @dataclass(frozen=True)
@@ -103,7 +105,8 @@ class SweepSpec:
     scenario_source: the resolved base scenario file. fixed: ``set:`` overrides.
     mode: ``grid`` or ``random``. grid: key -> values. random: key ->
     :class:`Distribution`, with ``n`` and ``seed``. report_times: flight times
-    T+ (s). output: the table (``.csv`` or ``.parquet``).
+    T+ (s). output: the table (``.csv`` or ``.parquet``). lines: the line of
+    every sweep-file key, by dotted name (``grid.tether.tension``).
     """
 
     path: Path | None
@@ -136,79 +139,11 @@ class SweepSpec:
         return SweepError(reason, key=key, path=self.path, line=self.lines.get(key or ""))
 
     def with_output(self, output: str | os.PathLike[str]) -> "SweepSpec":
-        out = _output_path(str(output), self.path, self.lines.get("output"), key="--output")
+        out = _output_path(str(output), At(None, "--output"))
         return SweepSpec(**{**self.__dict__, "output": out})
 
 
-# --------------------------------------------------------------------------- YAML with line numbers
-
-
-def _construct(node: Node, prefix: str, lines: dict[str, int], path: Path | None) -> Any:
-    """Node -> Python value, recording the line of every mapping key under its dotted path."""
-    if isinstance(node, MappingNode):
-        out: dict[str, Any] = {}
-        for k, v in node.value:
-            if k.tag == "tag:yaml.org,2002:merge":
-                raise SweepError("YAML merge keys ('<<') are not supported", path=path, line=k.start_mark.line + 1)
-            key = _scalar(k, path)
-            if not isinstance(key, str) or not key:
-                raise SweepError(f"keys must be non-empty strings, got {key!r}", key=prefix or None, path=path,
-                                 line=k.start_mark.line + 1)
-            full = f"{prefix}.{key}" if prefix else key
-            if key in out:
-                raise SweepError(f"is given twice (lines {lines[full]} and {k.start_mark.line + 1})", key=full,
-                                 path=path, line=k.start_mark.line + 1)
-            lines[full] = k.start_mark.line + 1
-            out[key] = _construct(v, full, lines, path)
-        return out
-    if isinstance(node, SequenceNode):
-        return [_construct(v, prefix, lines, path) for v in node.value]
-    return _scalar(node, path)
-
-
-def _scalar(node: Node, path: Path | None) -> Any:
-    try:
-        return _Loader("").construct_object(node, deep=True)
-    except yaml.YAMLError as exc:
-        raise SweepError(f"malformed YAML value: {getattr(exc, 'problem', exc)}", path=path,
-                         line=node.start_mark.line + 1) from None
-
-
-def _parse_yaml(text: str, path: Path | None) -> tuple[dict[str, Any], dict[str, int]]:
-    try:
-        root = yaml.compose(text, Loader=_Loader)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        problem = getattr(exc, "problem", None) or str(exc)
-        line = mark.line + 1 if mark is not None else None
-        extra = f" (line {line}, column {mark.column + 1})" if mark is not None else ""
-        raise SweepError(f"malformed YAML: {problem}{extra}", path=path, line=line) from None
-    if root is None:
-        raise SweepError("file is empty; a sweep file needs 'scenario:' and 'grid:' or 'random:'", path=path)
-    if not isinstance(root, MappingNode):
-        raise SweepError("top level must be a mapping (scenario:, grid: / random:, ...)", path=path,
-                         line=root.start_mark.line + 1)
-    lines: dict[str, int] = {}
-    return _construct(root, "", lines, path), lines
-
-
-# --------------------------------------------------------------------------- validation helpers
-
-
-def _scenario_key(key: str, where: str, path: Path | None, lines: dict[str, int]) -> None:
-    if key not in all_keys():
-        try:
-            key_spec(key)
-        except ScenarioError as exc:
-            raise SweepError(exc.reason, key=f"{where}.{key}", path=path, line=lines.get(f"{where}.{key}")) from None
-
-
-def _coerce(key: str, value: Any, where: str, path: Path | None, lines: dict[str, int]) -> Any:
-    """Check one value against the key's schema type and range (raises SweepError naming where.key)."""
-    try:
-        return key_spec(key).coerce(value, key)
-    except ScenarioError as exc:
-        raise SweepError(exc.reason, key=f"{where}.{key}", path=path, line=lines.get(f"{where}.{key}")) from None
+# --------------------------------------------------------------------------- value types of scenario keys
 
 
 def _plain(value: Any) -> Any:
@@ -216,98 +151,153 @@ def _plain(value: Any) -> Any:
     return list(value) if isinstance(value, tuple) else value
 
 
-def _number(value: Any, name: str, path: Path | None, line: int | None, *, integer: bool = False) -> Any:
+def _coerce(key: str, value: Any, at: At) -> Any:
+    """One value checked against the scenario key's type and range, plain again (raises SweepError at ``at``)."""
+    try:
+        return _plain(key_spec(key).coerce(value, key))
+    except ScenarioError as exc:
+        raise at.error(exc.reason) from None
+
+
+def _number(value: Any, at: At, *, integer: bool = False) -> Any:
     ok = isinstance(value, int) if integer else isinstance(value, (int, float))
     if isinstance(value, bool) or not ok or (not integer and not math.isfinite(value)):
-        raise SweepError(f"expected {'an integer' if integer else 'a finite number'}, got {value!r}", key=name,
-                         path=path, line=line)
+        raise at.error(f"expected {'an integer' if integer else 'a finite number'}, got {value!r}")
     return value
 
 
-def _grid_values(key: str, raw: Any, path: Path | None, lines: dict[str, int]) -> tuple[Any, ...]:
-    name = f"grid.{key}"
-    line = lines.get(name)
-    kind = key_spec(key).kind
-    if isinstance(raw, dict):
+def _distinct(values: list[Any], at: At) -> tuple[Any, ...]:
+    seen: set[Any] = set()
+    for v in values:
+        h = json.dumps(v) if isinstance(v, list) else v
+        if h in seen:
+            raise at.error(f"value {v!r} is listed twice")
+        seen.add(h)
+    return tuple(values)
+
+
+@dataclass(frozen=True)
+class ScenarioKeys(ValueType):
+    """A mapping of dotted scenario keys (nested or dotted, ``{tether: {tension: x}}`` or ``{tether.tension: x}``)
+    to values, each read by ``fn(key, value, at)``; ``leaf(v)`` says whether a mapping value is a value (e.g.
+    ``{start, stop, num}``) rather than a further level of keys."""
+
+    fn: Callable[[str, Any, At], Any]
+    leaf: Callable[[Any], bool] | None = None
+
+    def read(self, value: Any, at: At) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        leaf = self.leaf or (lambda v: not isinstance(v, Mapping))
+
+        def walk(d: Mapping[str, Any], prefix: str, where: At) -> None:
+            for k, v in d.items():
+                full = f"{prefix}.{k}" if prefix else k
+                here = where.child(k, d)
+                if not is_key(full) and isinstance(v, Mapping) and v and not leaf(v):
+                    walk(v, full, here)
+                    continue
+                try:
+                    key_spec(full)
+                except ScenarioError as exc:
+                    raise here.error(exc.reason) from None
+                if full in out:
+                    raise here.error("is given twice")
+                out[full] = self.fn(full, v, here)
+
+        walk(value, "", at)
+        return out
+
+
+def _fixed_value(key: str, value: Any, at: At) -> Any:
+    return _coerce(key, value, at)
+
+
+def _grid_values(key: str, raw: Any, at: At) -> tuple[Any, ...]:
+    """``[v, ...]``, ``{values: [...]}`` or ``{start, stop, num}`` (numpy.linspace; ints rounded, distinct)."""
+    spec = key_spec(key)
+    if isinstance(raw, Mapping):
         if set(raw) == {"values"}:
             raw = raw["values"]
         elif set(raw) == {"start", "stop", "num"}:
-            start = _number(raw["start"], f"{name}.start", path, lines.get(f"{name}.start"))
-            stop = _number(raw["stop"], f"{name}.stop", path, lines.get(f"{name}.stop"))
-            num = _number(raw["num"], f"{name}.num", path, lines.get(f"{name}.num"), integer=True)
+            start = _number(raw["start"], at.child("start", raw))
+            stop = _number(raw["stop"], at.child("stop", raw))
+            num_at = at.child("num", raw)
+            num = _number(raw["num"], num_at, integer=True)
             if num < 1:
-                raise SweepError(f"empty range: num = {num}, need >= 1", key=f"{name}.num", path=path,
-                                 line=lines.get(f"{name}.num"))
-            if kind not in ("float", "int"):
-                raise SweepError(f"start/stop/num needs a numeric key; {key} is {key_spec(key).type_name}",
-                                 key=name, path=path, line=line)
+                raise num_at.error(f"empty range: num = {num}, need >= 1")
+            if num > MAX_CASES:
+                raise num_at.error(f"num = {num} is more than the cap of {MAX_CASES} values per key "
+                                   f"(a sweep has at most {MAX_CASES} cases)")
+            if spec.kind not in ("float", "int"):
+                raise at.error(f"start/stop/num needs a numeric key; {key} is {spec.type_name}")
             raw = [float(x) for x in np.linspace(start, stop, num)]
-            if kind == "int":
+            if spec.kind == "int":
                 raw = sorted({round(x) for x in raw})
         else:
-            raise SweepError(f"expected a list of values, or {{start, stop, num}}, got keys {sorted(raw)}",
-                             key=name, path=path, line=line)
-    if kind == "vec3" and isinstance(raw, list) and raw and all(isinstance(x, (int, float)) for x in raw):
-        raise SweepError("a vector key takes a list of vectors, e.g. [[0, 0, 1], [0, 0.1, 1]]", key=name,
-                         path=path, line=line)
+            raise at.error(f"expected a list of values, or {{start, stop, num}}, got keys {sorted(raw)}")
+    if spec.kind == "vec3" and isinstance(raw, list) and raw and all(isinstance(x, (int, float)) for x in raw):
+        raise at.error("a vector key takes a list of vectors, e.g. [[0, 0, 1], [0, 0.1, 1]]")
     if not isinstance(raw, list):
-        raise SweepError(f"expected a list of values, got {raw!r}", key=name, path=path, line=line)
+        raise at.error(f"expected a list of values, got {raw!r}")
     if not raw:
-        raise SweepError("empty range: no values to sweep", key=name, path=path, line=line)
-    values = tuple(_plain(_coerce(key, v, "grid", path, lines)) for v in raw)
-    seen: list[Any] = []
-    for v in values:
-        if v in seen:
-            raise SweepError(f"value {v!r} is listed twice", key=name, path=path, line=line)
-        seen.append(v)
-    return values
+        raise at.error("empty range: no values to sweep")
+    if len(raw) > MAX_CASES:
+        raise at.error(f"{len(raw)} values is more than the cap of {MAX_CASES} values per key")
+    return _distinct([_coerce(key, v, at) for v in raw], at)
 
 
-def _distribution(key: str, raw: Any, path: Path | None, lines: dict[str, int]) -> Distribution:
-    name = f"random.{key}"
-    line = lines.get(name)
+def _distribution(key: str, raw: Any, at: At) -> Distribution:
+    """``{low, high}`` (optionally ``log: true``) or ``{choices: [...]}``."""
     spec = key_spec(key)
-    if not isinstance(raw, dict):
-        raise SweepError(f"expected {{low, high}} or {{choices: [...]}}, got {raw!r}", key=name, path=path, line=line)
+    if not isinstance(raw, Mapping):
+        raise at.error(f"expected {{low, high}} or {{choices: [...]}}, got {raw!r}")
     if "choices" in raw:
         extra = sorted(set(raw) - {"choices"})
         if extra:
-            raise SweepError(f"'choices' cannot be combined with {extra}", key=name, path=path, line=line)
+            raise at.error(f"'choices' cannot be combined with {extra}")
         ch = raw["choices"]
+        ch_at = At(at.path, f"{at.key}.choices", at.line, at.lines)
         if not isinstance(ch, list):
-            raise SweepError(f"choices must be a list, got {ch!r}", key=f"{name}.choices", path=path, line=line)
+            raise ch_at.error(f"choices must be a list, got {ch!r}")
         if not ch:
-            raise SweepError("empty range: no choices", key=f"{name}.choices", path=path, line=line)
-        return Distribution(key, choices=tuple(_plain(_coerce(key, v, "random", path, lines)) for v in ch))
+            raise ch_at.error("empty range: no choices")
+        return Distribution(key, choices=tuple(_coerce(key, v, at) for v in ch))
     unknown = sorted(set(raw) - {"low", "high", "log"})
     if unknown or not {"low", "high"} <= set(raw):
-        raise SweepError(f"expected {{low, high}} (optionally log: true) or {{choices: [...]}}, got keys "
-                         f"{sorted(raw)}", key=name, path=path, line=line)
+        raise at.error(f"expected {{low, high}} (optionally log: true) or {{choices: [...]}}, got keys {sorted(raw)}")
     if spec.kind not in ("float", "int"):
-        raise SweepError(f"low/high needs a numeric key; {key} is {spec.type_name} ({spec.range_text()}): "
-                         "use choices", key=name, path=path, line=line)
-    lo = _coerce(key, raw["low"], "random", path, lines)
-    hi = _coerce(key, raw["high"], "random", path, lines)
+        raise at.error(f"low/high needs a numeric key; {key} is {spec.type_name} ({spec.range_text()}): use choices")
+    lo = _coerce(key, raw["low"], at)
+    hi = _coerce(key, raw["high"], at)
     if not lo < hi:
-        raise SweepError(f"empty range: low = {lo:g} must be less than high = {hi:g}", key=name, path=path, line=line)
+        raise at.error(f"empty range: low = {lo:g} must be less than high = {hi:g}")
     log = raw.get("log", False)
     if not isinstance(log, bool):
-        raise SweepError(f"log must be true or false, got {log!r}", key=f"{name}.log", path=path, line=line)
+        raise At(at.path, f"{at.key}.log", at.line, at.lines).error(f"log must be true or false, got {log!r}")
     if log and lo <= 0:
-        raise SweepError(f"log-uniform sampling needs low > 0, got {lo:g}", key=name, path=path, line=line)
+        raise at.error(f"log-uniform sampling needs low > 0, got {lo:g}")
     return Distribution(key, low=lo, high=hi, log=log)
 
 
-def _output_path(raw: Any, path: Path | None, line: int | None, key: str = "output") -> Path:
+def _is_grid_leaf(v: Any) -> bool:
+    return not isinstance(v, Mapping) or set(v) in ({"values"}, {"start", "stop", "num"})
+
+
+def _is_dist_leaf(v: Any) -> bool:
+    return not isinstance(v, Mapping) or "choices" in v or "low" in v or "high" in v
+
+
+# --------------------------------------------------------------------------- other values
+
+
+def _output_path(raw: Any, at: At) -> Path:
     if not isinstance(raw, str) or not raw.strip():
-        raise SweepError(f"expected a file path ending in {', '.join(OUTPUT_FORMATS)}, got {raw!r}", key=key,
-                         path=path if key == "output" else None, line=line if key == "output" else None)
+        raise at.error(f"expected a file path ending in {', '.join(OUTPUT_FORMATS)}, got {raw!r}")
     out = Path(raw).expanduser()
     if out.suffix.lower() not in OUTPUT_FORMATS:
-        raise SweepError(f"{raw!r} must end in {', '.join(OUTPUT_FORMATS)} (CSV or Parquet)", key=key,
-                         path=path if key == "output" else None, line=line if key == "output" else None)
+        raise at.error(f"{raw!r} must end in {', '.join(OUTPUT_FORMATS)} (CSV or Parquet)")
     if out.is_dir():
-        raise SweepError(f"{raw!r} is a directory", key=key)
+        raise SweepError(f"{raw!r} is a directory", key=at.key)
     return out
 
 
@@ -318,6 +308,137 @@ def _relative_to(base: Path | None, raw: str) -> Path:
     return p
 
 
+def _scenario_source(raw: Any, at: At) -> tuple[str, Path]:
+    scen = Text("a scenario name or path", nonempty=True).read(raw, at)
+    cand = _relative_to(at.path, scen)
+    try:
+        return scen, (cand if cand.is_file() else resolve_scenario_path(scen))
+    except ScenarioError as exc:
+        raise at.error(exc.reason if exc.path is None else str(exc)) from None
+
+
+def _quantities() -> tuple[str, ...]:
+    from ..fit.reference import QUANTITIES
+
+    return QUANTITIES
+
+
+def _grids() -> tuple[str, ...]:
+    from ..fit.reference import GRIDS
+
+    return GRIDS
+
+
+_REFERENCE_RECORD = Record(
+    {
+        "path": Field(Text("a file path", nonempty=True), "CSV of the flight's angles (relative to the sweep file)",
+                      required="missing 'path:'"),
+        "quantity": Field(Choice(_quantities), "deviation | coning | momentum_offset (default: every column found)"),
+        "grid": Field(Choice(_grids), "residuals on the 'reference' or the 'model' time grid", default="reference"),
+    },
+    expected="a path, or {path, quantity, grid}",
+)
+
+
+def _reference(raw: Any, at: At) -> ReferenceSpec:
+    if isinstance(raw, str):
+        raw = YamlMap({"path": raw}, line=at.line)
+    if not isinstance(raw, Mapping) or "path" not in raw:
+        raise at.error(f"expected a path, or {{path, quantity, grid}}, got {raw!r}")
+    r = _REFERENCE_RECORD.read(raw, at)
+    return ReferenceSpec(_relative_to(at.path, r["path"]), r["quantity"], r["grid"])
+
+
+# --------------------------------------------------------------------------- the sweep file
+
+
+def _top_key_hint(key: str) -> str | None:
+    if "." in key and is_key(key):
+        return f"; scenario keys go under set:, grid: or random: (e.g. 'grid: {{{key}: [...]}}')"
+    return None
+
+
+def _before_top(raw: Mapping[str, Any], at: At) -> None:
+    if "grid" in raw and "random" in raw:
+        raise at.child("random", raw).error("give either 'grid:' or 'random:', not both")
+    if "grid" not in raw and "random" not in raw:
+        raise at.error("nothing to sweep: give 'grid: {key: [values]}' or 'random: {key: {low, high}, n: N}'")
+
+
+def _check_top(values: dict[str, Any], at: At) -> None:
+    fixed = values["set"]
+    mode = "grid" if values["grid"] is not None else "random"
+    swept = values["grid"] if mode == "grid" else values["random"]["keys"]
+    for key in swept:
+        if key in fixed:
+            raise at.error(f"is both fixed (set: line {at.lines.get('set.' + key)}) and swept", f"{mode}.{key}")
+    if mode == "grid":
+        n = math.prod(len(v) for v in swept.values())
+        if n > MAX_CASES:
+            raise at.error(f"the grid has {n} cases, more than the cap of {MAX_CASES}", "grid")
+
+
+def _grid(raw: Any, at: At) -> dict[str, tuple[Any, ...]]:
+    if not isinstance(raw, Mapping) or not raw:
+        raise at.error("empty grid: give at least one key with a list of values" if raw in (None, {}, [])
+                       else f"expected a mapping of scenario keys to value lists, got {raw!r}")
+    return ScenarioKeys(_grid_values, leaf=_is_grid_leaf).read(raw, at)
+
+
+def _random_keys(raw: Any, at: At) -> dict[str, Distribution]:
+    if not raw:
+        raise at.error("no keys to sample: add e.g. 'tether.tension: {low: 0.5, high: 1.5}'")
+    return ScenarioKeys(_distribution, leaf=_is_dist_leaf).read(raw, at)
+
+
+def _set(raw: Any, at: At) -> dict[str, Any]:
+    if not isinstance(raw, Mapping):
+        raise at.error(f"expected a mapping of scenario keys to values, got {raw!r}")
+    return ScenarioKeys(_fixed_value).read(raw, at)
+
+
+#: The sweep file, declared: every top-level key, its type and meaning (the module docstring has an example).
+SWEEP_FILE = Record(
+    {
+        "scenario": Field(Check(_scenario_source), "base scenario: a name in config/ or a path (relative to this file)",
+                          required="missing 'scenario:' (the base scenario: a name such as aft_tether, or a path)"),
+        "description": Field(Text("text"), "free text", default="", null_is_default=False),
+        "set": Field(Check(_set), "overrides applied to every case: scenario key -> value", default=dict),
+        "grid": Field(Check(_grid), "full-factorial grid: scenario key -> [values] | {values} | {start, stop, num}",
+                      null_is_default=False),
+        "random": Field(
+            Record(
+                {
+                    "n": Field(Integer(1, MAX_CASES), "number of cases", required="missing n (the number of random cases)"),
+                    "seed": Field(Integer(0), "seed of numpy.random.default_rng", default=0),
+                },
+                expected="a mapping with n, seed and scenario keys",
+                rest=("keys", Check(_random_keys)),
+            ),
+            "seeded random sampling: n, seed, scenario key -> {low, high[, log]} | {choices}",
+            null_is_default=False,
+        ),
+        "metrics": Field(
+            Record({"report_times": Field(Numbers("flight times (s)", 0.0, 3600.0, " s"),
+                                          "flight times T+ (s) of the *_T<time>_deg columns",
+                                          default=DEFAULT_REPORT_TIMES)},
+                   expected="a mapping (report_times: [...])"),
+            "what each case reports", default=lambda: {"report_times": DEFAULT_REPORT_TIMES},
+        ),
+        "reference": Field(Check(_reference), "flight data to compare each case with: a path or {path, quantity, grid}"),
+        "output": Field(Check(_output_path), "the table, .csv or .parquet (relative to the working directory)",
+                        null_is_default=False),
+        "runner": Field(Choice(lambda: tuple(RUNNERS)), "how a case runs: core | graph", default="core",
+                        null_is_default=False),
+    },
+    expected="a mapping (scenario:, grid: / random:, ...)",
+    unknown_hint=_top_key_hint,
+    before=_before_top,
+    check=_check_top,
+)
+TOP_KEYS = tuple(SWEEP_FILE.fields)
+
+
 # --------------------------------------------------------------------------- public
 
 
@@ -325,142 +446,32 @@ def loads_sweep(text: str, *, path: str | os.PathLike[str] | None = None,
                 output: str | os.PathLike[str] | None = None) -> SweepSpec:
     """Parse and check a sweep file's text (``path`` locates messages and relative paths)."""
     p = Path(path) if path is not None else None
-    data, lines = _parse_yaml(text, p)
-
-    def err(reason: str, key: str | None = None) -> SweepError:
-        return SweepError(reason, key=key, path=p, line=lines.get(key or ""))
-
-    for k in data:
-        if k not in TOP_KEYS:
-            near = difflib.get_close_matches(k, TOP_KEYS, n=1, cutoff=0.6)
-            hint = f"; did you mean {near[0]!r}?" if near else ""
-            if "." in k and k in all_keys():
-                hint = f"; scenario keys go under set:, grid: or random: (e.g. 'grid: {{{k}: [...]}}')"
-            raise err(f"unknown key{hint} (allowed: {', '.join(TOP_KEYS)})", k)
-
-    # base scenario
-    if "scenario" not in data:
-        raise SweepError("missing 'scenario:' (the base scenario: a name such as aft_tether, or a path)", path=p)
-    scen = data["scenario"]
-    if not isinstance(scen, str) or not scen.strip():
-        raise err(f"expected a scenario name or path, got {scen!r}", "scenario")
-    cand = _relative_to(p, scen)
-    try:
-        source = cand if cand.is_file() else resolve_scenario_path(scen)
-    except ScenarioError as exc:
-        raise err(exc.reason if exc.path is None else str(exc), "scenario") from None
-    description = data.get("description", "")
-    if not isinstance(description, str):
-        raise err(f"expected text, got {description!r}", "description")
-
-    # fixed overrides
-    fixed_raw = data.get("set") or {}
-    if not isinstance(fixed_raw, dict):
-        raise err(f"expected a mapping of scenario keys to values, got {fixed_raw!r}", "set")
-    fixed = _flatten_keys(fixed_raw, "set", p, lines)
-    fixed = {k: _plain(_coerce(k, v, "set", p, lines)) for k, v in fixed.items()}
-
-    # grid / random
-    has_grid, has_random = "grid" in data, "random" in data
-    if has_grid and has_random:
-        raise err("give either 'grid:' or 'random:', not both", "random")
-    if not (has_grid or has_random):
-        raise SweepError("nothing to sweep: give 'grid: {key: [values]}' or 'random: {key: {low, high}, n: N}'",
-                         path=p)
-    grid: dict[str, tuple[Any, ...]] = {}
-    random: dict[str, Distribution] = {}
-    n, seed = 0, 0
-    if has_grid:
-        raw = data["grid"]
-        if not isinstance(raw, dict) or not raw:
-            raise err("empty grid: give at least one key with a list of values" if raw in (None, {}, [])
-                      else f"expected a mapping of scenario keys to value lists, got {raw!r}", "grid")
-        for key, values in _flatten_keys(raw, "grid", p, lines, leaf=_is_grid_leaf).items():
-            if key in fixed:
-                raise err(f"is both fixed (set: line {lines.get('set.' + key)}) and swept", f"grid.{key}")
-            grid[key] = _grid_values(key, values, p, lines)
-        n = math.prod(len(v) for v in grid.values())
-        if n > _MAX_CASES:
-            raise err(f"the grid has {n} cases, more than {_MAX_CASES}", "grid")
-    else:
-        raw = data["random"]
-        if not isinstance(raw, dict):
-            raise err(f"expected a mapping with n, seed and scenario keys, got {raw!r}", "random")
-        if "n" not in raw:
-            raise err("missing n (the number of random cases)", "random")
-        n = raw["n"]
-        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-            raise err(f"must be an integer >= 1, got {n!r}" + (" (empty sweep)" if n in (0,) else ""), "random.n")
-        if n > _MAX_CASES:
-            raise err(f"{n} cases is more than {_MAX_CASES}", "random.n")
-        seed = raw.get("seed", 0)
-        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-            raise err(f"must be an integer >= 0, got {seed!r}", "random.seed")
-        dists = {k: v for k, v in raw.items() if k not in ("n", "seed")}
-        if not dists:
-            raise err("no keys to sample: add e.g. 'tether.tension: {low: 0.5, high: 1.5}'", "random")
-        for key, d in _flatten_keys(dists, "random", p, lines, leaf=_is_dist_leaf).items():
-            if key in fixed:
-                raise err(f"is both fixed (set: line {lines.get('set.' + key)}) and swept", f"random.{key}")
-            random[key] = _distribution(key, d, p, lines)
-
-    # metrics
-    metrics = data.get("metrics") or {}
-    if not isinstance(metrics, dict):
-        raise err(f"expected a mapping (report_times: [...]), got {metrics!r}", "metrics")
-    for k in metrics:
-        if k != "report_times":
-            raise err("unknown key (allowed: report_times)", f"metrics.{k}")
-    rt = metrics.get("report_times", list(DEFAULT_REPORT_TIMES))
-    if not isinstance(rt, list) or not rt:
-        raise err(f"expected a non-empty list of flight times (s), got {rt!r}", "metrics.report_times")
-    report_times = tuple(float(_number(x, "metrics.report_times", p, lines.get("metrics.report_times"))) for x in rt)
-    if len(set(report_times)) != len(report_times):
-        raise err("lists a time twice", "metrics.report_times")
-    if any(not 0 <= x <= 3600 for x in report_times):
-        raise err(f"flight times must be in [0, 3600] s, got {list(report_times)}", "metrics.report_times")
-
-    # reference
-    reference = None
-    if data.get("reference") is not None:
-        raw = data["reference"]
-        if isinstance(raw, str):
-            raw = {"path": raw}
-        if not isinstance(raw, dict) or "path" not in raw:
-            raise err(f"expected a path, or {{path, quantity, grid}}, got {raw!r}", "reference")
-        for k in raw:
-            if k not in ("path", "quantity", "grid"):
-                raise err("unknown key (allowed: path, quantity, grid)", f"reference.{k}")
-        rp = raw["path"]
-        if not isinstance(rp, str) or not rp.strip():
-            raise err(f"expected a file path, got {rp!r}", "reference.path")
-        q = raw.get("quantity")
-        from ..fit.reference import GRIDS, QUANTITIES
-
-        if q is not None and q not in QUANTITIES:
-            raise err(f"{q!r} is not one of {', '.join(QUANTITIES)}", "reference.quantity")
-        g = raw.get("grid", "reference")
-        if g not in GRIDS:
-            raise err(f"{g!r} is not one of {', '.join(GRIDS)}", "reference.grid")
-        reference = ReferenceSpec(_relative_to(p, rp), q, g)
-
-    # output, runner
+    root, line = load_yaml(text, path=p, error=SweepError)
+    if root is None and line is None:
+        raise SweepError("file is empty; a sweep file needs 'scenario:' and 'grid:' or 'random:'", path=p)
+    if not isinstance(root, YamlMap):
+        raise SweepError("top level must be a mapping (scenario:, grid: / random:, ...)", path=p, line=line)
+    if output is not None and "output" in root:  # --output replaces the file's output: key unread
+        kept = YamlMap({k: x for k, x in root.items() if k != "output"}, line=root.line)
+        kept.key_lines = {k: ln for k, ln in root.key_lines.items() if k != "output"}
+        root = kept
+    at = At(p, None, None, {})
+    v = SWEEP_FILE.read(root, at)
+    scen, source = v["scenario"]
+    mode = "grid" if v["grid"] is not None else "random"
+    rnd = v["random"] or {"n": 0, "seed": 0, "keys": {}}
     if output is not None:
-        out = _output_path(str(output), p, None, key="--output")
-    elif "output" in data:
-        out = _output_path(data["output"], p, lines.get("output"))
+        out = _output_path(str(output), At(None, "--output"))
+    elif v["output"] is not None:
+        out = v["output"]
     else:
         out = Path("sweeps") / f"{p.stem if p is not None else 'sweep'}.csv"
-    runner = data.get("runner", "core")
-    if runner not in RUNNERS:
-        hint = (" (a graph runner, one bag per case, is a planned hook: oedipus_ros.sweep.spec.RUNNERS)"
-                if runner == "graph" else "")
-        raise err(f"{runner!r} is not available; expected one of {', '.join(RUNNERS)}{hint}", "runner")
-
     return SweepSpec(
-        path=p, scenario=scen, scenario_source=source, description=description, fixed=fixed,
-        mode="grid" if has_grid else "random", grid=grid, random=random, n=n, seed=seed,
-        report_times=report_times, reference=reference, output=out, runner=runner, lines=lines,
+        path=p, scenario=scen, scenario_source=source, description=v["description"], fixed=v["set"],
+        mode=mode, grid=v["grid"] or {}, random=rnd["keys"],
+        n=math.prod(len(x) for x in v["grid"].values()) if mode == "grid" else rnd["n"], seed=rnd["seed"],
+        report_times=tuple(v["metrics"]["report_times"]), reference=v["reference"], output=out,
+        runner=v["runner"], lines=at.lines,
     )
 
 
@@ -478,34 +489,6 @@ def load_sweep(path: str | os.PathLike[str], *, output: str | os.PathLike[str] |
     except UnicodeDecodeError:
         raise SweepError("is not a text (UTF-8) file", path=p) from None
     return loads_sweep(text, path=p, output=output)
-
-
-def _is_grid_leaf(v: Any) -> bool:
-    return not isinstance(v, dict) or set(v) in ({"values"}, {"start", "stop", "num"})
-
-
-def _is_dist_leaf(v: Any) -> bool:
-    return not isinstance(v, dict) or "choices" in v or "low" in v or "high" in v
-
-
-def _flatten_keys(raw: dict[str, Any], where: str, path: Path | None, lines: dict[str, int],
-                  leaf=lambda v: not isinstance(v, dict)) -> dict[str, Any]:
-    """{'tether': {'tension': x}} or {'tether.tension': x} -> {'tether.tension': x}; every key must be a scenario key."""
-    out: dict[str, Any] = {}
-
-    def walk(d: dict[str, Any], prefix: str) -> None:
-        for k, v in d.items():
-            full = f"{prefix}.{k}" if prefix else k
-            if full not in all_keys() and isinstance(v, dict) and v and not leaf(v):
-                walk(v, full)
-                continue
-            _scenario_key(full, where, path, lines)
-            if full in out:
-                raise SweepError("is given twice", key=f"{where}.{full}", path=path, line=lines.get(f"{where}.{full}"))
-            out[full] = v
-
-    walk(raw, "")
-    return out
 
 
 def fingerprint(data: bytes) -> str:
