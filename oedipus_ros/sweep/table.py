@@ -23,11 +23,21 @@ and JSON keeps the types (ints, floats, NaN, text) until the merge.
 In both formats a case id appears at most once; a table holding ids that are
 not in this sweep (the sweep file, base scenario or reference changed) is an
 error, not silently mixed.
+
+One writer at a time: while a sweep has its table open, it holds an exclusive
+``fcntl.flock`` on ``<output>.lock`` beside the (symlink-resolved) table,
+which also guards the Parquet journal; the file holds the writer's pid. A
+second sweep on the same table (the same sweep started twice, or another
+sweep with the same output) fails at once with one line naming the table and
+the other process, before it reads or writes anything. The lock file is
+removed when the table is closed; a lock left by a killed process is free
+again (the kernel drops flocks with the process).
 """
 
 from __future__ import annotations
 
 import csv
+import fcntl
 import json
 import math
 import os
@@ -37,7 +47,7 @@ from typing import Any
 
 from .errors import SweepError
 
-__all__ = ["Column", "ResultTable", "CsvTable", "ParquetTable", "open_table", "read_table"]
+__all__ = ["Column", "ResultTable", "CsvTable", "ParquetTable", "TableLock", "open_table", "read_table"]
 
 
 @dataclass(frozen=True)
@@ -115,6 +125,54 @@ def _from_csv(text: str, ctype: str) -> Any:
     return json.loads(text)
 
 
+class TableLock:
+    """The exclusive lock of one results table: ``flock`` on ``<table>.lock``, which holds the owner's pid."""
+
+    def __init__(self, table: Path) -> None:
+        self.table = table
+        real = Path(os.path.realpath(table))
+        self.path = real.with_name(real.name + ".lock")
+        self._fd: int | None = None
+
+    def acquire(self) -> None:
+        """Take the lock now or raise :class:`SweepError` naming the table and the process that has it."""
+        while True:
+            try:
+                fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            except OSError as exc:
+                raise SweepError(f"cannot create the lock file {self.path}: {exc.strerror or exc}", key="output",
+                                 path=self.table) from None
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                owner = os.pread(fd, 64, 0).decode(errors="replace").strip()
+                os.close(fd)
+                who = f"pid {owner}" if owner.isdigit() else "another process"
+                raise SweepError(
+                    f"is being written by another sweep ({who}, lock {self.path}); wait for it to finish, or use "
+                    "another --output", key="output", path=self.table) from None
+            try:  # the holder before us may have removed the file after we opened it: lock the file on disk
+                same = os.stat(self.path).st_ino == os.fstat(fd).st_ino
+            except FileNotFoundError:
+                same = False
+            if same:
+                break
+            os.close(fd)
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        self._fd = fd
+
+    def release(self) -> None:
+        """Remove the lock file (while still holding the lock) and drop the lock; idempotent."""
+        if self._fd is None:
+            return
+        fd, self._fd = self._fd, None
+        try:
+            self.path.unlink(missing_ok=True)
+        finally:
+            os.close(fd)
+
+
 class ResultTable:
     """Common interface: ``rows`` (done so far, by case id), :meth:`append`, :meth:`close`."""
 
@@ -125,6 +183,7 @@ class ResultTable:
         self.valid_ids = valid_ids
         self.rows: dict[str, dict[str, Any]] = {}
         self.drop_failed = drop_failed
+        self.lock: TableLock | None = None  # set by open_table; released by close()
 
     @property
     def done(self) -> set[str]:
@@ -217,10 +276,14 @@ class CsvTable(ResultTable):
         _fsync(self._fh)
 
     def close(self) -> None:
-        if self._fh.closed:
-            return
-        self._fh.close()
-        self._rewrite()  # case order; atomic, so an interrupt here leaves the appended file intact
+        try:
+            if self._fh.closed:
+                return
+            self._fh.close()
+            self._rewrite()  # case order; atomic, so an interrupt here leaves the appended file intact
+        finally:
+            if self.lock is not None:
+                self.lock.release()
 
 
 class ParquetTable(ResultTable):
@@ -299,18 +362,39 @@ class ParquetTable(ResultTable):
             self.journal.unlink()
 
     def close(self) -> None:
-        if self._fh.closed:
-            return
-        self._fh.close()
-        self._merge()
+        try:
+            if self._fh.closed:
+                return
+            self._fh.close()
+            self._merge()
+        finally:
+            if self.lock is not None:
+                self.lock.release()
 
 
 def open_table(path: Path, columns: list[Column], valid_ids: set[str], *, drop_failed: bool = False,
                metadata: dict[str, str] | None = None) -> ResultTable:
-    """The table for ``path`` (format by suffix), with the rows already done loaded."""
-    if path.suffix.lower() == ".csv":
-        return CsvTable(path, columns, valid_ids, drop_failed=drop_failed)
-    return ParquetTable(path, columns, valid_ids, drop_failed=drop_failed, metadata=metadata)
+    """The table for ``path`` (format by suffix), locked for this process, with the rows already done loaded.
+
+    Raises :class:`SweepError` at once if another process has the table open (see the module docstring).
+    """
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise SweepError(f"cannot create the directory {path.parent}: {exc.strerror or exc}", key="output",
+                         path=path) from None
+    lock = TableLock(path)
+    lock.acquire()
+    try:
+        if path.suffix.lower() == ".csv":
+            table: ResultTable = CsvTable(path, columns, valid_ids, drop_failed=drop_failed)
+        else:
+            table = ParquetTable(path, columns, valid_ids, drop_failed=drop_failed, metadata=metadata)
+    except BaseException:
+        lock.release()
+        raise
+    table.lock = lock
+    return table
 
 
 def read_table(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
