@@ -32,6 +32,7 @@ from ..magnetometer import Magnetometer
 from ..ros import convert, qos, timebase, topics
 from ..ros.common import GraphMember
 from ..ros.lockstep import run_node
+from ..ros.params import check_ros_arguments
 from ..scenario import build_magnetometer
 
 
@@ -129,7 +130,7 @@ def _rotations(q: np.ndarray) -> np.ndarray:
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(ConingNode, args)
+    return check_ros_arguments(args, node="coning_node") or run_node(ConingNode, args)
 
 
 if __name__ == "__main__":

@@ -21,8 +21,8 @@ from std_msgs.msg import Header, String
 
 from ..ros import qos, timebase, topics
 from ..ros.common import GraphMember
-from ..ros.params import declare
 from ..ros.lockstep import PHASE_END, run_node
+from ..ros.params import check_ros_arguments, declare
 
 DEFAULT_PARTICIPANTS = ["tether_node", "payload_node", "magnetometer_node", "coning_node"]
 
@@ -96,7 +96,8 @@ class FlightSequenceNode(GraphMember, Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(FlightSequenceNode, args)
+    own = ("participants",)  # its parameter that is not a scenario key
+    return check_ros_arguments(args, node="flight_sequence_node", own=own) or run_node(FlightSequenceNode, args)
 
 
 if __name__ == "__main__":

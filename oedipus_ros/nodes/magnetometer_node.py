@@ -23,6 +23,7 @@ from ..magnetometer import Magnetometer
 from ..ros import convert, qos, timebase, topics
 from ..ros.common import GraphMember
 from ..ros.lockstep import run_node
+from ..ros.params import check_ros_arguments
 from ..scenario import build_magnetometer
 
 
@@ -80,7 +81,7 @@ class MagnetometerNode(GraphMember, Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(MagnetometerNode, args)
+    return check_ros_arguments(args, node="magnetometer_node") or run_node(MagnetometerNode, args)
 
 
 if __name__ == "__main__":

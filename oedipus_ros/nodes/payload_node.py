@@ -26,6 +26,7 @@ from ..dynamics.integrate import Stepper, Trajectory
 from ..ros import convert, qos, timebase, topics
 from ..ros.common import GraphMember
 from ..ros.lockstep import run_node
+from ..ros.params import check_ros_arguments
 
 
 class PayloadNode(GraphMember, Node):
@@ -110,7 +111,7 @@ class PayloadNode(GraphMember, Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(PayloadNode, args)
+    return check_ros_arguments(args, node="payload_node") or run_node(PayloadNode, args)
 
 
 if __name__ == "__main__":

@@ -25,6 +25,7 @@ from ..ros import timebase, topics
 from ..ros.common import GraphMember
 from ..ros.errors import NodeConfigError
 from ..ros.lockstep import run_node
+from ..ros.params import check_ros_arguments
 
 _HEADER_FIRST = {"geometry_msgs/msg/Vector3Stamped", "geometry_msgs/msg/QuaternionStamped",
                  "sensor_msgs/msg/JointState", "sensor_msgs/msg/MagneticField", "std_msgs/msg/Header",
@@ -91,7 +92,7 @@ class RecorderNode(GraphMember, Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(RecorderNode, args)
+    return check_ros_arguments(args, node="recorder_node") or run_node(RecorderNode, args)
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ from ..ros import convert, qos, timebase, topics
 from ..ros.common import GraphMember
 from ..ros.errors import NodeConfigError
 from ..ros.lockstep import run_node
+from ..ros.params import check_ros_arguments
 
 
 def load_tension_history(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
@@ -86,7 +87,7 @@ class TetherNode(GraphMember, Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(TetherNode, args)
+    return check_ros_arguments(args, node="tether_node") or run_node(TetherNode, args)
 
 
 if __name__ == "__main__":

@@ -5,18 +5,31 @@ parameter with the same dotted name, its type, description and allowed range,
 so ``--ros-args --params-file config/aft_tether.yaml`` configures any node.
 Keys whose default depends on ``payload.preset`` are declared *without* a value:
 only what the file or the command line sets reaches the scenario loader, and the
-preset fills in the rest.
+preset fills in the rest. Number keys (``float``, ``float[3]``) are declared with
+dynamic typing, so an integer is accepted for them as the commands accept it
+(``-p tether.tension:=2``, ``tension: 1`` in a file); the scenario validator
+converts and range-checks them.
+
+Nodes read parameters exactly like the commands: before ``rclpy.init`` each
+node's ``main`` calls :func:`check_ros_arguments`, which validates the
+``--ros-args`` (``-p key:=value``, ``--params-file FILE``) with the scenario
+loader's own rules and messages (unknown keys with "did you mean", duplicate
+keys, ranges, malformed / missing / non-mapping files) and turns a problem into
+one line on stderr and exit status 2, not an RCLError traceback.
 """
 
 from __future__ import annotations
 
+import sys
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.parameter import Parameter
 
-from ..scenario import ScenarioError, describe_keys, from_ros_parameters
+from ..scenario import ScenarioError, describe_keys, from_ros_parameters, scenario_from_ros_arguments
+from ..yamlload import load_scalar
 from .errors import NodeConfigError
 
 if TYPE_CHECKING:
@@ -33,8 +46,13 @@ _TYPES = {
 }
 
 
+#: Kinds declared with dynamic typing: ROS would refuse an INTEGER (array) for them, the scenario converts it.
+_DYNAMIC = ("float", "float[3]")
+
+
 def _descriptor(info: Any) -> ParameterDescriptor:
-    d = ParameterDescriptor(description=f"{info.description} [{info.unit}] allowed: {info.range}".replace(" []", ""))
+    d = ParameterDescriptor(description=f"{info.description} [{info.unit}] allowed: {info.range}".replace(" []", ""),
+                            dynamic_typing=info.type in _DYNAMIC)
     # ROS ranges are closed; open bounds stay with the scenario validator, which names them.
     if info.type == "float" and info.lo is not None and info.hi is not None:
         d.floating_point_range = [FloatingPointRange(from_value=float(info.lo), to_value=float(info.hi), step=0.0)]
@@ -52,7 +70,9 @@ def declare_scenario_parameters(node: "Node") -> list[str]:
         ptype = _TYPES[info.type]
         desc = _descriptor(info)
         try:
-            if isinstance(info.default, dict) or info.key == "scenario.name":
+            if info.type in _DYNAMIC and isinstance(info.default, dict):
+                node.declare_parameter(info.key, None, desc)  # no value: set only by the file / preset
+            elif isinstance(info.default, dict) or info.key == "scenario.name":
                 node.declare_parameter(info.key, ptype, desc)  # no value: set only by the file / preset
             else:
                 default = list(info.default) if isinstance(info.default, tuple) else info.default
@@ -103,3 +123,72 @@ def declare(node: "Node", name: str, default: Any, description: str, *, lo: floa
         if not (lo <= value <= hi):
             raise NodeConfigError(f"parameter {name} = {value} is out of range; allowed [{lo}, {hi}]")
     return value
+
+
+# --------------------------------------------------------------------------- --ros-args, checked before rclpy.init
+
+#: rcl options that take one argument (skipped when looking for parameters).
+_ROS_OPTIONS_WITH_ARGUMENT = ("-r", "--remap", "--log-level", "--log-file-name", "--log-config-file", "-e", "--enclave")
+
+
+def parse_ros_arguments(argv: Sequence[str]) -> tuple[list[str], list[tuple[str, str, str]]]:
+    """The parameter arguments of a command line: (``--params-file`` paths, ``(node, name, value text)`` of each
+    ``-p [node:]name:=value``), in order, from every ``--ros-args`` ... [``--``] block.
+
+    Raises :class:`ScenarioError` for an option without its argument or a ``-p`` rule without ``:=``.
+    """
+    files: list[str] = []
+    params: list[tuple[str, str, str]] = []
+    in_ros = False
+    items = iter(argv)
+    for arg in items:
+        if arg == "--ros-args":
+            in_ros = True
+        elif not in_ros:
+            continue
+        elif arg == "--":
+            in_ros = False
+        elif arg in ("-p", "--param"):
+            rule = next(items, None)
+            name, sep, value = (rule or "").partition(":=")
+            if rule is None or not sep or not name:
+                raise ScenarioError(f"{arg} {rule or ''}: expected NAME:=VALUE, e.g. -p tether.tension:=2.0".replace(
+                    f"{arg} : ", f"{arg}: "))
+            node, _, key = name.rpartition(":")
+            params.append((node, key, value))
+        elif arg == "--params-file":
+            path = next(items, None)
+            if path is None:
+                raise ScenarioError("--params-file: expected a file name after it")
+            files.append(path)
+        elif arg in _ROS_OPTIONS_WITH_ARGUMENT:
+            next(items, None)
+    return files, params
+
+
+def check_ros_arguments(args: Sequence[str] | None, *, node: str, own: Sequence[str] = ()) -> int:
+    """Validate a node's ``--ros-args`` like the commands validate a scenario; 0 if valid, else 2 (one line printed).
+
+    ``args``: what the node's ``main`` got (``None``: ``sys.argv``, as ``rclpy.init`` reads it). ``node``:
+    the node's name (``-p other_node:key:=v`` rules for other nodes are skipped). ``own``: the node's
+    parameters that are not scenario keys (``participants``): allowed, and validated by :func:`declare`.
+    Call it in ``main`` before ``rclpy.init``, which would otherwise raise RCLError for a bad file.
+    """
+    argv = sys.argv if args is None else list(args)
+    try:
+        files, rules = parse_ros_arguments(argv)
+        overrides = []
+        for target, key, text in rules:
+            if target not in ("", node, f"/{node}"):
+                continue
+            try:
+                overrides.append((key, load_scalar(text), text))
+            except Exception as exc:  # yaml.YAMLError: the value as rcl would fail to read it
+                problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+                raise ScenarioError(f"cannot parse the value {text!r}: {problem} (in override -p {key}:={text})",
+                                    key=key) from None
+        scenario_from_ros_arguments(files, overrides, ignore=own)
+    except ScenarioError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    return 0

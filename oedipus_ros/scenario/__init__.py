@@ -24,6 +24,7 @@ from .loader import (
     config_dirs,
     dumps,
     from_ros_parameters,
+    scenario_from_ros_arguments,
     load_scenario,
     loads_scenario,
     parse_override,
@@ -62,6 +63,6 @@ __all__ = [
     "KeyInfo", "KeySpec", "Section", "OutputConfig", "PayloadConfig", "Scenario", "ScenarioError", "ScenarioInfo",
     "Simulation", "SpinConfig", "TetherConfig",
     "all_keys", "build", "build_magnetometer", "build_options", "build_payload", "build_tether", "config_dirs", "describe_keys",
-    "dumps", "format_keys", "from_ros_parameters", "is_key", "key_spec", "load_scenario", "loads_scenario", "parse_override", "parse_set_args", "read_scenario_file", "ScenarioFile",
+    "dumps", "format_keys", "from_ros_parameters", "scenario_from_ros_arguments", "is_key", "key_spec", "load_scenario", "loads_scenario", "parse_override", "parse_set_args", "read_scenario_file", "ScenarioFile",
     "preset_defaults", "resolve_scenario_path", "scenario_names",
 ]

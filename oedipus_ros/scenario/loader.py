@@ -26,7 +26,7 @@ from __future__ import annotations
 import difflib
 import os
 import sys
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -50,6 +50,7 @@ __all__ = [
     "resolve_scenario_path",
     "dumps",
     "from_ros_parameters",
+    "scenario_from_ros_arguments",
     "parse_override",
     "parse_set_args",
     "IGNORED_ROS_KEYS",
@@ -66,6 +67,7 @@ _SUFFIXES = (".yaml", ".yml")
 class _Entry:
     value: Any
     line: int | None
+    path: Path | None = None  # the file, when entries of several files are merged
 
 
 # --------------------------------------------------------------------------- locating files
@@ -248,30 +250,39 @@ def parse_set_args(items: list[str] | tuple[str, ...]) -> dict[str, str]:
 
 
 def _build(entries: dict[str, _Entry], overrides: Mapping[str, Any] | None, path: Path | None,
-           default_name: str | None) -> Scenario:
+           default_name: str | None, *, override_text: str = "--set {k}={text}", texts: Mapping[str, str] | None = None,
+           parsed: bool = False) -> Scenario:
+    """Validate file entries plus overrides. ``override_text`` names an override in messages (``texts``: each
+    override as typed, when the values are not that text); ``parsed``: the values are already Python values."""
     # An empty section ('tether:' or 'tether: {}', e.g. with every key commented out) is no error.
     entries = {k: e for k, e in entries.items() if not (k in SECTIONS and e.value in (None, {}))}
     flat = {k: e.value for k, e in entries.items()}
-    lines = {k: e.line for k, e in entries.items()}
+    where = {k: (e.path or path, e.line) for k, e in entries.items()}
     for k in flat:
         if not is_key(k):
-            raise unknown_key_error(k).located(path=path, line=lines.get(k))
+            raise unknown_key_error(k).located(path=where[k][0], line=where[k][1])
     origin: dict[str, str] = {}
     for k, raw in (overrides or {}).items():
+        label = override_text.format(k=k, text=(texts or {}).get(k, raw))
         try:
-            flat[k] = parse_override(k, raw)
+            if parsed:
+                key_spec(k)  # an unknown key is an error, with "did you mean"
+                flat[k] = raw
+            else:
+                flat[k] = parse_override(k, raw)
         except ScenarioError as exc:
-            raise ScenarioError(f"{exc.reason} (in override --set {k}={raw})", key=exc.key, path=path) from None
-        origin[k] = f"{k}={raw}"
-        lines.pop(k, None)
+            raise ScenarioError(f"{exc.reason} (in override {label})", key=exc.key, path=path) from None
+        origin[k] = label
+        where.pop(k, None)
     if default_name is not None and "scenario.name" not in flat:
         flat["scenario.name"] = default_name
     try:
         return Scenario.from_flat(flat, source=str(path) if path is not None else None)
     except ScenarioError as exc:
         if exc.key in origin:
-            raise ScenarioError(f"{exc.reason} (in override --set {origin[exc.key]})", key=exc.key, path=path) from None
-        raise exc.located(path=path, line=lines.get(exc.key) if exc.key else None) from None
+            raise ScenarioError(f"{exc.reason} (in override {origin[exc.key]})", key=exc.key, path=path) from None
+        p, line = where.get(exc.key, (path, None)) if exc.key else (path, None)
+        raise exc.located(path=p, line=line) from None
 
 
 def _default_name(path: Path) -> str | None:
@@ -338,6 +349,40 @@ def from_ros_parameters(params: Mapping[str, Any], *, source: str | None = None)
         return Scenario.from_flat(flat, source=source)
     except ScenarioError as exc:
         raise exc.located(path=source) from None
+
+
+def scenario_from_ros_arguments(params_files: Sequence[str | os.PathLike[str]],
+                                overrides: Sequence[tuple[str, Any, str]], *, ignore: Collection[str] = ()) -> Scenario:
+    """Validate what a node's ``--ros-args`` set, as the commands validate a scenario file and ``--set``.
+
+    ``params_files``: the ``--params-file`` paths in order (each read like a
+    scenario file; a key in a later file wins, as in ROS). ``overrides``:
+    ``(key, value, text)`` of each ``-p key:=text`` in order, ``value`` the
+    text parsed as ROS parses it (YAML); later ones win over earlier ones and
+    over the files. ``ignore``: the node's own non-scenario parameters. Raises
+    :class:`ScenarioError` naming the file and line, or the ``-p`` override.
+    """
+    entries: dict[str, _Entry] = {}
+    for f in params_files:
+        p = Path(f)
+        if not p.is_file():
+            raise ScenarioError("is not a regular file" if p.exists() else "no such parameter file", path=p)
+        try:
+            text = p.read_bytes().decode("utf-8-sig")
+        except OSError as exc:
+            raise ScenarioError(f"cannot read: {exc.strerror or exc}", path=p) from None
+        except UnicodeDecodeError as exc:
+            raise ScenarioError(f"not UTF-8 text (byte {exc.start}); a parameter file is YAML", path=p) from None
+        for k, e in _parse(text, p).items():
+            entries[k] = _Entry(e.value, e.line, p)
+    entries = {k: e for k, e in entries.items() if k not in ignore}
+    values: dict[str, Any] = {}
+    texts: dict[str, str] = {}
+    for k, v, text in overrides:
+        if k not in ignore and k.split(".")[0] not in IGNORED_ROS_KEYS:
+            values.pop(k, None)  # keep the order of the last assignment
+            values[k], texts[k] = v, text
+    return _build(entries, values, None, "ros", override_text="-p {k}:={text}", texts=texts, parsed=True)
 
 
 def dumps(scenario: Scenario, *, node: str = "/**", header: str | None = None) -> str:
