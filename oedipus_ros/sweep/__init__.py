@@ -4,10 +4,11 @@
     plan = prepare(load_sweep("config/sweeps/example_tether.yaml"))  # every case validated up front
     result = run_sweep(plan, engine="process", workers=2)            # or engine="dask", scheduler=ADDRESS
 
-:mod:`.spec` is the sweep-file schema, :mod:`.cases` the deterministic case
-list with stable ids, :mod:`.run` the engines and :mod:`.table` the
-interrupt-safe results table (CSV or Parquet). The command is ``oedipus-sweep``
-(:mod:`oedipus_ros.cli.sweep`).
+:mod:`.spec` is the sweep-file schema (declared with the field types of
+:mod:`.fields`), :mod:`.cases` the deterministic case list with stable ids,
+:mod:`.run` the engines and :mod:`.table` the interrupt-safe results table
+(CSV or Parquet, locked while a sweep writes it). The command is
+``oedipus-sweep`` (:mod:`oedipus_ros.cli.sweep`).
 """
 
 from .cases import Case, build_cases, case_id
