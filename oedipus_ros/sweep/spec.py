@@ -62,8 +62,8 @@ RUNNERS = {"core": "oedipus_ros.sweep.run:run_core", "graph": "oedipus_ros.sweep
 OUTPUT_FORMATS = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}
 DEFAULT_REPORT_TIMES = (450.0, 800.0)
 #: The most cases one sweep may have (a grid's product, ``random.n``, and the values of one grid key).
-#: Every case is validated before any runs (about 0.6 ms each on the 2-core test machine for a sweep
-#: sharing its booms: 10,000 cases dry-run in 6.5 s), so this bounds ``--dry-run`` to about a minute.
+#: Every case is validated before any runs: on the 2-core test machine a tension grid of 10,000 cases
+#: takes 6.5 s with ``--dry-run`` and one of 100,000 cases 52 s, so this bounds ``--dry-run`` to about a minute.
 MAX_CASES = 100_000
 
 
