@@ -21,6 +21,7 @@ from rosgraph_msgs.msg import Clock
 from ..ros import convert, qos, timebase, topics
 from ..ros.common import GraphMember
 from ..ros.lockstep import run_node
+from ..ros.params import check_ros_arguments
 
 
 class TetherNode(GraphMember, Node):
@@ -56,7 +57,7 @@ class TetherNode(GraphMember, Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(TetherNode, args)
+    return check_ros_arguments(args, node="tether_node") or run_node(TetherNode, args)
 
 
 if __name__ == "__main__":

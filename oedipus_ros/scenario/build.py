@@ -29,7 +29,7 @@ from ..tether.errors import TetherError
 from ..tether.history import load_tension_history
 from ..tether.profile import TetherProfile
 from .errors import ScenarioError
-from .schema import Scenario
+from .aggregate import Scenario
 
 if TYPE_CHECKING:
     from ..magnetometer import MagnetometerConfig

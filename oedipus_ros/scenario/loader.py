@@ -25,27 +25,32 @@ from __future__ import annotations
 
 import difflib
 import os
-import re
 import sys
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import yaml
-from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
+from ..yamlload import YamlMap, load_scalar, load_yaml
 from .errors import ScenarioError
-from .schema import SECTIONS, Scenario, _SPECS, key_spec, unknown_key_error
+from .aggregate import Scenario
+from .catalogue import is_key, key_spec, unknown_key_error
+from .keys import NAME_PATTERN
+from .sections import SECTIONS
 
 __all__ = [
     "load_scenario",
     "loads_scenario",
+    "read_scenario_file",
+    "ScenarioFile",
     "scenario_names",
     "config_dirs",
     "resolve_scenario_path",
     "dumps",
     "from_ros_parameters",
+    "scenario_from_ros_arguments",
     "parse_override",
     "parse_set_args",
     "IGNORED_ROS_KEYS",
@@ -58,21 +63,11 @@ IGNORED_ROS_KEYS = ("use_sim_time", "qos_overrides", "start_type_description_ser
 _SUFFIXES = (".yaml", ".yml")
 
 
-class _Loader(yaml.SafeLoader):
-    """SafeLoader that also reads ``1e-8`` / ``1.0e8`` as floats, as ROS 2's parameter parser does."""
-
-
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
-    list("-+0123456789."),
-)
-
-
 @dataclass(frozen=True)
 class _Entry:
     value: Any
     line: int | None
+    path: Path | None = None  # the file, when entries of several files are merged
 
 
 # --------------------------------------------------------------------------- locating files
@@ -132,115 +127,65 @@ def resolve_scenario_path(source: str | os.PathLike[str]) -> Path:
 # --------------------------------------------------------------------------- YAML -> flat entries
 
 
-def _yaml_error(exc: yaml.YAMLError, path: Path | None, text: str) -> ScenarioError:
-    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
-    problem = getattr(exc, "problem", None) or str(exc)
-    parts = [f"malformed YAML: {problem}"]
-    line = None
-    if mark is not None:
-        line = mark.line + 1
-        parts[0] += f" (line {line}, column {mark.column + 1})"
-    ctx, cmark = getattr(exc, "context", None), getattr(exc, "context_mark", None)
-    if ctx:
-        parts.append(ctx + (f" at line {cmark.line + 1}, column {cmark.column + 1}" if cmark is not None else ""))
-    if "\t" in problem or (line is not None and "\t" in (text.splitlines()[line - 1:line] or [""])[0]):
-        parts.append("tabs are not allowed for indentation in YAML: use spaces")
-    return ScenarioError("; ".join(parts), path=path, line=line)
-
-
-def _construct(loader: _Loader, node: Node, path: Path | None) -> Any:
-    try:
-        return loader.construct_object(node, deep=True)
-    except yaml.YAMLError as exc:
-        raise _yaml_error(exc, path, "") from None
-
-
-def _key_of(loader: _Loader, node: Node, path: Path | None) -> Any:
-    if node.tag == "tag:yaml.org,2002:merge":
-        raise ScenarioError(
-            "YAML merge keys ('<<') are not supported in parameter files", path=path, line=node.start_mark.line + 1
-        )
-    return _construct(loader, node, path)
-
-
-def _find_sections(node: MappingNode, names: list[str], loader: _Loader, path: Path | None) -> list[tuple[str, Node, int]]:
-    """Node sections (name, ros__parameters node, line) under ``node``, or [] if there are none."""
-    found: list[tuple[str, Node, int]] = []
-    for k, v in node.value:
-        key = _key_of(loader, k, path)
+def _find_sections(node: YamlMap, names: list[str]) -> list[tuple[str, Any, int]]:
+    """Node sections (name, ros__parameters value, line) under ``node``, or [] if there are none."""
+    found: list[tuple[str, Any, int]] = []
+    for key, v in node.items():
         if key == "ros__parameters":
-            found.append(("/".join(names) or "(top level)", v, k.start_mark.line + 1))
-        elif isinstance(v, MappingNode) and len(names) < 4:
-            found += _find_sections(v, names + [str(key)], loader, path)
+            found.append(("/".join(names) or "(top level)", v, node.line_of(key)))
+        elif isinstance(v, YamlMap) and len(names) < 4:
+            found += _find_sections(v, names + [key])
     return found
 
 
-def _check_wrapper(node: MappingNode, loader: _Loader, path: Path | None, depth: int = 0) -> None:
+def _check_wrapper(node: YamlMap, path: Path | None) -> None:
     """In a ROS parameter file, everything above ros__parameters must be node / namespace names."""
-    for k, v in node.value:
-        key = _key_of(loader, k, path)
+    for key, v in node.items():
         if key == "ros__parameters":
-            others = [o for o in (_key_of(loader, kk, path) for kk, _ in node.value) if o != key]
+            others = [o for o in node if o != key]
             if others:
                 raise ScenarioError(
                     f"unexpected key(s) {others} next to 'ros__parameters'; scenario keys go inside it",
-                    path=path, line=k.start_mark.line + 1,
+                    path=path, line=node.line_of(key),
                 )
             continue
-        if not isinstance(v, MappingNode):
+        if not isinstance(v, YamlMap):
             raise ScenarioError(
                 f"unexpected key {key!r} outside 'ros__parameters'; a ROS 2 "
                 "parameter file holds node names -> ros__parameters -> parameters",
-                path=path, line=k.start_mark.line + 1,
+                path=path, line=node.line_of(key),
             )
-        _check_wrapper(v, loader, path, depth + 1)
+        _check_wrapper(v, path)
 
 
-def _flatten_node(node: Node, prefix: str, out: dict[str, _Entry], loader: _Loader, path: Path | None) -> None:
-    if not isinstance(node, MappingNode):
-        what = "a list" if isinstance(node, SequenceNode) else f"the value {_construct(loader, node, path)!r}"
-        raise ScenarioError(
-            f"expected a mapping of keys, got {what}", key=prefix or None, path=path, line=node.start_mark.line + 1
-        )
-    seen: dict[str, int] = {}
-    for k, v in node.value:
-        line = k.start_mark.line + 1
-        key = _key_of(loader, k, path)
-        if not isinstance(key, str) or not key:
-            raise ScenarioError(f"keys must be non-empty strings, got {key!r}", key=prefix or None, path=path, line=line)
+def _flatten(node: YamlMap, prefix: str, out: dict[str, _Entry], path: Path | None) -> None:
+    for key, v in node.items():
+        line = node.line_of(key)
         full = f"{prefix}.{key}" if prefix else key
-        if key in seen:
-            raise ScenarioError(f"is given twice (lines {seen[key]} and {line})", key=full, path=path, line=line)
-        seen[key] = line
-        if isinstance(v, MappingNode) and v.value:
-            _flatten_node(v, full, out, loader, path)
+        if isinstance(v, YamlMap) and v:
+            _flatten(v, full, out, path)
             continue
-        value = {} if isinstance(v, MappingNode) else _construct(loader, v, path)
         if full in out:
             raise ScenarioError(
                 f"is given twice (lines {out[full].line} and {line}, once as a dotted key)", key=full, path=path, line=line
             )
-        out[full] = _Entry(value, line)
+        out[full] = _Entry({} if isinstance(v, YamlMap) else v, line)
 
 
 def _parse(text: str, path: Path | None) -> dict[str, _Entry]:
     """YAML text -> {dotted key: (value, line)}, wrapper removed, ROS's own keys dropped."""
-    try:
-        root = yaml.compose(text, Loader=_Loader)
-    except yaml.YAMLError as exc:
-        raise _yaml_error(exc, path, text) from None
-    if root is None:
+    root, root_line = load_yaml(text, path=path, error=ScenarioError, scope_keys=("ros__parameters",))
+    if root is None and root_line is None:
         raise ScenarioError(
             "file is empty; expected a ROS 2 parameter file ('/**: ros__parameters: ...') or a mapping of "
             "scenario sections", path=path,
         )
-    if not isinstance(root, MappingNode):
+    if not isinstance(root, YamlMap):
         raise ScenarioError(
             "top level must be a mapping ('/**: ros__parameters: ...' or scenario sections)",
-            path=path, line=root.start_mark.line + 1,
+            path=path, line=root_line,
         )
-    loader = _Loader("")
-    sections = _find_sections(root, [], loader, path)
+    sections = _find_sections(root, [])
     if len(sections) > 1:
         listed = ", ".join(f"{n} (line {ln})" for n, _, ln in sections)
         raise ScenarioError(
@@ -248,14 +193,18 @@ def _parse(text: str, path: Path | None) -> dict[str, _Entry]:
             path=path, line=sections[1][2],
         )
     if sections:
-        _check_wrapper(root, loader, path)
-        params = sections[0][1]
-        if isinstance(params, ScalarNode) and _construct(loader, params, path) is None:
-            params = MappingNode("tag:yaml.org,2002:map", [], params.start_mark, params.end_mark)
+        _check_wrapper(root, path)
+        _, params, line = sections[0]
+        if params is None:
+            params = YamlMap(line=line)
     else:
-        params = root
+        params, line = root, root_line
+    if not isinstance(params, YamlMap):
+        what = "a list" if isinstance(params, list) else f"the value {params!r}"
+        raise ScenarioError(f"expected a mapping of keys, got {what}", path=path,
+                            line=getattr(params, "line", None) or line)
     out: dict[str, _Entry] = {}
-    _flatten_node(params, "", out, loader, path)
+    _flatten(params, "", out, path)
     return {k: e for k, e in out.items() if k.split(".")[0] not in IGNORED_ROS_KEYS}
 
 
@@ -264,7 +213,7 @@ def _parse(text: str, path: Path | None) -> dict[str, _Entry]:
 
 def parse_override(key: str, raw: Any) -> Any:
     """The value of ``--set key=raw``: YAML-parsed (str keys take the text as is). Raises ScenarioError."""
-    spec = key_spec(key) if key in _SPECS else None
+    spec = key_spec(key) if is_key(key) else None
     if spec is None:
         raise unknown_key_error(key)
     if not isinstance(raw, str):
@@ -272,12 +221,12 @@ def parse_override(key: str, raw: Any) -> Any:
     text = raw.strip()
     if spec.kind in ("str", "name"):
         try:
-            v = yaml.load(text, Loader=_Loader)
+            v = load_scalar(text)
         except yaml.YAMLError:
             return text
         return v if isinstance(v, str) else text
     try:
-        return yaml.load(text, Loader=_Loader)
+        return load_scalar(text)
     except yaml.YAMLError as exc:
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise ScenarioError(
@@ -301,34 +250,69 @@ def parse_set_args(items: list[str] | tuple[str, ...]) -> dict[str, str]:
 
 
 def _build(entries: dict[str, _Entry], overrides: Mapping[str, Any] | None, path: Path | None,
-           default_name: str | None) -> Scenario:
+           default_name: str | None, *, override_text: str = "--set {k}={text}", texts: Mapping[str, str] | None = None,
+           parsed: bool = False) -> Scenario:
+    """Validate file entries plus overrides. ``override_text`` names an override in messages (``texts``: each
+    override as typed, when the values are not that text); ``parsed``: the values are already Python values."""
     # An empty section ('tether:' or 'tether: {}', e.g. with every key commented out) is no error.
     entries = {k: e for k, e in entries.items() if not (k in SECTIONS and e.value in (None, {}))}
     flat = {k: e.value for k, e in entries.items()}
-    lines = {k: e.line for k, e in entries.items()}
+    where = {k: (e.path or path, e.line) for k, e in entries.items()}
     for k in flat:
-        if k not in _SPECS:
-            raise unknown_key_error(k).located(path=path, line=lines.get(k))
+        if not is_key(k):
+            raise unknown_key_error(k).located(path=where[k][0], line=where[k][1])
     origin: dict[str, str] = {}
     for k, raw in (overrides or {}).items():
+        label = override_text.format(k=k, text=(texts or {}).get(k, raw))
         try:
-            flat[k] = parse_override(k, raw)
+            if parsed:
+                key_spec(k)  # an unknown key is an error, with "did you mean"
+                flat[k] = raw
+            else:
+                flat[k] = parse_override(k, raw)
         except ScenarioError as exc:
-            raise ScenarioError(f"{exc.reason} (in override --set {k}={raw})", key=exc.key, path=path) from None
-        origin[k] = f"{k}={raw}"
-        lines.pop(k, None)
+            raise ScenarioError(f"{exc.reason} (in override {label})", key=exc.key, path=path) from None
+        origin[k] = label
+        where.pop(k, None)
     if default_name is not None and "scenario.name" not in flat:
         flat["scenario.name"] = default_name
     try:
         return Scenario.from_flat(flat, source=str(path) if path is not None else None)
     except ScenarioError as exc:
         if exc.key in origin:
-            raise ScenarioError(f"{exc.reason} (in override --set {origin[exc.key]})", key=exc.key, path=path) from None
-        raise exc.located(path=path, line=lines.get(exc.key) if exc.key else None) from None
+            raise ScenarioError(f"{exc.reason} (in override {origin[exc.key]})", key=exc.key, path=path) from None
+        p, line = where.get(exc.key, (path, None)) if exc.key else (path, None)
+        raise exc.located(path=p, line=line) from None
 
 
 def _default_name(path: Path) -> str | None:
-    return path.stem if re.match(r"^[A-Za-z0-9][A-Za-z0-9_.\-]{0,63}$", path.stem) else None
+    return path.stem if NAME_PATTERN.match(path.stem) else None
+
+
+@dataclass(frozen=True, eq=False)
+class ScenarioFile:
+    """A scenario file read and parsed once; :meth:`scenario` validates it with any overrides (fast for many cases)."""
+
+    path: Path
+    entries: dict[str, _Entry]
+
+    def scenario(self, overrides: Mapping[str, Any] | None = None) -> Scenario:
+        """The validated scenario with ``overrides`` (as :func:`load_scenario` takes them) applied."""
+        return _build(self.entries, overrides, self.path, _default_name(self.path))
+
+
+def read_scenario_file(source: str | os.PathLike[str]) -> ScenarioFile:
+    """Resolve, read and parse a scenario file (a path or a bare name); raises :class:`ScenarioError`."""
+    path = resolve_scenario_path(source)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ScenarioError(f"cannot read: {exc.strerror or exc}", path=path) from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"not UTF-8 text (byte {exc.start}); a scenario file is YAML", path=path) from None
+    return ScenarioFile(path, _parse(text, path))
 
 
 def load_scenario(source: str | os.PathLike[str], overrides: Mapping[str, str] | None = None) -> Scenario:
@@ -343,16 +327,7 @@ def load_scenario(source: str | os.PathLike[str], overrides: Mapping[str, str] |
 
     Raises :class:`ScenarioError` naming the file, line and dotted key.
     """
-    path = resolve_scenario_path(source)
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise ScenarioError(f"cannot read: {exc.strerror or exc}", path=path) from None
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(f"not UTF-8 text (byte {exc.start}); a scenario file is YAML", path=path) from None
-    return _build(_parse(text, path), overrides, path, _default_name(path))
+    return read_scenario_file(source).scenario(overrides)
 
 
 def loads_scenario(text: str, overrides: Mapping[str, str] | None = None, *, path: str | os.PathLike[str] | None = None) -> Scenario:
@@ -374,6 +349,40 @@ def from_ros_parameters(params: Mapping[str, Any], *, source: str | None = None)
         return Scenario.from_flat(flat, source=source)
     except ScenarioError as exc:
         raise exc.located(path=source) from None
+
+
+def scenario_from_ros_arguments(params_files: Sequence[str | os.PathLike[str]],
+                                overrides: Sequence[tuple[str, Any, str]], *, ignore: Collection[str] = ()) -> Scenario:
+    """Validate what a node's ``--ros-args`` set, as the commands validate a scenario file and ``--set``.
+
+    ``params_files``: the ``--params-file`` paths in order (each read like a
+    scenario file; a key in a later file wins, as in ROS). ``overrides``:
+    ``(key, value, text)`` of each ``-p key:=text`` in order, ``value`` the
+    text parsed as ROS parses it (YAML); later ones win over earlier ones and
+    over the files. ``ignore``: the node's own non-scenario parameters. Raises
+    :class:`ScenarioError` naming the file and line, or the ``-p`` override.
+    """
+    entries: dict[str, _Entry] = {}
+    for f in params_files:
+        p = Path(f)
+        if not p.is_file():
+            raise ScenarioError("is not a regular file" if p.exists() else "no such parameter file", path=p)
+        try:
+            text = p.read_bytes().decode("utf-8-sig")
+        except OSError as exc:
+            raise ScenarioError(f"cannot read: {exc.strerror or exc}", path=p) from None
+        except UnicodeDecodeError as exc:
+            raise ScenarioError(f"not UTF-8 text (byte {exc.start}); a parameter file is YAML", path=p) from None
+        for k, e in _parse(text, p).items():
+            entries[k] = _Entry(e.value, e.line, p)
+    entries = {k: e for k, e in entries.items() if k not in ignore}
+    values: dict[str, Any] = {}
+    texts: dict[str, str] = {}
+    for k, v, text in overrides:
+        if k not in ignore and k.split(".")[0] not in IGNORED_ROS_KEYS:
+            values.pop(k, None)  # keep the order of the last assignment
+            values[k], texts[k] = v, text
+    return _build(entries, values, None, "ros", override_text="-p {k}:={text}", texts=texts, parsed=True)
 
 
 def dumps(scenario: Scenario, *, node: str = "/**", header: str | None = None) -> str:
