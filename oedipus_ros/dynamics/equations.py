@@ -391,3 +391,210 @@ def rhs_packed(
     o += 3
     blocks = buf[o : o + 2 * n].reshape(n, 2).astype(np.int64)
     return rhs_fast(t, y, I0, I1, I2, g, G, Minv, K, D, tether, r_t, blocks)
+
+
+@njit(cache=True)
+def rhs_general(
+    y: NDArray[np.float64],
+    I0: NDArray[np.float64],
+    I1: NDArray[np.float64],
+    I2: NDArray[np.float64],
+    g: NDArray[np.float64],
+    G: NDArray[np.float64],
+    Minv: NDArray[np.float64],
+    Kqq: NDArray[np.float64],
+    Dqq: NDArray[np.float64],
+    blocks: NDArray[np.int64],
+    torque: NDArray[np.float64],
+    h_rotor: NDArray[np.float64],
+    gg_k: float,
+    e_b: NDArray[np.float64],
+) -> NDArray[np.float64]:  # pragma: no cover - compiled; checked against rhs_fast in tests
+    """:func:`rhs_fast` with the external inputs the coupled model needs (added for it; additive).
+
+    torque: external torque on the payload, body frame, N m (replaces the
+    Eq. 11 tether torque of :func:`rhs_fast`).
+    h_rotor: angular momentum of internal rotors (the spool), body frame,
+    N m s, constant in the body frame over the call; it enters h = I(q) w +
+    Gamma + h_rotor in the w x h term only (its rate is the caller's: pass
+    the rotor's reaction in ``torque``).
+    gg_k: mu_E / R^3 (1/s^2), e_b: the local vertical in body axes (unit).
+    Gravity gradient: torque 3 gg_k e_b x (I(q) e_b) and, on the modes, the
+    generalised force -dV/dq of V = gg_k / 2 (tr I(q) - 3 e_b^T I(q) e_b).
+    With torque = r_t x (C F), h_rotor = 0, gg_k = 0 it returns the same
+    numbers as :func:`rhs_fast` (tests/test_coupled_kernel.py).
+    """
+    n = Kqq.shape[0]
+    w = y[4:7]
+    q = y[7 : 7 + n]
+    v = y[7 + n : 7 + 2 * n]
+
+    work = np.zeros(9 + 6 * 3 * n + 2 * n * n + 3 * n + 9)
+    Iq = work[0:9].reshape(3, 3)
+    Iq[:, :] = I0
+    o = 9
+    A1 = work[o : o + 3 * n].reshape(n, 3)
+    o += 3 * n
+    B = work[o : o + 3 * n].reshape(n, 3)
+    o += 3 * n
+    Bd = work[o : o + 3 * n].reshape(n, 3)
+    o += 3 * n
+    X = work[o : o + 3 * n].reshape(n, 3)
+    o += 3 * n
+    Y = work[o : o + 3 * n].reshape(n, 3)
+    o += 3 * n
+    W2 = work[o : o + n * n].reshape(n, n)
+    o += n * n
+    WG = work[o : o + n * n].reshape(n, n)
+    o += n * n
+    r_q = work[o : o + n]
+    o += n
+    z = work[o : o + n]
+    o += 2 * n
+    S = work[o : o + 9].reshape(3, 3)
+    # Gravity-gradient modal force: dV/dq_k = gg_k/2 (tr I'_k - 3 e.I'_k e),
+    # I'_k = I1[k] + 2 sum_j q_j I2[k, j].
+    gq = np.zeros(n)
+    for i in range(n):
+        for a in range(3):
+            s = 0.0
+            for b in range(3):
+                Iq[a, b] += q[i] * I1[i, a, b]
+                s += I1[i, a, b] * w[b]
+            A1[i, a] = s
+            B[i, a] = g[i, a]
+    if gg_k != 0.0:
+        for k in range(n):
+            s = I1[k, 0, 0] + I1[k, 1, 1] + I1[k, 2, 2]
+            for a in range(3):
+                for b in range(3):
+                    s -= 3.0 * e_b[a] * I1[k, a, b] * e_b[b]
+            for j in range(blocks[k, 0], blocks[k, 1]):
+                c2 = I2[k, j, 0, 0] + I2[k, j, 1, 1] + I2[k, j, 2, 2]
+                for a in range(3):
+                    for b in range(3):
+                        c2 -= 3.0 * e_b[a] * I2[k, j, a, b] * e_b[b]
+                s += 2.0 * q[j] * c2
+            gq[k] = 0.5 * gg_k * s
+    for i in range(n):
+        qi = q[i]
+        vi = v[i]
+        for j in range(n):
+            if j < blocks[i, 0] or j >= blocks[i, 1]:
+                W2[i, j] = 0.0
+                WG[i, j] = 0.0
+                continue
+            qq = qi * q[j]
+            acc_w2 = 0.0
+            acc_wg = 0.0
+            for a in range(3):
+                s = 0.0
+                for b in range(3):
+                    c = I2[i, j, a, b]
+                    Iq[a, b] += qq * c
+                    s += c * w[b]
+                X[j, a] += qi * s
+                acc_w2 += s * w[a]
+                gij = G[i, j, a]
+                B[j, a] += qi * gij
+                Bd[j, a] += vi * gij
+                acc_wg += gij * w[a]
+            W2[i, j] = acc_w2
+            WG[i, j] = acc_wg
+
+    h = np.empty(3)
+    for a in range(3):
+        s = Iq[a, 0] * w[0] + Iq[a, 1] * w[1] + Iq[a, 2] * w[2]
+        for j in range(n):
+            s += B[j, a] * v[j]
+        h[a] = s + h_rotor[a]
+    wxh = _cross(w, h)
+    N = np.empty(3)
+    for a in range(3):
+        N[a] = torque[a]
+    if gg_k != 0.0:
+        Ie = np.empty(3)
+        for a in range(3):
+            Ie[a] = Iq[a, 0] * e_b[0] + Iq[a, 1] * e_b[1] + Iq[a, 2] * e_b[2]
+        eIe = _cross(e_b, Ie)
+        for a in range(3):
+            N[a] += 3.0 * gg_k * eIe[a]
+    r_w = np.empty(3)
+    for a in range(3):
+        s = N[a] - wxh[a]
+        for j in range(n):
+            s -= v[j] * (A1[j, a] + 2.0 * X[j, a] + Bd[j, a])
+        r_w[a] = s
+    for k in range(n):
+        s = 0.5 * (A1[k, 0] * w[0] + A1[k, 1] * w[1] + A1[k, 2] * w[2]) - gq[k]
+        for j in range(blocks[k, 0], blocks[k, 1]):
+            s += W2[k, j] * q[j] + (WG[k, j] - WG[j, k]) * v[j] - Kqq[k, j] * q[j] - Dqq[k, j] * v[j]
+        r_q[k] = s
+
+    for k in range(n):
+        for j in range(blocks[k, 0], blocks[k, 1]):
+            m = Minv[k, j]
+            z[k] += m * r_q[j]
+            for a in range(3):
+                Y[k, a] += m * B[j, a]
+    S[:, :] = Iq
+    rs = r_w.copy()
+    for a in range(3):
+        for j in range(n):
+            rs[a] -= B[j, a] * z[j]
+            for b in range(3):
+                S[a, b] -= B[j, a] * Y[j, b]
+    c00 = S[1, 1] * S[2, 2] - S[1, 2] * S[2, 1]
+    c01 = S[1, 2] * S[2, 0] - S[1, 0] * S[2, 2]
+    c02 = S[1, 0] * S[2, 1] - S[1, 1] * S[2, 0]
+    det = S[0, 0] * c00 + S[0, 1] * c01 + S[0, 2] * c02
+    inv = np.empty((3, 3))
+    inv[0, 0] = c00
+    inv[1, 0] = c01
+    inv[2, 0] = c02
+    inv[0, 1] = S[0, 2] * S[2, 1] - S[0, 1] * S[2, 2]
+    inv[1, 1] = S[0, 0] * S[2, 2] - S[0, 2] * S[2, 0]
+    inv[2, 1] = S[0, 1] * S[2, 0] - S[0, 0] * S[2, 1]
+    inv[0, 2] = S[0, 1] * S[1, 2] - S[0, 2] * S[1, 1]
+    inv[1, 2] = S[0, 2] * S[1, 0] - S[0, 0] * S[1, 2]
+    inv[2, 2] = S[0, 0] * S[1, 1] - S[0, 1] * S[1, 0]
+    wd = np.empty(3)
+    for a in range(3):
+        wd[a] = (inv[a, 0] * rs[0] + inv[a, 1] * rs[1] + inv[a, 2] * rs[2]) / det
+
+    dy = np.empty(7 + 2 * n)
+    _quaternion_rate(y[0:4], w, dy)
+    dy[4] = wd[0]
+    dy[5] = wd[1]
+    dy[6] = wd[2]
+    for k in range(n):
+        dy[7 + k] = v[k]
+        dy[7 + n + k] = z[k] - Y[k, 0] * wd[0] - Y[k, 1] * wd[1] - Y[k, 2] * wd[2]
+    return dy
+
+
+@njit(cache=True)
+def unpack_coefficients(buf: NDArray[np.float64]):  # pragma: no cover - compiled
+    """The arrays of a :func:`pack_coefficients` buffer: (I0, I1, I2, g, G, Minv, K, D, r_t, blocks)."""
+    n = int(buf[0])
+    o = 1
+    I0 = buf[o : o + 9].reshape(3, 3)
+    o += 9
+    I1 = buf[o : o + 9 * n].reshape(n, 3, 3)
+    o += 9 * n
+    I2 = buf[o : o + 9 * n * n].reshape(n, n, 3, 3)
+    o += 9 * n * n
+    g = buf[o : o + 3 * n].reshape(n, 3)
+    o += 3 * n
+    G = buf[o : o + 3 * n * n].reshape(n, n, 3)
+    o += 3 * n * n
+    Minv = buf[o : o + n * n].reshape(n, n)
+    o += n * n
+    K = buf[o : o + n * n].reshape(n, n)
+    o += n * n
+    D = buf[o : o + n * n].reshape(n, n)
+    o += n * n
+    r_t = buf[o : o + 3]
+    o += 3
+    blocks = buf[o : o + 2 * n].reshape(n, 2).astype(np.int64)
+    return I0, I1, I2, g, G, Minv, K, D, r_t, blocks

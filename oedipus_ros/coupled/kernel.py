@@ -1,0 +1,284 @@
+"""Compiled right-hand side of the coupled two-body system (no rclpy; numba when available).
+
+Frames and state (SI units, radians). N is the non-rotating frame falling with the
+system mass centre (inertial Z along the magnetic field, as in the single-payload
+model); each payload has its body frame B (origin at its mass centre, z the spin
+axis). The state vector ``y`` is
+
+    y = [r_a (3), v_a (3), r_f (3), v_f (3),     mass-centre positions / velocities in N, m, m/s
+         ell, sigma,                             deployed unstretched length (m), spool rate
+                                                 relative to the forward body about its axis (rad/s)
+         W_thrust, W_brake, D_aft, D_fwd, D_line,  running energy integrals (J), see below
+         y_aft (7 + 2 n_a), y_fwd (7 + 2 n_f)]   each payload's [quat, omega, q, qdot]
+
+Line (massless, elastic, Kelvin-Voigt): attachment points p = r + R(quat) rho; the
+line runs from the forward attachment to the aft one, L = |p_a - p_f|, unit vector
+u = (p_a - p_f) / L. Strain eps = (L - ell) / ell, eps_rate = (Ldot - (1 + eps) elldot) / ell.
+Taut (eps > 0): tension T = EA eps + c eps_rate (c = EA * damping time); force +T u
+on the forward payload, -T u on the aft one, at the attachment points. Slack
+(eps <= 0): no force. The taut/slack switch is on the strain alone, so the force
+has a kink (c = 0) or a jump of c eps_rate (c > 0) there: the integrator stops at
+each crossing (an event) and restarts in the other mode. Consequence of the
+Kelvin-Voigt law: just before the line goes slack the damping part may make T
+slightly negative (at most c |eps_rate|); clamping it would need a separate
+relaxation state of the slack line and is not modelled.
+The strain energy is V = EA eps^2 ell / 2; the pull on the spool that makes the
+system exactly Lagrangian is T_s = -dV/dell + (1 + eps) c eps_rate
+= T_el (1 + T_el / (2 EA)) + (1 + eps) c eps_rate (T_el = EA eps); it differs from T
+by T / (2 EA) ~ 1e-4 and makes the line dissipate exactly c ell eps_rate^2 >= 0.
+
+Spool (on the forward payload, axis a in the forward body frame): elldot = r(ell) sigma,
+r(ell) = sqrt(r_core^2 + (L_total - ell) d_wire^2 / (pi w)) (square packing of the wire
+of diameter d_wire over the winding width w). Its axial inertia J_s is a rotor inside
+the forward payload: the forward coefficients carry I0 - J_s a a^T, the rotor momentum
+p = J_s (omega . a + sigma) enters h, and with Q = r T_s - brake the spool equation
+is J_s (omega_dot . a + sigma_dot) = Q and the body receives -Q a (the reaction).
+Brake: torque -s tau_b with s = sign(sigma) while slipping; stuck (sigma = 0) it
+holds with whatever torque H = J_s omega_dot . a - r T_s keeps sigma_dot = 0, until
+|H| reaches tau_b (events, in integrate.py). J_s = 0 is the massless-spool limit:
+the brake sets the spool pull T_s = tau_b / r and ell follows from that algebraic
+condition (line damping must then be 0).
+
+Gravity: k = mu_E / R(t)^3, R(t) = R_apo - g_apo (t - t_apo)^2 / 2 (ballistic arc,
+g_apo = mu_E / R_apo^2) or R fixed; local vertical e (unit, N). Tidal acceleration
+-k (r - 3 (r.e) e) on each mass centre, r measured from the system mass
+centre (so the tidal forces sum to zero and the frame origin need not stay on it), torque 3 k e_b x (I e_b) and the matching
+modal force on each payload (dynamics.equations.rhs_general).
+
+Thrust: force F_th along a forward-body direction through its mass centre while on.
+
+Energy integrals: W_thrust' = F_th . v_f, W_brake' = tau_b |sigma| while slipping
+with the brake on, D_aft' / D_fwd' = qdot^T D qdot, D_line' = c ell eps_rate^2.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..dynamics.equations import _cross, _rotation_matrix, njit, rhs_general, unpack_coefficients
+
+__all__ = ["rhs", "line_state", "spool_radius", "P", "MODE", "OFF"]
+
+# Offsets into the parameter vector ``params``.
+P = dict(m_a=0, m_f=1, rho_a=2, rho_f=5, EA=8, c=9, J=10, axis=11, r_core=14, width=15, d_wire=16,
+         L_total=17, brake=18, thrust=19, thrust_dir=20, mu=23, R_apo=24, t_apo=25, gravity=26,
+         vertical=27, fixed_radius=30)
+N_PARAMS = 31
+# Mode vector: [taut (0/1), thrust on (0/1), spool (+1/-1 slipping, 0 stuck), brake on (0/1)].
+MODE = dict(taut=0, thrust=1, spool=2, brake=3)
+# State offsets.
+OFF = dict(r_a=0, v_a=3, r_f=6, v_f=9, ell=12, sigma=13, W_thrust=14, W_brake=15, D_aft=16, D_fwd=17,
+           D_line=18, aft=19)
+
+
+@njit(cache=True)
+def spool_radius(ell: float, p: NDArray[np.float64]) -> float:
+    """Winding radius (m) with ``ell`` metres paid out."""
+    if p[30] != 0.0:
+        return p[14]
+    wound = max(p[17] - ell, 0.0)
+    return np.sqrt(p[14] ** 2 + wound * p[16] ** 2 / (np.pi * p[15]))
+
+
+@njit(cache=True)
+def spool_radius_slope(ell: float, p: NDArray[np.float64]) -> float:
+    """d r / d ell (1/1)."""
+    if p[30] != 0.0 or ell >= p[17]:
+        return 0.0
+    r = spool_radius(ell, p)
+    return -p[16] ** 2 / (2.0 * np.pi * p[15] * r)
+
+
+@njit(cache=True)
+def gravity_k(t: float, p: NDArray[np.float64]) -> float:
+    """mu_E / R^3 (1/s^2) at time t after separation; 0 with gravity off."""
+    mode = p[26]
+    if mode == 0.0:
+        return 0.0
+    R = p[24]
+    if mode == 1.0:
+        g = p[23] / (R * R)
+        dt = t - p[25]
+        R = R - 0.5 * g * dt * dt
+    return p[23] / (R * R * R)
+
+
+@njit(cache=True)
+def line_state(t: float, y: NDArray[np.float64], p: NDArray[np.float64], mode: NDArray[np.float64],
+               na: int, nf: int) -> NDArray[np.float64]:
+    """Line kinematics and forces.
+
+    Returns [L, Ldot, eps, eps_rate, T, T_s, elldot, radius, u (3), pa (3), pf (3), gate]
+    where gate = EA eps (taut while > 0).
+    """
+    oa = 19
+    of = 19 + 7 + 2 * na
+    Ra = _rotation_matrix(y[oa : oa + 4])
+    Rf = _rotation_matrix(y[of : of + 4])
+    rho_a = p[2:5]
+    rho_f = p[5:8]
+    pa = y[0:3] + Ra @ rho_a
+    pf = y[6:9] + Rf @ rho_f
+    d = pa - pf
+    L = np.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
+    u = d / L
+    va = y[3:6] + Ra @ _cross(y[oa + 4 : oa + 7], rho_a)
+    vf = y[9:12] + Rf @ _cross(y[of + 4 : of + 7], rho_f)
+    Ld = u[0] * (va[0] - vf[0]) + u[1] * (va[1] - vf[1]) + u[2] * (va[2] - vf[2])
+    ell = y[12]
+    EA = p[8]
+    c = p[9]
+    r = spool_radius(ell, p)
+    eps = (L - ell) / ell
+    if p[10] > 0.0:
+        elld = r * y[13]
+    elif mode[2] != 0.0 and mode[0] != 0.0 and mode[3] != 0.0:
+        # Massless spool slipping: EA (L / ell - 1) = T*(ell), T* the line tension whose
+        # spool pull T (1 + T / 2EA) equals tau_b / r(ell); differentiate in time.
+        Ts_star = p[18] / r
+        root = np.sqrt(1.0 + 2.0 * Ts_star / EA)
+        dT_dell = -(1.0 / root) * p[18] * spool_radius_slope(ell, p) / (r * r)
+        elld = (EA * Ld / ell) / (EA * L / (ell * ell) + dT_dell)
+        if elld < 0.0:
+            elld = 0.0
+    else:
+        elld = 0.0
+    eps_rate = (Ld - (1.0 + eps) * elld) / ell
+    gate = EA * eps
+    if mode[0] != 0.0:
+        T_el = EA * eps
+        T_d = c * eps_rate
+        T = T_el + T_d
+        Ts = T_el * (1.0 + T_el / (2.0 * EA)) + (1.0 + eps) * T_d
+    else:
+        T = 0.0
+        Ts = 0.0
+    out = np.empty(18)
+    out[0] = L
+    out[1] = Ld
+    out[2] = eps
+    out[3] = eps_rate
+    out[4] = T
+    out[5] = Ts
+    out[6] = elld
+    out[7] = r
+    out[8:11] = u
+    out[11:14] = pa
+    out[14:17] = pf
+    out[17] = gate
+    return out
+
+
+@njit(cache=True)
+def _tidal(k: float, r: NDArray[np.float64], e: NDArray[np.float64]) -> NDArray[np.float64]:
+    s = 3.0 * (r[0] * e[0] + r[1] * e[1] + r[2] * e[2])
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = -k * (r[i] - s * e[i])
+    return out
+
+
+@njit(cache=True)
+def rhs_with_hold(t: float, y: NDArray[np.float64], buf_a: NDArray[np.float64], buf_f: NDArray[np.float64],
+                  p: NDArray[np.float64], mode: NDArray[np.float64]):
+    """(dy/dt, line_state, brake holding torque H (N m; 0 unless stuck))."""
+    Ia0, Ia1, Ia2, ga, Ga, Mia, Ka, Da, _ra, bla = unpack_coefficients(buf_a)
+    If0, If1, If2, gf, Gf, Mif, Kf, Df, _rf, blf = unpack_coefficients(buf_f)
+    na = Ka.shape[0]
+    nf = Kf.shape[0]
+    oa = 19
+    of = 19 + 7 + 2 * na
+    ls = line_state(t, y, p, mode, na, nf)
+    T = ls[4]
+    Ts = ls[5]
+    elld = ls[6]
+    r = ls[7]
+    u = ls[8:11]
+    k = gravity_k(t, p)
+    e = p[27:30]
+    Ra = _rotation_matrix(y[oa : oa + 4])
+    Rf = _rotation_matrix(y[of : of + 4])
+    Fa = -T * u
+    Ff = T * u
+    Fth = np.zeros(3)
+    if mode[1] != 0.0:
+        Fth = p[19] * (Rf @ p[20:23])
+    dy = np.empty_like(y)
+    M = p[0] + p[1]
+    rc = (p[0] * y[0:3] + p[1] * y[6:9]) / M
+    ta = _tidal(k, y[0:3] - rc, e)
+    tf = _tidal(k, y[6:9] - rc, e)
+    for i in range(3):
+        dy[i] = y[3 + i]
+        dy[3 + i] = Fa[i] / p[0] + ta[i]
+        dy[6 + i] = y[9 + i]
+        dy[9 + i] = (Ff[i] + Fth[i]) / p[1] + tf[i]
+    dy[12] = elld
+    # Aft payload.
+    ea = Ra.T @ e
+    Na = _cross(p[2:5], Ra.T @ Fa)
+    ya = y[oa:of]
+    dya = rhs_general(ya, Ia0, Ia1, Ia2, ga, Ga, Mia, Ka, Da, bla, Na, np.zeros(3), k, ea)
+    # Forward payload with the spool rotor.
+    yf = y[of:]
+    ef = Rf.T @ e
+    axis = p[11:14]
+    J = p[10]
+    wf = yf[4:7]
+    wa_dot = wf[0] * axis[0] + wf[1] * axis[1] + wf[2] * axis[2]
+    Nf = _cross(p[5:8], Rf.T @ Ff)
+    if J > 0.0 and k != 0.0:
+        ae = axis[0] * ef[0] + axis[1] * ef[1] + axis[2] * ef[2]
+        gr = _cross(ef, axis)
+        for i in range(3):
+            Nf[i] += 3.0 * k * J * ae * gr[i]
+    brake = 0.0
+    slipping = mode[2] != 0.0
+    if mode[3] != 0.0 and slipping:
+        brake = mode[2] * p[18]
+    H = 0.0
+    if J > 0.0 and slipping:
+        Q = r * Ts - brake
+        h_rot = J * (wa_dot + y[13]) * axis
+        dyf = rhs_general(yf, If0, If1, If2, gf, Gf, Mif, Kf, Df, blf, Nf - Q * axis, h_rot, k, ef)
+        wd = dyf[4:7]
+        dy[13] = Q / J - (wd[0] * axis[0] + wd[1] * axis[1] + wd[2] * axis[2])
+    elif J > 0.0:
+        h_rot = J * wa_dot * axis
+        d0 = rhs_general(yf, If0, If1, If2, gf, Gf, Mif, Kf, Df, blf, Nf, h_rot, k, ef)
+        d1 = rhs_general(yf, If0, If1, If2, gf, Gf, Mif, Kf, Df, blf, Nf + axis, h_rot, k, ef)
+        a0 = d0[4] * axis[0] + d0[5] * axis[1] + d0[6] * axis[2]
+        b = (d1[4] - d0[4]) * axis[0] + (d1[5] - d0[5]) * axis[1] + (d1[6] - d0[6]) * axis[2]
+        Q = J * a0 / (1.0 + J * b)
+        dyf = d0 - Q * (d1 - d0)
+        dyf[0:4] = d0[0:4]
+        H = Q - r * Ts
+        dy[13] = 0.0
+    else:
+        dyf = rhs_general(yf, If0, If1, If2, gf, Gf, Mif, Kf, Df, blf, Nf, np.zeros(3), k, ef)
+        dy[13] = 0.0
+    dy[oa:of] = dya
+    dy[of:] = dyf
+    # Energy integrals.
+    dy[14] = Fth[0] * y[9] + Fth[1] * y[10] + Fth[2] * y[11]
+    if mode[3] != 0.0 and slipping:
+        if J > 0.0:
+            dy[15] = p[18] * abs(y[13])
+        else:
+            dy[15] = p[18] * abs(elld) / r
+    else:
+        dy[15] = 0.0
+    qa_d = ya[7 + na : 7 + 2 * na]
+    qf_d = yf[7 + nf : 7 + 2 * nf]
+    dy[16] = qa_d @ (Da @ qa_d) if na else 0.0
+    dy[17] = qf_d @ (Df @ qf_d) if nf else 0.0
+    dy[18] = p[9] * y[12] * ls[3] * ls[3] if mode[0] != 0.0 else 0.0
+    return dy, ls, H
+
+
+@njit(cache=True)
+def rhs(t: float, y: NDArray[np.float64], buf_a: NDArray[np.float64], buf_f: NDArray[np.float64],
+        p: NDArray[np.float64], mode: NDArray[np.float64]) -> NDArray[np.float64]:
+    """dy/dt of the coupled system in ``mode`` (see module docstring)."""
+    return rhs_with_hold(t, y, buf_a, buf_f, p, mode)[0]
