@@ -2,10 +2,11 @@
 
     oedipus-sim run SCENARIO [--set key=value ...] [--csv PATH] [--summary PATH] [--json]
     oedipus-sim modes SCENARIO [--set key=value ...] [--json]
+    oedipus-sim calibrate-coupled [SCENARIO] [--set key=value ...] [--json]
     oedipus-sim keys | list
 
 SCENARIO is a name in config/ (aft_free, aft_tether, aft_tether_damped,
-forward_tether) or a path to a scenario / ROS 2 parameter file. Exit status: 0
+forward_tether, coupled_flight) or a path to a scenario / ROS 2 parameter file. Exit status: 0
 success, 2 bad input (the message names the key or file), 3 integration failure.
 """
 
@@ -24,6 +25,7 @@ from .. import __version__
 from ..analysis.metrics import coning_metrics
 from ..dynamics.errors import IntegrationError, ModelError
 from ..scenario import ScenarioError, build, format_keys, load_scenario, parse_set_args, scenario_names
+from ..coupled.errors import CoupledError, CoupledIntegrationError
 from ..tether.errors import TetherError
 
 if TYPE_CHECKING:
@@ -103,7 +105,10 @@ def _print_run(s: dict[str, Any]) -> None:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    sim = _load(args)
+    scenario = load_scenario(args.scenario, overrides=parse_set_args(args.set or []))
+    if scenario.coupled.enabled:
+        return cmd_run_coupled(args, scenario)
+    sim = build(scenario)
     tr = sim.run()
     summary = run_summary(sim, tr)
     if args.csv:
@@ -117,6 +122,78 @@ def cmd_run(args: argparse.Namespace) -> int:
     else:
         _print_run(summary)
     return 0
+
+
+def cmd_run_coupled(args: argparse.Namespace, scenario: Any) -> int:
+    """``run`` of a coupled scenario (coupled.enabled): both payloads and the computed line."""
+    from ..coupled.summary import coupled_columns, coupled_summary
+    from ..scenario.coupled_build import build_coupled_simulation
+
+    sim = build_coupled_simulation(scenario)
+    tr = sim.run()
+    summary = {"scenario": scenario.name, "version": __version__, "parameters": scenario.to_flat(),
+               **coupled_summary(tr, flight_time_offset=sim.flight_time_offset)}
+    if args.csv:
+        path = Path(args.csv)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        cols = coupled_columns(tr, flight_time_offset=sim.flight_time_offset)
+        with path.open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(cols)
+            w.writerows(np.column_stack(list(cols.values())).tolist())
+    if args.summary:
+        Path(args.summary).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.summary).write_text(json.dumps(summary, indent=2) + "\n")
+    if args.json:
+        json.dump(summary, sys.stdout, indent=2)
+        print()
+        return 0
+    print(f"scenario {summary['scenario']} (coupled: both payloads, computed tether)")
+    for name in ("aft", "forward"):
+        m = summary[name]
+        print(f"{name} payload: tip-off coning {m['tipoff_coning_deg']:.3f} deg")
+        print(f"  {'':10s}{'deviation':>12s}{'coning':>12s}{'H offset':>12s}   (deg)")
+        for key, row in m["at"].items():
+            print(f"  {key:10s}" + "".join(f"{row[k]:12.3f}" for k in ("deviation_deg", "coning_deg", "momentum_offset_deg")))
+    ln = summary["tether"]
+    fmt = lambda v, f: "-" if v is None else format(v, f)  # noqa: E731
+    print("tether:")
+    print(f"  thrust off T+{fmt(ln['thrust_off_flight_time_s'], '.2f')} s; separation end (spool stop) "
+          f"T+{fmt(ln['separation_end_flight_time_s'], '.2f')} s with {ln['deployed_length_at_end_m']:.2f} m deployed")
+    print(f"  tension: {fmt(ln.get('tension_just_after_thrust_off_N'), '.3f')} N after thrust off, mean "
+          f"{fmt(ln.get('tension_mean_braking_N'), '.3f')} N while braking, {fmt(ln.get('tension_1s_before_end_N'), '.3f')} N "
+          f"before the stop; after the stop +50 s: mean {fmt(ln.get('tension_mean_after_end_plus_50s_N'), '.4f')} N, "
+          f"max {fmt(ln.get('tension_max_after_end_plus_50s_N'), '.4f')} N")
+    print(f"  recoil: first slack T+{fmt(ln.get('first_slack_after_end_flight_time_s'), '.2f')} s, max closing speed "
+          f"{fmt(ln.get('recoil_speed_max_m_s'), '.4f')} m/s")
+    print(f"  line angle from the field: {ln['line_angle_T+450_deg']:.2f} deg at T+450, {ln['line_angle_T+800_deg']:.2f} "
+          f"deg at T+800, mean after the stop {fmt(ln.get('line_angle_mean_after_end_deg'), '.2f')} deg")
+    print(f"  events: {ln['events']}")
+    p = summary["performance"]
+    print(f"{p['simulated_s']:.0f} s simulated in {p['wall_time_s']:.2f} s wall ({p['sim_s_per_wall_s']:.0f}x real time), "
+          f"{p['rhs_evaluations']} RHS evaluations, modal DOF aft {p['aft_modal_dof']}, forward {p['forward_modal_dof']}")
+    return 0
+
+
+def cmd_calibrate_coupled(args: argparse.Namespace) -> int:
+    """Calibrate spool.brake_torque and thrust.shutoff_rate: the spool stops at 958 m at T+448 s."""
+    from ..coupled.calibrate import calibrate
+    from ..scenario.coupled_build import build_coupled_simulation
+
+    sim = build_coupled_simulation(load_scenario(args.scenario, overrides=parse_set_args(args.set or [])))
+    cal = calibrate(sim.factory, sim.config, options=sim.options,
+                    target_time=448.0 - sim.flight_time_offset)
+    if args.json:
+        json.dump(cal.to_dict(), sys.stdout, indent=2)
+        print()
+    else:
+        print(f"spool.brake_torque: {cal.brake_torque:.9g}   # N m")
+        print(f"thrust.shutoff_rate: {cal.shutoff_rate:.9g}   # rad/s")
+        print(f"-> spool stops at T+{cal.stop_time + sim.flight_time_offset:.6f} s with {cal.stop_length:.6f} m; thrust off at "
+              f"T+{cal.thrust_off_time + sim.flight_time_offset:.3f} s; tension {cal.tension_at_thrust_off:.4f} N 1 s after "
+              f"shut-off, mean {cal.mean_tension:.4f} N while braking, {cal.tension_before_stop:.4f} N 1 s before the stop")
+        print(f"{cal.evaluations} runs, {cal.wall_time:.1f} s wall; solver: {cal.message}")
+    return 0 if cal.success else EXIT_INTEGRATION
 
 
 def modes_summary(sim: "Simulation") -> dict[str, Any]:
@@ -180,6 +257,11 @@ def _parser() -> argparse.ArgumentParser:
             sp.add_argument("--csv", metavar="PATH", help="write the time series (SI, radians)")
             sp.add_argument("--summary", metavar="PATH", help="write the JSON summary to a file")
         sp.set_defaults(fn=fn)
+    cp = sub.add_parser("calibrate-coupled", help="calibrate brake torque and thrust shut-off rate (coupled scenario)")
+    cp.add_argument("scenario", nargs="?", default="coupled_flight", help="coupled scenario (default coupled_flight)")
+    cp.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a dotted key (repeatable)")
+    cp.add_argument("--json", action="store_true", help="print the result as JSON")
+    cp.set_defaults(fn=cmd_calibrate_coupled)
     sub.add_parser("keys", help="list every scenario key").set_defaults(fn=lambda a: print(format_keys()) or 0)
     sub.add_parser("list", help="list the scenarios in config/").set_defaults(
         fn=lambda a: print("\n".join(scenario_names())) or 0)
@@ -193,9 +275,12 @@ def main(argv: list[str] | None = None) -> int:
     except (ScenarioError, ModelError, TetherError) as exc:
         print(f"oedipus-sim: error: {exc}", file=sys.stderr)
         return EXIT_INPUT
-    except IntegrationError as exc:
+    except (IntegrationError, CoupledIntegrationError) as exc:
         print(f"oedipus-sim: integration failed: {exc}", file=sys.stderr)
         return EXIT_INTEGRATION
+    except CoupledError as exc:
+        print(f"oedipus-sim: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
     except OSError as exc:
         print(f"oedipus-sim: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_INPUT

@@ -101,7 +101,7 @@ class SpoolConfig:
     winding_width: float = 0.08
     wire_diameter: float = 0.95e-3
     total_length: float = 1200.0
-    brake_torque: float = 0.06
+    brake_torque: float = 0.05
     fixed_radius: bool = False
 
     def __post_init__(self) -> None:
@@ -137,7 +137,7 @@ class ThrustConfig:
 
     force: float = 28.0
     direction: tuple[float, float, float] = (0.0, 0.0, 1.0)
-    shutoff_rate: float = 100.0
+    shutoff_rate: float = 75.0
 
     def __post_init__(self) -> None:
         _check("thrust.force (N)", self.force, 0.0, 1e4)

@@ -1,0 +1,31 @@
+"""The ``line.*`` section of a scenario (see :class:`LineSection`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+from ..keys import Section, key
+
+__all__ = ["LineSection"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class LineSection(Section):
+    """``line.*``: the massless elastic tether of the coupled model (coupled.enabled).
+
+    EA: N, (0, 1e9], axial stiffness; default 2e4 (a ~0.21 mm^2 stranded
+        tin-copper conductor inside the 0.95 mm Teflon coat, E ~ 100 GPa for
+        the stranded lay; reasoning in oedipus_ros.coupled.config.LineConfig).
+    damping_time: s, [0, 10], Kelvin-Voigt retardation time (T = EA (eps +
+        tau eps_rate)); default 0.05 (loss factor ~0.03 at the deployed line's
+        ~0.6 rad/s oscillation).
+    linear_density: kg/m, [0, 1], informational (the line is massless); default
+        0.0029 (Cu + PTFE of the section above).
+    """
+
+    SECTION: ClassVar[str] = "line"
+    ORDER: ClassVar[int] = 161
+    EA: float = key(2.0e4, "float", "axial stiffness", unit="N", lo=0.0, hi=1e9, lo_open=True)
+    damping_time: float = key(0.05, "float", "Kelvin-Voigt retardation time", unit="s", lo=0.0, hi=10.0)
+    linear_density: float = key(2.9e-3, "float", "linear density (informational)", unit="kg/m", lo=0.0, hi=1.0)
