@@ -226,6 +226,17 @@ class CoupledTrajectory:
     field: NDArray[np.float64] = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
     wall_time: float = 0.0
     n_rhs: int = 0
+    segments: tuple = ()
+
+    def dense(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(state, mode) at time t from the solver's dense output (run with ``dense=True``).
+
+        At an event time the segment that starts there is used (right limit).
+        """
+        for a, b, sol, mode in reversed(self.segments):
+            if a <= t <= b:
+                return sol(t), mode
+        raise CoupledConfigError(f"no dense output at t = {t} s (run simulate_coupled with dense=True)")
 
     @cached_property
     def _line(self) -> NDArray[np.float64]:
@@ -329,11 +340,14 @@ class CoupledTrajectory:
 class _Runner:
     """solve_ivp over mode segments with event handling (shared by both APIs)."""
 
-    def __init__(self, model: CoupledModel, options: CoupledOptions) -> None:
+    def __init__(self, model: CoupledModel, options: CoupledOptions, *, dense: bool = False) -> None:
         self.model = model
         self.options = options
         self.n_rhs = 0
         self.events: list[Event] = []
+        self.dense = dense
+        #: (t_start, t_end, OdeSolution, mode) per segment when ``dense``.
+        self.segments: list[tuple[float, float, object, NDArray[np.float64]]] = []
 
     def _event_functions(self, mode: NDArray[np.float64]):
         m = self.model
@@ -427,13 +441,16 @@ class _Runner:
                     te = np.append(te, t_end) if te.size == 0 or te[-1] < t_end else te
             md = mode.copy()
             sol = solve_ivp(rhs, (t, t_end), y, method=o.method, rtol=o.rtol, atol=o.atol, max_step=o.max_step,
-                            events=evs, t_eval=te, args=(ba, bf, p, md))
+                            events=evs, t_eval=te, args=(ba, bf, p, md), dense_output=self.dense)
             self.n_rhs += int(sol.nfev)
             sol.t = np.asarray(sol.t, dtype=float)
             sol.y = np.asarray(sol.y, dtype=float).reshape(len(y), -1)
             if sol.status == -1 or not np.all(np.isfinite(sol.y)):
                 raise CoupledIntegrationError(f"coupled integration failed near t = {sol.t[-1] if sol.t.size else t:.6g} s "
                                               f"after separation: {sol.message}", time=float(sol.t[-1]) if sol.t.size else t)
+            if self.dense and sol.sol is not None:
+                t_seg_end = float(sol.t_events[[k for k, e in enumerate(sol.t_events) if e.size][0]][0]) if sol.status == 1 else float(t_end)
+                self.segments.append((t, t_seg_end, sol.sol, md))
             if sol.t.size:
                 ts.append(sol.t)
                 ys.append(sol.y.T)
@@ -467,12 +484,13 @@ def y_end_from(sol) -> NDArray[np.float64]:  # noqa: ANN001
 
 def simulate_coupled(model: CoupledModel, y0: NDArray[np.float64], mode0: NDArray[np.float64], *, t0: float = 0.0,
                      t_end: float, sample_dt: float = 0.5, options: CoupledOptions = CoupledOptions(),
-                     field: NDArray[np.float64] | tuple = (0.0, 0.0, 1.0), stop_at: str | None = None
-                     ) -> CoupledTrajectory:
+                     field: NDArray[np.float64] | tuple = (0.0, 0.0, 1.0), stop_at: str | None = None,
+                     dense: bool = False) -> CoupledTrajectory:
     """Integrate from t0 to t_end (s after separation), sampling every ``sample_dt`` s.
 
     ``stop_at``: an event kind ('spool_stop', ...) at which to end early (the
-    event state is then the last sample).
+    event state is then the last sample). ``dense``: keep the solver's dense
+    output per mode segment (``CoupledTrajectory.dense(t)``).
     """
     if not t_end > t0:
         raise CoupledConfigError(f"t_end must be after t0 = {t0} s, got {t_end}")
@@ -481,7 +499,7 @@ def simulate_coupled(model: CoupledModel, y0: NDArray[np.float64], mode0: NDArra
     grid = t0 + sample_dt * np.arange(1, int(np.floor((t_end - t0) / sample_dt + 1e-9)) + 1)
     if grid.size == 0 or grid[-1] < t_end - 1e-9:
         grid = np.append(grid, t_end)
-    runner = _Runner(model, options)
+    runner = _Runner(model, options, dense=dense)
     start = _time.perf_counter()
     ts, ys, ms, t, y, mode, stopped = runner.run(t0, y0, mode0, t_end, grid, stop_at)
     wall = _time.perf_counter() - start
@@ -493,7 +511,7 @@ def simulate_coupled(model: CoupledModel, y0: NDArray[np.float64], mode0: NDArra
         y_all = np.vstack([y_all, y])
         m_all = np.vstack([m_all, mode])
     return CoupledTrajectory(model, t_all, y_all, m_all, tuple(runner.events), np.asarray(field, dtype=float),
-                             wall_time=wall, n_rhs=runner.n_rhs)
+                             wall_time=wall, n_rhs=runner.n_rhs, segments=tuple(runner.segments))
 
 
 class CoupledStepper:
