@@ -30,7 +30,7 @@ def two_point_masses(*, ma: float = 131.0, mf: float = 84.0, EA: float = 200.0, 
         spool=SpoolConfig(inertia=J, brake_torque=brake, fixed_radius=fixed_radius),
         thrust=ThrustConfig(force=0.0, shutoff_rate=0.0),
         separation=SeparationConfig(attachment_aft=(0, 0, 0), attachment_forward=(0, 0, 0)),
-        gravity=gravity or GravityConfig(mode="off"),
+        gravity=gravity or GravityConfig(mode="none"),
     )
     return build_coupled(point_body("a", ma), point_body("f", mf), cfg)
 

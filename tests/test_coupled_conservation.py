@@ -30,7 +30,7 @@ def test_momentum_and_energy_conserved_flexible_off_axis_with_events():
     aft, fwd, a0, f0 = _payloads(0.0)
     cfg = CoupledConfig(line=LineConfig(EA=2e4, damping_time=0.0), spool=SpoolConfig(brake_torque=0.0),
                         thrust=ThrustConfig(force=0.0, shutoff_rate=0.0), separation=OFF_AXIS,
-                        gravity=GravityConfig(mode="off"))
+                        gravity=GravityConfig(mode="none"))
     m = build_coupled(aft, fwd, cfg)
     y0, mode0 = initial_coupled_state(m, a0, f0)
     mode0[2], mode0[3] = 1.0, 0.0  # spool free, brake off
@@ -53,7 +53,7 @@ def test_energy_balance_with_brake_thrust_and_damping():
     aft, fwd, a0, f0 = _payloads(0.10)
     cfg = CoupledConfig(line=LineConfig(EA=2e4, damping_time=0.05), spool=SpoolConfig(brake_torque=0.3),
                         thrust=ThrustConfig(force=28.0, shutoff_rate=30.0), separation=OFF_AXIS,
-                        gravity=GravityConfig(mode="off"))
+                        gravity=GravityConfig(mode="none"))
     m = build_coupled(aft, fwd, cfg)
     y0, mode0 = initial_coupled_state(m, a0, f0)
     tr = simulate_coupled(m, y0, mode0, t_end=40.0, sample_dt=0.5, options=CoupledOptions(rtol=1e-9, atol=1e-11))

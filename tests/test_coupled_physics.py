@@ -99,7 +99,7 @@ def test_constant_brake_tension_limit():
         spool=SpoolConfig(inertia=0.0, brake_torque=rc * (T + T**2 / (2 * EA)), fixed_radius=True, core_radius=rc),
         thrust=ThrustConfig(force=0.0, shutoff_rate=0.0),
         separation=SeparationConfig(attachment_aft=(0, 0, 0), attachment_forward=(0, 0, 0)),
-        gravity=GravityConfig(mode="off"),
+        gravity=GravityConfig(mode="none"),
     )
     m = build_coupled(point_body("a", 131.0), point_body("f", 84.0), cfg)
     mu, d0, v0 = m.reduced_mass, 2.0, 6.0

@@ -176,7 +176,7 @@ class SeparationConfig:
 class GravityConfig:
     """Gravity gradient along a ballistic arc.
 
-    mode: 'off', 'arc' (R(t) = R_apo - g_apo (t - t_apo)^2 / 2) or 'fixed' (R = R_apo).
+    mode: 'none' (no gravity gradient), 'arc' (R(t) = R_apo - g_apo (t - t_apo)^2 / 2) or 'fixed' (R = R_apo).
     apogee_height: m above the mean Earth radius. Default 512 km: OEDIPUS-A's
     reported apogee (James & Whalen 1991, the paper's ref. 1; not in Tyc & Han).
     With it the arc falls back to ~0 km at T+800 s, consistent with the paper's
@@ -196,8 +196,8 @@ class GravityConfig:
     mu: float = MU_EARTH
 
     def __post_init__(self) -> None:
-        if self.mode not in ("off", "arc", "fixed"):
-            raise CoupledConfigError(f"gravity.mode must be 'off', 'arc' or 'fixed', got {self.mode!r}")
+        if self.mode not in ("none", "arc", "fixed"):
+            raise CoupledConfigError(f"gravity.mode must be 'none', 'arc' or 'fixed', got {self.mode!r}")
         _check("gravity.apogee_height (m)", self.apogee_height, 0.0, 1e8)
         _check("gravity.apogee_time (s)", self.apogee_time, -1e5, 1e5)
         _check("gravity.vertical_from_field (rad)", self.vertical_from_field, 0.0, math.pi)

@@ -42,7 +42,7 @@ from .kernel import N_PARAMS, OFF, line_state, rhs, rhs_with_hold
 __all__ = ["CoupledModel", "CoupledOptions", "CoupledTrajectory", "CoupledStepper", "build_coupled",
            "initial_coupled_state", "simulate_coupled", "Event"]
 
-_GRAVITY_MODE = {"off": 0.0, "arc": 1.0, "fixed": 2.0}
+_GRAVITY_MODE = {"none": 0.0, "arc": 1.0, "fixed": 2.0}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -311,7 +311,7 @@ class CoupledTrajectory:
         E = E + fb.energy + 0.5 * s.inertia * (fb.omega @ a + self.y[:, 13]) ** 2
         eps = self._line[:, 2]
         E = E + np.where(self.modes[:, 0] > 0, 0.5 * m.config.line.EA * eps**2 * self.y[:, 12], 0.0)
-        if m.config.gravity.mode != "off":
+        if m.config.gravity.mode != "none":
             from .kernel import gravity_k
 
             k = np.array([gravity_k(float(t), m.params) for t in self.t])

@@ -15,7 +15,8 @@ class GravitySection(Section):
     """``gravity.*``: gravity gradient on the coupled system (coupled.enabled).
 
     mode: ``arc`` (default: R(t) on a ballistic arc with apogee at
-        ``apogee_flight_time``) | ``fixed`` (R = apogee radius) | ``off``.
+        ``apogee_flight_time``) | ``fixed`` (R = apogee radius) | ``none`` (no gravity
+        gradient; not "off", which YAML reads as false).
     apogee_height: m, [0, 1e8], default 512e3 (OEDIPUS-A's reported apogee,
         James & Whalen 1991, the paper's ref. 1; not in Tyc & Han; the arc
         then returns to ~0 km near T+800 s, the paper's re-entry time).
@@ -28,7 +29,7 @@ class GravitySection(Section):
 
     SECTION: ClassVar[str] = "gravity"
     ORDER: ClassVar[int] = 165
-    mode: Literal["arc", "fixed", "off"] = key("arc", "enum", "gravity-gradient model", choices=("arc", "fixed", "off"))
+    mode: Literal["arc", "fixed", "none"] = key("arc", "enum", "gravity-gradient model", choices=("arc", "fixed", "none"))
     apogee_height: float = key(512e3, "float", "apogee height", unit="m", lo=0.0, hi=1e8)
     apogee_flight_time: float = key(448.0, "float", "apogee flight time", unit="s", lo=0.0, hi=1e5)
     vertical_from_field_deg: float = key(12.0, "float", "local vertical angle from the field", unit="deg",
