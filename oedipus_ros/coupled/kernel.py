@@ -73,6 +73,35 @@ OFF = dict(r_a=0, v_a=3, r_f=6, v_f=9, ell=12, sigma=13, W_thrust=14, W_brake=15
 
 
 @njit(cache=True)
+def _mv(R: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
+    """R v for a 3x3 R (loops: BLAS on 3-vectors costs more than the arithmetic)."""
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = R[i, 0] * v[0] + R[i, 1] * v[1] + R[i, 2] * v[2]
+    return out
+
+
+@njit(cache=True)
+def _mtv(R: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
+    """R^T v for a 3x3 R."""
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = R[0, i] * v[0] + R[1, i] * v[1] + R[2, i] * v[2]
+    return out
+
+
+@njit(cache=True)
+def _quad(D: NDArray[np.float64], v: NDArray[np.float64]) -> float:
+    """v^T D v."""
+    s = 0.0
+    n = v.shape[0]
+    for i in range(n):
+        for j in range(n):
+            s += v[i] * D[i, j] * v[j]
+    return s
+
+
+@njit(cache=True)
 def spool_radius(ell: float, p: NDArray[np.float64]) -> float:
     """Winding radius (m) with ``ell`` metres paid out."""
     if p[30] != 0.0:
@@ -118,13 +147,13 @@ def line_state(t: float, y: NDArray[np.float64], p: NDArray[np.float64], mode: N
     Rf = _rotation_matrix(y[of : of + 4])
     rho_a = p[2:5]
     rho_f = p[5:8]
-    pa = y[0:3] + Ra @ rho_a
-    pf = y[6:9] + Rf @ rho_f
+    pa = y[0:3] + _mv(Ra, rho_a)
+    pf = y[6:9] + _mv(Rf, rho_f)
     d = pa - pf
     L = np.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
     u = d / L
-    va = y[3:6] + Ra @ _cross(y[oa + 4 : oa + 7], rho_a)
-    vf = y[9:12] + Rf @ _cross(y[of + 4 : of + 7], rho_f)
+    va = y[3:6] + _mv(Ra, _cross(y[oa + 4 : oa + 7], rho_a))
+    vf = y[9:12] + _mv(Rf, _cross(y[of + 4 : of + 7], rho_f))
     Ld = u[0] * (va[0] - vf[0]) + u[1] * (va[1] - vf[1]) + u[2] * (va[2] - vf[2])
     ell = y[12]
     EA = p[8]
@@ -203,7 +232,7 @@ def rhs_with_hold(t: float, y: NDArray[np.float64], buf_a: NDArray[np.float64], 
     Ff = T * u
     Fth = np.zeros(3)
     if mode[1] != 0.0:
-        Fth = p[19] * (Rf @ p[20:23])
+        Fth = p[19] * _mv(Rf, p[20:23])
     dy = np.empty_like(y)
     M = p[0] + p[1]
     rc = (p[0] * y[0:3] + p[1] * y[6:9]) / M
@@ -216,18 +245,18 @@ def rhs_with_hold(t: float, y: NDArray[np.float64], buf_a: NDArray[np.float64], 
         dy[9 + i] = (Ff[i] + Fth[i]) / p[1] + tf[i]
     dy[12] = elld
     # Aft payload.
-    ea = Ra.T @ e
-    Na = _cross(p[2:5], Ra.T @ Fa)
+    ea = _mtv(Ra, e)
+    Na = _cross(p[2:5], _mtv(Ra, Fa))
     ya = y[oa:of]
     dya = rhs_general(ya, Ia0, Ia1, Ia2, ga, Ga, Mia, Ka, Da, bla, Na, np.zeros(3), k, ea)
     # Forward payload with the spool rotor.
     yf = y[of:]
-    ef = Rf.T @ e
+    ef = _mtv(Rf, e)
     axis = p[11:14]
     J = p[10]
     wf = yf[4:7]
     wa_dot = wf[0] * axis[0] + wf[1] * axis[1] + wf[2] * axis[2]
-    Nf = _cross(p[5:8], Rf.T @ Ff)
+    Nf = _cross(p[5:8], _mtv(Rf, Ff))
     if J > 0.0 and k != 0.0:
         ae = axis[0] * ef[0] + axis[1] * ef[1] + axis[2] * ef[2]
         gr = _cross(ef, axis)
@@ -271,8 +300,8 @@ def rhs_with_hold(t: float, y: NDArray[np.float64], buf_a: NDArray[np.float64], 
         dy[15] = 0.0
     qa_d = ya[7 + na : 7 + 2 * na]
     qf_d = yf[7 + nf : 7 + 2 * nf]
-    dy[16] = qa_d @ (Da @ qa_d) if na else 0.0
-    dy[17] = qf_d @ (Df @ qf_d) if nf else 0.0
+    dy[16] = _quad(Da, qa_d)
+    dy[17] = _quad(Df, qf_d)
     dy[18] = p[9] * y[12] * ls[3] * ls[3] if mode[0] != 0.0 else 0.0
     return dy, ls, H
 
