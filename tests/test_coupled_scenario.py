@@ -129,3 +129,22 @@ def test_brake_stick_slip_holds_within_capacity():
     assert np.all(np.abs(H) <= tau * (1 + 1e-9))
     slip = (tr.modes[:, 2] != 0) & (tr.modes[:, 3] == 1)
     assert np.all(np.sign(tr.spool_rate[slip]) == tr.modes[slip, 2])
+
+
+def test_single_payload_build_refuses_a_coupled_scenario():
+    from oedipus_ros.scenario import ScenarioError, build
+
+    with pytest.raises(ScenarioError, match="coupled.enabled"):
+        build(load_scenario("coupled_flight"))
+
+
+def test_sweep_core_runner_runs_the_coupled_flight():
+    """A sweep case of the coupled scenario runs the coupled model and reports the aft payload's history."""
+    from oedipus_ros.sweep.run import CaseTask, run_core
+
+    s = load_scenario("coupled_flight", overrides=parse_set_args(["flight.end=126", "booms.n_modes=0"]))
+    h = run_core(CaseTask("c0", 0, {}, s.to_flat(), str(s.source), (126.0,)))
+    sim = build_coupled_simulation(s)
+    tr = sim.run()
+    assert h.flight_time[0] == 121.0 and h.flight_time[-1] == pytest.approx(126.0)
+    np.testing.assert_allclose(h.coning, tr.aft.coning, rtol=1e-12)

@@ -182,8 +182,14 @@ def calibrate(
             scen = base.replace(**values)
         except ScenarioError as exc:
             raise FitError(f"the optimiser reached an invalid scenario: {exc}", key=exc.key) from None
-        sim = build(scen)
-        tr = sim.run()
+        if scen.coupled.enabled:  # coupled flight (issue 11): fit the aft payload's history
+            from ..scenario.coupled_build import build_coupled_simulation
+
+            sim = build_coupled_simulation(scen)
+            tr = sim.run().aft
+        else:
+            sim = build(scen)
+            tr = sim.run()
         t_model = np.asarray(sim.flight_time(tr.t))
         _, r = residual(t_model, model_history(tr, reference.quantity), reference, grid)
         n_eval += 1

@@ -103,8 +103,14 @@ def build(scenario: Scenario) -> Simulation:
     """Assemble the model, initial state, tether profile and options of ``scenario``.
 
     Raises :class:`ScenarioError` if the dynamics core rejects a value (it
-    should not: the schema's ranges are tighter than the core's).
+    should not: the schema's ranges are tighter than the core's), and for a
+    coupled scenario (coupled.enabled), which this single-payload model would
+    silently get wrong: use :func:`.coupled_build.build_coupled_simulation`.
     """
+    if scenario.coupled.enabled:
+        raise ScenarioError(
+            "coupled.enabled: this is a coupled two-payload scenario; the single-payload model cannot run it "
+            "(oedipus-sim run handles it; the node graph does not yet)", key="coupled.enabled", path=scenario.source)
     try:
         payload = build_payload(scenario)
         model = build_model(payload, tether_attachment=scenario.tether.attachment, damping=scenario.damping.convention)

@@ -199,7 +199,16 @@ def run_core(task: CaseTask) -> History:
     """The fast path: Scenario -> :func:`oedipus_ros.scenario.build` -> ``Simulation.run()``."""
     from ..scenario import build
 
-    sim = build(Scenario.from_flat(task.flat, source=task.source))
+    scenario = Scenario.from_flat(task.flat, source=task.source)
+    if scenario.coupled.enabled:  # coupled flight: the aft payload's history (issue 11)
+        from ..scenario.coupled_build import build_coupled_simulation
+
+        csim = build_coupled_simulation(scenario)
+        ctr = csim.run()
+        a = ctr.aft
+        return History(np.asarray(csim.flight_time(ctr.t)), np.asarray(a.deviation), np.asarray(a.coning),
+                       np.asarray(a.momentum_offset), float(ctr.wall_time), int(ctr.n_rhs))
+    sim = build(scenario)
     tr = sim.run()
     return History(np.asarray(sim.flight_time(tr.t)), np.asarray(tr.deviation), np.asarray(tr.coning),
                    np.asarray(tr.momentum_offset), float(tr.wall_time), int(tr.n_rhs))
