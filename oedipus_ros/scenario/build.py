@@ -109,7 +109,7 @@ def build(scenario: Scenario) -> Simulation:
     """
     if scenario.coupled.enabled:
         raise ScenarioError(
-            "coupled.enabled: this is a coupled two-payload scenario; the single-payload model cannot run it "
+            "this is a coupled two-payload scenario; the single-payload model cannot run it "
             "(oedipus-sim run handles it; the node graph does not yet)", key="coupled.enabled", path=scenario.source)
     try:
         payload = build_payload(scenario)

@@ -51,5 +51,5 @@ class CoupledSection(Section):
         from ..errors import ScenarioError
 
         if self.enabled and scenario.payload.preset != "aft":
-            raise ScenarioError("coupled.enabled needs payload.preset: aft (the payload/booms/initial keys "
+            raise ScenarioError("needs payload.preset: aft (the payload/booms/initial keys "
                                 f"describe the aft payload), got {scenario.payload.preset!r}", key="coupled.enabled")
