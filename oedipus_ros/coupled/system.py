@@ -438,7 +438,7 @@ class _Runner:
             if t_eval is not None:
                 te = t_eval[(t_eval > t) & (t_eval <= t_end)]
                 if te.size == 0 or te[-1] < t_end:
-                    te = np.append(te, t_end) if te.size == 0 or te[-1] < t_end else te
+                    te = np.append(te, t_end)
             md = mode.copy()
             sol = solve_ivp(rhs, (t, t_end), y, method=o.method, rtol=o.rtol, atol=o.atol, max_step=o.max_step,
                             events=evs, t_eval=te, args=(ba, bf, p, md), dense_output=self.dense)
@@ -471,15 +471,10 @@ class _Runner:
                     raise CoupledIntegrationError(f"more than {o.max_events} mode changes by t = {t:.6g} s (chattering)", time=t)
                 if stop_at is not None and kind == stop_at:
                     return ts, ys, ms, t, y, mode, True
-            else:
+            else:  # reached t_end (the last t_eval point is t_end)
                 t = float(t_end)
-                y = sol.y[:, -1].copy() if t_eval is None else y_end_from(sol)
+                y = sol.y[:, -1].copy()
         return ts, ys, ms, t, y, mode, False
-
-
-def y_end_from(sol) -> NDArray[np.float64]:  # noqa: ANN001
-    """Last state of a solve_ivp solution whose t_eval ended at t_end."""
-    return sol.y[:, -1].copy()
 
 
 def simulate_coupled(model: CoupledModel, y0: NDArray[np.float64], mode0: NDArray[np.float64], *, t0: float = 0.0,
@@ -553,6 +548,6 @@ class CoupledStepper:
             raise CoupledConfigError(f"advance_to: t must be after the current time {self._t} s, got {t}")
         grid = self._t + (t - self._t) * np.arange(1, n_samples + 1) / n_samples
         ts, ys, ms, t1, y1, mode1, _ = self._runner.run(self._t, self._y, self._mode, t, grid)
-        self._t, self._y, self._mode = float(t), ys[-1][-1].copy(), mode1
+        self._t, self._y, self._mode = float(t1), np.array(y1, dtype=float), mode1
         return CoupledTrajectory(self.model, np.concatenate(ts), np.concatenate(ys), np.concatenate(ms),
                                  self.events)
