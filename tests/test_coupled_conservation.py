@@ -64,3 +64,29 @@ def test_energy_balance_with_brake_thrust_and_damping():
     E = tr.energy
     balance = (E - E[0]) - (w["thrust"] - w["brake"] - w["booms_aft"] - w["booms_forward"] - w["line"])
     assert np.abs(balance).max() <= 1e-6 * np.abs(E).max()
+
+
+def test_energy_conserved_in_a_fixed_gravity_gradient_flexible_aft():
+    """R fixed, the line slack, brake holding, aft flexible: the tidal forces, the gravity-gradient torques and
+    the booms' modal gravity-gradient force derive from one potential, so the total energy is conserved (to
+    1e-7 of the gravity-gradient potential's own variation)."""
+    aft, fwd, a0, f0 = _payloads(0.0)
+    g = GravityConfig(mode="fixed", mu=1e16, vertical_from_field=math.radians(40))  # large k = mu/R^3: a strong test
+    cfg = CoupledConfig(spool=SpoolConfig(brake_torque=100.0), thrust=ThrustConfig(force=0.0, shutoff_rate=0.0),
+                        line=LineConfig(damping_time=0.0), gravity=g,
+                        separation=SeparationConfig(spring_velocity=0.0, initial_length=50.0))
+    m = build_coupled(aft, fwd, cfg)
+    y0, _ = initial_coupled_state(m, a0, f0)
+    y0[12] = 60.0  # slack line: each body moves in the tidal field alone
+    tr = simulate_coupled(m, y0, np.array([0.0, 0.0, 0.0, 1.0]), t_end=40.0, sample_dt=0.5,
+                          options=CoupledOptions(rtol=1e-11, atol=1e-13))
+    assert not tr.events
+    from oedipus_ros.coupled.kernel import gravity_k
+
+    k, e = gravity_k(0.0, m.params), np.asarray(g.vertical)
+    eb = np.einsum("tba,b->ta", tr.aft.rotation, e)
+    I = tr.aft.inertia
+    v_gg = 0.5 * k * (3 * np.einsum("ta,tab,tb->t", eb, I, eb) - np.trace(I, axis1=1, axis2=2))
+    E = tr.energy
+    assert np.ptp(v_gg) > 1e-4
+    assert np.abs(E - E[0]).max() <= 1e-7 * np.ptp(v_gg)

@@ -53,10 +53,41 @@ with the brake on, D_aft' / D_fwd' = qdot^T D qdot, D_line' = c ell eps_rate^2.
 
 from __future__ import annotations
 
+import hashlib
+import os
+from pathlib import Path
+
 import numpy as np
 from numpy.typing import NDArray
 
+from ..dynamics import equations as _equations
 from ..dynamics.equations import _cross, _rotation_matrix, njit, rhs_general, unpack_coefficients
+
+
+def _purge_stale_cache() -> None:
+    """Drop this module's numba cache when the kernels it inlines from dynamics/equations.py changed.
+
+    numba's on-disk cache is keyed on this file's own time stamp only: a changed
+    ``rhs_general`` in equations.py would otherwise keep running in its old,
+    cached form here. The cache is tagged with a hash of both sources.
+    """
+    here = Path(__file__)
+    tag = hashlib.sha256(here.read_bytes() + Path(_equations.__file__).read_bytes()).hexdigest()[:16]
+    dirs = [here.parent / "__pycache__"]
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        dirs.append(Path(os.environ["NUMBA_CACHE_DIR"]))
+    for d in dirs:
+        stamp = d / "coupled_kernel.deps"
+        try:
+            if d.is_dir() and (not stamp.exists() or stamp.read_text() != tag):
+                for f in d.rglob(f"{here.stem}.*.nb[ic]"):
+                    f.unlink(missing_ok=True)
+                stamp.write_text(tag)
+        except OSError:  # read-only install: numba then recompiles or uses its own user cache
+            pass
+
+
+_purge_stale_cache()
 
 __all__ = ["rhs", "line_state", "spool_radius", "P", "MODE", "OFF"]
 

@@ -322,7 +322,7 @@ class CoupledTrajectory:
             for tr in (self.aft, self.forward):
                 eb = np.einsum("tba,b->ta", tr.rotation, e)
                 I = tr.inertia
-                E = E + 0.5 * k * (np.trace(I, axis1=1, axis2=2) - 3.0 * np.einsum("ta,tab,tb->t", eb, I, eb))
+                E = E + 0.5 * k * (3.0 * np.einsum("ta,tab,tb->t", eb, I, eb) - np.trace(I, axis1=1, axis2=2))
         return E
 
     @property

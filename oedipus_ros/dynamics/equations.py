@@ -420,7 +420,8 @@ def rhs_general(
     the rotor's reaction in ``torque``).
     gg_k: mu_E / R^3 (1/s^2), e_b: the local vertical in body axes (unit).
     Gravity gradient: torque 3 gg_k e_b x (I(q) e_b) and, on the modes, the
-    generalised force -dV/dq of V = gg_k / 2 (tr I(q) - 3 e_b^T I(q) e_b).
+    generalised force -dV/dq of V = gg_k / 2 (3 e_b^T I(q) e_b - tr I(q))
+    (MacCullagh's second-order term; the torque is -dV/dtheta of the same V).
     With torque = r_t x (C F), h_rotor = 0, gg_k = 0 it returns the same
     numbers as :func:`rhs_fast` (tests/test_coupled_kernel.py).
     """
@@ -452,7 +453,7 @@ def rhs_general(
     z = work[o : o + n]
     o += 2 * n
     S = work[o : o + 9].reshape(3, 3)
-    # Gravity-gradient modal force: dV/dq_k = gg_k/2 (tr I'_k - 3 e.I'_k e),
+    # Gravity-gradient modal force: dV/dq_k = gg_k/2 (3 e.I'_k e - tr I'_k),
     # I'_k = I1[k] + 2 sum_j q_j I2[k, j].
     gq = np.zeros(n)
     for i in range(n):
@@ -475,7 +476,7 @@ def rhs_general(
                     for b in range(3):
                         c2 -= 3.0 * e_b[a] * I2[k, j, a, b] * e_b[b]
                 s += 2.0 * q[j] * c2
-            gq[k] = 0.5 * gg_k * s
+            gq[k] = -0.5 * gg_k * s
     for i in range(n):
         qi = q[i]
         vi = v[i]
