@@ -42,7 +42,7 @@
       forward_loss_per_cycle: 0.0
       forward_coning_deg: 7.0
     spool:
-      brake_torque: 0.0525030089   # N m, oedipus-sim calibrate-coupled coupled_flight
+      brake_torque: 0.0525030088   # N m, oedipus-sim calibrate-coupled coupled_flight
     thrust:
       shutoff_rate: 76.8561522     # rad/s, oedipus-sim calibrate-coupled coupled_flight
     flight:
