@@ -61,7 +61,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..dynamics import equations as _equations
-from ..dynamics.equations import _cross, _rotation_matrix, njit, rhs_general, unpack_coefficients
+from ..dynamics.equations import cross3 as _cross
+from ..dynamics.equations import njit, rhs_general, unpack_coefficients
+from ..dynamics.equations import rotation_matrix_compiled as _rotation_matrix
 
 
 def _purge_stale_cache() -> None:

@@ -599,3 +599,9 @@ def unpack_coefficients(buf: NDArray[np.float64]):  # pragma: no cover - compile
     o += 3
     blocks = buf[o : o + 2 * n].reshape(n, 2).astype(np.int64)
     return I0, I1, I2, g, G, Minv, K, D, r_t, blocks
+
+
+#: Compiled 3-vector cross product, for other compiled kernels (the coupled model).
+cross3 = _cross
+#: Compiled quaternion [x, y, z, w] -> rotation matrix (body -> inertial), for other compiled kernels.
+rotation_matrix_compiled = _rotation_matrix
