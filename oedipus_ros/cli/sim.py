@@ -168,7 +168,17 @@ def cmd_run_coupled(args: argparse.Namespace, scenario: Any) -> int:
           f"{fmt(ln.get('recoil_speed_max_m_s'), '.4f')} m/s")
     print(f"  line angle from the field: {ln['line_angle_T+450_deg']:.2f} deg at T+450, {ln['line_angle_T+800_deg']:.2f} "
           f"deg at T+800, mean after the stop {fmt(ln.get('line_angle_mean_after_end_deg'), '.2f')} deg")
+    if "aft_force_theta_deg" in ln:
+        th = ln["aft_force_theta_deg"]
+        print(f"  force on the aft payload while braking: theta {th['mean']:.2f} deg ({th['min']:.2f}..{th['max']:.2f}) "
+              f"from the field, azimuth rate {ln['aft_force_phi_rate_deg_s']:.3f} deg/s (the paper assumed 7 deg, 0.65 deg/s)")
     print(f"  events: {ln['events']}")
+    pr = summary.get("momentum_precession")
+    if pr:
+        print(f"momentum direction rate (deg/s) during / after separation: aft {pr['aft_during_separation_deg_s']:.4f} / "
+              f"{fmt(pr.get('aft_after_separation_deg_s'), '.4f')}, forward {pr['forward_during_separation_deg_s']:.4f} / "
+              f"{fmt(pr.get('forward_after_separation_deg_s'), '.4f')}; forward cycle period "
+              f"{fmt(pr.get('forward_momentum_offset_period_s'), '.1f')} s")
     p = summary["performance"]
     print(f"{p['simulated_s']:.0f} s simulated in {p['wall_time_s']:.2f} s wall ({p['sim_s_per_wall_s']:.0f}x real time), "
           f"{p['rhs_evaluations']} RHS evaluations, modal DOF aft {p['aft_modal_dof']}, forward {p['forward_modal_dof']}")

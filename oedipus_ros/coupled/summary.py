@@ -2,6 +2,10 @@
 
 Flight time T = t + ``flight_time_offset``. Angles in degrees in the summary,
 SI otherwise. "Separation end" is the first spool stop (the brake holding).
+Momentum precession: the path length of each payload's inertial H direction
+per second, before and after the separation end. The forward payload's cycle:
+the dominant period of its momentum offset from the field, from 20 s after
+separation to its end.
 """
 
 from __future__ import annotations
@@ -57,10 +61,36 @@ def coupled_summary(tr: CoupledTrajectory, *, flight_time_offset: float = 121.0)
         line["tension_max_after_end_plus_50s_N"] = float(ten[late].max()) if late.any() else None
         line["line_angle_mean_after_end_deg"] = (float(np.degrees(_mean(tr.t, ang, after)))
                                                  if after.sum() > 1 else None)
+    if off is not None and stop is not None:
+        # The force the aft payload feels, as the paper's Eq. 11 angles (theta from the field, azimuth phi).
+        F = tr.force_on("aft")
+        n = np.linalg.norm(F, axis=1)
+        k = (tr.t > off) & (tr.t < stop) & (n > 0.05)
+        if k.sum() > 2:
+            th = np.degrees(np.arccos(np.clip(F[k] @ tr.field / n[k], -1.0, 1.0)))
+            ph = np.degrees(np.unwrap(np.arctan2(F[k, 1], F[k, 0])))
+            line["aft_force_theta_deg"] = {"mean": float(th.mean()), "min": float(th.min()), "max": float(th.max())}
+            line["aft_force_phi_rate_deg_s"] = float(np.polyfit(tr.t[k], ph, 1)[0])
     for tq in (450.0, 600.0, 800.0):
         line[f"line_angle_T+{tq:g}_deg"] = float(np.degrees(np.interp(tq, T, ang)))
     line["tension_max_N"] = float(ten.max())
     out["tether"] = line
+    if stop is not None:
+        prec: dict[str, Any] = {}
+        for name, p in (("aft", tr.aft), ("forward", tr.forward)):
+            H = p.h_inertial / np.linalg.norm(p.h_inertial, axis=1, keepdims=True)
+            step = np.degrees(np.arccos(np.clip(np.sum(H[1:] * H[:-1], 1), -1.0, 1.0)))
+            before, after = tr.t[1:] <= stop, tr.t[1:] > stop
+            prec[f"{name}_during_separation_deg_s"] = float(step[before].sum() / (stop - tr.t[0]))
+            if after.any():
+                prec[f"{name}_after_separation_deg_s"] = float(step[after].sum() / (tr.t[-1] - stop))
+        k = (tr.t > 20.0) & (tr.t < stop)
+        if k.sum() > 8:
+            x = tr.forward.momentum_offset[k] - tr.forward.momentum_offset[k].mean()
+            f = np.fft.rfftfreq(int(k.sum()), float(np.median(np.diff(tr.t[k]))))
+            spec = np.abs(np.fft.rfft(x))
+            prec["forward_momentum_offset_period_s"] = float(1.0 / f[1 + int(np.argmax(spec[1:]))])
+        out["momentum_precession"] = prec  # mean path rate of each payload's H direction, deg/s
     sim_s = float(tr.t[-1] - tr.t[0])
     out["performance"] = {"simulated_s": sim_s, "wall_time_s": tr.wall_time,
                           "sim_s_per_wall_s": sim_s / tr.wall_time if tr.wall_time > 0 else None,
