@@ -40,7 +40,6 @@ def drive_payload(tr: CoupledTrajectory, which: str, *, rtol: float = 1e-11, ato
     e = np.asarray(m.config.gravity.vertical)
     J = m.config.spool.inertia
     a = np.asarray(m.config.spool.axis)
-    seg_end = [b for _, b, _, _ in tr.segments]
 
     def fun(t: float, y: NDArray[np.float64], sol, mode) -> NDArray[np.float64]:  # noqa: ANN001
         Y = sol(t)
@@ -73,5 +72,4 @@ def drive_payload(tr: CoupledTrajectory, which: str, *, rtol: float = 1e-11, ato
         on = np.isin(tt, tr.t)
         out.extend(ys[on])
         y = r.y[:, -1].copy()
-    del seg_end
     return tr.t.copy(), np.array(out)
