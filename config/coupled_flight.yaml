@@ -15,6 +15,11 @@
 # until ~T+450 s. Every other physical input has a default with its reasoning in the key docs
 # (oedipus-sim keys) and oedipus_ros/coupled/config.py.
 #
+# The springs start the relative motion instantly (1 m/s) with the line just taut, so the line's
+# Kelvin-Voigt damping gives an initial spike of c eps_rate = EA tau v / ell0 (2000 N for the
+# defaults, lasting a fraction of a second): the flight's "initial tension spike" in kind; its size
+# only reflects the assumed damping time and initial length, not a prediction.
+#
 # THE ONLY FIT: spool.brake_torque and thrust.shutoff_rate below were computed by
 #     oedipus-sim calibrate-coupled coupled_flight
 # (scipy root finding: the spool stops with 958 m deployed at T+448 s, the paper's end of separation).
