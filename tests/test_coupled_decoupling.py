@@ -42,3 +42,25 @@ def test_single_payload_driven_by_coupled_force_history_reproduces_attitude(coup
     assert _angles(yd, yc).max() <= 1e-6
     # and the attitude did move: the comparison is not between two constant states
     assert _angles(yc[:1].repeat(len(yc), 0), yc).max() > 1.0
+
+
+def test_line_side_driven_by_the_payload_tracks_reproduces_the_coupled_run(coupled_run):
+    """The tether node's part alone (translation, line, spool), advanced in 0.5 s steps with both payloads'
+    states taken from the coupled run, reproduces its line state, events and forces: together with the test
+    above, the two sides couple only through what they exchange."""
+    from oedipus_ros.coupled.line_side import LineSide
+
+    tr = coupled_run
+    m = tr.model
+    ls = LineSide(m, tr.y[0], tr.modes[0], options=CoupledOptions(rtol=1e-11, atol=1e-13))
+    aft = lambda t: tr.dense(t)[0][m.aft_slice]  # noqa: E731
+    fwd = lambda t: tr.dense(t)[0][m.forward_slice]  # noqa: E731
+    out = [ls.advance_to(0.5 * k, aft, fwd) for k in range(1, 33)]
+    assert [e.kind for e in ls.events] == [e.kind for e in tr.events]
+    y = np.array([o.y[-1] for o in out])
+    ref = tr.y[1:, :19]
+    rel = np.abs((y - ref) / np.maximum(np.abs(ref).max(0), 1e-3))
+    assert rel[:, :14].max() < 1e-8  # mass centres, deployed length, spool rate
+    assert rel[:, 14:].max() < 1e-6  # energy integrals (boom dissipation uses the interpolated modal rates)
+    f = np.array([o.force_aft[-1] for o in out])
+    assert np.abs(f - tr.force_on("aft")[1:]).max() < 1e-6 * np.abs(tr.force_on("aft")).max()
