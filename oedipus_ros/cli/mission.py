@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..ros.mission import EXECUTORS, run_mission
+from ..ros.mission import EXECUTORS, Terminated, run_mission
 
 if TYPE_CHECKING:
     from rclpy.node import Node
@@ -57,7 +57,15 @@ def main(argv: list[str] | None = None) -> int:
     except NodeConfigError as exc:
         print(f"\noedipus-mission: error: {exc}", file=sys.stderr)
         return EXIT_INPUT
+    except Terminated as exc:  # SIGTERM: the nodes are torn down and the bag finished
+        print(f"\noedipus-mission: stopped by {exc} (the bag is closed)", file=sys.stderr)
+        return 128 + exc.signum
     print(file=sys.stderr)
+    if res.failure is not None:
+        print(f"oedipus-mission: error: {res.failure}", file=sys.stderr)
+        if res.bag:
+            print(f"bag (incomplete run): {res.bag}", file=sys.stderr)
+        return 3
     print(f"{res.scenario}: {res.simulated_s:.0f} s of flight in {res.wall_time_s:.2f} s wall "
           f"({res.real_time_factor:.0f}x real time), {res.steps} clock steps, {'ok' if res.ok else 'FAILED'}")
     _print_summary(collectors[0])

@@ -9,18 +9,27 @@ participant (``participants`` parameter: node names under the payload
 namespace) has published its sync at the current time; with graph.rate > 0 it
 also waits for the wall clock (rate x real time), so paced and fast runs
 produce identical messages.
+
+Liveliness: it publishes ``/flight/run`` (its run id, DDS automatic liveliness)
+and watches each participant's ``<ns>/alive/<name>``; a participant that was
+there and vanishes (killed, or ended before the run did) aborts the run with
+``aborted: flight_sequence_node: participant(s) ... vanished`` on
+/flight/phase, after at most graph.participant_timeout_s of wall time. A
+second flight clock (another run id on /flight/run) aborts too.
 """
 
 from __future__ import annotations
 
 import time
+import uuid
 
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header, String
 
 from ..ros import qos, timebase, topics
-from ..ros.common import GraphMember
+from ..ros.common import GraphMember, second_clock_message
 from ..ros.params import declare
 from ..ros.lockstep import PHASE_END, run_node
 
@@ -33,6 +42,8 @@ class FlightSequenceNode(GraphMember, Node):
         self._setup_member()
         self.participants = list(declare(self, "participants", DEFAULT_PARTICIPANTS,
                                          "node names (under the payload namespace) the clock waits for"))
+        self.get_logger().info(f"waiting for the participants {', '.join(self.participants)} under /{self.ns} "
+                               f"(their {topics.sync_topic(self.ns, '<name>')}) before starting {topics.CLOCK}")
         f, g = self.scenario.flight, self.scenario.graph
         self.start_ns = timebase.to_ns(f.separation_start)
         self.sep_end_ns = timebase.to_ns(f.separation_end)
@@ -45,6 +56,17 @@ class FlightSequenceNode(GraphMember, Node):
         for name in self.participants:
             self.create_subscription(Header, topics.sync_topic(self.ns, name),
                                      lambda m, n=name: self._on_sync(n, m), qos.LATCHED)
+        # liveliness: our run id out, the participants' presence in
+        self.run_id = uuid.uuid4().hex[:12]
+        alive = qos.alive(g.participant_timeout_s)
+        self.run_pub = self.create_publisher(Header, topics.RUN, alive)
+        self.run_pub.publish(Header(frame_id=self.run_id))
+        self.create_subscription(Header, topics.RUN, self._on_run_id, alive)
+        self.alive: dict[str, int] = {}
+        for name in self.participants:
+            self.create_subscription(Header, topics.alive_topic(self.ns, name), lambda m: None, alive,
+                                     event_callbacks=SubscriptionEventCallbacks(
+                                         liveliness=lambda info, n=name: self._on_liveliness(n, info)))
         self.now_ns: int | None = None
         self.wall_start: float | None = None
         self.steps = 0
@@ -59,7 +81,21 @@ class FlightSequenceNode(GraphMember, Node):
         self.progress[name] = max(self.progress.get(name, -1), timebase.from_msg(msg.stamp))
         self._try_step()
 
+    def _on_run_id(self, msg: Header) -> None:
+        if msg.frame_id != self.run_id:
+            self.fail(second_clock_message(self.run_id, msg.frame_id, self.context.get_domain_id()))
+
+    def _on_liveliness(self, name: str, info) -> None:  # noqa: ANN001 - QoSLivelinessChangedInfo
+        self.alive[name] = info.alive_count
+        if info.alive_count_change < 0 and info.alive_count == 0 and not self.finished.done():
+            gone = sorted(n for n, c in self.alive.items() if c == 0)
+            self.fail(f"participant(s) {', '.join(gone)} vanished (no liveliness for "
+                      f"graph.participant_timeout_s = {self.scenario.graph.participant_timeout_s:g} s) at "
+                      f"T+{(self.now_ns or self.start_ns) / 1e9:.1f} s; the run is incomplete")
+
     def _poll(self) -> None:
+        if self.finished.done():
+            return
         if self.now_ns is None:
             ready = len(self.progress) == len(self.participants)
             if ready and self.clock_pub.get_subscription_count() >= len(self.participants):

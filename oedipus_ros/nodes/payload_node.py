@@ -26,6 +26,7 @@ from ..dynamics.integrate import Stepper, Trajectory
 from ..ros import convert, qos, timebase, topics
 from ..ros.common import GraphMember
 from ..ros.lockstep import run_node
+from .flight_sequence_node import DEFAULT_PARTICIPANTS
 
 
 class PayloadNode(GraphMember, Node):
@@ -33,6 +34,10 @@ class PayloadNode(GraphMember, Node):
         super().__init__("payload_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
+        self.get_logger().info(
+            f"waiting for {topics.CLOCK} (published by flight_sequence_node) and "
+            f"{topics.ns_topics(self.ns)['tether_force']} (published by tether_node); the clock starts once "
+            f"every participant ({', '.join(DEFAULT_PARTICIPANTS)}) is up")
         sim = self.sim
         self.stepper = Stepper(sim.model, sim.state0, options=sim.options)
         self.offset_ns = timebase.to_ns(sim.flight_time_offset)
@@ -71,7 +76,7 @@ class PayloadNode(GraphMember, Node):
 
     def _advance(self) -> None:
         """Integrate step by step while the force for the current step is known (lock-step)."""
-        while self.t_ns < self.target_ns:
+        while self.t_ns < self.target_ns and not self.finished.done():
             force = self.forces.get(self.t_ns)
             if force is None:
                 return  # wait for the tether force of this step
@@ -80,16 +85,14 @@ class PayloadNode(GraphMember, Node):
             t1 = min(self.target_ns, nxt)
             n = (t1 - self.t_ns) // self.period_ns
             if n < 1 or (t1 - self.t_ns) % self.period_ns:
-                self.get_logger().error(
+                self.fail(
                     f"step {self.t_ns / 1e9:.3f}..{t1 / 1e9:.3f} s is not a multiple of the telemetry period "
                     f"{self.period_ns / 1e9:g} s (graph.step / graph.telemetry_rate_hz)")
-                self.finished.set_result(False)
                 return
             try:
                 tr = self.stepper.step((t1 - self.t_ns) / 1e9, force, n_samples=int(n))
             except IntegrationError as exc:
-                self.get_logger().error(f"integration failed at flight time T+{exc.time + self.sim.flight_time_offset:.3f} s: {exc}")
-                self.finished.set_result(False)
+                self.fail(f"integration failed at flight time T+{exc.time + self.sim.flight_time_offset:.3f} s: {exc}")
                 return
             stamps = [self.t_ns + (k + 1) * self.period_ns for k in range(int(n))]
             self._publish(tr, stamps)

@@ -2,8 +2,10 @@
 
 Subscribes raw (serialized) to every graph topic (or ``record.topics``) and
 writes the CDR bytes unchanged through :class:`oedipus_ros.bag.BagWriter`:
-log time = receive time on the sim clock, publish time = the header stamp
-where there is one. It takes part in the lock-step (its sync reports the
+log time = receive time on the sim clock (never before flight.separation_start:
+what arrives before the first /clock reached the recorder, such as the first
+syncs, the first /clock and the first phase, belongs to the start of the
+flight), publish time = the header stamp where there is one. It takes part in the lock-step (its sync reports the
 stamp up to which every dense topic has arrived), so the clock cannot outrun
 it and nothing is lost. The run manifest (scenario, every parameter, package
 version, git commit, seed, wall-clock start) is written when the file opens;
@@ -69,6 +71,7 @@ class RecorderNode(GraphMember, Node):
         names = topics.ns_topics(self.ns)
         self.dense = [names[k] for k in topics.DENSE_KEYS if names[k] in wanted]
         self.last: dict[str, int] = {}
+        self.start_ns = timebase.to_ns(self.scenario.flight.separation_start)
         for topic in wanted:
             type_name, cls, profile = registry[topic]
             self.writer.add_topic(topic, type_name, qos=_qos_info(profile))
@@ -79,7 +82,7 @@ class RecorderNode(GraphMember, Node):
     def _on(self, topic: str, type_name: str, data: bytes) -> None:
         now = self.get_clock().now().nanoseconds
         stamp = _stamp_ns(data) if type_name in _HEADER_FIRST else None
-        self.writer.write(topic, data, log_time_ns=max(now, 0), publish_time_ns=stamp)
+        self.writer.write(topic, data, log_time_ns=max(now, self.start_ns), publish_time_ns=stamp)
         if stamp is not None and topic in self.dense:
             self.last[topic] = stamp
             if len(self.last) == len(self.dense):

@@ -1,13 +1,27 @@
-"""Setup shared by the graph's nodes: scenario parameters, namespace, sync, end of run."""
+"""Setup shared by the graph's nodes: scenario parameters, namespace, sync, liveliness, end of run.
+
+Liveliness (independent of step progress, so a step that takes seconds of wall
+time is fine): every node publishes ``<ns>/alive/<node>`` and the
+flight-sequence node ``/flight/run`` (frame_id = a run id drawn at start-up),
+both with DDS automatic liveliness and a lease of ``graph.participant_timeout_s``.
+The flight-sequence node watches its participants' topics, the others watch
+``/flight/run``; a writer that disappears (process killed: one lease after its
+last assertion; process ended: at once) aborts the run naming it. A node that
+hears two different run ids on ``/flight/run`` heard a second flight clock
+(another graph on the same ROS domain) and stops, saying so.
+"""
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.task import Future
+from std_msgs.msg import Header, String
 
 from ..scenario import build
-from .lockstep import SyncPublisher, watch_end
+from . import qos, topics
+from .lockstep import SyncPublisher, aborted_phase, watch_end
 from .params import declare_scenario_parameters, scenario_from_node
 
 if TYPE_CHECKING:
@@ -15,15 +29,26 @@ if TYPE_CHECKING:
 
     from ..scenario import Scenario, Simulation
 
+FLIGHT_NODE = "flight_sequence_node"
+#: how long a node waits, after the flight-sequence node's liveliness topic went away, for the
+#: end phase that a cleanly ending flight node published just before (s, wall time)
+_END_GRACE_S = 1.0
+
 
 class GraphMember:
-    """Mixin state for a node of the graph (call :meth:`_setup_member` in ``__init__``)."""
+    """Mixin state for a node of the graph (call :meth:`_setup_member` in ``__init__``).
+
+    ``failure`` is the one-line reason once the run failed or was aborted (else None);
+    ``finished`` resolves True at the end of the run, False on a failure or abort.
+    """
 
     scenario: "Scenario"
     sim: "Simulation"
     ns: str
     finished: Future
     sync: SyncPublisher
+    failure: str | None
+    run_id: str | None
 
     def _setup_member(self: "Node") -> None:  # type: ignore[misc]
         declare_scenario_parameters(self)
@@ -32,5 +57,58 @@ class GraphMember:
         ns = self.get_namespace().strip("/")
         self.ns = ns or self.scenario.payload.preset
         self.finished = Future()
-        watch_end(self, self.finished)
+        self.failure = None
+        self.run_id = None
+        self._abort_pub = self.create_publisher(String, topics.PHASE, qos.PHASE)
+        watch_end(self, self.finished, on_abort=self._on_abort)
         self.sync = SyncPublisher(self, self.ns)
+        lease = self.scenario.graph.participant_timeout_s
+        self._lease_s = lease
+        name = self.get_name()
+        self._alive_pub = self.create_publisher(Header, topics.alive_topic(self.ns, name), qos.alive(lease))
+        self._alive_pub.publish(Header(frame_id=name))
+        self._flight_alive = 0
+        self._grace_timer = None
+        if name != FLIGHT_NODE:
+            self.create_subscription(Header, topics.RUN, self._on_run, qos.alive(lease),
+                                     event_callbacks=SubscriptionEventCallbacks(liveliness=self._on_flight_liveliness))
+
+    # -- failing
+    def fail(self: "Node", reason: str) -> None:  # type: ignore[misc]
+        """This node cannot go on: announce ``aborted: <node>: <reason>`` and end the run (False)."""
+        if self.finished.done():
+            return
+        self.failure = " ".join(reason.split())
+        self._abort_pub.publish(String(data=aborted_phase(self.get_name(), self.failure)))
+        self.finished.set_result(False)
+
+    def _on_abort(self: "Node", reason: str) -> None:  # type: ignore[misc]
+        if self.failure is None:
+            self.failure = f"run aborted by {reason}"
+
+    # -- the flight-sequence node's run id and liveliness
+    def _on_run(self: "Node", msg: Header) -> None:  # type: ignore[misc]
+        run = msg.frame_id
+        if self.run_id is None:
+            self.run_id = run
+        elif run != self.run_id:
+            self.fail(second_clock_message(self.run_id, run, self.context.get_domain_id()))
+
+    def _on_flight_liveliness(self: "Node", info) -> None:  # type: ignore[misc]  # noqa: ANN001
+        self._flight_alive = info.alive_count
+        if info.alive_count_change < 0 and info.alive_count == 0 and not self.finished.done():
+            if self._grace_timer is None:
+                self._grace_timer = self.create_timer(_END_GRACE_S, self._flight_gone)
+
+    def _flight_gone(self: "Node") -> None:  # type: ignore[misc]
+        self._grace_timer.cancel()
+        self.destroy_timer(self._grace_timer)
+        self._grace_timer = None
+        if self._flight_alive == 0 and not self.finished.done():
+            self.fail(f"{FLIGHT_NODE} vanished: no liveliness on {topics.RUN} for "
+                      f"graph.participant_timeout_s = {self._lease_s:g} s; the run is incomplete")
+
+
+def second_clock_message(mine: str, other: str, domain: int) -> str:
+    return (f"heard a second flight clock on {topics.CLOCK} (flight run {other} besides run {mine} on "
+            f"{topics.RUN}): another graph runs on ROS_DOMAIN_ID={domain}; give each run its own ROS_DOMAIN_ID")

@@ -12,6 +12,13 @@ process layout, and results do not depend on timing.
 
 Ending: the flight node publishes the phase ``end`` on /flight/phase; every
 node resolves its ``finished`` future and its ``main`` returns.
+
+Failing: a node that cannot go on (an integration failure, a vanished
+participant, a second flight clock) publishes ``aborted: <node>: <reason>`` on
+/flight/phase and resolves its ``finished`` with False; every node that sees
+an ``aborted`` phase does the same, so the whole graph stops, each node with a
+one-line reason and a non-zero exit (:data:`EXIT_FAILED`). Liveliness (which
+node is still there) is in :mod:`oedipus_ros.ros.common`.
 """
 
 from __future__ import annotations
@@ -28,6 +35,20 @@ if TYPE_CHECKING:
     from rclpy.node import Node
 
 PHASE_END = "end"
+PHASE_ABORTED = "aborted"
+#: exit status of a node (or mission) whose run failed or was aborted.
+EXIT_FAILED = 3
+
+
+def aborted_phase(node: str, reason: str) -> str:
+    """The /flight/phase text announcing that ``node`` aborted the run."""
+    return f"{PHASE_ABORTED}: {node}: {' '.join(reason.split())}"
+
+
+def abort_reason(phase: str) -> str | None:
+    """``'<node>: <reason>'`` of an aborted phase, else None."""
+    prefix = PHASE_ABORTED + ": "
+    return phase[len(prefix):] if phase.startswith(prefix) else None
 
 
 class SyncPublisher:
@@ -44,14 +65,28 @@ class SyncPublisher:
             self._pub.publish(Header(stamp=timebase.to_msg(t_ns), frame_id=self._node_name))
 
 
-def watch_end(node: "Node", finished: Future, on_end: Callable[[], None] | None = None) -> None:
-    """Resolve ``finished`` when /flight/phase announces the end of the run."""
+def watch_end(node: "Node", finished: Future, on_end: Callable[[], None] | None = None,
+              on_abort: Callable[[str], None] | None = None) -> None:
+    """Resolve ``finished`` when /flight/phase announces the end of the run (True) or an abort.
+
+    On ``aborted: <node>: <reason>``, ``on_abort('<node>: <reason>')`` is called (it should resolve
+    ``finished`` with False); without ``on_abort`` the future is resolved with False directly.
+    """
 
     def cb(msg: String) -> None:
-        if msg.data == PHASE_END and not finished.done():
+        if finished.done():
+            return
+        if msg.data == PHASE_END:
             if on_end is not None:
                 on_end()
             finished.set_result(True)
+            return
+        reason = abort_reason(msg.data)
+        if reason is not None:
+            if on_abort is not None:
+                on_abort(reason)
+            if not finished.done():
+                finished.set_result(False)
 
     node.create_subscription(String, topics.PHASE, cb, qos.PHASE)
 
@@ -75,7 +110,11 @@ def flush_publishers(node: "Node", timeout_s: float = 2.0) -> None:
 def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> int:
     """main() body shared by the nodes: init, build, spin until the run ends or SIGINT, destroy.
 
-    Configuration errors print one line naming the parameter and return 2.
+    Configuration errors print one line naming the parameter and return 2. A failed or
+    aborted run prints one line (``<node>: error: <reason>``) and returns :data:`EXIT_FAILED`.
+    SIGINT and SIGTERM end the node like the end of the run (files closed) and return 0.
+    rclpy's own signal handlers are not installed: on SIGTERM they would shut the context
+    down and then re-raise the default action, killing the process before its teardown.
     """
     from ..ros_env import ensure_ros_environment
 
@@ -91,7 +130,9 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
         raise KeyboardInterrupt
 
     signal.signal(signal.SIGTERM, _terminate)
-    rclpy.init(args=args)
+    from rclpy.signals import SignalHandlerOptions
+
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
         try:
@@ -110,7 +151,10 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
         ok = not node.finished.done() or node.finished.result() is not False  # type: ignore[attr-defined]
         if rclpy.ok():
             flush_publishers(node)
-        return 0 if ok else 3
+        if not ok:
+            reason = getattr(node, "failure", None) or "the run failed"
+            print(f"{node.get_name()}: error: {reason}", file=sys.stderr, flush=True)
+        return 0 if ok else EXIT_FAILED
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0
     finally:

@@ -4,11 +4,22 @@ Composes tether, payload, magnetometer, coning and flight-sequence nodes in a
 fresh rclpy Context, runs the scenario from separation to the end of the
 flight (as fast as possible, or paced at a real-time factor) and reports
 progress through a callback. The command is :mod:`oedipus_ros.cli.mission`.
+
+Failure: a node that fails (an integration failure, a bad step) ends the whole
+run at once; the result says which node and why (``failure``), the recorder
+still closes its bag. Isolation: the run holds a ROS domain of its own for its
+duration (:mod:`oedipus_ros.ros.domain`), so two concurrent runs never hear
+each other. Signals: SIGTERM ends the run like Ctrl-C (``KeyboardInterrupt``,
+subclass :class:`Terminated`) after every node, the recorder included, has
+been torn down, so the bag is complete either way.
 """
 
 from __future__ import annotations
 
+import signal
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Callable
 
@@ -33,10 +44,49 @@ class MissionResult:
     ok: bool
     nodes: list[str] = field(default_factory=list)
     bag: str | None = None
+    #: ``'<node>: <one-line reason>'`` of the node whose failure ended the run (None if ok)
+    failure: str | None = None
+    domain_id: int | None = None
 
     @property
     def real_time_factor(self) -> float:
         return self.simulated_s / self.wall_time_s if self.wall_time_s > 0 else float("inf")
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (or another terminating signal) arrived during a run; ``signum`` says which."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(f"signal {signal.Signals(signum).name}")
+        self.signum = signum
+
+
+@contextmanager
+def terminate_as_interrupt():  # noqa: ANN201
+    """Within the block, SIGTERM raises :class:`Terminated` (in the main thread; elsewhere no-op)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum: int, frame: object) -> None:
+        raise Terminated(signum)
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _failure(nodes: list[Any]) -> str | None:
+    """The originating failure among the nodes: a node's own reason before 'run aborted by ...'."""
+    failed = [n for n in nodes if hasattr(n, "finished") and n.finished.done() and n.finished.result() is False]
+    own = [n for n in failed if getattr(n, "failure", None) and not n.failure.startswith("run aborted by ")]
+    pick = own or failed
+    if not pick:
+        return None
+    n = pick[0]
+    return f"{n.get_name()}: {getattr(n, 'failure', None) or 'failed'}"
 
 
 def scenario_parameters(scenario: "Scenario") -> list[Any]:
@@ -79,18 +129,37 @@ def run_mission(
     names the clock waits for. ``progress(flight_time_s, real_time_factor)`` is
     called as the clock advances. ``record=True`` adds the MCAP recorder
     (configured by the scenario's ``record.*`` keys) as a lock-step participant.
+    ``domain_id``: the ROS domain (default ``$ROS_DOMAIN_ID`` if set, else a free one),
+    locked for the run; ``domain_id=-1`` scans for a free one whatever the environment says.
+    A node's failure ends the run at once (``ok=False``, ``failure`` names the node and why).
     """
     ensure_ros_environment()
+    from .domain import acquire_domain
+
+    if executor not in EXECUTORS:
+        raise ValueError(f"executor must be one of {EXECUTORS}, got {executor!r}")
+    if domain_id == -1:
+        lease = acquire_domain(from_env=False)
+    else:
+        lease = acquire_domain(domain_id)
+    with lease, terminate_as_interrupt():
+        return _run(scenario, executor=executor, extra_nodes=extra_nodes, participants=participants,
+                    progress=progress, domain_id=lease.domain_id, record=record)
+
+
+def _run(scenario: "Scenario", *, executor: str, extra_nodes: Any, participants: list[str] | None,
+         progress: Callable[[float, float], None] | None, domain_id: int, record: bool) -> MissionResult:
     import rclpy
     from rclpy.context import Context
     from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
     from rclpy.experimental.events_executor import EventsExecutor
     from rclpy.parameter import Parameter
+    from rclpy.signals import SignalHandlerOptions
 
-    if executor not in EXECUTORS:
-        raise ValueError(f"executor must be one of {EXECUTORS}, got {executor!r}")
     ctx = Context()
-    rclpy.init(context=ctx, domain_id=domain_id)
+    # No rclpy signal handlers: Ctrl-C is a KeyboardInterrupt, SIGTERM a Terminated, both
+    # leave through the ``finally`` below that destroys the nodes (the recorder closes its bag).
+    rclpy.init(context=ctx, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
     nodes: list[Node] = []
     ns = "/" + scenario.payload.preset
     params = scenario_parameters(scenario)
@@ -120,8 +189,11 @@ def run_mission(
         start = time.perf_counter()
         t0 = scenario.flight.separation_start
         last_report = 0.0
+        members = [n for n in nodes if hasattr(n, "finished")]
         while not flight.finished.done():
             ex.spin_once(timeout_sec=0.1)
+            if any(n.finished.done() and n.finished.result() is False for n in members):
+                break  # a node failed: the run ends now (its abort phase is already on its way)
             now = time.perf_counter()
             if progress is not None and now - last_report > 0.2 and flight.now_ns is not None:
                 last_report = now
@@ -131,12 +203,12 @@ def run_mission(
         drain_until = time.perf_counter() + 0.3
         while time.perf_counter() < drain_until:
             ex.spin_once(timeout_sec=0.01)
-        ok = bool(flight.finished.result()) and all(
-            (not n.finished.done()) or n.finished.result() is not False for n in nodes if hasattr(n, "finished"))
+        failure = _failure(members)
+        ok = failure is None and flight.finished.done() and bool(flight.finished.result())
         ex.shutdown()
         bag = next((str(n.writer.path) for n in nodes if n.get_name() == "recorder_node"), None)
         return MissionResult(scenario.name, wall, scenario.flight.end - t0, flight.steps, ok,
-                             [n.get_name() for n in nodes], bag)
+                             [n.get_name() for n in nodes], bag, failure, domain_id)
     finally:
         for n in nodes:
             n.destroy_node()

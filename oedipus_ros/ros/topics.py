@@ -4,6 +4,8 @@ from __future__ import annotations
 
 CLOCK = "/clock"
 PHASE = "/flight/phase"
+#: The flight-sequence node's liveliness topic (std_msgs/Header, frame_id = its flight run id).
+RUN = "/flight/run"
 
 
 def ns_topics(ns: str) -> dict[str, str]:
@@ -25,6 +27,11 @@ def ns_topics(ns: str) -> dict[str, str]:
 def sync_topic(ns: str, node: str) -> str:
     """Lock-step acknowledgement of ``node``: std_msgs/Header, stamp = sim time it has completed."""
     return f"/{ns.strip('/')}/sync/{node}"
+
+
+def alive_topic(ns: str, node: str) -> str:
+    """Liveliness of ``node`` (std_msgs/Header, frame_id = node name; QoS :func:`..qos.alive`). Not recorded."""
+    return f"/{ns.strip('/')}/alive/{node}"
 
 
 def frames(ns: str) -> dict[str, str]:

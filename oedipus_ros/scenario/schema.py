@@ -600,6 +600,8 @@ class GraphConfig(_Section):
     magnetometer_rate_hz: Hz, [1, 1000], magnetometer sample rate, same rules;
         default 20.
     rate: real-time factor, [0, 1000]; 0 (default) runs as fast as possible.
+    participant_timeout_s: s (wall time), [0.5, 600], how long a node of the graph may
+        be silent (no DDS liveliness) before the others abort the run naming it; default 10.
     """
 
     SECTION: ClassVar[str] = "graph"
@@ -607,6 +609,8 @@ class GraphConfig(_Section):
     telemetry_rate_hz: float = _key(20.0, "float", "payload telemetry rate", unit="Hz", lo=1.0, hi=1000.0)
     magnetometer_rate_hz: float = _key(20.0, "float", "magnetometer sample rate", unit="Hz", lo=1.0, hi=1000.0)
     rate: float = _key(0.0, "float", "real-time factor (0 = as fast as possible)", lo=0.0, hi=1000.0)
+    participant_timeout_s: float = _key(10.0, "float", "wall time a node may be silent before the run aborts",
+                                        unit="s", lo=0.5, hi=600.0)
 
     def _check(self) -> None:
         for key in ("telemetry_rate_hz", "magnetometer_rate_hz"):

@@ -1,0 +1,113 @@
+"""ROS domain ids for in-process runs: one per run, never shared by two concurrent runs.
+
+A run holds an exclusive ``fcntl.flock`` on ``/tmp/oedipus_ros-domain-<id>.lock``
+for as long as it runs (the kernel drops it when the process dies, so a killed
+run never leaves a stale lock). Without ``ROS_DOMAIN_ID`` in the environment
+the first free id of :data:`DOMAIN_RANGE` is taken (ids >= 102 run into the
+ephemeral port range and break discovery); ``OEDIPUS_ROS_DOMAIN_RANGE=LO-HI``
+narrows the scan. An explicit ``ROS_DOMAIN_ID`` (or ``domain_id`` argument) is
+respected, but still locked: a second run on the same id fails at once naming
+the process that holds it, instead of crashing both runs later.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import NodeConfigError
+
+DOMAIN_RANGE = (10, 99)
+LOCK_DIR = Path("/tmp")
+
+
+class DomainBusyError(NodeConfigError):
+    """The requested ROS domain is held by another oedipus_ros run (the message names it)."""
+
+
+@dataclass
+class DomainLease:
+    """A ROS domain id held for a run; :meth:`release` (or ``with``) gives it back."""
+
+    domain_id: int
+    path: Path
+    fd: int | None
+
+    def release(self) -> None:
+        if self.fd is not None:
+            os.close(self.fd)  # closing drops the flock
+            self.fd = None
+
+    def __enter__(self) -> "DomainLease":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+
+def lock_path(domain_id: int) -> Path:
+    return LOCK_DIR / f"oedipus_ros-domain-{domain_id}.lock"
+
+
+def _try_lock(domain_id: int) -> DomainLease | None:
+    path = lock_path(domain_id)
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        return None
+    os.ftruncate(fd, 0)
+    os.write(fd, f"{os.getpid()}\n".encode())
+    return DomainLease(domain_id, path, fd)
+
+
+def _holder(domain_id: int) -> str:
+    try:
+        pid = lock_path(domain_id).read_text().strip()
+    except OSError:
+        pid = ""
+    return f"process {pid}" if pid else "another process"
+
+
+def _scan_range() -> tuple[int, int]:
+    text = os.environ.get("OEDIPUS_ROS_DOMAIN_RANGE", "").strip()
+    if not text:
+        return DOMAIN_RANGE
+    try:
+        lo, hi = (int(x) for x in text.split("-"))
+    except ValueError:
+        lo = hi = -1
+    if not (0 <= lo <= hi <= 101):
+        raise NodeConfigError(f"OEDIPUS_ROS_DOMAIN_RANGE={text!r}: expected LO-HI with 0 <= LO <= HI <= 101")
+    return lo, hi
+
+
+def acquire_domain(domain_id: int | None = None, *, from_env: bool = True) -> DomainLease:
+    """Lock ``domain_id`` (else ``$ROS_DOMAIN_ID`` if ``from_env``, else the first free id in the scan range)."""
+    explicit = domain_id
+    if explicit is None and from_env and os.environ.get("ROS_DOMAIN_ID", "").strip():
+        text = os.environ["ROS_DOMAIN_ID"].strip()
+        try:
+            explicit = int(text)
+        except ValueError:
+            raise NodeConfigError(f"ROS_DOMAIN_ID={text!r} is not an integer (allowed 0..101)") from None
+    if explicit is not None:
+        if not 0 <= explicit <= 101:
+            raise NodeConfigError(f"ROS domain id {explicit} is out of range; allowed 0..101")
+        lease = _try_lock(explicit)
+        if lease is None:
+            raise DomainBusyError(
+                f"ROS_DOMAIN_ID={explicit} is in use by another oedipus_ros run ({_holder(explicit)}, lock "
+                f"{lock_path(explicit)}); two graphs on one domain would hear each other: unset ROS_DOMAIN_ID "
+                f"(a free domain is chosen) or pick another")
+        return lease
+    lo, hi = _scan_range()
+    for d in range(lo, hi + 1):
+        lease = _try_lock(d)
+        if lease is not None:
+            return lease
+    raise DomainBusyError(f"every ROS domain id in {lo}..{hi} is in use by another oedipus_ros run "
+                          f"(locks {LOCK_DIR}/oedipus_ros-domain-*.lock)")
