@@ -1,0 +1,286 @@
+"""Reliability: a failed or vanished node ends the run with one line; SIGTERM keeps the bag;
+concurrent runs never share a ROS domain; bags start at the flight time they belong to.
+
+Fault tests use real processes and real signals (tests/reliability_helpers.py resets SIGINT and
+SIGTERM to their defaults in every child) and synchronise on what the processes print, with
+generous timeouts, not on sleeps.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from reliability_helpers import Proc, child_env, mission_cmd, node_cmd, read_bag_both_ways
+from oedipus_ros.ros.lockstep import EXIT_FAILED
+from oedipus_ros.scenario import load_scenario
+
+SHORT = {"flight.end": "141", "coning.window_s": "5"}
+
+
+@pytest.fixture()
+def alarm():
+    """Fail (instead of hanging the suite) if an in-process run does not return in time."""
+
+    def on_alarm(signum, frame):  # noqa: ANN001
+        raise TimeoutError("the run did not end within the test's time limit (it hangs)")
+
+    old = signal.signal(signal.SIGALRM, on_alarm)
+    signal.alarm(240)
+    yield
+    signal.alarm(0)
+    signal.signal(signal.SIGALRM, old)
+
+
+# -- item 1: in-process node failure ends the whole run ------------------------------------------
+
+def test_in_process_integration_failure_ends_run_and_closes_bag(tmp_path, monkeypatch, alarm):
+    from oedipus_ros.dynamics import integrate
+    from oedipus_ros.dynamics.errors import IntegrationError
+    from oedipus_ros.ros.mission import run_mission
+
+    real_step = integrate.Stepper.step
+    calls = []
+
+    def failing_step(self, *a, **k):  # noqa: ANN001, ANN202
+        calls.append(1)
+        if len(calls) == 4:  # the 4th step (T+122.5 .. 123 s) fails
+            raise IntegrationError("synthetic solver failure", time=1.75, reason="solver failure")
+        return real_step(self, *a, **k)
+
+    monkeypatch.setattr(integrate.Stepper, "step", failing_step)
+    bag = tmp_path / "fail.mcap"
+    sc = load_scenario("aft_tether", overrides={**SHORT, "record.path": str(bag)})
+    res = run_mission(sc, record=True)
+    assert not res.ok
+    assert res.failure is not None and res.failure.startswith("payload_node: integration failed at flight time T+122.750 s")
+    assert "synthetic solver failure" in res.failure and "\n" not in res.failure
+    counts = read_bag_both_ways(bag)
+    assert counts["/aft/attitude"] == 1 + 3 * 10  # the initial sample and three full steps, nothing after
+
+
+def test_mission_command_exits_3_on_a_real_integration_failure(tmp_path):
+    # A tension history far beyond the booms' small-deflection range makes the core diverge
+    # (tip deflection > 0.25 of the boom length) a second and a half into the flight.
+    csv = tmp_path / "huge.csv"
+    csv.write_text("flight_time_s,tension_N\n0,1e9\n3600,1e9\n")
+    bag = tmp_path / "huge.mcap"
+    p = Proc(mission_cmd("aft_tether", "--set", "flight.end=141", "--set", "coning.window_s=5",
+                         "--set", f"tether.history_csv={csv}", "--set", f"record.path={bag}"), cwd=tmp_path)
+    rc = p.wait(timeout=240)
+    if rc is None:
+        p.kill()
+        pytest.fail(f"oedipus-mission still running 240 s after a node failure:\n{p.err[-3000:]}")
+    assert rc == 3, p.err[-3000:]
+    errors = [ln for ln in p.err.splitlines() if "error:" in ln]
+    assert len(errors) == 1 and re.search(r"oedipus-mission: error: payload_node: integration failed at flight time "
+                                          r"T\+12\d\.\d+ s: divergence", errors[0]), p.err[-3000:]
+    assert "Traceback" not in p.err
+    counts = read_bag_both_ways(bag)
+    assert counts["/aft/attitude"] > 1 and "/flight/phase" in counts
+
+
+# -- item 2: a vanished node in the multi-process graph ------------------------------------------
+
+PARTICIPANTS = "['tether_node', 'payload_node', 'magnetometer_node', 'coning_node', 'recorder_node']"
+GRAPH = ["tether_node", "payload_node", "magnetometer_node", "coning_node", "flight_sequence_node", "recorder_node"]
+TIMEOUT_S = 3.0
+
+
+def _start_graph(tmp_path: Path) -> tuple[dict[str, Proc], Path]:
+    bag = tmp_path / "graph.mcap"
+    common = [f"graph.participant_timeout_s:={TIMEOUT_S}", "flight.end:=800.0", "coning.window_s:=10.0"]
+    procs = {}
+    for node in GRAPH:
+        extra = list(common)
+        if node == "flight_sequence_node":
+            extra.append(f"participants:={PARTICIPANTS}")
+        if node == "recorder_node":
+            extra.append(f"record.path:={bag}")
+        procs[node] = Proc(node_cmd(node, *extra), cwd=tmp_path)
+    return procs, bag
+
+
+def _wait_mid_flight(procs: dict[str, Proc]) -> None:
+    # The clock starts only once every participant (the recorder included) is up; the fault then
+    # comes somewhere in the first steps of a 679 s flight, which takes far longer than the test.
+    procs["flight_sequence_node"].wait_for(r"phase separation at T\+121\.0 s", timeout=180)
+
+
+def _stop_all(procs: dict[str, Proc]) -> None:
+    for p in procs.values():
+        p.kill()
+
+
+def _expect_aborted(procs: dict[str, Proc], survivors: list[str], *, names: str, timeout: float = 120) -> None:
+    for node in survivors:
+        rc = procs[node].wait(timeout=timeout)
+        err = procs[node].err
+        assert rc is not None, f"{node} still running {timeout:.0f} s after the fault (hangs):\n{err[-3000:]}"
+        assert rc == EXIT_FAILED, f"{node} exited {rc}:\n{err[-3000:]}"
+        lines = [ln for ln in err.splitlines() if ln.startswith(f"{node}: error:")]
+        assert len(lines) == 1 and names in lines[0], f"{node}:\n{err[-3000:]}"
+        assert "Traceback" not in err, err[-3000:]
+
+
+def test_sigkill_magnetometer_aborts_the_graph(tmp_path):
+    procs, bag = _start_graph(tmp_path)
+    try:
+        _wait_mid_flight(procs)
+        procs["magnetometer_node"].p.send_signal(signal.SIGKILL)
+        survivors = [n for n in GRAPH if n != "magnetometer_node"]
+        _expect_aborted(procs, survivors, names="magnetometer_node")
+        assert "participant(s) magnetometer_node vanished" in procs["flight_sequence_node"].err
+    finally:
+        _stop_all(procs)
+    counts = read_bag_both_ways(bag)  # the recorder saw the abort and finished its bag
+    assert counts["/flight/phase"] == 2  # separation, aborted
+
+
+def test_sigkill_flight_sequence_is_detected_by_every_node(tmp_path):
+    procs, bag = _start_graph(tmp_path)
+    try:
+        _wait_mid_flight(procs)
+        procs["flight_sequence_node"].p.send_signal(signal.SIGKILL)
+        survivors = [n for n in GRAPH if n != "flight_sequence_node"]
+        _expect_aborted(procs, survivors, names="flight_sequence_node vanished")
+    finally:
+        _stop_all(procs)
+    read_bag_both_ways(bag)
+
+
+def test_sigterm_recorder_keeps_its_bag_and_aborts_the_graph(tmp_path):
+    procs, bag = _start_graph(tmp_path)
+    try:
+        _wait_mid_flight(procs)
+        procs["recorder_node"].p.send_signal(signal.SIGTERM)
+        assert procs["recorder_node"].wait(timeout=60) == 0, procs["recorder_node"].err[-3000:]
+        survivors = [n for n in GRAPH if n != "recorder_node"]
+        _expect_aborted(procs, survivors, names="recorder_node")
+    finally:
+        _stop_all(procs)
+    assert read_bag_both_ways(bag)["/aft/attitude"] > 1
+
+
+# -- item 4: SIGTERM to oedipus-mission finishes the bag -----------------------------------------
+
+def _wait_progress(p: Proc, flight_time: float, timeout: float) -> None:
+    import time
+
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        shown = [float(x) for x in re.findall(r"T\+ *(\d+\.\d) s ", p.err)]
+        if shown and max(shown) >= flight_time:
+            return
+        assert p.p.poll() is None, f"oedipus-mission exited ({p.p.returncode}) before T+{flight_time}:\n{p.err[-3000:]}"
+        time.sleep(0.05)
+    raise AssertionError(f"no progress to T+{flight_time} in {timeout:.0f} s:\n{p.err[-3000:]}")
+
+
+@pytest.mark.parametrize("when", [121.0, 125.0, 200.0], ids=["at_start", "T+125", "T+200"])
+def test_sigterm_to_mission_finishes_the_bag(tmp_path, when):
+    bag = tmp_path / "run.mcap"
+    p = Proc(mission_cmd("aft_tether", "--set", f"record.path={bag}"), cwd=tmp_path)
+    try:
+        if when == 121.0:
+            p.wait_for(r"phase separation at T\+121\.0 s", timeout=180)
+        else:
+            _wait_progress(p, when, timeout=300)
+        p.p.send_signal(signal.SIGTERM)
+        rc = p.wait(timeout=60)
+    finally:
+        p.kill()
+    assert rc == 128 + signal.SIGTERM, p.err[-3000:]
+    assert "stopped by SIGTERM" in p.err and "Traceback" not in p.err, p.err[-3000:]
+    counts = read_bag_both_ways(bag)
+    assert counts["/clock"] >= 1
+
+
+# -- item 8: isolation ----------------------------------------------------------------------------
+
+def test_domain_leases_are_exclusive(monkeypatch):
+    from oedipus_ros.ros.domain import DomainBusyError, acquire_domain
+
+    monkeypatch.setenv("OEDIPUS_ROS_DOMAIN_RANGE", "80-85")
+    with acquire_domain(from_env=False) as a, acquire_domain(from_env=False) as b:
+        assert a.domain_id != b.domain_id and 80 <= a.domain_id <= 85 and 80 <= b.domain_id <= 85
+        with pytest.raises(DomainBusyError, match=f"ROS_DOMAIN_ID={a.domain_id} is in use .*process {os.getpid()}"):
+            acquire_domain(a.domain_id)
+    with acquire_domain(a.domain_id) as again:  # released on exit
+        assert again.domain_id == a.domain_id
+
+
+def test_two_concurrent_missions_do_not_hear_each_other(tmp_path):
+    env = child_env(ROS_DOMAIN_ID=None, OEDIPUS_ROS_DOMAIN_RANGE="80-85")
+    procs = [Proc(mission_cmd("aft_tether", "--set", "flight.end=141", "--set", "coning.window_s=5",
+                              "--set", f"record.path={tmp_path / f'm{i}.mcap'}"), env=env, cwd=tmp_path)
+             for i in range(2)]
+    try:
+        rcs = [p.wait(timeout=300) for p in procs]
+    finally:
+        for p in procs:
+            p.kill()
+    for p, rc in zip(procs, rcs):
+        assert rc == 0, p.err[-3000:]
+    for i in range(2):
+        counts = read_bag_both_ways(tmp_path / f"m{i}.mcap")
+        assert counts["/aft/attitude"] == 401 and counts["/flight/phase"] == 2, counts
+
+
+def test_node_hearing_a_second_flight_clock_stops(tmp_path):
+    # Two flight-sequence nodes (two graphs) on one domain, and a payload node started by hand.
+    common = ["flight.end:=800.0"]
+    procs = {"payload_node": Proc(node_cmd("payload_node", *common), cwd=tmp_path)}
+    procs["payload_node"].wait_for("waiting for /clock", timeout=180)
+    procs["flight_a"] = Proc(node_cmd("flight_sequence_node", *common), cwd=tmp_path)
+    procs["flight_a"].wait_for("waiting for the participants", timeout=180)
+    procs["flight_b"] = Proc(node_cmd("flight_sequence_node", *common), cwd=tmp_path)
+    try:
+        for name, p in procs.items():
+            rc = p.wait(timeout=120)
+            assert rc == EXIT_FAILED, f"{name} exited {rc}:\n{p.err[-3000:]}"
+            lines = [ln for ln in p.err.splitlines() if ": error:" in ln]
+            assert len(lines) == 1 and "heard a second flight clock" in lines[0], p.err[-3000:]
+    finally:
+        _stop_all(procs)
+
+
+# -- item 15: bag log times ----------------------------------------------------------------------
+
+def test_bag_log_times_start_at_separation(tmp_path):
+    from mcap.reader import make_reader
+
+    from oedipus_ros.ros.mission import run_mission
+
+    bag = tmp_path / "t.mcap"
+    sc = load_scenario("aft_tether", overrides={**SHORT, "record.path": str(bag)})
+    assert run_mission(sc, record=True).ok
+    with open(bag, "rb") as f:
+        summary = make_reader(f).get_summary()
+        times = [(c.topic, m.log_time) for _, c, m in make_reader(f).iter_messages()]
+    assert summary.statistics.message_start_time == 121 * 10**9
+    assert summary.statistics.message_end_time == 141 * 10**9
+    first = {}
+    for topic, t in times:
+        first.setdefault(topic, t)
+    assert first["/clock"] == first["/flight/phase"] == first["/aft/sync/payload_node"] == 121 * 10**9
+
+
+# -- item 16: a lone payload node says what it waits for -----------------------------------------
+
+def test_lone_payload_node_says_what_it_waits_for(tmp_path):
+    p = Proc(node_cmd("payload_node"), cwd=tmp_path)
+    try:
+        m = p.wait_for(r"waiting for /clock \(published by flight_sequence_node\) and /aft/tether/force "
+                       r"\(published by tether_node\)", timeout=180)
+        assert m
+        p.p.send_signal(signal.SIGINT)
+        assert p.wait(timeout=60) == 0, p.err[-3000:]
+    finally:
+        p.kill()
