@@ -129,3 +129,35 @@ def read_bag_both_ways(path: Path) -> dict[str, int]:
             got[conn.topic] = got.get(conn.topic, 0) + 1
     assert got == counts, f"{path}: rosbags {got} vs mcap {counts}"
     return counts
+
+
+def wait_for_clock(flight_time: float, timeout: float, procs: "dict[str, Proc] | None" = None) -> None:
+    """Spin a /clock listener until the graph's clock reaches ``flight_time`` (s); fail on timeout
+    or when one of ``procs`` exits first."""
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.experimental.events_executor import EventsExecutor
+    from rclpy.node import Node
+    from rosgraph_msgs.msg import Clock
+
+    from oedipus_ros.ros import qos, topics
+
+    ctx = Context()
+    rclpy.init(context=ctx)
+    node = Node("clock_watch", context=ctx)
+    seen = [0.0]
+    node.create_subscription(Clock, topics.CLOCK, lambda m: seen.__setitem__(0, max(seen[0], m.clock.sec + m.clock.nanosec * 1e-9)),
+                             qos.CLOCK)
+    ex = EventsExecutor(context=ctx)
+    ex.add_node(node)
+    try:
+        deadline = time.monotonic() + timeout
+        while seen[0] < flight_time:
+            assert time.monotonic() < deadline, f"the clock did not reach T+{flight_time} in {timeout:.0f} s (at {seen[0]})"
+            for name, p in (procs or {}).items():
+                assert p.p.poll() is None, f"{name} exited ({p.p.returncode}):\n{p.err[-3000:]}"
+            ex.spin_once(timeout_sec=0.1)
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=ctx)

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from reliability_helpers import Proc, child_env, mission_cmd, node_cmd, read_bag_both_ways
+from reliability_helpers import Proc, child_env, mission_cmd, node_cmd, read_bag_both_ways, wait_for_clock
 from oedipus_ros.ros.lockstep import EXIT_FAILED
 from oedipus_ros.scenario import load_scenario
 
@@ -111,6 +111,7 @@ def _wait_mid_flight(procs: dict[str, Proc]) -> None:
     # The clock starts only once every participant (the recorder included) is up; the fault then
     # comes somewhere in the first steps of a 679 s flight, which takes far longer than the test.
     procs["flight_sequence_node"].wait_for(r"phase separation at T\+121\.0 s", timeout=180)
+    wait_for_clock(124.0, timeout=180, procs=procs)
 
 
 def _stop_all(procs: dict[str, Proc]) -> None:

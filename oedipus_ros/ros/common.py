@@ -15,6 +15,10 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+import time
+
+from rclpy.clock import Clock as RclClock
+from rclpy.clock import ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.task import Future
 from std_msgs.msg import Header, String
@@ -68,10 +72,12 @@ class GraphMember:
         self._alive_pub = self.create_publisher(Header, topics.alive_topic(self.ns, name), qos.alive(lease))
         self._alive_pub.publish(Header(frame_id=name))
         self._flight_alive = 0
-        self._grace_timer = None
+        self._flight_gone_at: float | None = None
         if name != FLIGHT_NODE:
             self.create_subscription(Header, topics.RUN, self._on_run, qos.alive(lease),
                                      event_callbacks=SubscriptionEventCallbacks(liveliness=self._on_flight_liveliness))
+            # wall-clock (steady) timer: the sim clock stops when the flight node is gone
+            self.create_timer(0.25, self._check_flight, clock=RclClock(clock_type=ClockType.STEADY_TIME))
 
     # -- failing
     def fail(self: "Node", reason: str) -> None:  # type: ignore[misc]
@@ -96,15 +102,14 @@ class GraphMember:
 
     def _on_flight_liveliness(self: "Node", info) -> None:  # type: ignore[misc]  # noqa: ANN001
         self._flight_alive = info.alive_count
-        if info.alive_count_change < 0 and info.alive_count == 0 and not self.finished.done():
-            if self._grace_timer is None:
-                self._grace_timer = self.create_timer(_END_GRACE_S, self._flight_gone)
+        if info.alive_count_change < 0 and info.alive_count == 0 and self._flight_gone_at is None:
+            self._flight_gone_at = time.monotonic()
+        elif info.alive_count > 0:
+            self._flight_gone_at = None
 
-    def _flight_gone(self: "Node") -> None:  # type: ignore[misc]
-        self._grace_timer.cancel()
-        self.destroy_timer(self._grace_timer)
-        self._grace_timer = None
-        if self._flight_alive == 0 and not self.finished.done():
+    def _check_flight(self: "Node") -> None:  # type: ignore[misc]
+        gone = self._flight_gone_at
+        if gone is not None and time.monotonic() - gone >= _END_GRACE_S and not self.finished.done():
             self.fail(f"{FLIGHT_NODE} vanished: no liveliness on {topics.RUN} for "
                       f"graph.participant_timeout_s = {self._lease_s:g} s; the run is incomplete")
 
