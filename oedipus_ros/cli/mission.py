@@ -58,7 +58,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"\noedipus-mission: error: {exc}", file=sys.stderr)
         return EXIT_INPUT
     except Terminated as exc:  # SIGTERM: the nodes are torn down and the bag finished
-        print(f"\noedipus-mission: stopped by {exc} (the bag is closed)", file=sys.stderr)
+        print(f"\noedipus-mission: stopped by {exc} (nodes shut down, bag closed)", file=sys.stderr)
         return 128 + exc.signum
     print(file=sys.stderr)
     if res.failure is not None:

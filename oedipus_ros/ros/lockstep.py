@@ -30,6 +30,7 @@ from rclpy.task import Future
 from std_msgs.msg import Header, String
 
 from . import qos, timebase, topics
+from .stop import StopSignals, Terminated  # noqa: F401 - re-exported
 
 if TYPE_CHECKING:
     from rclpy.node import Node
@@ -124,14 +125,9 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
 
     from .errors import NodeConfigError
 
-    import signal
-
-    def _terminate(signum: int, frame: object) -> None:  # SIGTERM ends the node like Ctrl-C
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGTERM, _terminate)
     from rclpy.signals import SignalHandlerOptions
 
+    stop = StopSignals().__enter__()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
@@ -144,10 +140,10 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
 
         executor = EventsExecutor()
         executor.add_node(node)
-        # Spin in slices: rclpy 7.1's EventsExecutor does not wake on SIGINT inside one
-        # long spin_until_future_complete, so check the context between slices.
+        # Spin in slices and look at the stop request between them (SIGINT / SIGTERM).
         while rclpy.ok() and not node.finished.done():  # type: ignore[attr-defined]
             executor.spin_until_future_complete(node.finished, timeout_sec=0.25)  # type: ignore[attr-defined]
+            stop.check()
         ok = not node.finished.done() or node.finished.result() is not False  # type: ignore[attr-defined]
         if rclpy.ok():
             flush_publishers(node)
@@ -162,3 +158,4 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
             node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()
+        stop.__exit__()

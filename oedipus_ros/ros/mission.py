@@ -9,21 +9,22 @@ Failure: a node that fails (an integration failure, a bad step) ends the whole
 run at once; the result says which node and why (``failure``), the recorder
 still closes its bag. Isolation: the run holds a ROS domain of its own for its
 duration (:mod:`oedipus_ros.ros.domain`), so two concurrent runs never hear
-each other. Signals: SIGTERM ends the run like Ctrl-C (``KeyboardInterrupt``,
-subclass :class:`Terminated`) after every node, the recorder included, has
-been torn down, so the bag is complete either way.
+each other. Signals: SIGINT and SIGTERM end the run between two executor
+slices (``KeyboardInterrupt``; for SIGTERM its subclass :class:`Terminated`)
+after every node, the recorder included, has been torn down, so the bag is
+complete either way.
 """
 
 from __future__ import annotations
 
-import signal
-import threading
 import time
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Callable
 
 from ..ros_env import ensure_ros_environment
+from .stop import StopSignals, Terminated
+
+__all__ = ["EXECUTORS", "MissionResult", "Terminated", "node_classes", "run_mission", "scenario_parameters"]
 
 if TYPE_CHECKING:
     from rclpy.node import Node
@@ -51,31 +52,6 @@ class MissionResult:
     @property
     def real_time_factor(self) -> float:
         return self.simulated_s / self.wall_time_s if self.wall_time_s > 0 else float("inf")
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM (or another terminating signal) arrived during a run; ``signum`` says which."""
-
-    def __init__(self, signum: int) -> None:
-        super().__init__(f"signal {signal.Signals(signum).name}")
-        self.signum = signum
-
-
-@contextmanager
-def terminate_as_interrupt():  # noqa: ANN201
-    """Within the block, SIGTERM raises :class:`Terminated` (in the main thread; elsewhere no-op)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def handler(signum: int, frame: object) -> None:
-        raise Terminated(signum)
-
-    previous = signal.signal(signal.SIGTERM, handler)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 def _failure(nodes: list[Any]) -> str | None:
@@ -142,13 +118,14 @@ def run_mission(
         lease = acquire_domain(from_env=False)
     else:
         lease = acquire_domain(domain_id)
-    with lease, terminate_as_interrupt():
+    with lease, StopSignals() as stop:
         return _run(scenario, executor=executor, extra_nodes=extra_nodes, participants=participants,
-                    progress=progress, domain_id=lease.domain_id, record=record)
+                    progress=progress, domain_id=lease.domain_id, record=record, stop=stop)
 
 
 def _run(scenario: "Scenario", *, executor: str, extra_nodes: Any, participants: list[str] | None,
-         progress: Callable[[float, float], None] | None, domain_id: int, record: bool) -> MissionResult:
+         progress: Callable[[float, float], None] | None, domain_id: int, record: bool,
+         stop: StopSignals) -> MissionResult:
     import rclpy
     from rclpy.context import Context
     from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
@@ -192,6 +169,7 @@ def _run(scenario: "Scenario", *, executor: str, extra_nodes: Any, participants:
         members = [n for n in nodes if hasattr(n, "finished")]
         while not flight.finished.done():
             ex.spin_once(timeout_sec=0.1)
+            stop.check()  # SIGINT / SIGTERM: leave through the teardown below
             if any(n.finished.done() and n.finished.result() is False for n in members):
                 break  # a node failed: the run ends now (its abort phase is already on its way)
             now = time.perf_counter()
