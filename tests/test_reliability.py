@@ -169,6 +169,21 @@ def test_sigterm_recorder_keeps_its_bag_and_aborts_the_graph(tmp_path):
     assert read_bag_both_ways(bag)["/aft/attitude"] > 1
 
 
+def test_slow_steps_longer_than_the_timeout_do_not_abort(tmp_path):
+    # Liveliness is asserted by DDS, not by step progress: with max_step = 3e-6 s each 0.5 s step
+    # takes seconds of wall time, far longer than a 0.5 s participant timeout, and the run ends normally.
+    common = ["graph.participant_timeout_s:=0.5", "flight.end:=123.0", "integrator.max_step:=3e-6",
+              "coning.window_s:=1.0"]
+    procs = {n: Proc(node_cmd(n, *common), cwd=tmp_path) for n in GRAPH if n != "recorder_node"}
+    try:
+        for name, p in procs.items():
+            rc = p.wait(timeout=300)
+            assert rc == 0, f"{name} exited {rc}:\n{p.err[-3000:]}"
+        assert "phase end at T+123.0 s" in procs["flight_sequence_node"].err
+    finally:
+        _stop_all(procs)
+
+
 # -- item 4: SIGTERM to oedipus-mission finishes the bag -----------------------------------------
 
 def _wait_progress(p: Proc, flight_time: float, timeout: float) -> None:
@@ -285,3 +300,31 @@ def test_lone_payload_node_says_what_it_waits_for(tmp_path):
         assert p.wait(timeout=60) == 0, p.err[-3000:]
     finally:
         p.kill()
+
+
+# -- issue 9 item 1 (part): the sweep package stays out of the ROS shell -------------------------
+
+def test_sweep_package_imports_nothing_from_the_shell():
+    import ast
+
+    root = Path(__file__).resolve().parents[1] / "oedipus_ros" / "sweep"
+    offenders = []
+    for path in sorted(root.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                mod = ("." * node.level) + (node.module or "")
+                if mod.startswith("..ros") or mod.startswith("..nodes") or mod.startswith("oedipus_ros.ros") \
+                        or mod.startswith("oedipus_ros.nodes") or mod.startswith("..cli"):
+                    offenders.append(f"{path.name}: from {mod} import ...")
+            elif isinstance(node, ast.Import):
+                offenders += [f"{path.name}: import {a.name}" for a in node.names
+                              if a.name.split(".")[0] == "rclpy" or a.name.startswith("oedipus_ros.ros")]
+    assert not offenders, offenders
+
+
+def test_graph_runner_registers_itself_with_the_sweep():
+    code = ("import sys; from oedipus_ros.sweep.spec import RUNNERS; assert 'graph' not in RUNNERS, RUNNERS; "
+            "import oedipus_ros.ros.sweep_graph as g; assert RUNNERS['graph'] == 'oedipus_ros.ros.sweep_graph:run_graph'; "
+            "assert 'rclpy' not in sys.modules, 'registering must not import rclpy'")
+    res = subprocess.run([sys.executable, "-c", code], env=child_env(), capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr[-3000:]

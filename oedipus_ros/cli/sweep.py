@@ -64,6 +64,7 @@ def _sigterm(signum: int, frame: Any) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    from ..ros import sweep_graph  # noqa: F401 - registers runner "graph" (no rclpy import until a case runs)
     from ..sweep import SweepError, SweepRunError, load_sweep, prepare, run_sweep
 
     try:

@@ -47,7 +47,13 @@ from .spec import RUNNERS, SweepSpec, fingerprint
 from .table import Column, open_table
 
 __all__ = ["CaseTask", "History", "Plan", "SweepResult", "ENGINES", "prepare", "columns", "execute", "run_core",
-           "metrics_row", "run_sweep"]
+           "metrics_row", "run_sweep", "register_runner"]
+
+
+def register_runner(name: str, target: str) -> None:
+    """Make ``runner: <name>`` available: ``target`` is ``"module:function"`` (CaseTask -> History),
+    imported by name in each worker, so it works in every engine."""
+    RUNNERS[name] = target
 
 ENGINES = ("process", "dask")
 #: how long --engine dask waits for the scheduler at --scheduler before giving up

@@ -57,7 +57,9 @@ TOP_KEYS = ("scenario", "description", "set", "grid", "random", "metrics", "refe
 #: runner name -> "module:function" that turns a CaseTask into a History (imported in the worker, so a
 #: runner added here works in every engine). A graph runner (one bag per case, through the rclpy node
 #: graph) is the planned second entry; the core runner never imports rclpy.
-RUNNERS = {"core": "oedipus_ros.sweep.run:run_core", "graph": "oedipus_ros.sweep.graph_runner:run_graph"}
+#: Shell-side runners register themselves (``oedipus_ros.sweep.run.register_runner``): ``graph`` is
+#: added by importing ``oedipus_ros.ros.sweep_graph`` (oedipus-sweep does).
+RUNNERS = {"core": "oedipus_ros.sweep.run:run_core"}
 OUTPUT_FORMATS = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}
 DEFAULT_REPORT_TIMES = (450.0, 800.0)
 _MAX_CASES = 1_000_000
@@ -453,8 +455,8 @@ def loads_sweep(text: str, *, path: str | os.PathLike[str] | None = None,
         out = Path("sweeps") / f"{p.stem if p is not None else 'sweep'}.csv"
     runner = data.get("runner", "core")
     if runner not in RUNNERS:
-        hint = (" (a graph runner, one bag per case, is a planned hook: oedipus_ros.sweep.spec.RUNNERS)"
-                if runner == "graph" else "")
+        hint = (" (the graph runner registers itself when oedipus_ros.ros.sweep_graph is imported; "
+                "oedipus-sweep does)" if runner == "graph" else "")
         raise err(f"{runner!r} is not available; expected one of {', '.join(RUNNERS)}{hint}", "runner")
 
     return SweepSpec(

@@ -1,17 +1,21 @@
 """Sweep runner through the full ROS 2 node graph, one MCAP bag per case (``runner: graph``).
 
 Each case runs every node in one executor in the worker process (``run_mission``
-with the recorder), on a ROS domain of its own per worker process so parallel
-workers never hear each other, and the history comes back from the bag
+with the recorder), on a ROS domain of its own, locked for the case
+(:mod:`oedipus_ros.ros.domain`; whatever ``ROS_DOMAIN_ID`` says, since parallel
+workers inherit one environment), so parallel workers and other runs never hear
+each other, and the history comes back from the bag
 (``<ns>/coning/true``). Bags go to ``record.path`` if the sweep sets it to a
 directory (ending in ``/``), else ``bags/sweep/``; the file is
 ``<scenario>_<case_id>.mcap``. Much slower than the core runner (the graph runs
 ~60x real time against ~400x), so use it when the bags themselves are wanted.
+
+It lives in the ROS shell (the sweep package is rclpy-free) and registers
+itself as runner ``graph`` when imported (``oedipus-sweep`` imports it).
 """
 
 from __future__ import annotations
 
-import os
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -19,9 +23,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..scenario import Scenario
+from ..sweep.run import register_runner
 
 if TYPE_CHECKING:
-    from .run import CaseTask, History
+    from ..sweep.run import CaseTask, History
 
 
 def case_bag_path(scenario: Scenario, case_id: str) -> Path:
@@ -32,8 +37,8 @@ def case_bag_path(scenario: Scenario, case_id: str) -> Path:
 
 def run_graph(task: "CaseTask") -> "History":
     from ..analysis.bagdata import load_run
-    from ..ros.mission import run_mission
-    from .run import History
+    from ..sweep.run import History
+    from .mission import run_mission
 
     sc = Scenario.from_flat(task.flat, source=task.source)
     bag = case_bag_path(sc, task.case_id)
@@ -41,9 +46,12 @@ def run_graph(task: "CaseTask") -> "History":
     bag.unlink(missing_ok=True)  # a rerun of a failed case starts over
     sc = sc.replace(**{"record.path": str(bag), "record.layout": "file"})
     start = time.perf_counter()
-    res = run_mission(sc, record=True, domain_id=10 + os.getpid() % 90)
+    res = run_mission(sc, record=True, domain_id=-1)  # a free domain, locked for the case
     if not res.ok:
-        raise RuntimeError(f"graph run of case {task.case_id} failed (bag {bag})")
+        raise RuntimeError(f"graph run of case {task.case_id} failed: {res.failure or 'incomplete'} (bag {bag})")
     ct = load_run(bag, topics=["coning_true"]).coning_true
     return History(np.asarray(ct.t), np.asarray(ct.deviation), np.asarray(ct.coning), np.asarray(ct.momentum_offset),
                    time.perf_counter() - start, None)
+
+
+register_runner("graph", f"{__name__}:run_graph")
