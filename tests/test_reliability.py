@@ -328,3 +328,35 @@ def test_graph_runner_registers_itself_with_the_sweep():
             "assert 'rclpy' not in sys.modules, 'registering must not import rclpy'")
     res = subprocess.run([sys.executable, "-c", code], env=child_env(), capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr[-3000:]
+
+
+def test_sigterm_to_a_graph_sweep_finishes_the_case_bag(tmp_path):
+    import time
+
+    bags = tmp_path / "bags"
+    sweep = tmp_path / "g.yaml"
+    sweep.write_text(
+        "scenario: aft_tether\n"
+        f"set:\n  record.path: {bags}/\n  record.chunk_size_kib: 16\n"
+        "grid:\n  tether.tension: [0.5, 1.5]\n"
+        "metrics:\n  report_times: [800]\n"
+        f"runner: graph\noutput: {tmp_path / 'out.csv'}\n")
+    p = Proc([sys.executable, "-m", "oedipus_ros.cli.sweep", str(sweep), "--no-progress", "--workers", "1"],
+             env=child_env(OEDIPUS_ROS_DOMAIN_RANGE="80-85"), cwd=tmp_path)
+    try:
+        deadline = time.monotonic() + 240
+        def growing() -> bool:
+            return bags.exists() and any(f.stat().st_size > 100_000 for f in bags.glob("*.mcap"))
+
+        while not growing():
+            assert time.monotonic() < deadline and p.p.poll() is None, f"no case bag grew:\n{p.err[-3000:]}"
+            time.sleep(0.1)
+        p.p.send_signal(signal.SIGTERM)
+        rc = p.wait(timeout=120)
+    finally:
+        p.kill()
+    assert rc is not None and rc != 0, p.err[-3000:]
+    files = sorted(bags.glob("*.mcap"))
+    assert len(files) == 1, files
+    counts = read_bag_both_ways(files[0])
+    assert counts["/aft/attitude"] > 1
