@@ -130,43 +130,25 @@ def _expect_aborted(procs: dict[str, Proc], survivors: list[str], *, names: str,
         assert "Traceback" not in err, err[-3000:]
 
 
-def test_sigkill_magnetometer_aborts_the_graph(tmp_path):
+@pytest.mark.parametrize(("victim", "sig", "named"), [
+    ("magnetometer_node", signal.SIGKILL, "participant(s) magnetometer_node vanished"),
+    ("flight_sequence_node", signal.SIGKILL, "flight_sequence_node vanished"),
+    ("recorder_node", signal.SIGTERM, "participant(s) recorder_node vanished"),
+], ids=["SIGKILL-magnetometer", "SIGKILL-flight_sequence", "SIGTERM-recorder"])
+def test_a_vanished_node_aborts_the_multiprocess_graph(tmp_path, victim, sig, named):
     procs, bag = _start_graph(tmp_path)
     try:
         _wait_mid_flight(procs)
-        procs["magnetometer_node"].p.send_signal(signal.SIGKILL)
-        survivors = [n for n in GRAPH if n != "magnetometer_node"]
-        _expect_aborted(procs, survivors, names="magnetometer_node")
-        assert "participant(s) magnetometer_node vanished" in procs["flight_sequence_node"].err
+        procs[victim].p.send_signal(sig)
+        if victim == "recorder_node":  # SIGTERM: the recorder finishes its bag and exits 0
+            assert procs[victim].wait(timeout=60) == 0, procs[victim].err[-3000:]
+        _expect_aborted(procs, [n for n in GRAPH if n != victim], names=named)
     finally:
         _stop_all(procs)
-    counts = read_bag_both_ways(bag)  # the recorder saw the abort and finished its bag
-    assert counts["/flight/phase"] == 2  # separation, aborted
-
-
-def test_sigkill_flight_sequence_is_detected_by_every_node(tmp_path):
-    procs, bag = _start_graph(tmp_path)
-    try:
-        _wait_mid_flight(procs)
-        procs["flight_sequence_node"].p.send_signal(signal.SIGKILL)
-        survivors = [n for n in GRAPH if n != "flight_sequence_node"]
-        _expect_aborted(procs, survivors, names="flight_sequence_node vanished")
-    finally:
-        _stop_all(procs)
-    read_bag_both_ways(bag)
-
-
-def test_sigterm_recorder_keeps_its_bag_and_aborts_the_graph(tmp_path):
-    procs, bag = _start_graph(tmp_path)
-    try:
-        _wait_mid_flight(procs)
-        procs["recorder_node"].p.send_signal(signal.SIGTERM)
-        assert procs["recorder_node"].wait(timeout=60) == 0, procs["recorder_node"].err[-3000:]
-        survivors = [n for n in GRAPH if n != "recorder_node"]
-        _expect_aborted(procs, survivors, names="recorder_node")
-    finally:
-        _stop_all(procs)
-    assert read_bag_both_ways(bag)["/aft/attitude"] > 1
+    counts = read_bag_both_ways(bag)  # finished by the recorder at the abort (or at its SIGTERM)
+    assert counts["/aft/attitude"] > 1
+    if victim == "magnetometer_node":
+        assert counts["/flight/phase"] == 2  # separation, and the flight node's abort
 
 
 def test_slow_steps_longer_than_the_timeout_do_not_abort(tmp_path):
