@@ -214,6 +214,22 @@ def test_domain_leases_are_exclusive(monkeypatch):
         assert again.domain_id == a.domain_id
 
 
+def test_domain_of_hand_started_nodes_is_avoided(monkeypatch):
+    from oedipus_ros.ros.domain import DomainBusyError, acquire_domain, share_domain
+
+    monkeypatch.setenv("ROS_DOMAIN_ID", "85")
+    monkeypatch.setenv("OEDIPUS_ROS_DOMAIN_RANGE", "84-85")
+    nodes = share_domain()  # what every node process does in run_node
+    try:
+        assert nodes is not None
+        with pytest.raises(DomainBusyError, match="ROS_DOMAIN_ID=85 is in use"):
+            acquire_domain()
+        with acquire_domain(from_env=False) as free:
+            assert free.domain_id == 84
+    finally:
+        nodes.release()
+
+
 def test_two_concurrent_missions_do_not_hear_each_other(tmp_path):
     env = child_env(ROS_DOMAIN_ID=None, OEDIPUS_ROS_DOMAIN_RANGE="80-85")
     procs = [Proc(mission_cmd("aft_tether", "--set", "flight.end=141", "--set", "coning.window_s=5",

@@ -8,6 +8,10 @@ ephemeral port range and break discovery); ``OEDIPUS_ROS_DOMAIN_RANGE=LO-HI``
 narrows the scan. An explicit ``ROS_DOMAIN_ID`` (or ``domain_id`` argument) is
 respected, but still locked: a second run on the same id fails at once naming
 the process that holds it, instead of crashing both runs later.
+
+Nodes started as their own processes (``ros2 run``) take a *shared* lock on
+their domain (:func:`share_domain`), so an in-process run never picks, and an
+explicit one refuses, a domain on which a hand-started graph is running.
 """
 
 from __future__ import annotations
@@ -34,9 +38,12 @@ class DomainLease:
     domain_id: int
     path: Path
     fd: int | None
+    exclusive: bool = True
 
     def release(self) -> None:
         if self.fd is not None:
+            if self.exclusive:
+                os.ftruncate(self.fd, 0)  # no stale pid for the next holder's messages
             os.close(self.fd)  # closing drops the flock
             self.fd = None
 
@@ -64,12 +71,33 @@ def _try_lock(domain_id: int) -> DomainLease | None:
     return DomainLease(domain_id, path, fd)
 
 
+
+def share_domain() -> DomainLease | None:
+    """Shared lock on ``$ROS_DOMAIN_ID`` (default 0) for a node process; None if a run holds it
+    exclusively (the node then hears that run: its second-clock check will say so)."""
+    text = os.environ.get("ROS_DOMAIN_ID", "").strip() or "0"
+    try:
+        domain_id = int(text)
+    except ValueError:
+        return None
+    try:
+        fd = os.open(lock_path(domain_id), os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError:
+        return None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        return None
+    return DomainLease(domain_id, lock_path(domain_id), fd, exclusive=False)
+
+
 def _holder(domain_id: int) -> str:
     try:
         pid = lock_path(domain_id).read_text().strip()
     except OSError:
         pid = ""
-    return f"process {pid}" if pid else "another process"
+    return f"process {pid}" if pid else "nodes started by hand"
 
 
 def _scan_range() -> tuple[int, int]:

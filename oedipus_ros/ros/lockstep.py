@@ -108,6 +108,9 @@ def flush_publishers(node: "Node", timeout_s: float = 2.0) -> None:
             pass
 
 
+_DOMAIN_SHARE = None
+
+
 def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> int:
     """main() body shared by the nodes: init, build, spin until the run ends or SIGINT, destroy.
 
@@ -122,6 +125,11 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
     ensure_ros_environment()
     import rclpy
     from rclpy.executors import ExternalShutdownException
+
+    from .domain import share_domain
+
+    global _DOMAIN_SHARE
+    _DOMAIN_SHARE = share_domain()  # held until the process exits: in-process runs keep off this domain
 
     from .errors import NodeConfigError
 
