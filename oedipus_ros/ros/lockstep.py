@@ -125,45 +125,46 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
     ensure_ros_environment()
     import rclpy
     from rclpy.executors import ExternalShutdownException
+    from rclpy.signals import SignalHandlerOptions
 
     from .domain import share_domain
+    from .errors import NodeConfigError
 
     global _DOMAIN_SHARE
     _DOMAIN_SHARE = share_domain()  # held until the process exits: in-process runs keep off this domain
-
-    from .errors import NodeConfigError
-
-    from rclpy.signals import SignalHandlerOptions
-
-    stop = StopSignals().__enter__()
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node = None
-    try:
+    with StopSignals() as stop:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        node = None
         try:
             node = make_node()
+            return _spin(node, stop)
         except NodeConfigError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
-        from rclpy.experimental.events_executor import EventsExecutor
+        except (KeyboardInterrupt, ExternalShutdownException):
+            return 0
+        finally:
+            if node is not None:
+                node.destroy_node()
+            if rclpy.ok():
+                rclpy.shutdown()
 
-        executor = EventsExecutor()
-        executor.add_node(node)
-        # Spin in slices and look at the stop request between them (SIGINT / SIGTERM).
-        while rclpy.ok() and not node.finished.done():  # type: ignore[attr-defined]
-            executor.spin_until_future_complete(node.finished, timeout_sec=0.25)  # type: ignore[attr-defined]
-            stop.check()
-        ok = not node.finished.done() or node.finished.result() is not False  # type: ignore[attr-defined]
-        if rclpy.ok():
-            flush_publishers(node)
-        if not ok:
-            reason = getattr(node, "failure", None) or "the run failed"
-            print(f"{node.get_name()}: error: {reason}", file=sys.stderr, flush=True)
-        return 0 if ok else EXIT_FAILED
-    except (KeyboardInterrupt, ExternalShutdownException):
-        return 0
-    finally:
-        if node is not None:
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
-        stop.__exit__()
+
+def _spin(node: "Node", stop: StopSignals) -> int:
+    """Spin ``node`` until its run ends; one line and :data:`EXIT_FAILED` if it failed."""
+    import rclpy
+    from rclpy.experimental.events_executor import EventsExecutor
+
+    executor = EventsExecutor()
+    executor.add_node(node)
+    # Spin in slices and look at the stop request between them (SIGINT / SIGTERM).
+    while rclpy.ok() and not node.finished.done():  # type: ignore[attr-defined]
+        executor.spin_until_future_complete(node.finished, timeout_sec=0.25)  # type: ignore[attr-defined]
+        stop.check()
+    ok = not node.finished.done() or node.finished.result() is not False  # type: ignore[attr-defined]
+    if rclpy.ok():
+        flush_publishers(node)  # the end or abort phase reaches the others before we go
+    if not ok:
+        reason = getattr(node, "failure", None) or "the run failed"
+        print(f"{node.get_name()}: error: {reason}", file=sys.stderr, flush=True)
+    return 0 if ok else EXIT_FAILED
