@@ -230,6 +230,18 @@ def test_domain_of_hand_started_nodes_is_avoided(monkeypatch):
         nodes.release()
 
 
+def test_mission_on_a_domain_in_use_fails_at_once_with_one_line(tmp_path):
+    from oedipus_ros.ros.domain import acquire_domain
+
+    with acquire_domain(85):
+        res = subprocess.run(mission_cmd("aft_tether", "--set", "flight.end=141"), env=child_env(ROS_DOMAIN_ID="85"),
+                             cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2, res.stderr[-3000:]
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("oedipus-mission: error: ROS_DOMAIN_ID=85 is in use by another "
+                                                   f"oedipus_ros run (process {os.getpid()}"), res.stderr
+
+
 def test_two_concurrent_missions_do_not_hear_each_other(tmp_path):
     env = child_env(ROS_DOMAIN_ID=None, OEDIPUS_ROS_DOMAIN_RANGE="80-85")
     procs = [Proc(mission_cmd("aft_tether", "--set", "flight.end=141", "--set", "coning.window_s=5",
