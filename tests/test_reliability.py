@@ -152,16 +152,18 @@ def test_a_vanished_node_aborts_the_multiprocess_graph(tmp_path, victim, sig, na
 
 
 def test_slow_steps_longer_than_the_timeout_do_not_abort(tmp_path):
-    # Liveliness is asserted by DDS, not by step progress: with max_step = 3e-6 s each 0.5 s step
-    # takes seconds of wall time, far longer than a 0.5 s participant timeout, and the run ends normally.
-    common = ["graph.participant_timeout_s:=0.5", "flight.end:=123.0", "integrator.max_step:=3e-6",
+    # Liveliness is asserted by DDS, not by step progress: with max_step = 1e-6 s each 0.5 s step
+    # takes seconds of wall time (`oedipus-sim run aft_tether --set flight.end=122 --set
+    # integrator.max_step=1.5e-6`: 1 s of flight in 4.2 s here), about twice a 1.5 s participant
+    # timeout or more, and the run ends normally.
+    common = ["graph.participant_timeout_s:=1.5", "flight.end:=122.0", "integrator.max_step:=1e-6",
               "coning.window_s:=1.0"]
     procs = {n: Proc(node_cmd(n, *common), cwd=tmp_path) for n in GRAPH if n != "recorder_node"}
     try:
         for name, p in procs.items():
             rc = p.wait(timeout=300)
             assert rc == 0, f"{name} exited {rc}:\n{p.err[-3000:]}"
-        assert "phase end at T+123.0 s" in procs["flight_sequence_node"].err
+        assert "phase end at T+122.0 s" in procs["flight_sequence_node"].err
     finally:
         _stop_all(procs)
 
