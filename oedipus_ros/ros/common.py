@@ -42,7 +42,8 @@ _END_GRACE_S = 1.0
 class GraphMember:
     """Mixin state for a node of the graph (call :meth:`_setup_member` in ``__init__``).
 
-    ``failure`` is the one-line reason once the run failed or was aborted (else None);
+    ``failure`` is the one-line reason once the run failed or was aborted (else None),
+    ``failed_here`` whether this node is where it failed (False: it saw another's abort);
     ``finished`` resolves True at the end of the run, False on a failure or abort.
     """
 
@@ -52,6 +53,7 @@ class GraphMember:
     finished: Future
     sync: SyncPublisher
     failure: str | None
+    failed_here: bool
     run_id: str | None
 
     def _setup_member(self: "Node") -> None:  # type: ignore[misc]
@@ -62,6 +64,7 @@ class GraphMember:
         self.ns = ns or self.scenario.payload.preset
         self.finished = Future()
         self.failure = None
+        self.failed_here = False
         self.run_id = None
         self._abort_pub = self.create_publisher(String, topics.PHASE, qos.PHASE)
         watch_end(self, self.finished, on_abort=self._on_abort)
@@ -85,6 +88,7 @@ class GraphMember:
         if self.finished.done():
             return
         self.failure = " ".join(reason.split())
+        self.failed_here = True
         self._abort_pub.publish(String(data=aborted_phase(self.get_name(), self.failure)))
         self.finished.set_result(False)
 

@@ -55,10 +55,9 @@ class MissionResult:
 
 
 def _failure(nodes: list[Any]) -> str | None:
-    """The originating failure among the nodes: a node's own reason before 'run aborted by ...'."""
+    """The originating failure among the nodes (where it failed, before those that saw its abort)."""
     failed = [n for n in nodes if hasattr(n, "finished") and n.finished.done() and n.finished.result() is False]
-    own = [n for n in failed if getattr(n, "failure", None) and not n.failure.startswith("run aborted by ")]
-    pick = own or failed
+    pick = [n for n in failed if getattr(n, "failed_here", False)] or failed
     if not pick:
         return None
     n = pick[0]
