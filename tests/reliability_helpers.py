@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import re
-import signal
 import subprocess
 import sys
 import threading
@@ -14,11 +13,16 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _default_signals() -> None:
-    # The child must not inherit an ignored SIGINT/SIGTERM (a background job of a
-    # non-interactive shell ignores SIGINT): reset both to the default before exec.
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+# The child must not inherit an ignored SIGINT/SIGTERM (a background job of a non-interactive
+# shell ignores SIGINT, and exec keeps an ignored disposition): a launcher resets both to the
+# default and execs the command in the same process (same pid). A launcher instead of
+# ``preexec_fn``, which is unsafe in a parent with threads (the stderr readers below).
+_LAUNCH = ("import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); "
+           "signal.signal(signal.SIGTERM, signal.SIG_DFL); os.execv(sys.argv[1], sys.argv[1:])")
+
+
+def with_default_signals(cmd: list[str]) -> list[str]:
+    return [sys.executable, "-c", _LAUNCH, *cmd]
 
 
 def child_env(**extra: str) -> dict[str, str]:
@@ -37,8 +41,8 @@ class Proc:
 
     def __init__(self, cmd: list[str], *, env: dict[str, str] | None = None, cwd: Path | None = None) -> None:
         self.cmd = cmd
-        self.p = subprocess.Popen(cmd, env=env or child_env(), cwd=cwd, stdout=subprocess.PIPE,
-                                  stderr=subprocess.PIPE, preexec_fn=_default_signals)
+        self.p = subprocess.Popen(with_default_signals(cmd), env=env or child_env(), cwd=cwd,
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         self._err = bytearray()
         self._out = bytearray()
         self._lock = threading.Lock()
