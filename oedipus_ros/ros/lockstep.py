@@ -92,18 +92,26 @@ def watch_end(node: "Node", finished: Future, on_end: Callable[[], None] | None 
     node.create_subscription(String, topics.PHASE, cb, qos.PHASE)
 
 
-def flush_publishers(node: "Node", timeout_s: float = 2.0) -> None:
+def flush_publishers(node: "Node", timeout_s: float = 5.0) -> None:
     """Wait until every reliable subscriber acknowledged what this node published.
 
     A process that exits right after the end phase would otherwise take samples
     still in flight to non-participant subscribers (a viewer, a late recorder)
-    with it: DDS drops what a deleted writer had not delivered.
+    with it: DDS drops what a deleted writer had not delivered. ``timeout_s`` bounds
+    the whole wait (a killed subscriber never acknowledges), the abort phase first.
     """
+    import time
+
     from rclpy.duration import Duration
 
-    for pub in list(node.publishers):
+    deadline = time.monotonic() + timeout_s
+    pubs = sorted(node.publishers, key=lambda p: p.topic_name != topics.PHASE)
+    for pub in pubs:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            break
         try:
-            pub.wait_for_all_acked(Duration(seconds=timeout_s))
+            pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))
         except Exception:  # best effort at shutdown
             pass
 
