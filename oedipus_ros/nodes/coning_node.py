@@ -40,6 +40,9 @@ class ConingNode(GraphMember, Node):
         super().__init__("coning_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
+        t = topics.ns_topics(self.ns)
+        self.log_waiting({t["magnetometer"]: "magnetometer_node", t["attitude"]: "payload_node",
+                          t["angular_momentum"]: "payload_node"})
         sc = self.scenario
         self.sensor = Magnetometer(build_magnetometer(sc))  # the calibration it was delivered with
         I0 = self.sim.model.coefficients.I0

@@ -31,7 +31,7 @@ from std_msgs.msg import Header, String
 from ..ros import qos, timebase, topics
 from ..ros.common import GraphMember, second_clock_message
 from ..ros.params import declare
-from ..ros.lockstep import PHASE_END, run_node
+from ..ros.lockstep import PHASE_END, run_node, standalone
 
 DEFAULT_PARTICIPANTS = ["tether_node", "payload_node", "magnetometer_node", "coning_node"]
 
@@ -42,8 +42,9 @@ class FlightSequenceNode(GraphMember, Node):
         self._setup_member()
         self.participants = list(declare(self, "participants", DEFAULT_PARTICIPANTS,
                                          "node names (under the payload namespace) the clock waits for"))
-        self.get_logger().info(f"waiting for the participants {', '.join(self.participants)} under /{self.ns} "
-                               f"(their {topics.sync_topic(self.ns, '<name>')}) before starting {topics.CLOCK}")
+        if standalone():
+            self.get_logger().info(f"waiting for the participants {', '.join(self.participants)} under /{self.ns} "
+                                   f"(their {topics.sync_topic(self.ns, '<name>')}) before starting {topics.CLOCK}")
         f, g = self.scenario.flight, self.scenario.graph
         self.start_ns = timebase.to_ns(f.separation_start)
         self.sep_end_ns = timebase.to_ns(f.separation_end)

@@ -31,6 +31,7 @@ class MagnetometerNode(GraphMember, Node):
         super().__init__("magnetometer_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
+        self.log_waiting({topics.ns_topics(self.ns)["attitude"]: "payload_node"})
         self.sensor = Magnetometer(build_magnetometer(self.scenario))
         self.covariance = list(self.sensor.covariance_row_major())
         self.origin_ns = timebase.to_ns(self.scenario.flight.separation_start)

@@ -26,7 +26,6 @@ from ..dynamics.integrate import Stepper, Trajectory
 from ..ros import convert, qos, timebase, topics
 from ..ros.common import GraphMember
 from ..ros.lockstep import run_node
-from .flight_sequence_node import DEFAULT_PARTICIPANTS
 
 
 class PayloadNode(GraphMember, Node):
@@ -34,10 +33,8 @@ class PayloadNode(GraphMember, Node):
         super().__init__("payload_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
-        self.get_logger().info(
-            f"waiting for {topics.CLOCK} (published by flight_sequence_node) and "
-            f"{topics.ns_topics(self.ns)['tether_force']} (published by tether_node); the clock starts once "
-            f"every participant ({', '.join(DEFAULT_PARTICIPANTS)}) is up")
+        self.log_waiting({topics.CLOCK: "flight_sequence_node",
+                          topics.ns_topics(self.ns)["tether_force"]: "tether_node"})
         sim = self.sim
         self.stepper = Stepper(sim.model, sim.state0, options=sim.options)
         self.offset_ns = timebase.to_ns(sim.flight_time_offset)

@@ -54,6 +54,7 @@ class TetherNode(GraphMember, Node):
         super().__init__("tether_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
+        self.log_waiting({topics.CLOCK: "flight_sequence_node"})
         self.profile = self.sim.tether
         self.offset = self.sim.flight_time_offset
         self.step_ns = timebase.to_ns(self.scenario.graph.step)

@@ -25,7 +25,7 @@ from std_msgs.msg import Header, String
 
 from ..scenario import build
 from . import qos, topics
-from .lockstep import SyncPublisher, aborted_phase, watch_end
+from .lockstep import SyncPublisher, aborted_phase, standalone, watch_end
 from .params import declare_scenario_parameters, scenario_from_node
 
 if TYPE_CHECKING:
@@ -81,6 +81,14 @@ class GraphMember:
                                      event_callbacks=SubscriptionEventCallbacks(liveliness=self._on_flight_liveliness))
             # wall-clock (steady) timer: the sim clock stops when the flight node is gone
             self.create_timer(0.25, self._check_flight, clock=RclClock(clock_type=ClockType.STEADY_TIME))
+
+    def log_waiting(self: "Node", inputs: dict[str, str]) -> None:  # type: ignore[misc]
+        """Say once, at start-up, which topics this node waits for and which nodes publish them
+        (a node process started on its own; a mission starts them all at once)."""
+        if not standalone():
+            return
+        what = " and ".join(f"{topic} (published by {by})" for topic, by in inputs.items())
+        self.get_logger().info(f"waiting for {what}; the clock starts once every participant is up")
 
     # -- failing
     def fail(self: "Node", reason: str) -> None:  # type: ignore[misc]

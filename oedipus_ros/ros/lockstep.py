@@ -117,6 +117,12 @@ def flush_publishers(node: "Node", timeout_s: float = 5.0) -> None:
 
 
 _DOMAIN_SHARE = None
+_STANDALONE = False
+
+
+def standalone() -> bool:
+    """True in a process started for one node (its ``main`` -> :func:`run_node`), False in a mission."""
+    return _STANDALONE
 
 
 def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> int:
@@ -138,7 +144,8 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
     from .domain import share_domain
     from .errors import NodeConfigError
 
-    global _DOMAIN_SHARE
+    global _DOMAIN_SHARE, _STANDALONE
+    _STANDALONE = True
     _DOMAIN_SHARE = share_domain()  # held until the process exits: in-process runs keep off this domain
     with StopSignals() as stop:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
