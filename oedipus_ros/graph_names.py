@@ -13,7 +13,7 @@
 from __future__ import annotations
 
 __all__ = [
-    "CLOCK", "PHASE", "ns_topics", "sync_topic", "frames", "SYNC_NODES", "DENSE_KEYS",
+    "CLOCK", "PHASE", "RUN", "ns_topics", "sync_topic", "alive_topic", "frames", "SYNC_NODES", "DENSE_KEYS",
     "NS", "to_ns",
     "EXIT_OK", "EXIT_INPUT", "EXIT_FAILED", "EXIT_NOT_CONVERGED", "EXIT_INTERRUPTED",
 ]
@@ -22,6 +22,8 @@ __all__ = [
 
 CLOCK = "/clock"
 PHASE = "/flight/phase"
+#: The flight-sequence node's liveliness topic (std_msgs/Header, frame_id = its flight run id).
+RUN = "/flight/run"
 
 #: Nodes that acknowledge each lock step on :func:`sync_topic`.
 SYNC_NODES = ("tether_node", "payload_node", "magnetometer_node", "coning_node")
@@ -51,6 +53,11 @@ def ns_topics(ns: str) -> dict[str, str]:
 def sync_topic(ns: str, node: str) -> str:
     """Lock-step acknowledgement of ``node``: std_msgs/Header, stamp = sim time it has completed."""
     return f"/{ns.strip('/')}/sync/{node}"
+
+
+def alive_topic(ns: str, node: str) -> str:
+    """Liveliness of ``node`` (std_msgs/Header, frame_id = node name; QoS ``ros.qos.alive``). Not recorded."""
+    return f"/{ns.strip('/')}/alive/{node}"
 
 
 def frames(ns: str) -> dict[str, str]:

@@ -28,10 +28,7 @@ ROS_TOP = {"rclpy", "rosidl_runtime_py", "rosidl_parser", "rosidl_adapter", "rmw
            "rosbag2_py", "ament_index_python", "launch", "launch_ros", "builtin_interfaces", "rosgraph_msgs",
            "rcl_interfaces", "type_description_interfaces", "unique_identifier_msgs"}
 #: Known violations being removed by another change; (importer, imported) -> why it is still here.
-PENDING = {
-    ("oedipus_ros.sweep.graph_runner", "oedipus_ros.ros.mission"):
-        "issue 9 item 1: the sweep's graph runner moves to the shell side (helper 'reliability')",
-}
+PENDING: dict[tuple[str, str], str] = {}
 
 
 def _is_ros(mod: str) -> bool:

@@ -13,15 +13,12 @@ file); 3 the run failed; 130 interrupted (Ctrl-C).
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
-import threading
-import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..graph_names import EXIT_FAILED, EXIT_OK
-from ..ros.mission import EXECUTORS, run_mission
+from ..ros.mission import EXECUTORS, Terminated, run_mission
 from ._entry import command
 
 if TYPE_CHECKING:
@@ -54,10 +51,7 @@ def main(argv: list[str] | None = None) -> int:
                bar_format="{desc} {bar} {percentage:3.0f}% [{elapsed}<{remaining}{postfix}]",
                disable=not _is_tty(sys.stderr))
 
-    ctrl_c = _DeferredInterrupt()
-
     def show(T: float, rtf: float) -> None:
-        ctrl_c.poll()
         bar.set_description_str(f"T+{T:7.1f} s", refresh=False)
         bar.set_postfix_str(f"{rtf:.0f}x real time", refresh=False)
         bar.update(round(min(T, t1) - t0, 3) - bar.n)
@@ -71,11 +65,19 @@ def main(argv: list[str] | None = None) -> int:
         return collectors
 
     try:
-        with ctrl_c:
-            res = run_mission(scenario, executor=args.executor, progress=show, extra_nodes=collect,
-                              record=scenario.record.enabled)
+        res = run_mission(scenario, executor=args.executor, progress=show, extra_nodes=collect,
+                          record=scenario.record.enabled)
+    except Terminated as exc:  # SIGTERM: the nodes are torn down and the bag finished
+        bar.close()
+        print(f"{PROG}: stopped by {exc} (nodes shut down, bag closed)", file=sys.stderr)
+        return 128 + exc.signum
     finally:
         bar.close()
+    if res.failure is not None:
+        print(f"{PROG}: error: {res.failure}", file=sys.stderr)
+        if res.bag:
+            print(f"bag (incomplete run): {res.bag}", file=sys.stderr)
+        return EXIT_FAILED
     print(f"{res.scenario}: {res.simulated_s:.0f} s of flight in {res.wall_time_s:.2f} s wall "
           f"({res.real_time_factor:.0f}x real time), {res.steps} clock steps, {'ok' if res.ok else 'FAILED'}")
     _print_summary(collectors[0])
@@ -89,42 +91,6 @@ def _is_tty(stream: Any) -> bool:
         return bool(stream.isatty())
     except (AttributeError, ValueError):
         return False
-
-
-class _DeferredInterrupt:
-    """Ctrl-C raises KeyboardInterrupt in the mission's own loop (at the next :meth:`poll`, from the
-    progress callback), not inside whichever node callback is running: the nodes' executor would
-    log it there as a callback failure. If the loop has not polled for 5 s (start-up, a stalled
-    loop), or on a second Ctrl-C, it is raised at once. Only in the main thread."""
-
-    def __init__(self) -> None:
-        self.pending = False
-        self.last_poll = 0.0
-        self._installed = False
-        self._old: Any = None
-
-    def __enter__(self) -> "_DeferredInterrupt":
-        # An inherited ignored SIGINT (nohup, a background job) stays ignored, as Python leaves it.
-        if (threading.current_thread() is threading.main_thread()
-                and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN):
-            self._old = signal.signal(signal.SIGINT, self._on_sigint)
-            self._installed = True
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        if self._installed:
-            signal.signal(signal.SIGINT, self._old if self._old is not None else signal.default_int_handler)
-            self._installed = False
-
-    def _on_sigint(self, signum: int, frame: Any) -> None:
-        if self.pending or time.monotonic() - self.last_poll > 5.0:
-            raise KeyboardInterrupt
-        self.pending = True
-
-    def poll(self) -> None:
-        self.last_poll = time.monotonic()
-        if self.pending:
-            raise KeyboardInterrupt
 
 
 def _write_analysis(bag: Path) -> None:

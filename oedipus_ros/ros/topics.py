@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from ..graph_names import CLOCK, DENSE_KEYS, PHASE, SYNC_NODES, frames, ns_topics, sync_topic
+from ..graph_names import CLOCK, DENSE_KEYS, PHASE, RUN, SYNC_NODES, alive_topic, frames, ns_topics, sync_topic
 
-__all__ = ["CLOCK", "PHASE", "DENSE_KEYS", "SYNC_NODES", "ns_topics", "sync_topic", "frames", "graph_topics"]
+__all__ = ["CLOCK", "PHASE", "RUN", "alive_topic", "DENSE_KEYS", "SYNC_NODES", "ns_topics", "sync_topic", "frames", "graph_topics"]
 
 
 def graph_topics(ns: str) -> dict[str, tuple[str, "type", object]]:

@@ -57,8 +57,10 @@ __all__ = ["SweepSpec", "Distribution", "ReferenceSpec", "load_sweep", "loads_sw
            "RUNNERS", "OUTPUT_FORMATS", "MAX_CASES", "fingerprint"]
 
 #: runner name -> "module:function" that turns a CaseTask into a History (imported in the worker, so a
-#: runner added here works in every engine). The core runner never imports rclpy.
-RUNNERS = {"core": "oedipus_ros.sweep.run:run_core", "graph": "oedipus_ros.sweep.graph_runner:run_graph"}
+#: runner added here works in every engine). The core runner never imports rclpy. Shell-side runners
+#: register themselves (``oedipus_ros.sweep.run.register_runner``): ``graph`` is added by importing
+#: ``oedipus_ros.ros.sweep_graph`` (oedipus-sweep does).
+RUNNERS = {"core": "oedipus_ros.sweep.run:run_core"}
 OUTPUT_FORMATS = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}
 DEFAULT_REPORT_TIMES = (450.0, 800.0)
 #: The most cases one sweep may have (a grid's product, ``random.n``, and the values of one grid key).

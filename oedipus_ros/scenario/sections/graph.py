@@ -24,6 +24,8 @@ class GraphConfig(Section):
     magnetometer_rate_hz: Hz, [1, 1000], magnetometer sample rate, same rules;
         default 20.
     rate: real-time factor, [0, 1000]; 0 (default) runs as fast as possible.
+    participant_timeout_s: s (wall time), [0.5, 600], how long a node of the graph may
+        be silent (no DDS liveliness) before the others abort the run naming it; default 10.
     """
 
     SECTION: ClassVar[str] = "graph"
@@ -32,6 +34,8 @@ class GraphConfig(Section):
     telemetry_rate_hz: float = key(20.0, "float", "payload telemetry rate", unit="Hz", lo=1.0, hi=1000.0)
     magnetometer_rate_hz: float = key(20.0, "float", "magnetometer sample rate", unit="Hz", lo=1.0, hi=1000.0)
     rate: float = key(0.0, "float", "real-time factor (0 = as fast as possible)", lo=0.0, hi=1000.0)
+    participant_timeout_s: float = key(10.0, "float", "wall time a node may be silent before the run aborts",
+                                       unit="s", lo=0.5, hi=600.0)
 
     def check(self) -> None:
         for key in ("telemetry_rate_hz", "magnetometer_rate_hz"):
