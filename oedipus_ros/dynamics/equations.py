@@ -192,6 +192,217 @@ def potential_energy(c, q) -> float:  # noqa: ANN001
     return float(0.5 * q @ c.K @ q)
 
 
+def work_size(n: int) -> int:
+    """Length of the scratch buffer :func:`rhs_into` needs for ``n`` modal coordinates."""
+    return 6 * 3 * n + 2 * n * n + 2 * n + 9 * 4 + 3 * 7
+
+
+@njit(cache=True)
+def rhs_into(
+    t: float,
+    y: NDArray[np.float64],
+    I0: NDArray[np.float64],
+    I1: NDArray[np.float64],
+    I2: NDArray[np.float64],
+    g: NDArray[np.float64],
+    G: NDArray[np.float64],
+    Minv: NDArray[np.float64],
+    Kqq: NDArray[np.float64],
+    Dqq: NDArray[np.float64],
+    tether: NDArray[np.float64],
+    r_t: NDArray[np.float64],
+    blocks: NDArray[np.int64],
+    work: NDArray[np.float64],
+    dy: NDArray[np.float64],
+) -> None:  # pragma: no cover - compiled; checked against rhs_python in tests
+    """Same equations as :func:`rhs`, written as loops for the compiler; writes dy/dt into ``dy``.
+
+    Takes M^-1 instead of M (constant, so inverted once) and eliminates qddot
+    by the Schur complement: (I - B^T M^-1 B) wdot = r_w - B^T M^-1 r_q,
+    qddot = M^-1 (r_q - B wdot). ``blocks[i] = (start, end)`` is the coordinate
+    range of the boom that coordinate i belongs to: I2, G, M, K and D couple
+    only coordinates of the same boom, so the O(n^2) loops run per boom.
+    ``work`` is scratch of at least :func:`work_size` (n) floats: no allocation
+    per call, so a compiled integrator loop can call this at full speed.
+    """
+    n = Kqq.shape[0]
+    w0, w1, w2 = y[4], y[5], y[6]
+
+    # Carve the scratch buffer into views.
+    o = 0
+    A1 = work[o : o + 3 * n].reshape(n, 3)
+    o += 3 * n
+    B = work[o : o + 3 * n].reshape(n, 3)
+    o += 3 * n
+    Bd = work[o : o + 3 * n].reshape(n, 3)
+    o += 3 * n
+    X = work[o : o + 3 * n].reshape(n, 3)
+    o += 3 * n
+    Y = work[o : o + 3 * n].reshape(n, 3)
+    o += 3 * n
+    o += 3 * n  # (reserved)
+    W2 = work[o : o + n * n].reshape(n, n)
+    o += n * n
+    WG = work[o : o + n * n].reshape(n, n)
+    o += n * n
+    r_q = work[o : o + n]
+    o += n
+    z = work[o : o + n]
+    o += n
+    Iq = work[o : o + 9].reshape(3, 3)
+    o += 9
+    S = work[o : o + 9].reshape(3, 3)
+    o += 9
+    R = work[o : o + 9].reshape(3, 3)
+    o += 9
+    inv = work[o : o + 9].reshape(3, 3)
+    o += 9
+    fb = work[o : o + 3]
+    o += 3
+    torque = work[o : o + 3]
+    o += 3
+    h = work[o : o + 3]
+    o += 3
+    r_w = work[o : o + 3]
+    o += 3
+    rs = work[o : o + 3]
+    o += 3
+    wd = work[o : o + 3]
+    o += 3
+    for k in range(n):
+        z[k] = 0.0
+        for a in range(3):
+            X[k, a] = 0.0
+            Y[k, a] = 0.0
+            Bd[k, a] = 0.0
+
+    # Tether torque from the inertial force and the *current* attitude.
+    F, th, ph = tether[0], tether[1], tether[2] + tether[3] * t
+    qs = 1.0 / np.sqrt(y[0] ** 2 + y[1] ** 2 + y[2] ** 2 + y[3] ** 2)
+    qx, qy, qz, qw = y[0] * qs, y[1] * qs, y[2] * qs, y[3] * qs
+    R[0, 0] = 1.0 - 2.0 * (qy * qy + qz * qz)
+    R[0, 1] = 2.0 * (qx * qy - qz * qw)
+    R[0, 2] = 2.0 * (qx * qz + qy * qw)
+    R[1, 0] = 2.0 * (qx * qy + qz * qw)
+    R[1, 1] = 1.0 - 2.0 * (qx * qx + qz * qz)
+    R[1, 2] = 2.0 * (qy * qz - qx * qw)
+    R[2, 0] = 2.0 * (qx * qz - qy * qw)
+    R[2, 1] = 2.0 * (qy * qz + qx * qw)
+    R[2, 2] = 1.0 - 2.0 * (qx * qx + qy * qy)
+    fx, fy, fz = F * np.sin(th) * np.cos(ph), F * np.sin(th) * np.sin(ph), F * np.cos(th)
+    for a in range(3):
+        fb[a] = R[0, a] * fx + R[1, a] * fy + R[2, a] * fz
+    torque[0] = r_t[1] * fb[2] - r_t[2] * fb[1]
+    torque[1] = r_t[2] * fb[0] - r_t[0] * fb[2]
+    torque[2] = r_t[0] * fb[1] - r_t[1] * fb[0]
+
+    for a in range(3):
+        for b in range(3):
+            Iq[a, b] = I0[a, b]
+    for i in range(n):
+        for a in range(3):
+            s = 0.0
+            for b in range(3):
+                Iq[a, b] += y[7 + i] * I1[i, a, b]
+                s += I1[i, a, b] * y[4 + b]
+            A1[i, a] = s
+            B[i, a] = g[i, a]
+    for i in range(n):
+        qi = y[7 + i]
+        vi = y[7 + n + i]
+        for j in range(n):
+            if j < blocks[i, 0] or j >= blocks[i, 1]:
+                W2[i, j] = 0.0
+                WG[i, j] = 0.0
+                continue
+            qq = qi * y[7 + j]
+            acc_w2 = 0.0
+            acc_wg = 0.0
+            for a in range(3):
+                s = 0.0
+                for b in range(3):
+                    c = I2[i, j, a, b]
+                    Iq[a, b] += qq * c
+                    s += c * y[4 + b]
+                X[j, a] += qi * s
+                acc_w2 += s * y[4 + a]
+                gij = G[i, j, a]
+                B[j, a] += qi * gij
+                Bd[j, a] += vi * gij
+                acc_wg += gij * y[4 + a]
+            W2[i, j] = acc_w2
+            WG[i, j] = acc_wg
+
+    for a in range(3):
+        s = Iq[a, 0] * w0 + Iq[a, 1] * w1 + Iq[a, 2] * w2
+        for j in range(n):
+            s += B[j, a] * y[7 + n + j]
+        h[a] = s
+    r_w[0] = torque[0] - (w1 * h[2] - w2 * h[1])
+    r_w[1] = torque[1] - (w2 * h[0] - w0 * h[2])
+    r_w[2] = torque[2] - (w0 * h[1] - w1 * h[0])
+    for a in range(3):
+        s = r_w[a]
+        for j in range(n):
+            s -= y[7 + n + j] * (A1[j, a] + 2.0 * X[j, a] + Bd[j, a])
+        r_w[a] = s
+    for k in range(n):
+        s = 0.5 * (A1[k, 0] * w0 + A1[k, 1] * w1 + A1[k, 2] * w2)
+        for j in range(blocks[k, 0], blocks[k, 1]):
+            s += (W2[k, j] * y[7 + j] + (WG[k, j] - WG[j, k]) * y[7 + n + j] - Kqq[k, j] * y[7 + j]
+                  - Dqq[k, j] * y[7 + n + j])
+        r_q[k] = s
+
+    for k in range(n):
+        for j in range(blocks[k, 0], blocks[k, 1]):
+            m = Minv[k, j]
+            z[k] += m * r_q[j]
+            for a in range(3):
+                Y[k, a] += m * B[j, a]
+    for a in range(3):
+        rs[a] = r_w[a]
+        for b in range(3):
+            S[a, b] = Iq[a, b]
+    for a in range(3):
+        for j in range(n):
+            rs[a] -= B[j, a] * z[j]
+            for b in range(3):
+                S[a, b] -= B[j, a] * Y[j, b]
+    # 3x3 solve by cofactors (S is symmetric positive definite, well conditioned).
+    c00 = S[1, 1] * S[2, 2] - S[1, 2] * S[2, 1]
+    c01 = S[1, 2] * S[2, 0] - S[1, 0] * S[2, 2]
+    c02 = S[1, 0] * S[2, 1] - S[1, 1] * S[2, 0]
+    det = S[0, 0] * c00 + S[0, 1] * c01 + S[0, 2] * c02
+    inv[0, 0] = c00
+    inv[1, 0] = c01
+    inv[2, 0] = c02
+    inv[0, 1] = S[0, 2] * S[2, 1] - S[0, 1] * S[2, 2]
+    inv[1, 1] = S[0, 0] * S[2, 2] - S[0, 2] * S[2, 0]
+    inv[2, 1] = S[0, 1] * S[2, 0] - S[0, 0] * S[2, 1]
+    inv[0, 2] = S[0, 1] * S[1, 2] - S[0, 2] * S[1, 1]
+    inv[1, 2] = S[0, 2] * S[1, 0] - S[0, 0] * S[1, 2]
+    inv[2, 2] = S[0, 0] * S[1, 1] - S[0, 1] * S[1, 0]
+    for a in range(3):
+        wd[a] = (inv[a, 0] * rs[0] + inv[a, 1] * rs[1] + inv[a, 2] * rs[2]) / det
+
+    # quat' = 1/2 quat (x) (w, 0)
+    qv0, qv1, qv2, qw_ = y[0], y[1], y[2], y[3]
+    d0 = 0.5 * (qw_ * w0 + qv1 * w2 - qv2 * w1)
+    d1 = 0.5 * (qw_ * w1 + qv2 * w0 - qv0 * w2)
+    d2 = 0.5 * (qw_ * w2 + qv0 * w1 - qv1 * w0)
+    d3 = -0.5 * (qv0 * w0 + qv1 * w1 + qv2 * w2)
+    dy[0] = d0
+    dy[1] = d1
+    dy[2] = d2
+    dy[3] = d3
+    dy[4] = wd[0]
+    dy[5] = wd[1]
+    dy[6] = wd[2]
+    for k in range(n):
+        dy[7 + n + k] = z[k] - Y[k, 0] * wd[0] - Y[k, 1] * wd[1] - Y[k, 2] * wd[2]
+        dy[7 + k] = y[7 + n + k]
+
+
 @njit(cache=True)
 def rhs_fast(
     t: float,
@@ -208,144 +419,11 @@ def rhs_fast(
     r_t: NDArray[np.float64],
     blocks: NDArray[np.int64],
 ) -> NDArray[np.float64]:  # pragma: no cover - compiled; checked against rhs_python in tests
-    """Same equations as :func:`rhs`, written as loops for the compiler.
-
-    Takes M^-1 instead of M (constant, so inverted once) and eliminates qddot
-    by the Schur complement: (I - B^T M^-1 B) wdot = r_w - B^T M^-1 r_q,
-    qddot = M^-1 (r_q - B wdot). ``blocks[i] = (start, end)`` is the coordinate
-    range of the boom that coordinate i belongs to: I2, G, M, K and D couple
-    only coordinates of the same boom, so the O(n^2) loops run per boom.
-    """
+    """:func:`rhs_into` returning a new dy/dt array (allocates its scratch per call)."""
     n = Kqq.shape[0]
-    w = y[4:7]
-    q = y[7 : 7 + n]
-    v = y[7 + n : 7 + 2 * n]
-
-    F, th, ph = tether[0], tether[1], tether[2] + tether[3] * t
-    R = _rotation_matrix(y[0:4])
-    fx, fy, fz = F * np.sin(th) * np.cos(ph), F * np.sin(th) * np.sin(ph), F * np.cos(th)
-    fb = np.empty(3)
-    for a in range(3):
-        fb[a] = R[0, a] * fx + R[1, a] * fy + R[2, a] * fz
-    torque = _cross(r_t, fb)
-
-    # One scratch allocation, carved into views (allocation dominates at this size).
-    work = np.zeros(9 + 6 * 3 * n + 2 * n * n + 3 * n + 9)
-    Iq = work[0:9].reshape(3, 3)
-    Iq[:, :] = I0
-    o = 9
-    A1 = work[o : o + 3 * n].reshape(n, 3)
-    o += 3 * n
-    B = work[o : o + 3 * n].reshape(n, 3)
-    o += 3 * n
-    Bd = work[o : o + 3 * n].reshape(n, 3)
-    o += 3 * n
-    X = work[o : o + 3 * n].reshape(n, 3)
-    o += 3 * n
-    Y = work[o : o + 3 * n].reshape(n, 3)
-    o += 3 * n
-    W2 = work[o : o + n * n].reshape(n, n)
-    o += n * n
-    WG = work[o : o + n * n].reshape(n, n)
-    o += n * n
-    r_q = work[o : o + n]
-    o += n
-    z = work[o : o + n]
-    o += 2 * n
-    S = work[o : o + 9].reshape(3, 3)
-    for i in range(n):
-        for a in range(3):
-            s = 0.0
-            for b in range(3):
-                Iq[a, b] += q[i] * I1[i, a, b]
-                s += I1[i, a, b] * w[b]
-            A1[i, a] = s
-            B[i, a] = g[i, a]
-    for i in range(n):
-        qi = q[i]
-        vi = v[i]
-        for j in range(n):
-            if j < blocks[i, 0] or j >= blocks[i, 1]:
-                W2[i, j] = 0.0
-                WG[i, j] = 0.0
-                continue
-            qq = qi * q[j]
-            acc_w2 = 0.0
-            acc_wg = 0.0
-            for a in range(3):
-                s = 0.0
-                for b in range(3):
-                    c = I2[i, j, a, b]
-                    Iq[a, b] += qq * c
-                    s += c * w[b]
-                X[j, a] += qi * s
-                acc_w2 += s * w[a]
-                gij = G[i, j, a]
-                B[j, a] += qi * gij
-                Bd[j, a] += vi * gij
-                acc_wg += gij * w[a]
-            W2[i, j] = acc_w2
-            WG[i, j] = acc_wg
-
-    h = np.empty(3)
-    for a in range(3):
-        s = Iq[a, 0] * w[0] + Iq[a, 1] * w[1] + Iq[a, 2] * w[2]
-        for j in range(n):
-            s += B[j, a] * v[j]
-        h[a] = s
-    wxh = _cross(w, h)
-    r_w = np.empty(3)
-    for a in range(3):
-        s = torque[a] - wxh[a]
-        for j in range(n):
-            s -= v[j] * (A1[j, a] + 2.0 * X[j, a] + Bd[j, a])
-        r_w[a] = s
-    for k in range(n):
-        s = 0.5 * (A1[k, 0] * w[0] + A1[k, 1] * w[1] + A1[k, 2] * w[2])
-        for j in range(blocks[k, 0], blocks[k, 1]):
-            s += W2[k, j] * q[j] + (WG[k, j] - WG[j, k]) * v[j] - Kqq[k, j] * q[j] - Dqq[k, j] * v[j]
-        r_q[k] = s
-
-    for k in range(n):
-        for j in range(blocks[k, 0], blocks[k, 1]):
-            m = Minv[k, j]
-            z[k] += m * r_q[j]
-            for a in range(3):
-                Y[k, a] += m * B[j, a]
-    S[:, :] = Iq
-    rs = r_w.copy()
-    for a in range(3):
-        for j in range(n):
-            rs[a] -= B[j, a] * z[j]
-            for b in range(3):
-                S[a, b] -= B[j, a] * Y[j, b]
-    # 3x3 solve by cofactors (S is symmetric positive definite, well conditioned).
-    c00 = S[1, 1] * S[2, 2] - S[1, 2] * S[2, 1]
-    c01 = S[1, 2] * S[2, 0] - S[1, 0] * S[2, 2]
-    c02 = S[1, 0] * S[2, 1] - S[1, 1] * S[2, 0]
-    det = S[0, 0] * c00 + S[0, 1] * c01 + S[0, 2] * c02
-    inv = np.empty((3, 3))
-    inv[0, 0] = c00
-    inv[1, 0] = c01
-    inv[2, 0] = c02
-    inv[0, 1] = S[0, 2] * S[2, 1] - S[0, 1] * S[2, 2]
-    inv[1, 1] = S[0, 0] * S[2, 2] - S[0, 2] * S[2, 0]
-    inv[2, 1] = S[0, 1] * S[2, 0] - S[0, 0] * S[2, 1]
-    inv[0, 2] = S[0, 1] * S[1, 2] - S[0, 2] * S[1, 1]
-    inv[1, 2] = S[0, 2] * S[1, 0] - S[0, 0] * S[1, 2]
-    inv[2, 2] = S[0, 0] * S[1, 1] - S[0, 1] * S[1, 0]
-    wd = np.empty(3)
-    for a in range(3):
-        wd[a] = (inv[a, 0] * rs[0] + inv[a, 1] * rs[1] + inv[a, 2] * rs[2]) / det
-
-    dy = np.empty_like(y)
-    _quaternion_rate(y[0:4], w, dy)
-    dy[4] = wd[0]
-    dy[5] = wd[1]
-    dy[6] = wd[2]
-    for k in range(n):
-        dy[7 + k] = v[k]
-        dy[7 + n + k] = z[k] - Y[k, 0] * wd[0] - Y[k, 1] * wd[1] - Y[k, 2] * wd[2]
+    work = np.empty(6 * 3 * n + 2 * n * n + 2 * n + 9 * 4 + 3 * 7)
+    dy = np.empty(y.shape[0])
+    rhs_into(t, y, I0, I1, I2, g, G, Minv, Kqq, Dqq, tether, r_t, blocks, work, dy)
     return dy
 
 

@@ -5,15 +5,20 @@ scenarios). Both APIs evaluate the tether torque from the inertial force and the
 current attitude in every right-hand-side call; the stepping API holds the
 *inertial* force constant over a step, never the body-frame torque.
 
-Methods: ``LSODA`` (default; scipy's ODEPACK via :func:`scipy.integrate.odeint`,
-switches automatically between Adams and BDF, so it handles the stiff forward
-booms, ~420 rad/s, as well as the aft ones) and any :func:`scipy.integrate.solve_ivp`
-method (``DOP853``, ``RK45``, ``Radau``, ``BDF``).
+Methods: ``auto`` (default) picks ``DOP853C`` unless the booms are stiff (highest
+modal frequency above :data:`STIFF_FREQUENCY`), then ``Radau``; see
+:func:`resolve_method`. ``DOP853C``: the compiled Dormand-Prince 8(5,3) loop of
+:mod:`.dop853` (no Python per step; explicit, so its step is held by stability
+at ~4.5 / highest modal frequency). ``LSODA``: scipy's ODEPACK via
+:func:`scipy.integrate.odeint` (Adams/BDF switching). Any
+:func:`scipy.integrate.solve_ivp` method (``DOP853``, ``RK45``, ``Radau``, ``BDF``).
 """
 
 from __future__ import annotations
 
+import math
 import time as _time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import TYPE_CHECKING, Literal
@@ -24,6 +29,7 @@ from scipy.integrate import odeint, solve_ivp
 
 from ..coning.measures import coning_half_angle, deviation, momentum_offset
 from ..tether.profile import NO_TETHER, TetherProfile, held_force_params
+from . import dop853 as _dop853
 from .assembly import Coefficients, DampingConvention, assemble
 from .equations import pack_coefficients, rhs_packed
 from .errors import IntegrationError, ModelError
@@ -40,10 +46,29 @@ __all__ = [
     "initial_state",
     "simulate",
     "Stepper",
+    "resolve_method",
+    "method_advice",
+    "STIFF_FREQUENCY",
+    "RTOL_RANGE",
+    "ATOL_RANGE",
+    "MAX_STEP_RANGE",
 ]
 
-Method = Literal["LSODA", "DOP853", "RK45", "Radau", "BDF"]
-_METHODS = ("LSODA", "DOP853", "RK45", "Radau", "BDF")
+Method = Literal["auto", "DOP853C", "LSODA", "DOP853", "RK45", "Radau", "BDF"]
+_METHODS = ("auto", "DOP853C", "LSODA", "DOP853", "RK45", "Radau", "BDF")
+_EXPLICIT = ("DOP853C", "DOP853", "RK45")
+#: Highest modal frequency (rad/s) above which ``auto`` leaves the explicit DOP853C for Radau.
+#: An explicit step is held at ~4.5 / omega_max: at 3000 rad/s that is ~8000 RHS evaluations per
+#: second of flight (~20 ms at ~2 us each), where Radau's step no longer depends on omega_max.
+STIFF_FREQUENCY = 3000.0
+#: Tolerances the integrators honour: below rtol 1e-13 or atol 1e-16 the requested local error is
+#: under the rounding error of the state (components of order 1, machine epsilon 2.2e-16) and the
+#: step size collapses; above 1e-2 the answer is meaningless.
+RTOL_RANGE = (1e-13, 1e-2)
+ATOL_RANGE = (1e-16, 1e-2)
+#: Largest-step limit, s: below 1e-3 s a 679 s flight needs > 6.8e5 steps for no accuracy gain
+#: (the default adaptive step is ~0.03 s on the aft payload).
+MAX_STEP_RANGE = (1e-3, 1000.0)
 #: Tip deflection / boom length beyond which the small-deflection model is meaningless.
 MAX_TIP_DEFLECTION_RATIO = 0.25
 
@@ -57,7 +82,7 @@ class IntegratorOptions:
     max_step: largest internal step, s (inf = no limit).
     """
 
-    method: Method = "LSODA"
+    method: Method = "auto"
     rtol: float = 1e-10
     atol: float = 1e-12
     max_step: float = np.inf
@@ -65,12 +90,13 @@ class IntegratorOptions:
     def __post_init__(self) -> None:
         if self.method not in _METHODS:
             raise ModelError(f"integrator.method must be one of {_METHODS}, got {self.method!r}")
-        if not (0.0 < self.rtol < 1.0):
-            raise ModelError(f"integrator.rtol must be in (0, 1), got {self.rtol}")
-        if not (0.0 < self.atol < 1.0):
-            raise ModelError(f"integrator.atol must be in (0, 1), got {self.atol}")
-        if not self.max_step > 0.0:
-            raise ModelError(f"integrator.max_step must be > 0, got {self.max_step}")
+        if not (RTOL_RANGE[0] <= self.rtol <= RTOL_RANGE[1]):
+            raise ModelError(f"integrator.rtol must be in [{RTOL_RANGE[0]:g}, {RTOL_RANGE[1]:g}], got {self.rtol}")
+        if not (ATOL_RANGE[0] <= self.atol <= ATOL_RANGE[1]):
+            raise ModelError(f"integrator.atol must be in [{ATOL_RANGE[0]:g}, {ATOL_RANGE[1]:g}], got {self.atol}")
+        if not (np.isinf(self.max_step) or MAX_STEP_RANGE[0] <= self.max_step <= MAX_STEP_RANGE[1]):
+            raise ModelError(f"integrator.max_step must be inf (no limit) or in [{MAX_STEP_RANGE[0]:g}, "
+                             f"{MAX_STEP_RANGE[1]:g}] s, got {self.max_step}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,6 +120,19 @@ class PayloadModel:
         c = self.coefficients
         Minv = np.linalg.inv(c.M) if c.n else np.zeros((0, 0))
         return pack_coefficients(c.I0, c.I1, c.I2, c.g, c.G, Minv, c.K, c.D, self.tether_attachment, c.blocks)
+
+    @cached_property
+    def max_modal_frequency(self) -> float:
+        """Highest undamped boom frequency sqrt(max eig(M^-1 K)), rad/s (0 for rigid booms).
+
+        Sets the stability limit of an explicit method (the spin changes it by
+        a few rad/s only, see :mod:`.modal`).
+        """
+        c = self.coefficients
+        if c.n == 0:
+            return 0.0
+        lam = np.linalg.eigvals(np.linalg.solve(c.M, c.K)).real
+        return float(np.sqrt(max(float(lam.max()), 0.0)))
 
     def derivative(self, t: float, y: NDArray[np.float64], tether_params: ArrayLike = (0.0, 0.0, 0.0, 0.0)) -> NDArray[np.float64]:
         """dy/dt at (t, y) with RHS tether parameters [F, theta, phi0, phi_rate]."""
@@ -397,13 +436,68 @@ def _tip_ratios(model: PayloadModel, q: NDArray[np.float64]) -> NDArray[np.float
     return out
 
 
+def resolve_method(model: PayloadModel, method: str) -> str:
+    """The method ``method`` stands for on ``model``: ``auto`` -> ``DOP853C``, or ``Radau``
+    when the highest modal frequency exceeds :data:`STIFF_FREQUENCY`; others unchanged."""
+    if method != "auto":
+        return method
+    return "Radau" if model.max_modal_frequency > STIFF_FREQUENCY else "DOP853C"
+
+
+def method_advice(model: PayloadModel, options: IntegratorOptions, *, duration: float | None = None) -> str | None:
+    """One line to show at start-up when the chosen method will be slow on ``model``, else None.
+
+    Explicit methods (DOP853C, DOP853, RK45) and LSODA (whose Adams phase is
+    held the same way) need a step of ~4.5 / omega_max; above
+    :data:`STIFF_FREQUENCY` that is thousands of evaluations per simulated
+    second. ``duration``: simulated seconds, for the estimate.
+    """
+    method = resolve_method(model, options.method)
+    w = model.max_modal_frequency
+    if w <= STIFF_FREQUENCY or method not in _EXPLICIT + ("LSODA",):
+        return None
+    evals_per_s = 12.0 * w / 4.5
+    span = f" (~{evals_per_s * duration:.2g} evaluations for {duration:g} s of flight)" if duration else ""
+    return (f"integrator.method={options.method} will be slow: the highest boom mode is {w:.0f} rad/s "
+            f"(> {STIFF_FREQUENCY:.0f}), so an explicit step is held below ~{4.5 / w:.1e} s{span}; "
+            "integrator.method=auto (Radau here) or Radau handles stiff booms")
+
+
+def _dop853c(
+    model: PayloadModel, y0: NDArray[np.float64], times: NDArray[np.float64], params: NDArray[np.float64],
+    options: IntegratorOptions, h0: float,
+) -> tuple[NDArray[np.float64], int, float]:
+    ys, status, nfev, _acc, _rej, h_next, t_reached = _dop853.dop853(
+        np.ascontiguousarray(y0, dtype=float), np.ascontiguousarray(times, dtype=float), model.rhs_buffer,
+        np.ascontiguousarray(params, dtype=float), float(options.rtol), float(options.atol),
+        float(options.max_step), float(h0), 50_000_000,
+    )
+    if status != _dop853.STATUS_OK:
+        k = int(np.searchsorted(times, t_reached, side="right"))
+        _check_state(model, times[: max(k, 1)], ys[: max(k, 1)])
+        what = {
+            _dop853.STATUS_STEP_TOO_SMALL: f"the step size fell below the time resolution ({h_next:.3g} s): "
+            "the solution is changing faster than the tolerances can follow (stiff or diverging)",
+            _dop853.STATUS_MAX_STEPS: "more than 5e7 steps in one call (integrator.max_step too small?)",
+            _dop853.STATUS_NON_FINITE: "the state became non-finite (NaN/inf): the integration diverged",
+        }[int(status)]
+        raise IntegrationError(
+            f"DOP853C failed near t = {t_reached:.6g} s after separation: {what}",
+            time=float(t_reached), reason="non-finite state" if status == _dop853.STATUS_NON_FINITE else "solver failure",
+        )
+    return ys, int(nfev), float(h_next)
+
+
 def _integrate_segment(
     model: PayloadModel, y0: NDArray[np.float64], times: NDArray[np.float64], params: NDArray[np.float64],
     options: IntegratorOptions, h0: float = 0.0,
 ) -> tuple[NDArray[np.float64], int, float]:
     """Integrate from times[0] with y0; returns states at ``times``, RHS count, last step size."""
+    method = resolve_method(model, options.method)
+    if method == "DOP853C":
+        return _dop853c(model, y0, times, params, options, h0)
     args = (model.rhs_buffer, np.asarray(params, dtype=float))
-    if options.method == "LSODA":
+    if method == "LSODA":
         hmax = 0.0 if np.isinf(options.max_step) else options.max_step
         y, info = odeint(
             rhs_packed, y0, times, args=args, tfirst=True, rtol=options.rtol, atol=options.atol, hmax=hmax,
@@ -419,7 +513,7 @@ def _integrate_segment(
         last_h = float(info["hu"][-1]) if len(info["hu"]) else 0.0
         return y, int(info["nfe"][-1]), last_h
     sol = solve_ivp(
-        rhs_packed, (times[0], times[-1]), y0, method=options.method, t_eval=times, rtol=options.rtol,
+        rhs_packed, (times[0], times[-1]), y0, method=method, t_eval=times, rtol=options.rtol,
         atol=options.atol, max_step=options.max_step, first_step=h0 or None, args=args,
     )
     if not sol.success or sol.y.shape[1] != len(times):
@@ -427,7 +521,7 @@ def _integrate_segment(
         if sol.y.size:
             _check_state(model, sol.t, sol.y.T)
         raise IntegrationError(
-            f"{options.method} failed near t = {t_fail:.6g} s after separation: {sol.message}",
+            f"{method} failed near t = {t_fail:.6g} s after separation: {sol.message}",
             time=t_fail, reason="solver failure",
         )
     return sol.y.T, int(sol.nfev), 0.0
@@ -442,12 +536,17 @@ def simulate(
     tether: TetherProfile = NO_TETHER,
     options: IntegratorOptions = IntegratorOptions(),
     field: ArrayLike = (0.0, 0.0, 1.0),
+    progress: Callable[[float], None] | None = None,
+    progress_interval: float = 10.0,
 ) -> Trajectory:
     """Integrate from ``state0`` to ``t_end`` (s after separation), sampling every ``sample_dt``.
 
     The run is split at the tether's tension discontinuity so the solver never
     steps across it. Raises :class:`IntegrationError` on divergence or NaN,
-    naming the time.
+    naming the time. ``progress``: called with the time reached (s after
+    separation) every ``progress_interval`` simulated seconds; the integration
+    then runs in chunks of that length (the step size carries over for DOP853C,
+    so its result is the same; scipy's methods restart at each chunk).
     """
     if not (t_end > state0.t):
         raise ModelError(f"t_end must be after the initial time {state0.t} s, got {t_end}")
@@ -464,8 +563,12 @@ def simulate(
     for seg in tether.segments(state0.t, float(grid[-1])):
         inner = grid[(grid > seg.t_start + 1e-12) & (grid < seg.t_end - 1e-12)]
         times = np.concatenate([[seg.t_start], inner, [seg.t_end]])
-        ys, k, _ = _integrate_segment(model, y, times, seg.params, options)
-        calls += k
+        if progress is None:
+            ys, k, _ = _integrate_segment(model, y, times, seg.params, options)
+            calls += k
+        else:
+            ys, k = _integrate_chunked(model, y, times, seg.params, options, progress, progress_interval)
+            calls += k
         _check_state(model, times, ys)
         keep = ys[1:]
         t_keep = times[1:]
@@ -480,6 +583,25 @@ def simulate(
         model, t_all[on_grid], y_all[on_grid], np.asarray(field, dtype=float),
         wall_time=_time.perf_counter() - start, n_rhs=calls,
     )
+
+
+def _integrate_chunked(
+    model: PayloadModel, y0: NDArray[np.float64], times: NDArray[np.float64], params: NDArray[np.float64],
+    options: IntegratorOptions, progress: Callable[[float], None], interval: float,
+) -> tuple[NDArray[np.float64], int]:
+    """:func:`_integrate_segment` in chunks of ~``interval`` s, reporting progress after each."""
+    out = np.empty((len(times), len(y0)))
+    out[0] = y0
+    calls, h, i0, y = 0, 0.0, 0, y0
+    while i0 < len(times) - 1:
+        i1 = int(np.searchsorted(times, times[i0] + interval, side="right")) - 1
+        i1 = min(max(i1, i0 + 1), len(times) - 1)
+        ys, k, h = _integrate_segment(model, y, times[i0 : i1 + 1], params, options, h0=h)
+        calls += k
+        out[i0 + 1 : i1 + 1] = ys[1:]
+        y, i0 = ys[-1], i1
+        progress(float(times[i1]))
+    return out, calls
 
 
 class Stepper:
