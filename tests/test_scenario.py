@@ -179,7 +179,7 @@ def test_defaults_match_table1_and_spec():
     assert (s.flight.separation_start, s.flight.separation_end, s.flight.end) == (121.0, 450.0, 800.0)
     assert s.field.direction == (0.0, 0.0, 1.0)
     i = s.integrator
-    assert (i.method, i.rtol, i.atol, i.max_step) == ("LSODA", 1e-10, 1e-12, 0.0)
+    assert (i.method, i.rtol, i.atol, i.max_step) == ("auto", 1e-8, 1e-10, 0.0)
     assert s.output.sample_dt == 0.1
 
 
@@ -239,7 +239,7 @@ BAD = [
     ("tether:\n  tension:", "tether.tension", ["null", "[0, 10] N"]),
     # bad enum
     ("payload:\n  preset: aftt", "payload.preset", ["one of 'aft', 'forward'", "did you mean 'aft'"]),
-    ("integrator:\n  method: rk4", "integrator.method", ["one of 'LSODA', 'DOP853'"]),
+    ("integrator:\n  method: rk4", "integrator.method", ["one of 'auto', 'DOP853C', 'LSODA', 'DOP853'"]),
     ("integrator:\n  method: lsoda", "integrator.method", ["did you mean 'LSODA'"]),
     ("damping:\n  convention: energy", "damping.convention", ["'energy_fraction', 'paper_eta'"]),
     ("initial:\n  booms: relaxed", "initial.booms", ["'quasi_static', 'static', 'rest'"]),
@@ -612,7 +612,7 @@ def test_describe_keys_documents_every_key():
     assert by_key["payload.inertia"].default == {"aft": (36.59, 39.24, 5.88), "forward": (24.27, 24.39, 1.84)}
     assert by_key["tether.tension"].default == 1.0 and by_key["tether.tension"].unit == "N"
     assert (by_key["tether.tension"].lo, by_key["tether.tension"].hi) == (0.0, 10.0)
-    assert by_key["integrator.method"].choices == ("LSODA", "DOP853", "RK45", "Radau", "BDF")
+    assert by_key["integrator.method"].choices == ("auto", "DOP853C", "LSODA", "DOP853", "RK45", "Radau", "BDF")
     table = format_keys()
     for k in all_keys():
         assert k in table

@@ -5,7 +5,7 @@ right-hand side back through Python once per evaluation (~2 us of the ~4 us
 each evaluation costs here), and LSODA needs ~600 k evaluations for a full aft
 flight. This module runs the whole step loop -- stages, error estimate,
 step-size control, output sampling -- inside one numba function that calls
-:func:`.equations.rhs_fast` directly, so no Python runs per step. CyRK's numba
+:func:`.equations.rhs_sparse` directly, so no Python runs per step. CyRK's numba
 DOP853 does the same but cannot be cached by numba (its JIT costs seconds in
 every process); this one is ``cache=True``.
 
@@ -35,7 +35,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from .equations import njit, rhs_into
+from .equations import _views, njit, rhs_sparse, sparse_pattern
 
 __all__ = ["dop853", "STATUS_OK", "STATUS_STEP_TOO_SMALL", "STATUS_MAX_STEPS", "STATUS_NON_FINITE"]
 
@@ -110,7 +110,7 @@ def _rms(x: NDArray[np.float64]) -> float:
 @njit(cache=True)
 def dop853(
     y0: NDArray[np.float64], times: NDArray[np.float64], buf: NDArray[np.float64], params: NDArray[np.float64],
-    rtol: float, atol: float, max_step: float, h0: float, max_steps: int,
+    rtol: float, atol: float, max_step: float, h0: float, max_steps: int, beta: float = 0.0,
 ):  # noqa: ANN201 - (ys, status, nfev, n_accepted, n_rejected, h_next, t_reached)
     """Integrate dy/dt = rhs_packed(t, y, buf, params) from times[0] with y0.
 
@@ -123,6 +123,7 @@ def dop853(
     continuation, t_reached the time the solution reached.
     """
     I0, I1, I2, g, G, Minv, Kqq, Dqq, r_t, blocks = _unpack(buf)
+    i1, v1, i2, v2, i3, v3 = sparse_pattern(I1, I2, G)
     N = y0.shape[0]
     nt = times.shape[0]
     ys = np.full((nt, N), np.nan)
@@ -138,9 +139,10 @@ def dop853(
     n_acc = 0
     n_rej = 0
     work = np.empty(6 * 3 * Kqq.shape[0] + 2 * Kqq.shape[0] ** 2 + 2 * Kqq.shape[0] + 9 * 4 + 3 * 7)
+    scratch = _views(work, Kqq.shape[0])
     f = np.empty(N)
     f1 = np.empty(N)
-    rhs_into(t, y, I0, I1, I2, g, G, Minv, Kqq, Dqq, params, r_t, blocks, work, f)
+    rhs_sparse(t, y, I0, i1, v1, i2, v2, i3, v3, g, Minv, Kqq, Dqq, params, r_t, blocks, scratch, f)
     nfev += 1
     if nt < 2:
         return ys, STATUS_OK, nfev, n_acc, n_rej, h0, t
@@ -161,7 +163,7 @@ def dop853(
         hh = min(hh, span, max_step)
         for i in range(N):
             ytmp[i] = y[i] + hh * f[i]
-        rhs_into(t + hh, ytmp, I0, I1, I2, g, G, Minv, Kqq, Dqq, params, r_t, blocks, work, f1)
+        rhs_sparse(t + hh, ytmp, I0, i1, v1, i2, v2, i3, v3, g, Minv, Kqq, Dqq, params, r_t, blocks, scratch, f1)
         nfev += 1
         for i in range(N):
             e5[i] = (f1[i] - f[i]) / scale[i]
@@ -173,6 +175,7 @@ def dop853(
         h_abs = min(100.0 * hh, h1, span, max_step)
 
     n_steps = 0
+    err_old = 1e-4
     for k in range(1, nt):
         t_out = times[k]
         while t < t_out:
@@ -205,13 +208,13 @@ def dop853(
                         for j in range(s):
                             acc += _A[s, j] * K[j, i]
                         ytmp[i] = y[i] + h * acc
-                    rhs_into(t + _C[s] * h, ytmp, I0, I1, I2, g, G, Minv, Kqq, Dqq, params, r_t, blocks, work, K[s])
+                    rhs_sparse(t + _C[s] * h, ytmp, I0, i1, v1, i2, v2, i3, v3, g, Minv, Kqq, Dqq, params, r_t, blocks, scratch, K[s])
                 for i in range(N):
                     acc = 0.0
                     for j in range(12):
                         acc += _B[j] * K[j, i]
                     ytmp[i] = y[i] + h * acc
-                rhs_into(t_new, ytmp, I0, I1, I2, g, G, Minv, Kqq, Dqq, params, r_t, blocks, work, K[12])
+                rhs_sparse(t_new, ytmp, I0, i1, v1, i2, v2, i3, v3, g, Minv, Kqq, Dqq, params, r_t, blocks, scratch, K[12])
                 nfev += 12
                 # Error norm (scipy's DOP853 estimate).
                 n5 = 0.0
@@ -235,7 +238,8 @@ def dop853(
                     if err == 0.0:
                         factor = _MAX_FACTOR
                     else:
-                        factor = min(_MAX_FACTOR, _SAFETY * err ** _ERR_EXP)
+                        factor = min(_MAX_FACTOR, _SAFETY * err ** (_ERR_EXP + 0.2 * beta) * err_old ** beta)
+                    err_old = max(err, 1e-4)
                     if rejected:
                         factor = min(1.0, factor)
                     # A step shortened to land on t_out says little against the proposal.

@@ -197,38 +197,16 @@ def work_size(n: int) -> int:
     return 6 * 3 * n + 2 * n * n + 2 * n + 9 * 4 + 3 * 7
 
 
+_RHS_ARGS = """t: time, s. y: state. I0..D: coefficient tensors (M^-1 instead of M,
+    constant, so inverted once). tether: [F, theta, phi0, phi_rate]. r_t:
+    attachment, m. blocks[i] = (start, end): the coordinate range of the boom
+    of coordinate i (I2, G, M, K and D couple only coordinates of one boom).
+    work: scratch of >= :func:`work_size` (n) floats. dy: output."""
+
+
 @njit(cache=True)
-def rhs_into(
-    t: float,
-    y: NDArray[np.float64],
-    I0: NDArray[np.float64],
-    I1: NDArray[np.float64],
-    I2: NDArray[np.float64],
-    g: NDArray[np.float64],
-    G: NDArray[np.float64],
-    Minv: NDArray[np.float64],
-    Kqq: NDArray[np.float64],
-    Dqq: NDArray[np.float64],
-    tether: NDArray[np.float64],
-    r_t: NDArray[np.float64],
-    blocks: NDArray[np.int64],
-    work: NDArray[np.float64],
-    dy: NDArray[np.float64],
-) -> None:  # pragma: no cover - compiled; checked against rhs_python in tests
-    """Same equations as :func:`rhs`, written as loops for the compiler; writes dy/dt into ``dy``.
-
-    Takes M^-1 instead of M (constant, so inverted once) and eliminates qddot
-    by the Schur complement: (I - B^T M^-1 B) wdot = r_w - B^T M^-1 r_q,
-    qddot = M^-1 (r_q - B wdot). ``blocks[i] = (start, end)`` is the coordinate
-    range of the boom that coordinate i belongs to: I2, G, M, K and D couple
-    only coordinates of the same boom, so the O(n^2) loops run per boom.
-    ``work`` is scratch of at least :func:`work_size` (n) floats: no allocation
-    per call, so a compiled integrator loop can call this at full speed.
-    """
-    n = Kqq.shape[0]
-    w0, w1, w2 = y[4], y[5], y[6]
-
-    # Carve the scratch buffer into views.
+def _views(work: NDArray[np.float64], n: int):  # noqa: ANN202 - tuple of views
+    """Carve the scratch buffer into the working arrays (no allocation)."""
     o = 0
     A1 = work[o : o + 3 * n].reshape(n, 3)
     o += 3 * n
@@ -239,8 +217,7 @@ def rhs_into(
     X = work[o : o + 3 * n].reshape(n, 3)
     o += 3 * n
     Y = work[o : o + 3 * n].reshape(n, 3)
-    o += 3 * n
-    o += 3 * n  # (reserved)
+    o += 6 * n
     W2 = work[o : o + n * n].reshape(n, n)
     o += n * n
     WG = work[o : o + n * n].reshape(n, n)
@@ -257,18 +234,12 @@ def rhs_into(
     o += 9
     inv = work[o : o + 9].reshape(3, 3)
     o += 9
-    fb = work[o : o + 3]
-    o += 3
-    torque = work[o : o + 3]
-    o += 3
-    h = work[o : o + 3]
-    o += 3
-    r_w = work[o : o + 3]
-    o += 3
-    rs = work[o : o + 3]
-    o += 3
-    wd = work[o : o + 3]
-    o += 3
+    vec = work[o : o + 18].reshape(6, 3)  # fb, torque, h, r_w, rs, wd
+    return A1, B, Bd, X, Y, W2, WG, r_q, z, Iq, S, R, inv, vec
+
+
+@njit(cache=True, inline="always")
+def _zero(n: int, X: NDArray[np.float64], Y: NDArray[np.float64], Bd: NDArray[np.float64], z: NDArray[np.float64]) -> None:
     for k in range(n):
         z[k] = 0.0
         for a in range(3):
@@ -276,7 +247,11 @@ def rhs_into(
             Y[k, a] = 0.0
             Bd[k, a] = 0.0
 
-    # Tether torque from the inertial force and the *current* attitude.
+
+@njit(cache=True, inline="always")
+def _torque_into(t: float, y: NDArray[np.float64], tether: NDArray[np.float64], r_t: NDArray[np.float64],
+                 R: NDArray[np.float64], vec: NDArray[np.float64]) -> None:
+    """vec[1] = tether torque r_t x (C F_N), body frame, from the current attitude (vec[0]: C F_N)."""
     F, th, ph = tether[0], tether[1], tether[2] + tether[3] * t
     qs = 1.0 / np.sqrt(y[0] ** 2 + y[1] ** 2 + y[2] ** 2 + y[3] ** 2)
     qx, qy, qz, qw = y[0] * qs, y[1] * qs, y[2] * qs, y[3] * qs
@@ -290,49 +265,23 @@ def rhs_into(
     R[2, 1] = 2.0 * (qy * qz + qx * qw)
     R[2, 2] = 1.0 - 2.0 * (qx * qx + qy * qy)
     fx, fy, fz = F * np.sin(th) * np.cos(ph), F * np.sin(th) * np.sin(ph), F * np.cos(th)
+    fb = vec[0]
     for a in range(3):
         fb[a] = R[0, a] * fx + R[1, a] * fy + R[2, a] * fz
-    torque[0] = r_t[1] * fb[2] - r_t[2] * fb[1]
-    torque[1] = r_t[2] * fb[0] - r_t[0] * fb[2]
-    torque[2] = r_t[0] * fb[1] - r_t[1] * fb[0]
+    vec[1, 0] = r_t[1] * fb[2] - r_t[2] * fb[1]
+    vec[1, 1] = r_t[2] * fb[0] - r_t[0] * fb[2]
+    vec[1, 2] = r_t[0] * fb[1] - r_t[1] * fb[0]
 
-    for a in range(3):
-        for b in range(3):
-            Iq[a, b] = I0[a, b]
-    for i in range(n):
-        for a in range(3):
-            s = 0.0
-            for b in range(3):
-                Iq[a, b] += y[7 + i] * I1[i, a, b]
-                s += I1[i, a, b] * y[4 + b]
-            A1[i, a] = s
-            B[i, a] = g[i, a]
-    for i in range(n):
-        qi = y[7 + i]
-        vi = y[7 + n + i]
-        for j in range(n):
-            if j < blocks[i, 0] or j >= blocks[i, 1]:
-                W2[i, j] = 0.0
-                WG[i, j] = 0.0
-                continue
-            qq = qi * y[7 + j]
-            acc_w2 = 0.0
-            acc_wg = 0.0
-            for a in range(3):
-                s = 0.0
-                for b in range(3):
-                    c = I2[i, j, a, b]
-                    Iq[a, b] += qq * c
-                    s += c * y[4 + b]
-                X[j, a] += qi * s
-                acc_w2 += s * y[4 + a]
-                gij = G[i, j, a]
-                B[j, a] += qi * gij
-                Bd[j, a] += vi * gij
-                acc_wg += gij * y[4 + a]
-            W2[i, j] = acc_w2
-            WG[i, j] = acc_wg
 
+@njit(cache=True, inline="always")
+def _accelerations(y, n, A1, B, Bd, X, Y, W2, WG, r_q, z, Iq, S, inv, vec, Minv, Kqq, Dqq, blocks, dy) -> None:  # noqa: ANN001
+    """From the assembled I(q), A1, B, Bdot, X, W2, WG: solve for (wdot, qddot) and fill dy.
+
+    Schur complement: (I - B^T M^-1 B) wdot = r_w - B^T M^-1 r_q,
+    qddot = M^-1 (r_q - B wdot).
+    """
+    w0, w1, w2 = y[4], y[5], y[6]
+    torque, h, r_w, rs, wd = vec[1], vec[2], vec[3], vec[4], vec[5]
     for a in range(3):
         s = Iq[a, 0] * w0 + Iq[a, 1] * w1 + Iq[a, 2] * w2
         for j in range(n):
@@ -401,6 +350,146 @@ def rhs_into(
     for k in range(n):
         dy[7 + n + k] = z[k] - Y[k, 0] * wd[0] - Y[k, 1] * wd[1] - Y[k, 2] * wd[2]
         dy[7 + k] = y[7 + n + k]
+
+
+@njit(cache=True)
+def rhs_into(t, y, I0, I1, I2, g, G, Minv, Kqq, Dqq, tether, r_t, blocks, work, dy) -> None:  # noqa: ANN001
+    """Same equations as :func:`rhs`, written as loops for the compiler; writes dy/dt into ``dy``.
+
+    Dense assembly of I(q), Gamma and their derivatives, block by block (see
+    :func:`rhs_sparse` for the same from the non-zero entries only). No
+    allocation per call.
+    """  # pragma: no cover - compiled; checked against rhs_python in tests
+    n = Kqq.shape[0]
+    A1, B, Bd, X, Y, W2, WG, r_q, z, Iq, S, R, inv, vec = _views(work, n)
+    _zero(n, X, Y, Bd, z)
+    _torque_into(t, y, tether, r_t, R, vec)
+    for a in range(3):
+        for b in range(3):
+            Iq[a, b] = I0[a, b]
+    for i in range(n):
+        for a in range(3):
+            s = 0.0
+            for b in range(3):
+                Iq[a, b] += y[7 + i] * I1[i, a, b]
+                s += I1[i, a, b] * y[4 + b]
+            A1[i, a] = s
+            B[i, a] = g[i, a]
+    for i in range(n):
+        qi = y[7 + i]
+        vi = y[7 + n + i]
+        for j in range(n):
+            if j < blocks[i, 0] or j >= blocks[i, 1]:
+                W2[i, j] = 0.0
+                WG[i, j] = 0.0
+                continue
+            qq = qi * y[7 + j]
+            acc_w2 = 0.0
+            acc_wg = 0.0
+            for a in range(3):
+                s = 0.0
+                for b in range(3):
+                    c = I2[i, j, a, b]
+                    Iq[a, b] += qq * c
+                    s += c * y[4 + b]
+                X[j, a] += qi * s
+                acc_w2 += s * y[4 + a]
+                gij = G[i, j, a]
+                B[j, a] += qi * gij
+                Bd[j, a] += vi * gij
+                acc_wg += gij * y[4 + a]
+            W2[i, j] = acc_w2
+            WG[i, j] = acc_wg
+    _accelerations(y, n, A1, B, Bd, X, Y, W2, WG, r_q, z, Iq, S, inv, vec, Minv, Kqq, Dqq, blocks, dy)
+
+
+@njit(cache=True)
+def sparse_pattern(I1: NDArray[np.float64], I2: NDArray[np.float64], G: NDArray[np.float64]):  # noqa: ANN201
+    """Index lists of the non-zero entries of I1 (i, a, b), I2 (i, j, a, b) and G (i, j, a), for :func:`rhs_sparse`.
+
+    Returns (i1_idx (k, 3) int64, i1_val, i2_idx (k, 4) int64, i2_val, g_idx (k, 3) int64, g_val).
+    """
+    n = I1.shape[0]
+    c1 = 0
+    c2 = 0
+    c3 = 0
+    for i in range(n):
+        for a in range(3):
+            for b in range(3):
+                if I1[i, a, b] != 0.0:
+                    c1 += 1
+        for j in range(n):
+            for a in range(3):
+                if G[i, j, a] != 0.0:
+                    c3 += 1
+                for b in range(3):
+                    if I2[i, j, a, b] != 0.0:
+                        c2 += 1
+    i1 = np.empty((c1, 3), np.int64)
+    v1 = np.empty(c1)
+    i2 = np.empty((c2, 4), np.int64)
+    v2 = np.empty(c2)
+    i3 = np.empty((c3, 3), np.int64)
+    v3 = np.empty(c3)
+    c1 = 0
+    c2 = 0
+    c3 = 0
+    for i in range(n):
+        for a in range(3):
+            for b in range(3):
+                if I1[i, a, b] != 0.0:
+                    i1[c1, 0], i1[c1, 1], i1[c1, 2], v1[c1] = i, a, b, I1[i, a, b]
+                    c1 += 1
+        for j in range(n):
+            for a in range(3):
+                if G[i, j, a] != 0.0:
+                    i3[c3, 0], i3[c3, 1], i3[c3, 2], v3[c3] = i, j, a, G[i, j, a]
+                    c3 += 1
+                for b in range(3):
+                    if I2[i, j, a, b] != 0.0:
+                        i2[c2, 0], i2[c2, 1], i2[c2, 2], i2[c2, 3], v2[c2] = i, j, a, b, I2[i, j, a, b]
+                        c2 += 1
+    return i1, v1, i2, v2, i3, v3
+
+
+@njit(cache=True)
+def rhs_sparse(t, y, I0, i1, v1, i2, v2, i3, v3, g, Minv, Kqq, Dqq, tether, r_t, blocks, scratch, dy) -> None:  # noqa: ANN001
+    """:func:`rhs_into` assembling I(q), Gamma and their derivatives from the non-zero entries of
+    I1, I2 and G only (:func:`sparse_pattern`; a radial boom pair has 14 % of I2 and 8 % of G
+    non-zero), the rest identical. ``scratch``: ``_views(work, n)``, carved once by the caller
+    (creating the views costs ~0.6 us, a quarter of an evaluation). Used by the compiled integrator.
+    """  # pragma: no cover - compiled; checked against rhs_python in tests
+    n = Kqq.shape[0]
+    A1, B, Bd, X, Y, W2, WG, r_q, z, Iq, S, R, inv, vec = scratch
+    _zero(n, X, Y, Bd, z)
+    _torque_into(t, y, tether, r_t, R, vec)
+    for a in range(3):
+        for b in range(3):
+            Iq[a, b] = I0[a, b]
+    for i in range(n):
+        for a in range(3):
+            A1[i, a] = 0.0
+            B[i, a] = g[i, a]
+        for j in range(n):
+            W2[i, j] = 0.0
+            WG[i, j] = 0.0
+    for k in range(i1.shape[0]):
+        i, a, b, c = i1[k, 0], i1[k, 1], i1[k, 2], v1[k]
+        Iq[a, b] += y[7 + i] * c
+        A1[i, a] += c * y[4 + b]
+    for k in range(i2.shape[0]):
+        i, j, a, b, c = i2[k, 0], i2[k, 1], i2[k, 2], i2[k, 3], v2[k]
+        qi = y[7 + i]
+        Iq[a, b] += qi * y[7 + j] * c
+        cw = c * y[4 + b]
+        X[j, a] += qi * cw
+        W2[i, j] += cw * y[4 + a]
+    for k in range(i3.shape[0]):
+        i, j, a, c = i3[k, 0], i3[k, 1], i3[k, 2], v3[k]
+        B[j, a] += y[7 + i] * c
+        Bd[j, a] += y[7 + n + i] * c
+        WG[i, j] += c * y[4 + a]
+    _accelerations(y, n, A1, B, Bd, X, Y, W2, WG, r_q, z, Iq, S, inv, vec, Minv, Kqq, Dqq, blocks, dy)
 
 
 @njit(cache=True)

@@ -83,8 +83,8 @@ class IntegratorOptions:
     """
 
     method: Method = "auto"
-    rtol: float = 1e-10
-    atol: float = 1e-12
+    rtol: float = 1e-8
+    atol: float = 1e-10
     max_step: float = np.inf
 
     def __post_init__(self) -> None:

@@ -560,8 +560,8 @@ class IntegratorOptionsConfig(_Section):
 
     method: ``auto`` (default: the compiled DOP853C, or Radau when the booms
         are stiff) | ``DOP853C`` | ``LSODA`` | ``DOP853`` | ``RK45`` | ``Radau`` | ``BDF``.
-    rtol: relative tolerance in [1e-13, 0.01], default 1e-10.
-    atol: absolute tolerance in [1e-16, 0.01], default 1e-12 (smaller values
+    rtol: relative tolerance in [1e-13, 0.01], default 1e-8.
+    atol: absolute tolerance in [1e-16, 0.01], default 1e-10 (smaller values
         ask for less than the rounding error of the state: the step collapses).
     max_step: s, 0 (default: no limit; ROS parameters cannot hold inf) or
         [0.001, 1000], largest internal step.
@@ -571,8 +571,8 @@ class IntegratorOptionsConfig(_Section):
     method: Literal["auto", "DOP853C", "LSODA", "DOP853", "RK45", "Radau", "BDF"] = _key(
         "auto", "enum", "ODE method", choices=("auto", "DOP853C", "LSODA", "DOP853", "RK45", "Radau", "BDF")
     )
-    rtol: float = _key(1e-10, "float", "relative tolerance", lo=1e-13, hi=1e-2)
-    atol: float = _key(1e-12, "float", "absolute tolerance", lo=1e-16, hi=1e-2)
+    rtol: float = _key(1e-8, "float", "relative tolerance", lo=1e-13, hi=1e-2)
+    atol: float = _key(1e-10, "float", "absolute tolerance", lo=1e-16, hi=1e-2)
     max_step: float = _key(0.0, "float", "largest internal step (0 = no limit)", unit="s", lo=0.0, hi=1000.0)
 
     def _check(self) -> None:
