@@ -1,9 +1,19 @@
 """Analysis of runs (ROS-free): bags -> arrays (:mod:`.bagdata`), the paper's metrics
 (:mod:`.metrics`, :mod:`.summary`) and the paper-style figure (:mod:`.plots`)."""
 
-from .bagdata import RunData, TopicArrays, load_run
 from .metrics import ConingMetrics, coning_metrics, value_at
-from .summary import RunSummary, summarize
+
+_LAZY = {"RunData": "bagdata", "TopicArrays": "bagdata", "load_run": "bagdata", "RunSummary": "summary",
+         "summarize": "summary"}
+
+
+def __getattr__(name: str):  # noqa: ANN202 - PEP 562: bag reading and scipy.signal/stats load on first use
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = ["ConingMetrics", "RunData", "RunSummary", "TopicArrays", "coning_metrics", "load_run", "summarize",
            "value_at"]

@@ -23,6 +23,7 @@ import numpy as np
 from .. import __version__
 from ..analysis.metrics import coning_metrics
 from ..dynamics.errors import IntegrationError, ModelError
+from ..dynamics.integrate import resolve_method
 from ..scenario import ScenarioError, build, format_keys, load_scenario, parse_set_args, scenario_names
 from ..tether.errors import TetherError
 
@@ -64,7 +65,8 @@ def run_summary(sim: "Simulation", tr: "Trajectory") -> dict[str, Any]:
             "sim_s_per_wall_s": sim_s / tr.wall_time if tr.wall_time > 0 else None,
             "rhs_evaluations": tr.n_rhs,
             "modal_dof": tr.n,
-            "integrator": {"method": sim.options.method, "rtol": sim.options.rtol, "atol": sim.options.atol},
+            "integrator": {"method": sim.options.method, "rtol": sim.options.rtol, "atol": sim.options.atol,
+                           "resolved_method": resolve_method(sim.model, sim.options.method)},
         },
     }
 
@@ -99,12 +101,37 @@ def _print_run(s: dict[str, Any]) -> None:
           f"{c['energy_J']['final']:.4f} J (dissipated {c['dissipated_J']:.4f} J)")
     rate = p["sim_s_per_wall_s"]
     print(f"{p['simulated_s']:.0f} s simulated in {p['wall_time_s']:.2f} s wall ({rate:.0f}x real time), "
-          f"{p['rhs_evaluations']} RHS evaluations, {p['modal_dof']} modal DOF, {p['integrator']['method']}")
+          f"{p['rhs_evaluations']} RHS evaluations, {p['modal_dof']} modal DOF, {p['integrator']['method']}"
+          + (f" ({p['integrator']['resolved_method']})" if p['integrator']['method'] == "auto" else ""))
+
+
+def _run_with_progress(sim: "Simulation", mode: str) -> "Trajectory":
+    """Integrate, with a tqdm bar on stderr: ``on`` always, ``auto`` on a terminal once the run has
+    taken 2 s, ``off`` never. Start-up advice (a method that will be slow on stiff booms) first."""
+    from ..dynamics.integrate import method_advice, simulate
+
+    advice = method_advice(sim.model, sim.options, duration=sim.t_end)
+    if advice:
+        print(f"oedipus-sim: warning: {advice}", file=sys.stderr, flush=True)
+    kw = dict(t_end=sim.t_end, sample_dt=sim.sample_dt, tether=sim.tether, options=sim.options, field=sim.field)
+    if mode == "off" or (mode == "auto" and not sys.stderr.isatty()):
+        return simulate(sim.model, sim.state0, **kw)
+    from tqdm import tqdm
+
+    off = sim.flight_time_offset
+    with tqdm(total=round(sim.t_end, 1), desc=f"{sim.scenario.name} T+{off:.0f} s", unit="sim s", file=sys.stderr,
+              delay=0.0 if mode == "on" else 2.0, bar_format="{desc} {percentage:3.0f}%|{bar}| {n:.0f}/{total:.0f} "
+              "sim s [{elapsed}<{remaining}]", dynamic_ncols=True) as bar:
+        def progress(t: float) -> None:
+            bar.set_description_str(f"{sim.scenario.name} T+{t + off:.0f} s", refresh=False)
+            bar.update(round(t, 1) - bar.n)
+
+        return simulate(sim.model, sim.state0, progress=progress, progress_interval=5.0, **kw)
 
 
 def cmd_run(args: argparse.Namespace) -> int:
     sim = _load(args)
-    tr = sim.run()
+    tr = _run_with_progress(sim, args.progress)
     summary = run_summary(sim, tr)
     if args.csv:
         _write_csv(Path(args.csv), sim, tr)
@@ -179,6 +206,8 @@ def _parser() -> argparse.ArgumentParser:
         if name == "run":
             sp.add_argument("--csv", metavar="PATH", help="write the time series (SI, radians)")
             sp.add_argument("--summary", metavar="PATH", help="write the JSON summary to a file")
+            sp.add_argument("--progress", choices=("auto", "on", "off"), default="auto",
+                            help="progress bar on stderr: auto (default) = on a terminal after 2 s")
         sp.set_defaults(fn=fn)
     sub.add_parser("keys", help="list every scenario key").set_defaults(fn=lambda a: print(format_keys()) or 0)
     sub.add_parser("list", help="list the scenarios in config/").set_defaults(

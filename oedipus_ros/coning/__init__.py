@@ -6,20 +6,6 @@ magnetometer alone (per-sample deviation, windowed cone fit).
 """
 
 from .errors import ConingError
-from .estimators import (
-    ConeFit,
-    ConeFitSeries,
-    ConeFitStream,
-    DeviationEnvelope,
-    SpinPrior,
-    TrueConingSeries,
-    WindowConfig,
-    deviation_envelope,
-    field_deviation,
-    fit_cone,
-    windowed_cone_fit,
-    windowed_truth,
-)
 from .measures import angle_between, coning_half_angle, deviation, momentum_offset, spin_axis_inertial
 
 __all__ = [
@@ -28,3 +14,16 @@ __all__ = [
     "TrueConingSeries", "WindowConfig", "deviation_envelope", "field_deviation", "fit_cone",
     "windowed_cone_fit", "windowed_truth",
 ]
+
+_ESTIMATORS = {
+    "ConeFit", "ConeFitSeries", "ConeFitStream", "DeviationEnvelope", "SpinPrior", "TrueConingSeries",
+    "WindowConfig", "deviation_envelope", "field_deviation", "fit_cone", "windowed_cone_fit", "windowed_truth",
+}
+
+
+def __getattr__(name: str):  # noqa: ANN202 - PEP 562: the estimators (scipy.optimize) load on first use
+    if name in _ESTIMATORS:
+        from . import estimators
+
+        return getattr(estimators, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

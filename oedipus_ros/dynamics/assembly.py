@@ -28,7 +28,6 @@ from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg import eigh
 
 from .boom import Boom
 from .errors import ModelError
@@ -95,6 +94,19 @@ def zeta_from_loss(loss_per_cycle: float) -> float:
     return loss_per_cycle / (4.0 * np.pi)
 
 
+def _generalized_eigh(K: NDArray[np.float64], M: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """K phi = w2 M phi for symmetric K and positive definite M, phi^T M phi = I (ascending w2).
+
+    What ``scipy.linalg.eigh(K, M)`` returns, through numpy's Cholesky and eigh
+    (scipy.linalg's import costs ~0.2 s of every process's start-up).
+    """
+    L = np.linalg.cholesky(M)
+    Linv = np.linalg.inv(L)
+    A = Linv @ K @ Linv.T
+    w2, y = np.linalg.eigh(0.5 * (A + A.T))
+    return w2, Linv.T @ y
+
+
 def _block_damping(
     boom: Boom, Mb: NDArray[np.float64], Kb: NDArray[np.float64], convention: DampingConvention
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
@@ -105,7 +117,7 @@ def _block_damping(
     ``paper_eta``: the paper's literal term eta (Mcal/M) Omega qdot in its Eq. 10,
     diagonal in the comparison-function basis: D_nn = eta Omega_n rho l^3 Mcal_nn.
     """
-    w2, phi = eigh(Kb, Mb)
+    w2, phi = _generalized_eigh(Kb, Mb)
     omega = np.sqrt(np.clip(w2, 0.0, None))
     eta = boom.loss_per_cycle
     if convention == "energy_fraction":

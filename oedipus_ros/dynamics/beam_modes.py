@@ -20,26 +20,46 @@ or cancels, which keeps every derivative accurate to rounding for any mode count
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import brentq
 
 __all__ = ["clamped_free_eigenvalues", "clamped_free_shapes"]
+
+
+def _sech(x: float) -> float:
+    e = math.exp(-x)
+    return 2.0 * e / (1.0 + e * e)
 
 
 @lru_cache(maxsize=None)
 def _eigenvalues(n: int) -> tuple[float, ...]:
     # cos(lam) + sech(lam) = 0 is the well-conditioned form of 1 + cos cosh = 0;
-    # each interval ((k-1) pi, k pi) holds exactly one root.
+    # each interval ((k-1) pi, k pi) holds exactly one root, where f changes sign.
+    # Bisection to the last representable bit (instead of scipy.optimize.brentq, whose import
+    # costs ~0.3 s of every process's start-up; ~60 halvings per root, microseconds).
     def f(lam: float) -> float:
-        return np.cos(lam) + 1.0 / np.cosh(lam)
+        return math.cos(lam) + _sech(lam)
 
     roots = []
     for k in range(1, n + 1):
-        lo = max((k - 1) * np.pi, 1e-6)
-        roots.append(brentq(f, lo, k * np.pi, xtol=1e-15, rtol=1e-15, maxiter=200))
+        lo, hi = max((k - 1) * math.pi, 1e-6), k * math.pi
+        f_lo = f(lo)
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            if mid in (lo, hi):
+                break
+            f_mid = f(mid)
+            if f_mid == 0.0:
+                lo = hi = mid
+                break
+            if (f_mid > 0.0) == (f_lo > 0.0):
+                lo, f_lo = mid, f_mid
+            else:
+                hi = mid
+        roots.append(0.5 * (lo + hi))
     return tuple(roots)
 
 

@@ -25,7 +25,6 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.integrate import odeint, solve_ivp
 
 from ..coning.measures import coning_half_angle, deviation, momentum_offset
 from ..tether.profile import NO_TETHER, TetherProfile, held_force_params
@@ -496,6 +495,8 @@ def _integrate_segment(
     method = resolve_method(model, options.method)
     if method == "DOP853C":
         return _dop853c(model, y0, times, params, options, h0)
+    from scipy.integrate import odeint, solve_ivp  # lazy: ~0.2 s of start-up the default path does not need
+
     args = (model.rhs_buffer, np.asarray(params, dtype=float))
     if method == "LSODA":
         hmax = 0.0 if np.isinf(options.max_step) else options.max_step
