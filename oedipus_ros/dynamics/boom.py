@@ -16,7 +16,7 @@ paper's flexural coefficients (Tyc & Han, definitions after Eq. 6).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -167,8 +167,18 @@ class BoomIntegrals:
     lam: NDArray[np.float64]
 
 
-def _gauss(a: float, b: float, n: int = _QUAD_POINTS) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+@lru_cache(maxsize=8)
+def _leggauss(n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Gauss-Legendre nodes and weights on [-1, 1], computed once per n (an eigenvalue problem of
+    size n: ~25 ms each, called for every panel of every boom otherwise)."""
     x, w = np.polynomial.legendre.leggauss(n)
+    x.setflags(write=False)
+    w.setflags(write=False)
+    return x, w
+
+
+def _gauss(a: float, b: float, n: int = _QUAD_POINTS) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    x, w = _leggauss(n)
     return 0.5 * (b - a) * x + 0.5 * (b + a), 0.5 * (b - a) * w
 
 
