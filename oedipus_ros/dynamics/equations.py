@@ -204,7 +204,7 @@ _RHS_ARGS = """t: time, s. y: state. I0..D: coefficient tensors (M^-1 instead of
     work: scratch of >= :func:`work_size` (n) floats. dy: output."""
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _views(work: NDArray[np.float64], n: int):  # noqa: ANN202 - tuple of views
     """Carve the scratch buffer into the working arrays (no allocation)."""
     o = 0
@@ -238,7 +238,7 @@ def _views(work: NDArray[np.float64], n: int):  # noqa: ANN202 - tuple of views
     return A1, B, Bd, X, Y, W2, WG, r_q, z, Iq, S, R, inv, vec
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath={"contract", "reassoc"})
 def _zero(n: int, X: NDArray[np.float64], Y: NDArray[np.float64], Bd: NDArray[np.float64], z: NDArray[np.float64]) -> None:
     for k in range(n):
         z[k] = 0.0
@@ -248,7 +248,7 @@ def _zero(n: int, X: NDArray[np.float64], Y: NDArray[np.float64], Bd: NDArray[np
             Bd[k, a] = 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath={"contract", "reassoc"})
 def _torque_into(t: float, y: NDArray[np.float64], tether: NDArray[np.float64], r_t: NDArray[np.float64],
                  R: NDArray[np.float64], vec: NDArray[np.float64]) -> None:
     """vec[1] = tether torque r_t x (C F_N), body frame, from the current attitude (vec[0]: C F_N)."""
@@ -273,7 +273,7 @@ def _torque_into(t: float, y: NDArray[np.float64], tether: NDArray[np.float64], 
     vec[1, 2] = r_t[0] * fb[1] - r_t[1] * fb[0]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath={"contract", "reassoc"})
 def _accelerations(y, n, A1, B, Bd, X, Y, W2, WG, r_q, z, Iq, S, inv, vec, Minv, Kqq, Dqq, blocks, dy) -> None:  # noqa: ANN001
     """From the assembled I(q), A1, B, Bdot, X, W2, WG: solve for (wdot, qddot) and fill dy.
 
@@ -452,7 +452,7 @@ def sparse_pattern(I1: NDArray[np.float64], I2: NDArray[np.float64], G: NDArray[
     return i1, v1, i2, v2, i3, v3
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract", "reassoc"})
 def rhs_sparse(t, y, I0, i1, v1, i2, v2, i3, v3, g, Minv, Kqq, Dqq, tether, r_t, blocks, scratch, dy) -> None:  # noqa: ANN001
     """:func:`rhs_into` assembling I(q), Gamma and their derivatives from the non-zero entries of
     I1, I2 and G only (:func:`sparse_pattern`; a radial boom pair has 14 % of I2 and 8 % of G
