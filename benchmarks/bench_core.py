@@ -4,10 +4,13 @@ convergence table that justifies the default tolerance.
     python benchmarks/bench_core.py [--quick] [--json PATH]
 
 Every aft scenario (aft_free, aft_tether, aft_tether_damped; T+121 .. T+800 s, 679 s of flight)
-runs in one process with the default integrator (``auto`` = the compiled DOP853C), the previous
+runs in one process with the default integrator (``auto`` = the compiled DOP853C; median of
+``--repeat`` runs, the other rows single runs), the previous
 default (LSODA rtol 1e-10), and 5 modes per direction; the forward payload with its default rigid
 booms for reference. Wall times are in-process integration times after a warm-up (JIT cached),
-single runs on a shared machine: compare ratios within one table. The first-run cost (numba
+single runs on a shared machine: compare ratios within one table. ``sim/cpu`` divides by the
+process CPU time of the same run (the integration is single-threaded, so on an idle machine it
+equals sim/wall; on a loaded one it is the less noisy figure). The first-run cost (numba
 compile into an empty cache, then a fresh process loading that cache) is measured in
 subprocesses and printed first.
 
@@ -61,12 +64,14 @@ def first_run_cost() -> tuple[tuple[float, float], tuple[float, float]]:
 
 def run(name: str, overrides: dict[str, str]) -> dict:
     sim = build(load_scenario(name, overrides=overrides))
+    c0 = time.process_time()
     tr = sim.run()
+    cpu = time.process_time() - c0
     span = float(tr.t[-1] - tr.t[0])
     T = sim.flight_time(tr.t)
     row = {
         "scenario": name, "overrides": overrides, "modal_dof": tr.n, "simulated_s": span, "wall_s": tr.wall_time,
-        "sim_s_per_wall_s": span / tr.wall_time, "rhs_evals": tr.n_rhs,
+        "sim_s_per_wall_s": span / tr.wall_time, "cpu_s": cpu, "sim_s_per_cpu_s": span / cpu, "rhs_evals": tr.n_rhs,
         "us_per_eval": tr.wall_time / max(tr.n_rhs, 1) * 1e6,
         "max_modal_frequency": sim.model.max_modal_frequency,
     }
@@ -91,6 +96,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="skip the LSODA rtol 1e-12 and 5-mode rows")
     ap.add_argument("--json", metavar="PATH", help="also write the rows as JSON")
+    ap.add_argument("--repeat", type=int, default=3, help="runs of each default row; the median is shown (default 3)")
     args = ap.parse_args()
 
     print(f"load average: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} "
@@ -101,7 +107,7 @@ def main() -> None:
     run("aft_tether_damped", {"flight.end": "130"})  # warm-up in this process
 
     rows: list[dict] = []
-    hdr = (f"{'scenario':18s} {'variant':44s} {'DOF':>4s} {'wall s':>7s} {'sim/wall':>9s} {'RHS evals':>10s} "
+    hdr = (f"{'scenario':18s} {'variant':44s} {'DOF':>4s} {'wall s':>7s} {'sim/wall':>9s} {'sim/cpu':>9s} {'RHS evals':>10s} "
            f"{'us/eval':>8s} {'coning T+800':>12s}")
     print("\nSpeed (679 s of flight each; in-process, JIT warm)")
     print(hdr)
@@ -110,13 +116,15 @@ def main() -> None:
     def show(r: dict) -> None:
         var = ", ".join(f"{k.split('.')[-1]}={v}" for k, v in r["overrides"].items()) or "default (auto)"
         print(f"{r['scenario']:18s} {var:44s} {r['modal_dof']:4d} {r['wall_s']:7.2f} {r['sim_s_per_wall_s']:8.0f}x "
-              f"{r['rhs_evals']:10d} {r['us_per_eval']:8.2f} {r['coning@800']:11.3f}d", flush=True)
+              f"{r['sim_s_per_cpu_s']:8.0f}x {r['rhs_evals']:10d} {r['us_per_eval']:8.2f} {r['coning@800']:11.3f}d", flush=True)
 
     conv: dict[str, dict[str, dict]] = {}
     for name in AFT:
         conv[name] = {}
         for label, over in (("default", {}), ("LSODA 1e-10 (old default)", _tol(1e-10, "LSODA") | {"integrator.atol": "1e-12"})):
-            r = run(name, over)
+            reps = [run(name, over) for _ in range(args.repeat if label == "default" else 1)]
+            r = sorted(reps, key=lambda x: x["wall_s"])[len(reps) // 2]  # the median run
+            r["repeats_sim_s_per_wall_s"] = [x["sim_s_per_wall_s"] for x in reps]
             rows.append(r)
             conv[name][label] = r
             show(r)
