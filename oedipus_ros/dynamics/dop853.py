@@ -135,6 +135,7 @@ def dop853(
     scale = np.empty(N)
     e5 = np.empty(N)
     e3 = np.empty(N)
+    accv = np.empty(N)
     nfev = 0
     n_acc = 0
     n_rej = 0
@@ -204,30 +205,41 @@ def dop853(
                 K[0, :] = f
                 for s in range(1, 12):
                     for i in range(N):
-                        acc = 0.0
-                        for j in range(s):
-                            acc += _A[s, j] * K[j, i]
-                        ytmp[i] = y[i] + h * acc
+                        accv[i] = 0.0
+                    for j in range(s):  # row by row: contiguous, and the tableau's zeros skipped
+                        a = _A[s, j]
+                        if a != 0.0:
+                            for i in range(N):
+                                accv[i] += a * K[j, i]
+                    for i in range(N):
+                        ytmp[i] = y[i] + h * accv[i]
                     rhs_sparse(t + _C[s] * h, ytmp, I0, i1, v1, i2, v2, i3, v3, g, Minv, Kqq, Dqq, params, r_t, blocks, scratch, K[s])
                 for i in range(N):
-                    acc = 0.0
-                    for j in range(12):
-                        acc += _B[j] * K[j, i]
-                    ytmp[i] = y[i] + h * acc
+                    accv[i] = 0.0
+                    e5[i] = 0.0
+                    e3[i] = 0.0
+                for j in range(12):
+                    b = _B[j]
+                    if b != 0.0:
+                        for i in range(N):
+                            accv[i] += b * K[j, i]
+                for i in range(N):
+                    ytmp[i] = y[i] + h * accv[i]
                 rhs_sparse(t_new, ytmp, I0, i1, v1, i2, v2, i3, v3, g, Minv, Kqq, Dqq, params, r_t, blocks, scratch, K[12])
                 nfev += 12
                 # Error norm (scipy's DOP853 estimate).
+                for j in range(13):
+                    c5 = _E5[j]
+                    c3 = _E3[j]
+                    for i in range(N):
+                        e5[i] += c5 * K[j, i]
+                        e3[i] += c3 * K[j, i]
                 n5 = 0.0
                 n3 = 0.0
                 for i in range(N):
                     sc = atol + max(abs(y[i]), abs(ytmp[i])) * rtol
-                    a5 = 0.0
-                    a3 = 0.0
-                    for j in range(13):
-                        a5 += _E5[j] * K[j, i]
-                        a3 += _E3[j] * K[j, i]
-                    a5 /= sc
-                    a3 /= sc
+                    a5 = e5[i] / sc
+                    a3 = e3[i] / sc
                     n5 += a5 * a5
                     n3 += a3 * a3
                 if n5 == 0.0 and n3 == 0.0:
