@@ -199,3 +199,25 @@ def test_held_tether_torque_follows_attitude():
     b = simulate(model, s0, t_end=20.0, tether=teth, options=IntegratorOptions(method="DOP853", rtol=1e-11, atol=1e-13))
     assert np.abs(a.h_inertial[-1] - a.h_inertial[0]).max() > 1e-3  # the torque acts
     np.testing.assert_allclose(a.h_inertial, b.h_inertial, rtol=0, atol=1e-8)
+
+
+def test_a_cache_index_older_than_the_equations_is_dropped(tmp_path):
+    """numba does not track the inlined equations; dop853 deletes its own stale index itself."""
+    import os
+
+    from oedipus_ros.dynamics.dop853 import drop_stale_cache
+
+    eq = tmp_path / "equations.py"
+    eq.write_text("x = 1\n")
+    old = tmp_path / "dop853.dop853-110.py311.nbi"
+    new = tmp_path / "dop853._rms-102.py311.nbi"
+    other = tmp_path / "equations.rhs_fast-195.py311.nbi"
+    for p in (old, new, other):
+        p.write_bytes(b"")
+    t = eq.stat().st_mtime
+    os.utime(old, (t - 100, t - 100))
+    os.utime(other, (t - 100, t - 100))
+    os.utime(new, (t + 100, t + 100))
+    assert drop_stale_cache(tmp_path, "dop853", (str(eq),)) == [old]
+    assert not old.exists() and new.exists() and other.exists()
+    assert drop_stale_cache(tmp_path / "missing", "dop853", (str(eq),)) == []

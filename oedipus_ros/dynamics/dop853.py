@@ -32,6 +32,9 @@ implicit method otherwise.
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -273,3 +276,32 @@ def dop853(
                     return ys, STATUS_NON_FINITE, nfev, n_acc, n_rej, h_abs, t
         ys[k, :] = y
     return ys, STATUS_OK, nfev, n_acc, n_rej, h_abs, t
+
+
+def drop_stale_cache(cache_dir: str | os.PathLike[str], stem: str, dependencies: tuple[str, ...]) -> list[Path]:
+    """Delete numba cache index files ``{stem}.*.nbi`` in ``cache_dir`` older than any of ``dependencies``.
+
+    numba keys a cached function on its own source file only. :func:`dop853` inlines
+    :mod:`.equations`, so an edit there would otherwise leave a stale compiled integrator in use.
+    Deleting the index makes numba recompile (and re-cache) on the next call. Returns what was deleted.
+    """
+    try:
+        newest = max(os.stat(d).st_mtime for d in dependencies)
+        stale = [p for p in Path(cache_dir).glob(f"{stem}.*.nbi") if p.stat().st_mtime < newest]
+    except OSError:
+        return []
+    for p in stale:
+        p.unlink(missing_ok=True)
+    return stale
+
+
+def _check_cache() -> None:
+    cache = getattr(dop853, "_cache", None)
+    path = getattr(cache, "_cache_path", None)
+    if path:
+        from . import equations
+
+        drop_stale_cache(path, Path(__file__).stem, (equations.__file__,))
+
+
+_check_cache()
