@@ -113,9 +113,9 @@ def _run_with_progress(sim: "Simulation", mode: str) -> "Trajectory":
     advice = method_advice(sim.model, sim.options, duration=sim.t_end)
     if advice:
         print(f"oedipus-sim: warning: {advice}", file=sys.stderr, flush=True)
-    kw = dict(t_end=sim.t_end, sample_dt=sim.sample_dt, tether=sim.tether, options=sim.options, field=sim.field)
     if mode == "off" or (mode == "auto" and not sys.stderr.isatty()):
-        return simulate(sim.model, sim.state0, **kw)
+        return sim.run()
+    kw = dict(t_end=sim.t_end, sample_dt=sim.sample_dt, tether=sim.tether, options=sim.options, field=sim.field)
     from tqdm import tqdm
 
     off = sim.flight_time_offset
