@@ -51,15 +51,20 @@ def scenario_parameters(scenario: "Scenario") -> list[Any]:
     return out
 
 
-def node_classes() -> dict[str, type]:
+def node_classes(*, viz: bool = False) -> dict[str, type]:
     from ..nodes.coning_node import ConingNode
     from ..nodes.flight_sequence_node import FlightSequenceNode
     from ..nodes.magnetometer_node import MagnetometerNode
     from ..nodes.payload_node import PayloadNode
     from ..nodes.tether_node import TetherNode
 
-    return {"tether_node": TetherNode, "payload_node": PayloadNode, "magnetometer_node": MagnetometerNode,
-            "coning_node": ConingNode, "flight_sequence_node": FlightSequenceNode}
+    out = {"tether_node": TetherNode, "payload_node": PayloadNode, "magnetometer_node": MagnetometerNode,
+           "coning_node": ConingNode, "flight_sequence_node": FlightSequenceNode}
+    if viz:  # viz.enabled: the 3-D markers (nodes/visualization_node.py)
+        from ..nodes.visualization_node import VisualizationNode
+
+        out = {"visualization_node": VisualizationNode, **out}
+    return out
 
 
 def run_mission(
@@ -95,15 +100,17 @@ def run_mission(
     ns = "/" + scenario.payload.preset
     params = scenario_parameters(scenario)
     try:
-        classes = node_classes()
+        viz = scenario.viz.enabled
+        classes = node_classes(viz=viz)
+        if (record or viz) and participants is None:
+            from ..nodes.flight_sequence_node import DEFAULT_PARTICIPANTS
+
+            participants = [*DEFAULT_PARTICIPANTS, *(["visualization_node"] if viz else []),
+                            *(["recorder_node"] if record else [])]
         if record:
             from ..nodes.recorder_node import RecorderNode
 
             classes = {"recorder_node": RecorderNode, **classes}
-            if participants is None:
-                from ..nodes.flight_sequence_node import DEFAULT_PARTICIPANTS
-
-                participants = [*DEFAULT_PARTICIPANTS, "recorder_node"]
         for name, cls in classes.items():
             extra = []
             if name == "flight_sequence_node" and participants is not None:

@@ -19,6 +19,7 @@ def ns_topics(ns: str) -> dict[str, str]:
         "coning_measured": f"{n}/coning/measured",
         "coning_window": f"{n}/coning/window",
         "coning_true": f"{n}/coning/true",
+        "markers": f"{n}/markers",
     }
 
 
@@ -41,6 +42,7 @@ def graph_topics(ns: str) -> dict[str, tuple[str, "type", object]]:
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import JointState, MagneticField
     from std_msgs.msg import Header, String
+    from visualization_msgs.msg import MarkerArray
 
     from . import qos
 
@@ -59,8 +61,9 @@ def graph_topics(ns: str) -> dict[str, tuple[str, "type", object]]:
         t["coning_measured"]: v3,
         t["coning_window"]: v3,
         t["coning_true"]: v3,
+        t["markers"]: ("visualization_msgs/msg/MarkerArray", MarkerArray, qos.DATA),
     }
-    for node in ("tether_node", "payload_node", "magnetometer_node", "coning_node"):
+    for node in ("tether_node", "payload_node", "magnetometer_node", "coning_node", "visualization_node"):
         out[sync_topic(ns, node)] = ("std_msgs/msg/Header", Header, qos.LATCHED)
     return out
 

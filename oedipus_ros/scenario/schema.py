@@ -713,6 +713,24 @@ class RecordSection(_Section):
     chunk_size_kib: int = _key(256, "int", "chunk size before compression", unit="KiB", lo=1, hi=65536)
 
 
+@dataclass(frozen=True, kw_only=True)
+class VizSection(_Section):
+    """``viz.*``: the visualization node's 3-D markers (graph only; see docs/VISUALIZATION.md).
+
+    enabled: bool, default true: oedipus-mission runs the visualization node
+        and records <ns>/markers.
+    rate_hz: Hz, (0, 1000], marker arrays per second of flight time; must divide
+        graph.telemetry_rate_hz; default 2.
+    magnification: [1, 10000], factor the boom deflections are drawn with
+        (1 = true geometry); default 10.
+    """
+
+    SECTION: ClassVar[str] = "viz"
+    enabled: bool = _key(True, "bool", "run the visualization node (markers)")
+    rate_hz: float = _key(2.0, "float", "marker rate in flight time", unit="Hz", lo=0.0, hi=1000.0, lo_open=True)
+    magnification: float = _key(10.0, "float", "boom deflection magnification", lo=1.0, hi=10000.0)
+
+
 #: Section name -> dataclass, in file order.
 SECTIONS: dict[str, type[_Section]] = {
     "scenario": ScenarioInfo,
@@ -730,6 +748,7 @@ SECTIONS: dict[str, type[_Section]] = {
     "magnetometer": MagnetometerSection,
     "coning": ConingSection,
     "record": RecordSection,
+    "viz": VizSection,
 }
 
 
@@ -823,6 +842,7 @@ class Scenario:
     magnetometer: MagnetometerSection = dataclasses.field(default_factory=MagnetometerSection)
     coning: ConingSection = dataclasses.field(default_factory=ConingSection)
     record: RecordSection = dataclasses.field(default_factory=RecordSection)
+    viz: VizSection = dataclasses.field(default_factory=VizSection)
     source: str | None = dataclasses.field(default=None, compare=False)
 
     def __post_init__(self) -> None:

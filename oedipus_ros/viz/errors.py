@@ -1,0 +1,13 @@
+"""The one exception type of the visualization layer."""
+
+from __future__ import annotations
+
+__all__ = ["VizError"]
+
+
+class VizError(ValueError):
+    """A visualization option or input state is invalid.
+
+    The message names the offending field (``magnification``, ``quat``,
+    ``q``, ...) and the allowed range or shape.
+    """

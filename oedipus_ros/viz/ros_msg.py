@@ -1,0 +1,44 @@
+"""Shell: :class:`~.markers.MarkerSpec` -> ``visualization_msgs/MarkerArray`` (message classes only, no rclpy).
+
+The one place of :mod:`oedipus_ros.viz` that imports ROS message packages;
+:mod:`.geometry` and :mod:`.markers` stay plain numpy. Used by the
+visualization node and by ``oedipus-analyze --markers``.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable
+
+from builtin_interfaces.msg import Duration, Time
+from geometry_msgs.msg import Point, Pose, Quaternion, Vector3
+from std_msgs.msg import ColorRGBA, Header
+from visualization_msgs.msg import Marker, MarkerArray
+
+from .markers import MarkerSpec
+
+__all__ = ["FRAME", "marker", "marker_array"]
+
+FRAME = "inertial"
+_NS = 1_000_000_000
+
+
+def _stamp(t: float) -> Time:
+    ns = int(round(t * _NS))
+    return Time(sec=ns // _NS, nanosec=ns % _NS)
+
+
+def marker(spec: MarkerSpec, *, frame: str = FRAME) -> Marker:
+    """One Marker (action ADD, lifetime 0 = until replaced, not frame-locked)."""
+    p, q, s, c = spec.position, spec.orientation, spec.scale, spec.color
+    return Marker(
+        header=Header(stamp=_stamp(spec.t), frame_id=frame), ns=spec.ns, id=int(spec.id), type=int(spec.kind),
+        action=Marker.ADD,
+        pose=Pose(position=Point(x=p[0], y=p[1], z=p[2]), orientation=Quaternion(x=q[0], y=q[1], z=q[2], w=q[3])),
+        scale=Vector3(x=s[0], y=s[1], z=s[2]), color=ColorRGBA(r=c[0], g=c[1], b=c[2], a=c[3]),
+        lifetime=Duration(sec=0, nanosec=0), frame_locked=False,
+        points=[Point(x=x, y=y, z=z) for x, y, z in spec.points], text=spec.text,
+    )
+
+
+def marker_array(specs: Iterable[MarkerSpec], *, frame: str = FRAME) -> MarkerArray:
+    return MarkerArray(markers=[marker(s, frame=frame) for s in specs])
