@@ -8,6 +8,7 @@ from collections import defaultdict
 from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
 from rclpy.node import Node
 from sensor_msgs.msg import JointState, MagneticField
+from visualization_msgs.msg import MarkerArray
 
 from oedipus_ros.ros import qos, topics
 from oedipus_ros.ros.lockstep import SyncPublisher
@@ -16,7 +17,7 @@ TYPES = {
     "tether_force": Vector3Stamped, "attitude": QuaternionStamped, "angular_velocity": Vector3Stamped,
     "angular_momentum": Vector3Stamped, "boom_modes": JointState, "energy": Vector3Stamped,
     "magnetometer": MagneticField, "coning_measured": Vector3Stamped, "coning_window": Vector3Stamped,
-    "coning_true": Vector3Stamped,
+    "coning_true": Vector3Stamped, "markers": MarkerArray,
 }
 
 

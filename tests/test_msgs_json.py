@@ -66,7 +66,7 @@ def test_every_published_topic_is_documented_with_its_type():
     rclpy.init(context=ctx)
     nodes = []
     try:
-        for cls in node_classes().values():
+        for cls in node_classes(viz=True).values():
             nodes.append(cls(context=ctx, namespace="/" + NS, parameter_overrides=scenario_parameters(sc)))
         schemas = _schemas()
         documented = set()

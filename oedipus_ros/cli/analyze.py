@@ -2,6 +2,7 @@
 
     oedipus-analyze BAG [BAG ...] [--plot OUT.png] [--json] [--topics TOPIC ...]
                     [--growth-span T0 T1] [--period-span T0 T1] [--min-period S] [--stop-ratio R]
+                    [--markers OUT.mcap] [--animate OUT.gif] [--viz-rate HZ] [--magnification M]
 
 BAG is an .mcap file or a rosbag2 bag directory. For each run: tip-off coning, the deviation
 from the field, coning half-angle and momentum offset at T+450 / T+800 s and their maxima (true
@@ -9,6 +10,13 @@ and magnetometer only), the growth time constant of the coning (exponential fit)
 period of the deviation over the separation phase, and the precession of the angular momentum
 about the field (does it stop after separation?). Definitions: oedipus_ros.analysis.summary.
 Angles in degrees, times in s of flight time T. ``--json`` output follows msgs_json/analysis.json.
+
+With one BAG: ``--markers OUT.mcap`` writes a copy of the bag with the 3-D markers
+(<ns>/markers, as the visualization node draws them) added, so older bags open in Foxglove
+with the scene; ``--animate OUT.gif`` draws the payload over the flight as a GIF (progress bar
+on stderr). ``--viz-rate`` (Hz of flight time; default: the run's viz.rate_hz for markers,
+0.25 for the animation) and ``--magnification`` (default: the run's viz.magnification) apply
+to both. See docs/VISUALIZATION.md.
 
 Exit status: 0 success (a partially readable bag is reported, its warnings on stderr); 2 bad
 input (a missing or unreadable bag, a bad option; the message names the file).
@@ -58,6 +66,11 @@ def _parser() -> argparse.ArgumentParser:
                    help="shortest period searched for the deviation cycle, s (default 30; 0 = no limit)")
     p.add_argument("--stop-ratio", type=_span, default=0.05, metavar="R",
                    help="H 'stops' after separation if its path rate falls below R x the rate during (default 0.05)")
+    p.add_argument("--markers", metavar="OUT.mcap", help="write a copy of the (one) bag with <ns>/markers added")
+    p.add_argument("--animate", metavar="OUT.gif", help="write a GIF of the payload over the flight")
+    p.add_argument("--viz-rate", type=_span, metavar="HZ",
+                   help="frames / marker arrays per second of flight time (default: run's viz.rate_hz; GIF 0.25)")
+    p.add_argument("--magnification", type=_span, metavar="M", help="boom deflection magnification, [1, 10000]")
     p.add_argument("--version", action="version", version=__version__)
     return p
 
@@ -71,6 +84,12 @@ def _check(p: argparse.ArgumentParser, args: argparse.Namespace) -> None:
         p.error("--min-period: must be >= 0")
     if not args.stop_ratio > 0:
         p.error("--stop-ratio: must be > 0")
+    if (args.markers or args.animate) and len(args.bags) != 1:
+        p.error("--markers / --animate take exactly one BAG")
+    if args.viz_rate is not None and not 0 < args.viz_rate <= 1000:
+        p.error("--viz-rate: must be in (0, 1000] Hz")
+    if args.magnification is not None and not 1 <= args.magnification <= 10000:
+        p.error("--magnification: must be in [1, 10000]")
 
 
 def _fmt(v: Any, spec: str = ".3f", width: int = 0) -> str:
@@ -164,6 +183,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INPUT
 
     doc = {"tool": PROG, "version": __version__, "runs": [s.to_dict() for s in summaries]}
+    if args.markers or args.animate:
+        rc = _visualize(args)
+        if rc:
+            return rc
     if args.plot:
         from ..analysis.plots import plot_runs
 
@@ -187,6 +210,37 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stdout.flush()
     except BrokenPipeError:  # output piped into e.g. head
         return 0
+    return 0
+
+
+def _visualize(args: argparse.Namespace) -> int:
+    """--markers and --animate (oedipus_ros.viz); messages on stderr, 2 on bad input."""
+    from ..bag.errors import BagError
+    from ..viz import GeometryOptions, VizError
+
+    try:
+        if args.markers:
+            from ..viz.export import write_marker_bag
+
+            out, n, warns = write_marker_bag(args.bags[0], args.markers, rate_hz=args.viz_rate,
+                                             magnification=args.magnification)
+            for w in warns:
+                print(f"{PROG}: warning: {w}", file=sys.stderr)
+            print(f"markers: {out} ({n} marker arrays)", file=sys.stderr)
+        if args.animate:
+            from ..viz.animate import animate
+            from ..viz.from_bag import geometries, load_states
+
+            opts = None if args.magnification is None else GeometryOptions(magnification=args.magnification)
+            states = load_states(args.bags[0], options=opts)
+            out = animate(list(geometries(states, args.viz_rate or 0.25)), args.animate)
+            print(f"animation: {out}", file=sys.stderr)
+    except (VizError, BagError) as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except OSError as exc:
+        print(f"{PROG}: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_INPUT
     return 0
 
 

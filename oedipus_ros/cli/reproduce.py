@@ -36,6 +36,10 @@ GRAPH_RUNS = {
 }
 
 
+#: Frames per second of flight time of docs/figures/aft_payload.gif (679 s of flight -> 170 frames).
+ANIMATION_RATE_HZ = 0.25
+
+
 def _deg(x: float | None) -> str:
     return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.1f}°"
 
@@ -113,7 +117,16 @@ def _figures(runs: dict[str, Any], out: Path) -> dict[str, str]:
     p = out / "figures" / "aft_overlay.png"
     plot_runs([runs[k]["run"] for k in ("aft_free", "aft_tether", "aft_tether_damped", "aft_tether_damped_paper_eta")], p)
     figs["aft_overlay"] = p.relative_to(out).as_posix()
+    figs["aft_payload"] = _animation(runs["aft_tether_damped"]["bag"], out).relative_to(out).as_posix()
     return figs
+
+
+def _animation(bag: Path, out: Path) -> Path:
+    """The aft payload over the damped tethered flight as a GIF (oedipus_ros.viz), one frame per 4 s."""
+    from ..viz.animate import animate
+    from ..viz.from_bag import geometries, load_states
+
+    return animate(list(geometries(load_states(bag), ANIMATION_RATE_HZ)), out / "figures" / "aft_payload.gif")
 
 
 def _mean_deviation(run: Any, t0: float, t1: float) -> float:
