@@ -85,11 +85,15 @@ class VisualizationNode(GraphMember, Node):
 
     # -- inputs
     def _on(self, key: str, data: bytes) -> None:
+        """Keep the samples to draw (raw, deserialized only when drawn); act at step boundaries only."""
         s = _stamp_ns(data)
         self.seen[key] = s
-        if s >= self.next_ns and (s - self.origin_ns) % self.period_ns == 0:
-            self.data[key][s] = data  # deserialized only when drawn
-        self._advance()
+        rel = s - self.origin_ns
+        if s >= self.next_ns and rel % self.period_ns == 0:
+            self.data[key][s] = data
+            self._advance()
+        elif rel % self.step_ns == 0 or s >= self.end_ns:
+            self._advance()
 
     def _on_force(self, data: bytes) -> None:
         msg = deserialize_message(data, Vector3Stamped)

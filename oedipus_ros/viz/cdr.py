@@ -27,6 +27,7 @@ sequences uint32 count + elements)::
 from __future__ import annotations
 
 import struct
+from itertools import chain
 from typing import Iterable
 
 from .markers import MarkerSpec
@@ -37,7 +38,19 @@ _NS = 1_000_000_000
 _ADD = 0
 
 
+_HEAD = struct.Struct("<iI")
+_IDS = struct.Struct("<iii")
+_POSE = struct.Struct("<10d4fiI?")  # pose (7), scale (3), colour (4 x f32), lifetime, frame_locked
+_U32 = struct.Struct("<I")
+# colors[] = 0, texture_resource = "", texture = {header {0, 0, ""}, format "", data[] = 0},
+# uv_coordinates[] = 0: every item 4-byte aligned, so from a 4-aligned offset the bytes are fixed.
+_TAIL_AFTER_POINTS = (_U32.pack(0) + _U32.pack(1) + b"\x00" + b"\x00" * 3 + _HEAD.pack(0, 0) + _U32.pack(1)
+                      + b"\x00" + b"\x00" * 3 + _U32.pack(1) + b"\x00" + b"\x00" * 3 + _U32.pack(0) + _U32.pack(0))
+
+
 class _Writer:
+    """CDR (XCDR1, little endian) into one bytearray; offsets count from after the 4-byte header."""
+
     __slots__ = ("buf",)
 
     def __init__(self) -> None:
@@ -50,62 +63,38 @@ class _Writer:
 
     def u32(self, v: int) -> None:
         self.align(4)
-        self.buf += struct.pack("<I", v)
-
-    def i32(self, v: int) -> None:
-        self.align(4)
-        self.buf += struct.pack("<i", v)
+        self.buf += _U32.pack(v)
 
     def string(self, s: str) -> None:
         b = s.encode("utf-8")
-        self.u32(len(b) + 1)
-        self.buf += b + b"\x00"
-
-    def f64s(self, vals: Iterable[float]) -> None:
-        v = tuple(vals)
-        self.align(8)
-        self.buf += struct.pack(f"<{len(v)}d", *v)
-
-    def f32s(self, vals: Iterable[float]) -> None:
-        v = tuple(vals)
         self.align(4)
-        self.buf += struct.pack(f"<{len(v)}f", *v)
-
-    def boolean(self, v: bool) -> None:
-        self.buf += b"\x01" if v else b"\x00"
-
-    def header(self, t_ns: int, frame: str) -> None:
-        self.i32(t_ns // _NS)
-        self.u32(t_ns % _NS)
-        self.string(frame)
+        self.buf += _U32.pack(len(b) + 1)
+        self.buf += b
+        self.buf += b"\x00"
 
 
 def _marker(w: _Writer, s: MarkerSpec, frame: str) -> None:
     t_ns = int(round(s.t * _NS))
-    w.header(t_ns, frame)
+    w.align(4)
+    w.buf += _HEAD.pack(t_ns // _NS, t_ns % _NS)
+    w.string(frame)
     w.string(s.ns)
-    w.i32(int(s.id))
-    w.i32(int(s.kind))
-    w.i32(_ADD)
-    w.f64s((*s.position, *s.orientation, *s.scale))
-    w.f32s(s.color)
-    w.i32(0)  # lifetime: 0 = forever (until replaced)
-    w.u32(0)
-    w.boolean(False)  # frame_locked
-    w.u32(len(s.points))
-    if s.points:
-        w.f64s([c for p in s.points for c in p])
-    w.u32(0)  # colors
-    w.string("")  # texture_resource
-    w.header(0, "")  # texture.header
-    w.string("")  # texture.format
-    w.u32(0)  # texture.data
-    w.u32(0)  # uv_coordinates
+    w.align(4)
+    w.buf += _IDS.pack(int(s.id), int(s.kind), _ADD)
+    w.align(8)
+    w.buf += _POSE.pack(*s.position, *s.orientation, *s.scale, *s.color, 0, 0, False)  # lifetime 0 = forever
+    n = len(s.points)
+    w.u32(n)
+    if n:
+        w.align(8)
+        w.buf += struct.pack(f"<{3 * n}d", *chain.from_iterable(s.points))
+    w.align(4)
+    w.buf += _TAIL_AFTER_POINTS
     w.string(s.text)
     w.string("")  # mesh_resource
     w.string("")  # mesh_file.filename
     w.u32(0)  # mesh_file.data
-    w.boolean(False)  # mesh_use_embedded_materials
+    w.buf += b"\x00"  # mesh_use_embedded_materials
 
 
 def encode_marker_array(specs: Iterable[MarkerSpec], *, frame: str = "inertial") -> bytes:

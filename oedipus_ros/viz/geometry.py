@@ -59,9 +59,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.spatial.transform import Rotation
 
-from ..coning.measures import angle_between
 from ..dynamics.beam_modes import clamped_free_shapes
 from ..dynamics.boom import Boom
 from .errors import VizError
@@ -113,9 +111,9 @@ class GeometryOptions:
 def rotation_matrix(quat: ArrayLike) -> NDArray[np.float64]:
     """Body -> inertial rotation matrix of the quaternion ``[x, y, z, w]`` (normalised here)."""
     q = np.asarray(quat, dtype=float)
-    if q.shape != (4,) or not np.all(np.isfinite(q)) or np.linalg.norm(q) < 1e-12:
+    if q.shape != (4,):
         raise VizError(f"quat: must be a finite non-zero [x, y, z, w], got {quat!r}")
-    return Rotation.from_quat(q / np.linalg.norm(q)).as_matrix()
+    return _rotation_fast(q)[0]
 
 
 def _unit_quat(quat: ArrayLike) -> NDArray[np.float64]:
@@ -161,6 +159,9 @@ class BoomSampler:
         self.t = np.array([boom.t1, boom.t2], dtype=float)  # (2, 3)
         self.phi = clamped_free_shapes(x, n, 0) if n else np.zeros((0, x.size))  # (n, K)
         self.S = _cumulative_kernel(x, n) if n else np.zeros((x.size, 0, 0))  # (K, n, n)
+        self.S_flat = self.S.transpose(1, 0, 2).reshape(n, -1)  # (n, K n): S_flat[n, k n' + m] = S[k, n, m]
+        self.tip_row = self.index(1.0)
+        self.mass_kg = tuple(p.mass for p in boom.point_masses)
 
     def positions(self, q_boom: ArrayLike, magnification: float = 1.0) -> NDArray[np.float64]:
         """Body-frame positions (K, 3), m, of the sample points for modal coordinates
@@ -172,7 +173,9 @@ class BoomSampler:
         if n == 0:
             return base
         Q = magnification * np.asarray(q_boom, dtype=float).reshape(2, n)
-        delta = 0.5 * l * np.einsum("an,knm,am->k", Q, self.S, Q)  # (K,)
+        # Delta_k = (l/2) sum_a Q_a^T S_k Q_a, as two small matrix products
+        QS = (Q @ self.S_flat).reshape(2, -1, n)  # (2, K, n): [a, k, m] = sum_n Q[a, n] S[k, n, m]
+        delta = 0.5 * l * np.einsum("akm,am->k", QS, Q)  # (K,)
         u = l * (Q @ self.phi).T @ self.t  # (K, 3): l sum_n phi_n (q_n1 t1 + q_n2 t2)
         return base - delta[:, None] * self.e[None, :] + u
 
@@ -279,6 +282,37 @@ class PayloadSampler:
         return [s.positions(qq[idx], magnification) for (s, _, _), idx in zip(self.samplers, self.q_index)]
 
 
+def _rotation_fast(quat: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(R, unit quaternion) of [x, y, z, w]: the same matrix as :func:`rotation_matrix`, written out
+    (scipy's Rotation object costs ~40 us per call, most of a frame)."""
+    x, y, z, w = (float(c) for c in quat)
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    if not (math.isfinite(n) and n > 1e-12):
+        raise VizError(f"quat: must be a finite non-zero [x, y, z, w], got {quat!r}")
+    x, y, z, w = x / n, y / n, z / n, w / n
+    R = np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+    return R, np.array([x, y, z, w])
+
+
+def _angle(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
+    """Angle between two 3-vectors, rad (atan2 form, as :func:`oedipus_ros.coning.measures.angle_between`)."""
+    ax, ay, az = a.tolist()
+    bx, by, bz = b.tolist()
+    cx, cy, cz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+    return math.atan2(math.sqrt(cx * cx + cy * cy + cz * cz), ax * bx + ay * by + az * bz)
+
+
+def _vec3(v: ArrayLike, name: str) -> NDArray[np.float64]:
+    a = np.array(v, dtype=float)
+    if a.shape != (3,) or not np.isfinite(a).all():
+        raise VizError(f"{name}: must be a finite 3-vector, got {v!r}")
+    return a
+
+
 def payload_geometry(sampler: PayloadSampler, *, t: float, quat: ArrayLike, q: ArrayLike, momentum: ArrayLike,
                      tether_force: ArrayLike = (0.0, 0.0, 0.0), origin: ArrayLike = (0.0, 0.0, 0.0),
                      magnification: float | None = None) -> PayloadGeometry:
@@ -292,24 +326,21 @@ def payload_geometry(sampler: PayloadSampler, *, t: float, quat: ArrayLike, q: A
     mag = sampler.options.magnification if magnification is None else float(magnification)
     if not (math.isfinite(mag) and mag >= 1.0):
         raise VizError(f"magnification: must be >= 1, got {magnification}")
-    R = rotation_matrix(quat)
-    o = np.asarray(origin, dtype=float)
-    H = np.asarray(momentum, dtype=float)
-    F = np.asarray(tether_force, dtype=float)
-    for name, v in (("origin", o), ("momentum", H), ("tether_force", F)):
-        if v.shape != (3,) or not np.isfinite(v).all():
-            raise VizError(f"{name}: must be a finite 3-vector, got {v!r}")
+    R, qn = _rotation_fast(quat)
+    o = _vec3(origin, "origin")
+    H = _vec3(momentum, "momentum")
+    F = _vec3(tether_force, "tether_force")
     shapes = []
     for (s, line_idx, pm_idx), body in zip(sampler.samplers, sampler.body_booms(q, mag)):
         pts = body @ R.T + o
         shapes.append(BoomShape(name=s.boom.name, points=pts[line_idx], masses=pts[pm_idx],
-                                mass_kg=tuple(p.mass for p in s.boom.point_masses), tip=pts[s.index(1.0)]))
+                                mass_kg=s.mass_kg, tip=pts[s.tip_row]))
     spin = R[:, 2].copy()
     return PayloadGeometry(
-        t=float(t), name=sampler.name, origin=o, quat=_unit_quat(quat), hub_radius=sampler.hub_radius,
-        hub_height=sampler.hub_height, booms=tuple(shapes), spin_axis=spin, momentum=H.copy(), field=sampler.field,
-        tether_point=R @ sampler.r_t + o, tether_force=F.copy(),
-        deviation=float(angle_between(spin, sampler.field)), coning=float(angle_between(spin, H)),
+        t=float(t), name=sampler.name, origin=o, quat=qn, hub_radius=sampler.hub_radius,
+        hub_height=sampler.hub_height, booms=tuple(shapes), spin_axis=spin, momentum=H, field=sampler.field,
+        tether_point=R @ sampler.r_t + o, tether_force=F,
+        deviation=_angle(spin, sampler.field), coning=_angle(spin, H),
         magnification=mag, options=sampler.options,
     )
 

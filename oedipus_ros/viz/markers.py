@@ -64,6 +64,8 @@ class MarkerSpec:
 
 
 def _v(a) -> Vec:  # noqa: ANN001
+    if isinstance(a, np.ndarray):
+        return tuple(a.tolist())  # type: ignore[return-value]
     return (float(a[0]), float(a[1]), float(a[2]))
 
 
@@ -89,10 +91,10 @@ def describe(g: PayloadGeometry) -> tuple[MarkerSpec, ...]:
                       orientation=tuple(float(x) for x in g.quat),  # type: ignore[arg-type]
                       scale=(2 * g.hub_radius, 2 * g.hub_radius, g.hub_height), color=COLORS["hub"])]
     k = 0
-    for i, b in enumerate(g.booms):
+    for i, b in enumerate(g.booms):  # noqa: B007
         out.append(MarkerSpec(ns=f"{ns}/booms", id=i, kind=LINE_STRIP, t=t, scale=(0.03, 0.0, 0.0),
-                              color=COLORS["boom"], points=tuple(_v(p) for p in b.points)))
-        for p, m in zip(b.masses, b.mass_kg):
+                              color=COLORS["boom"], points=tuple(map(tuple, b.points.tolist()))))
+        for p, m in zip(b.masses.tolist(), b.mass_kg):
             d = max(0.06, 0.25 * m ** (1.0 / 3.0))  # visible, growing with the mass
             out.append(MarkerSpec(ns=f"{ns}/masses", id=k, kind=SPHERE, t=t, position=_v(p), scale=(d, d, d),
                                   color=COLORS["mass"]))
