@@ -232,7 +232,7 @@ def test_visualization_leaves_every_other_topic_byte_identical(bags):
     assert set(off) <= set(on)
     for topic, data in off.items():
         assert on[topic] == data, topic
-    assert len(on["/aft/markers"]) == 2 * 15 + 1  # 2 Hz over T+121..136, both ends
+    assert len(on["/aft/markers"]) == 15 + 1  # viz.rate_hz 1 Hz over T+121..136, both ends
 
 
 def test_recorded_markers_read_back_and_match_the_state(bags):
@@ -314,14 +314,14 @@ def test_markers_afterwards_equal_the_nodes_markers(bags, tmp_path, capsys):
     off, on = bags
     out = tmp_path / "with_markers.mcap"
     assert main([str(off), "--markers", str(out)]) == 0
-    assert "31 marker arrays" in capsys.readouterr().err
+    assert "16 marker arrays" in capsys.readouterr().err
     got, node, src = _messages(out), _messages(on), _messages(off)
     assert got["/aft/markers"] == node["/aft/markers"]  # same bytes as the node published
     assert {t: d for t, d in got.items() if t != "/aft/markers"} == src
     assert main([str(off), "--markers", str(out)]) == 2  # never overwrites
     assert "exists" in capsys.readouterr().err
     assert main([str(on), "--markers", str(tmp_path / "again.mcap")]) == 2  # already has markers
-    assert "already has 31 messages on /aft/markers" in capsys.readouterr().err
+    assert "already has 16 messages on /aft/markers" in capsys.readouterr().err
 
 
 def test_animation_gif_from_a_bag(bags, tmp_path, capsys):

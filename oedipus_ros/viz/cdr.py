@@ -1,13 +1,15 @@
 """Direct CDR encoding of ``visualization_msgs/MarkerArray`` from :class:`~.markers.MarkerSpec` (no ROS).
 
-Why hand-written: building the rclpy message objects and serializing them costs
-~0.66 ms per marker array of the aft payload (10 markers, 62 points; measured,
-``benchmarks/bench_viz.py``), which alone is ~7 % of the graph's run at 2 Hz;
-writing the bytes directly with :mod:`struct` costs a fraction of that. The
-bytes are the ones ``rclpy.serialization.serialize_message`` produces
-(XCDR1, little endian, the ROS 2 Jazzy definitions below); ``tests/test_viz.py``
-holds the two byte-identical, and the recorded topic is read back with
-``mcap-ros2-support`` and ``rosbags``.
+Why hand-written: building the rclpy message objects and serializing them
+is several times slower than writing the bytes with :mod:`struct` (aft payload,
+10 markers, 62 points; ``benchmarks/bench_viz.py`` on the shared 2-core
+machine, two runs: 843 us vs 155 us and 2385 us vs 122 us per array), and the
+node publishes the bytes directly (``Publisher.publish`` takes ``bytes``). The
+encoding is XCDR1, little endian, of the ROS 2 Jazzy definitions below, with
+zero padding. ``tests/test_viz.py`` holds the decoded values equal to rclpy's
+own ``serialize_message`` (whose buffer carries uninitialised padding bytes and
+an estimated-size tail, so bytes cannot be compared), and reads the recorded
+topic back with ``mcap-ros2-support`` and ``rosbags``.
 
 Layout (each field aligned to its own size, counted from after the 4-byte
 encapsulation header; strings are uint32 length incl. NUL + bytes + NUL;

@@ -70,7 +70,7 @@ def write_marker_bag(src: str | Path, dst: str | Path, *, rate_hz: float | None 
     with BagReader(src) as r:
         manifest = r.manifest()
         params = (manifest or {}).get("parameters") or {}
-        rate = float(rate_hz if rate_hz is not None else params.get("viz.rate_hz", 2.0))
+        rate = float(rate_hz if rate_hz is not None else params.get("viz.rate_hz", 1.0))
         marker_topic = topic_names.ns_topics(states.namespace)["markers"]
         infos = r.topics()
         if marker_topic in infos and infos[marker_topic].message_count:

@@ -32,7 +32,7 @@ payload (see ``measure_tip_deflection`` in ``benchmarks/bench_viz.py``).
 Hub. The model's hub is only an inertia; it is drawn as the uniform solid
 cylinder about body z with the payload's mass and undeformed inertia:
 radius sqrt(2 C / m), height sqrt(12 A / m - 3 r^2) with A the mean transverse
-inertia (aft: 0.30 m by 1.76 m). If that is not real (a flat payload) the
+inertia (aft: radius 0.30 m, height 1.79 m). If that is not real (a flat payload) the
 height falls back to the radius.
 
 Arrows (inertial, starting at ``origin`` unless stated):

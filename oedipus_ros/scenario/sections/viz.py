@@ -22,7 +22,9 @@ class VizSection(Section):
         and records <ns>/markers (visualization_msgs/MarkerArray).
     rate_hz: Hz, (0, 1000], marker arrays per second of flight time; the marker
         period must be a whole number of telemetry periods (rate_hz divides
-        graph.telemetry_rate_hz, e.g. 1, 2, 4, 5, 10, 20 Hz at 20 Hz); default 2.
+        graph.telemetry_rate_hz, e.g. 1, 2, 4, 5, 10, 20 Hz at 20 Hz); default 1
+        (measured: +6 % CPU time of the whole graph at 1 Hz, +16 % at 2 Hz;
+        docs/VISUALIZATION.md).
     magnification: [1, 10000], factor the boom deflections are drawn with
         (1 = true geometry); default 10.
     """
@@ -30,7 +32,7 @@ class VizSection(Section):
     SECTION: ClassVar[str] = "viz"
     ORDER: ClassVar[int] = 170
     enabled: bool = key(True, "bool", "run the visualization node (3-D markers)")
-    rate_hz: float = key(2.0, "float", "marker rate in flight time", unit="Hz", lo=0.0, hi=1000.0, lo_open=True)
+    rate_hz: float = key(1.0, "float", "marker rate in flight time", unit="Hz", lo=0.0, hi=1000.0, lo_open=True)
     magnification: float = key(10.0, "float", "boom deflection magnification", lo=1.0, hi=10000.0)
 
     def check_scenario(self, scenario: "Scenario") -> None:
