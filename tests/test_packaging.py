@@ -40,6 +40,7 @@ NODES = ["tether_node", "payload_node", "magnetometer_node", "coning_node", "fli
 EXPECTED_SCRIPTS = {
     **{n: f"oedipus_ros.nodes.{n}:main" for n in NODES},
     "recorder_node": "oedipus_ros.nodes.recorder_node:main",
+    "visualization_node": "oedipus_ros.nodes.visualization_node:main",
     "oedipus-sim": "oedipus_ros.cli.sim:main",
     "oedipus-mission": "oedipus_ros.cli.mission:main",
     "oedipus-replay": "oedipus_ros.cli.replay:main",
