@@ -74,7 +74,9 @@ def _write_analysis(bag: Path) -> None:
     from ..analysis.plots import plot_runs
     from ..analysis.summary import summarize
 
-    run = load_run(bag)
+    from ..viz.from_bag import analysis_topic_names
+
+    run = load_run(bag, topics=analysis_topic_names(bag))  # all but the marker arrays
     base = bag.with_suffix("") if bag.suffix == ".mcap" else bag
     plot = base.parent / f"{base.name}.png"
     summary = base.parent / f"{base.name}.summary.json"

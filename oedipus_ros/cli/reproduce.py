@@ -48,6 +48,7 @@ def _record(out: Path) -> dict[str, Any]:
     from ..analysis import load_run, summarize
     from ..ros.mission import run_mission
     from ..scenario import load_scenario
+    from ..viz.from_bag import analysis_topic_names
 
     runs: dict[str, Any] = {}
     for label, (name, over) in GRAPH_RUNS.items():
@@ -57,7 +58,7 @@ def _record(out: Path) -> dict[str, Any]:
         res = run_mission(sc, record=True)
         if not res.ok:
             raise RuntimeError(f"graph run {label} failed")
-        run = load_run(bag)
+        run = load_run(bag, topics=analysis_topic_names(bag))  # all but the marker arrays
         runs[label] = {"bag": bag, "run": run, "summary": summarize(run).to_dict(), "wall_s": res.wall_time_s}
         print(f"  {label}: {res.simulated_s:.0f} s of flight in {res.wall_time_s:.1f} s, {bag}", file=sys.stderr)
     return runs
