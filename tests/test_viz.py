@@ -194,7 +194,7 @@ def test_cdr_encoding_equals_rclpy_serialization(aft):
         ref = serialize_message(marker_array(specs))
         # rclpy's buffer may carry estimated-size tail bytes and uninitialised padding; compare values
         assert deserialize_message(mine, MarkerArray) == deserialize_message(ref, MarkerArray)
-        assert len(mine) <= len(ref)
+        assert len(mine) % 4 == 0 and mine[:4] == b"\x00\x01\x00\x00"  # CDR LE, padded as on the wire
 
 
 # ---------------------------------------------------------------------------- the node in the graph
@@ -375,3 +375,37 @@ def test_reproduce_writes_the_aft_payload_gif(bags, tmp_path):
     assert gif == tmp_path / "figures" / "aft_payload.gif"
     with Image.open(gif) as im:
         assert im.n_frames == int(15 * ANIMATION_RATE_HZ) + 1  # T+121, 125, 129, 133
+
+
+def test_visualization_node_in_its_own_process_publishes_the_same_markers(bags):
+    """The node as a separate process (its main(), lock-step over DDS) draws what the in-process one drew."""
+    import os
+    import subprocess
+    import sys
+
+    from graph_probe import probe_factory
+
+    from oedipus_ros.nodes.flight_sequence_node import DEFAULT_PARTICIPANTS
+    from oedipus_ros.ros.mission import run_mission
+
+    root = Path(__file__).resolve().parents[1]
+    over = {"flight.end": "136", "flight.separation_end": "131", "coning.window_s": "5"}
+    cmd = [sys.executable, "-m", "oedipus_ros.nodes.visualization_node", "--ros-args", "--params-file",
+           str(root / "config" / "aft_tether_damped.yaml"), "-r", "__ns:=/aft",
+           *[a for k, v in over.items() for a in ("-p", f"{k}:={float(v)}")]]
+    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "PYTHONPATH": str(root)}
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        store: list = []
+        sc = load_scenario("aft_tether_damped", overrides={**over, "viz.enabled": "false"})
+        res = run_mission(sc, participants=[*DEFAULT_PARTICIPANTS, "visualization_node"],
+                          extra_nodes=probe_factory(store))
+        assert res.ok
+        _, err = proc.communicate(timeout=60)
+        assert proc.returncode == 0, err[-2000:]
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    got, want = store[0].raw["markers"], _messages(bags[1])["/aft/markers"]
+    assert len(got) == 16 and got == want

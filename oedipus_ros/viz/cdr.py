@@ -13,7 +13,8 @@ topic back with ``mcap-ros2-support`` and ``rosbags``.
 
 Layout (each field aligned to its own size, counted from after the 4-byte
 encapsulation header; strings are uint32 length incl. NUL + bytes + NUL;
-sequences uint32 count + elements)::
+sequences uint32 count + elements; the whole message is zero-padded to a
+multiple of 4 bytes, which is what another process receives from Fast DDS)::
 
     MarkerArray: Marker[] markers
     Marker: Header header (int32 sec, uint32 nanosec, string frame_id), string ns,
@@ -106,4 +107,7 @@ def encode_marker_array(specs: Iterable[MarkerSpec], *, frame: str = "inertial")
     w.u32(len(items))
     for s in items:
         _marker(w, s, frame)
+    # Zero padding to a multiple of 4 bytes, as Fast DDS pads a serialized payload on the wire: the
+    # bytes are then the same whether a subscriber is in this process or another one.
+    w.align(4)
     return bytes(w.buf)
