@@ -409,3 +409,26 @@ def test_visualization_node_in_its_own_process_publishes_the_same_markers(bags):
             proc.wait()
     got, want = store[0].raw["markers"], _messages(bags[1])["/aft/markers"]
     assert len(got) == 16 and got == want
+
+
+def test_viz_core_imports_no_ros():
+    """geometry, markers, cdr, from_bag, export, animate are plain numpy: no rclpy, no message packages."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, numpy as np\n"
+        "from oedipus_ros.viz import geometry, markers, cdr, from_bag, export, animate\n"
+        "from oedipus_ros.scenario import build, load_scenario\n"
+        "sim = build(load_scenario('aft_tether_damped'))\n"
+        "m = sim.model\n"
+        "s = geometry.PayloadSampler(m.payload, m.coefficients.labels, tether_attachment=m.tether_attachment,"
+        " field=sim.field)\n"
+        "g = geometry.payload_geometry(s, t=1.0, quat=(0, 0, 0, 1), q=np.zeros(12), momentum=(0, 0, 26))\n"
+        "assert len(cdr.encode_marker_array(markers.describe(g))) > 1000\n"
+        "bad = sorted(k for k in sys.modules if k.split('.')[0] in ('rclpy', 'visualization_msgs', 'geometry_msgs',"
+        " 'std_msgs', 'builtin_interfaces', 'sensor_msgs'))\n"
+        "assert not bad, bad\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
