@@ -23,8 +23,8 @@ class VizSection(Section):
     rate_hz: Hz, (0, 1000], marker arrays per second of flight time; the marker
         period must be a whole number of telemetry periods (rate_hz divides
         graph.telemetry_rate_hz, e.g. 1, 2, 4, 5, 10, 20 Hz at 20 Hz); default 1
-        (measured: +6 % CPU time of the whole graph at 1 Hz, +16 % at 2 Hz;
-        docs/VISUALIZATION.md).
+        (measured CPU time of the whole graph: +6 % at 1 Hz, +13 % at 2 Hz, medians
+        of 6 full flights each; docs/VISUALIZATION.md).
     magnification: [1, 10000], factor the boom deflections are drawn with
         (1 = true geometry); default 10.
     """
