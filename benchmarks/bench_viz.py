@@ -57,7 +57,7 @@ def marker_cost(sim, tr, n: int = 300) -> dict[str, float]:  # noqa: ANN001
 
     from oedipus_ros.viz import PayloadSampler, describe, payload_geometry
     from oedipus_ros.viz.cdr import encode_marker_array
-    from oedipus_ros.viz.ros_msg import marker_array
+    from oedipus_ros.ros.markers import marker_array
 
     m = sim.model
     s = PayloadSampler(m.payload, m.coefficients.labels, tether_attachment=m.tether_attachment, field=sim.field)

@@ -176,7 +176,7 @@ def test_cdr_encoding_equals_rclpy_serialization(aft):
 
     from oedipus_ros.viz.cdr import encode_marker_array
     from oedipus_ros.viz.markers import MarkerSpec
-    from oedipus_ros.viz.ros_msg import marker_array
+    from oedipus_ros.ros.markers import marker_array
 
     m = aft.model
     s = PayloadSampler(m.payload, m.coefficients.labels, tether_attachment=m.tether_attachment, field=(0, 0, 1))

@@ -18,8 +18,10 @@ on stderr). ``--viz-rate`` (Hz of flight time; default: the run's viz.rate_hz fo
 0.25 for the animation) and ``--magnification`` (default: the run's viz.magnification) apply
 to both. See docs/VISUALIZATION.md.
 
-Exit status: 0 success (a partially readable bag is reported, its warnings on stderr); 2 bad
-input (a missing or unreadable bag, a bad option; the message names the file).
+Exit status (cli/_entry.py): 0 success (a partially readable bag is reported, its warnings on
+stderr); 2 bad input (a missing or unreadable bag, a bag of which no topic could be loaded -- not
+ROS 2, undecodable CDR, none of the requested topics --, a bad option; the message names the file
+and says why); 130 interrupted.
 """
 
 from __future__ import annotations
@@ -32,8 +34,10 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from .. import __version__
+from ..graph_names import EXIT_OK
+from ._entry import command
+from .errors import OptionError
 
-EXIT_INPUT = 2
 PROG = "oedipus-analyze"
 DEFAULT_TOPICS = ("coning_true", "coning_measured", "coning_window", "angular_momentum", "/flight/phase", "/clock")
 
@@ -152,35 +156,31 @@ def _print_run(d: dict[str, Any], out: Any) -> None:
           f"{_fmt(pr['offset_at_separation_end_deg'], '.2f')} at its end, {_fmt(pr['offset_at_end_deg'], '.2f')} at the end\n")
 
 
+@command(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
     p = _parser()
     args = p.parse_args(argv)
     _check(p, args)
 
-    from ..analysis.bagdata import load_run
+    from ..analysis.bagdata import BagDataError, load_run, nothing_loaded_reason
     from ..analysis.summary import summarize
-    from ..bag.errors import BagError
 
     topics = list(args.topics) if args.topics else list(DEFAULT_TOPICS)
     runs, summaries = [], []
-    try:
-        for bag in args.bags:
-            run = load_run(bag, topics=topics)
-            for msg in run.warnings:
-                print(f"{PROG}: warning: {msg}", file=sys.stderr)
-            if args.topics:
-                for name in run.missing:
-                    print(f"{PROG}: warning: {bag}: topic {name} is not in the bag", file=sys.stderr)
-            runs.append(run)
-            summaries.append(summarize(run, growth_span=tuple(args.growth_span) if args.growth_span else None,
-                                       period_span=tuple(args.period_span) if args.period_span else None,
-                                       min_period_s=args.min_period or None, stop_ratio=args.stop_ratio))
-    except BagError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return EXIT_INPUT
-    except OSError as exc:
-        print(f"{PROG}: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
-        return EXIT_INPUT
+    for bag in args.bags:
+        run = load_run(bag, topics=topics)
+        for msg in run.warnings:
+            print(f"{PROG}: warning: {msg}", file=sys.stderr)
+        if args.topics:
+            for name in run.missing:
+                print(f"{PROG}: warning: {bag}: topic {name} is not in the bag", file=sys.stderr)
+        why = nothing_loaded_reason(run)
+        if why is not None:
+            raise BagDataError(why, path=bag)
+        runs.append(run)
+        summaries.append(summarize(run, growth_span=tuple(args.growth_span) if args.growth_span else None,
+                                   period_span=tuple(args.period_span) if args.period_span else None,
+                                   min_period_s=args.min_period or None, stop_ratio=args.stop_ratio))
 
     doc = {"tool": PROG, "version": __version__, "runs": [s.to_dict() for s in summaries]}
     if args.markers or args.animate:
@@ -193,29 +193,26 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             plot_runs(runs, args.plot)
         except (OSError, ValueError) as exc:
-            print(f"{PROG}: error: {args.plot}: cannot write the plot: {getattr(exc, 'strerror', None) or exc}",
-                  file=sys.stderr)
-            return EXIT_INPUT
-    try:
-        if args.json:
-            json.dump(doc, sys.stdout, indent=2, allow_nan=False)
-            print()
-        else:
-            for i, d in enumerate(doc["runs"]):
-                if i:
-                    print()
-                _print_run(d, sys.stdout)
-            if args.plot:
-                print(f"\nplot: {Path(args.plot)}")
-        sys.stdout.flush()
-    except BrokenPipeError:  # output piped into e.g. head
-        return 0
-    return 0
+            raise OptionError(f"{args.plot}: cannot write the plot: {getattr(exc, 'strerror', None) or exc}",
+                              key="--plot") from None
+    if args.json:
+        json.dump(doc, sys.stdout, indent=2, allow_nan=False)
+        print()
+    else:
+        for i, d in enumerate(doc["runs"]):
+            if i:
+                print()
+            _print_run(d, sys.stdout)
+        if args.plot:
+            print(f"\nplot: {Path(args.plot)}")
+    sys.stdout.flush()  # a closed pipe (| head) ends quietly: cli/_entry.py
+    return EXIT_OK
 
 
 def _visualize(args: argparse.Namespace) -> int:
     """--markers and --animate (oedipus_ros.viz); messages on stderr, 2 on bad input."""
     from ..bag.errors import BagError
+    from ..graph_names import EXIT_INPUT
     from ..viz import GeometryOptions, VizError
 
     try:

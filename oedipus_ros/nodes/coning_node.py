@@ -32,6 +32,7 @@ from ..magnetometer import Magnetometer
 from ..ros import convert, qos, timebase, topics
 from ..ros.common import GraphMember
 from ..ros.lockstep import run_node
+from ..ros.params import check_ros_arguments
 from ..scenario import build_magnetometer
 
 
@@ -40,6 +41,9 @@ class ConingNode(GraphMember, Node):
         super().__init__("coning_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
+        t = topics.ns_topics(self.ns)
+        self.log_waiting({t["magnetometer"]: "magnetometer_node", t["attitude"]: "payload_node",
+                          t["angular_momentum"]: "payload_node"})
         sc = self.scenario
         self.sensor = Magnetometer(build_magnetometer(sc))  # the calibration it was delivered with
         I0 = self.sim.model.coefficients.I0
@@ -129,7 +133,7 @@ def _rotations(q: np.ndarray) -> np.ndarray:
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(ConingNode, args)
+    return check_ros_arguments(args, node="coning_node") or run_node(ConingNode, args)
 
 
 if __name__ == "__main__":

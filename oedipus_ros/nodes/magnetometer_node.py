@@ -23,6 +23,7 @@ from ..magnetometer import Magnetometer
 from ..ros import convert, qos, timebase, topics
 from ..ros.common import GraphMember
 from ..ros.lockstep import run_node
+from ..ros.params import check_ros_arguments
 from ..scenario import build_magnetometer
 
 
@@ -31,6 +32,7 @@ class MagnetometerNode(GraphMember, Node):
         super().__init__("magnetometer_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
+        self.log_waiting({topics.ns_topics(self.ns)["attitude"]: "payload_node"})
         self.sensor = Magnetometer(build_magnetometer(self.scenario))
         self.covariance = list(self.sensor.covariance_row_major())
         self.origin_ns = timebase.to_ns(self.scenario.flight.separation_start)
@@ -80,7 +82,7 @@ class MagnetometerNode(GraphMember, Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(MagnetometerNode, args)
+    return check_ros_arguments(args, node="magnetometer_node") or run_node(MagnetometerNode, args)
 
 
 if __name__ == "__main__":

@@ -12,6 +12,13 @@ process layout, and results do not depend on timing.
 
 Ending: the flight node publishes the phase ``end`` on /flight/phase; every
 node resolves its ``finished`` future and its ``main`` returns.
+
+Failing: a node that cannot go on (an integration failure, a vanished
+participant, a second flight clock) publishes ``aborted: <node>: <reason>`` on
+/flight/phase and resolves its ``finished`` with False; every node that sees
+an ``aborted`` phase does the same, so the whole graph stops, each node with a
+one-line reason and a non-zero exit (:data:`EXIT_FAILED`). Liveliness (which
+node is still there) is in :mod:`oedipus_ros.ros.common`.
 """
 
 from __future__ import annotations
@@ -23,11 +30,26 @@ from rclpy.task import Future
 from std_msgs.msg import Header, String
 
 from . import qos, timebase, topics
+from .stop import StopSignals, Terminated  # noqa: F401 - re-exported
 
 if TYPE_CHECKING:
     from rclpy.node import Node
 
 PHASE_END = "end"
+PHASE_ABORTED = "aborted"
+#: exit status of a node (or mission) whose run failed or was aborted.
+EXIT_FAILED = 3
+
+
+def aborted_phase(node: str, reason: str) -> str:
+    """The /flight/phase text announcing that ``node`` aborted the run."""
+    return f"{PHASE_ABORTED}: {node}: {' '.join(reason.split())}"
+
+
+def abort_reason(phase: str) -> str | None:
+    """``'<node>: <reason>'`` of an aborted phase, else None."""
+    prefix = PHASE_ABORTED + ": "
+    return phase[len(prefix):] if phase.startswith(prefix) else None
 
 
 class SyncPublisher:
@@ -44,77 +66,120 @@ class SyncPublisher:
             self._pub.publish(Header(stamp=timebase.to_msg(t_ns), frame_id=self._node_name))
 
 
-def watch_end(node: "Node", finished: Future, on_end: Callable[[], None] | None = None) -> None:
-    """Resolve ``finished`` when /flight/phase announces the end of the run."""
+def watch_end(node: "Node", finished: Future, on_end: Callable[[], None] | None = None,
+              on_abort: Callable[[str], None] | None = None) -> None:
+    """Resolve ``finished`` when /flight/phase announces the end of the run (True) or an abort.
+
+    On ``aborted: <node>: <reason>``, ``on_abort('<node>: <reason>')`` is called (it should resolve
+    ``finished`` with False); without ``on_abort`` the future is resolved with False directly.
+    """
 
     def cb(msg: String) -> None:
-        if msg.data == PHASE_END and not finished.done():
+        if finished.done():
+            return
+        if msg.data == PHASE_END:
             if on_end is not None:
                 on_end()
             finished.set_result(True)
+            return
+        reason = abort_reason(msg.data)
+        if reason is not None:
+            if on_abort is not None:
+                on_abort(reason)
+            if not finished.done():
+                finished.set_result(False)
 
     node.create_subscription(String, topics.PHASE, cb, qos.PHASE)
 
 
-def flush_publishers(node: "Node", timeout_s: float = 2.0) -> None:
+def flush_publishers(node: "Node", timeout_s: float = 5.0) -> None:
     """Wait until every reliable subscriber acknowledged what this node published.
 
     A process that exits right after the end phase would otherwise take samples
     still in flight to non-participant subscribers (a viewer, a late recorder)
-    with it: DDS drops what a deleted writer had not delivered.
+    with it: DDS drops what a deleted writer had not delivered. ``timeout_s`` bounds
+    the whole wait (a killed subscriber never acknowledges), the abort phase first.
     """
+    import time
+
     from rclpy.duration import Duration
 
-    for pub in list(node.publishers):
+    deadline = time.monotonic() + timeout_s
+    pubs = sorted(node.publishers, key=lambda p: p.topic_name != topics.PHASE)
+    for pub in pubs:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            break
         try:
-            pub.wait_for_all_acked(Duration(seconds=timeout_s))
+            pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))
         except Exception:  # best effort at shutdown
             pass
+
+
+_DOMAIN_SHARE = None
+_STANDALONE = False
+
+
+def standalone() -> bool:
+    """True in a process started for one node (its ``main`` -> :func:`run_node`), False in a mission."""
+    return _STANDALONE
 
 
 def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> int:
     """main() body shared by the nodes: init, build, spin until the run ends or SIGINT, destroy.
 
-    Configuration errors print one line naming the parameter and return 2.
+    Configuration errors print one line naming the parameter and return 2. A failed or
+    aborted run prints one line (``<node>: error: <reason>``) and returns :data:`EXIT_FAILED`.
+    SIGINT and SIGTERM end the node like the end of the run (files closed) and return 0.
+    rclpy's own signal handlers are not installed: on SIGTERM they would shut the context
+    down and then re-raise the default action, killing the process before its teardown.
     """
     from ..ros_env import ensure_ros_environment
 
     ensure_ros_environment()
     import rclpy
     from rclpy.executors import ExternalShutdownException
+    from rclpy.signals import SignalHandlerOptions
 
+    from .domain import share_domain
     from .errors import NodeConfigError
 
-    import signal
-
-    def _terminate(signum: int, frame: object) -> None:  # SIGTERM ends the node like Ctrl-C
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGTERM, _terminate)
-    rclpy.init(args=args)
-    node = None
-    try:
+    global _DOMAIN_SHARE, _STANDALONE
+    _STANDALONE = True
+    _DOMAIN_SHARE = share_domain()  # held until the process exits: in-process runs keep off this domain
+    with StopSignals() as stop:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        node = None
         try:
             node = make_node()
+            return _spin(node, stop)
         except NodeConfigError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
-        from rclpy.experimental.events_executor import EventsExecutor
+        except (KeyboardInterrupt, ExternalShutdownException):
+            return 0
+        finally:
+            if node is not None:
+                node.destroy_node()
+            if rclpy.ok():
+                rclpy.shutdown()
 
-        executor = EventsExecutor()
-        executor.add_node(node)
-        # Spin in slices: rclpy 7.1's EventsExecutor does not wake on SIGINT inside one
-        # long spin_until_future_complete, so check the context between slices.
-        while rclpy.ok() and not node.finished.done():  # type: ignore[attr-defined]
-            executor.spin_until_future_complete(node.finished, timeout_sec=0.25)  # type: ignore[attr-defined]
-        ok = not node.finished.done() or node.finished.result() is not False  # type: ignore[attr-defined]
-        if rclpy.ok():
-            flush_publishers(node)
-        return 0 if ok else 3
-    except (KeyboardInterrupt, ExternalShutdownException):
-        return 0
-    finally:
-        if node is not None:
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+
+def _spin(node: "Node", stop: StopSignals) -> int:
+    """Spin ``node`` until its run ends; one line and :data:`EXIT_FAILED` if it failed."""
+    import rclpy
+    from rclpy.experimental.events_executor import EventsExecutor
+
+    executor = EventsExecutor()
+    executor.add_node(node)
+    # Spin in slices and look at the stop request between them (SIGINT / SIGTERM).
+    while rclpy.ok() and not node.finished.done():  # type: ignore[attr-defined]
+        executor.spin_until_future_complete(node.finished, timeout_sec=0.25)  # type: ignore[attr-defined]
+        stop.check()
+    ok = not node.finished.done() or node.finished.result() is not False  # type: ignore[attr-defined]
+    if rclpy.ok():
+        flush_publishers(node)  # the end or abort phase reaches the others before we go
+    if not ok:
+        reason = getattr(node, "failure", None) or "the run failed"
+        print(f"{node.get_name()}: error: {reason}", file=sys.stderr, flush=True)
+    return 0 if ok else EXIT_FAILED

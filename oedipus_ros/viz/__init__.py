@@ -1,6 +1,8 @@
 """Visualization of the payload: ROS-free geometry (:mod:`.geometry`) and marker
-descriptions (:mod:`.markers`); :mod:`.ros_msg` (message classes only) turns them
-into ``visualization_msgs/MarkerArray``; :mod:`.animate` draws a GIF with matplotlib.
+descriptions (:mod:`.markers`), their CDR encoding as ``visualization_msgs/MarkerArray``
+(:mod:`.cdr`), state from a bag (:mod:`.from_bag`), markers added to a bag afterwards
+(:mod:`.export`) and a GIF with matplotlib (:mod:`.animate`). The message-object
+conversion is in the shell, :mod:`oedipus_ros.ros.markers`.
 """
 
 from .errors import VizError

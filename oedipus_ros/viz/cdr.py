@@ -101,7 +101,7 @@ def _marker(w: _Writer, s: MarkerSpec, frame: str) -> None:
 
 
 def encode_marker_array(specs: Iterable[MarkerSpec], *, frame: str = "inertial") -> bytes:
-    """CDR bytes of the MarkerArray of ``specs`` (what the shell's :func:`~.ros_msg.marker_array` serializes to)."""
+    """CDR bytes of the MarkerArray of ``specs`` (the values of :func:`oedipus_ros.ros.markers.marker_array`)."""
     items = list(specs)
     w = _Writer()
     w.u32(len(items))

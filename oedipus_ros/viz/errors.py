@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from ..errors import InputError
+
 __all__ = ["VizError"]
 
 
-class VizError(ValueError):
+class VizError(InputError, ValueError):
     """A visualization option or input state is invalid.
 
     The message names the offending field (``magnification``, ``quat``,

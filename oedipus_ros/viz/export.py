@@ -59,7 +59,7 @@ def write_marker_bag(src: str | Path, dst: str | Path, *, rate_hz: float | None 
     magnification: default the run's viz.magnification.
     """
     from ..bag import BagReader, BagWriter
-    from ..ros import topics as topic_names
+    from ..graph_names import ns_topics
 
     src, dst = Path(src), Path(dst)
     if dst.exists():
@@ -71,7 +71,7 @@ def write_marker_bag(src: str | Path, dst: str | Path, *, rate_hz: float | None 
         manifest = r.manifest()
         params = (manifest or {}).get("parameters") or {}
         rate = float(rate_hz if rate_hz is not None else params.get("viz.rate_hz", 1.0))
-        marker_topic = topic_names.ns_topics(states.namespace)["markers"]
+        marker_topic = ns_topics(states.namespace)["markers"]
         infos = r.topics()
         if marker_topic in infos and infos[marker_topic].message_count:
             raise VizError(f"{src}: already has {infos[marker_topic].message_count} messages on {marker_topic}")

@@ -1,8 +1,8 @@
 """Marker *descriptions* of a payload's geometry: plain dataclasses, no ROS.
 
 :func:`describe` turns one or more :class:`~.geometry.PayloadGeometry` into a
-tuple of :class:`MarkerSpec`, one per ``visualization_msgs/Marker`` the shell
-(:mod:`.ros_msg`) publishes. Everything is in the inertial frame, metres, with
+tuple of :class:`MarkerSpec`, one per ``visualization_msgs/Marker`` the
+visualization node publishes (encoded by :mod:`.cdr`). Everything is in the inertial frame, metres, with
 unit quaternions. Marker namespaces are ``<payload>/<part>`` and ids are stable
 over a flight (Foxglove and RViz replace a marker of the same ns and id), so a
 second payload (the coupled flight) only adds its own namespace, and the tether

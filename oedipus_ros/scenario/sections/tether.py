@@ -30,10 +30,11 @@ class TetherConfig(Section):
     residual_tension: N, [0, 10], after separation completes; default 0.0
         (the paper mentions ~0.13 N from the gravity gradient).
     history_csv: path, default empty; a tension history (CSV with columns
-        flight_time_s, tension_N, linearly interpolated, 0 outside) that the
-        tether node publishes instead of the two-level profile (direction
-        still from theta/phi). Relative paths are relative to the working
-        directory. The core alone (oedipus-sim) ignores it.
+        flight_time_s, tension_N, linearly interpolated, 0 outside) replacing
+        the two-level profile (direction still from theta/phi), held over each
+        lock step at its midpoint value, in the core (oedipus-sim, sweeps) and
+        the node graph alike (tether/history.py). Relative paths are relative
+        to the working directory.
     """
 
     SECTION: ClassVar[str] = "tether"
@@ -52,5 +53,5 @@ class TetherConfig(Section):
     )
     history_csv: str = key(
         "", "str", "optional tension history CSV (columns flight_time_s, tension_N) replacing the two-level "
-        "profile in the node graph; empty = none",
+        "profile (core and graph alike); empty = none",
     )

@@ -1,8 +1,9 @@
-"""Shell: :class:`~.markers.MarkerSpec` -> ``visualization_msgs/MarkerArray`` (message classes only, no rclpy).
+"""Shell: :class:`oedipus_ros.viz.markers.MarkerSpec` -> ``visualization_msgs/MarkerArray`` messages.
 
-The one place of :mod:`oedipus_ros.viz` that imports ROS message packages;
-:mod:`.geometry` and :mod:`.markers` stay plain numpy. Used by the
-visualization node and by ``oedipus-analyze --markers``.
+The ROS-free :mod:`oedipus_ros.viz` describes the markers and encodes their CDR
+bytes itself (:mod:`oedipus_ros.viz.cdr`, what the visualization node
+publishes); this builds the same array as rclpy message objects, for code that
+wants messages (and for the tests, which hold the two equal).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from geometry_msgs.msg import Point, Pose, Quaternion, Vector3
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
-from .markers import MarkerSpec
+from ..viz.markers import MarkerSpec
 
 __all__ = ["FRAME", "marker", "marker_array"]
 
