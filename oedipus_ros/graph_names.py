@@ -25,8 +25,8 @@ PHASE = "/flight/phase"
 #: The flight-sequence node's liveliness topic (std_msgs/Header, frame_id = its flight run id).
 RUN = "/flight/run"
 
-#: Nodes that acknowledge each lock step on :func:`sync_topic`.
-SYNC_NODES = ("tether_node", "payload_node", "magnetometer_node", "coning_node")
+#: Nodes that acknowledge each lock step on :func:`sync_topic` (visualization_node: when viz.enabled).
+SYNC_NODES = ("tether_node", "payload_node", "magnetometer_node", "coning_node", "visualization_node")
 
 #: Data topics with a sample at every lock-step boundary (a recorder's progress is their minimum).
 DENSE_KEYS = ("attitude", "angular_velocity", "angular_momentum", "boom_modes", "energy", "magnetometer",
@@ -47,6 +47,7 @@ def ns_topics(ns: str) -> dict[str, str]:
         "coning_measured": f"{n}/coning/measured",
         "coning_window": f"{n}/coning/window",
         "coning_true": f"{n}/coning/true",
+        "markers": f"{n}/markers",
     }
 
 

@@ -16,6 +16,7 @@ def graph_topics(ns: str) -> dict[str, tuple[str, "type", object]]:
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import JointState, MagneticField
     from std_msgs.msg import Header, String
+    from visualization_msgs.msg import MarkerArray
 
     from . import qos
 
@@ -34,6 +35,7 @@ def graph_topics(ns: str) -> dict[str, tuple[str, "type", object]]:
         t["coning_measured"]: v3,
         t["coning_window"]: v3,
         t["coning_true"]: v3,
+        t["markers"]: ("visualization_msgs/msg/MarkerArray", MarkerArray, qos.DATA),
     }
     for node in SYNC_NODES:
         out[sync_topic(ns, node)] = ("std_msgs/msg/Header", Header, qos.LATCHED)

@@ -1,0 +1,18 @@
+"""Visualization of the payload: ROS-free geometry (:mod:`.geometry`) and marker
+descriptions (:mod:`.markers`), their CDR encoding as ``visualization_msgs/MarkerArray``
+(:mod:`.cdr`), state from a bag (:mod:`.from_bag`), markers added to a bag afterwards
+(:mod:`.export`) and a GIF with matplotlib (:mod:`.animate`). The message-object
+conversion is in the shell, :mod:`oedipus_ros.ros.markers`.
+"""
+
+from .errors import VizError
+from .geometry import (
+    DEFAULT_MAGNIFICATION, BoomShape, GeometryOptions, PayloadGeometry, PayloadSampler, payload_geometry,
+    rotation_matrix, tether_line,
+)
+from .markers import MarkerSpec, describe, describe_tether
+
+__all__ = [
+    "DEFAULT_MAGNIFICATION", "BoomShape", "GeometryOptions", "MarkerSpec", "PayloadGeometry", "PayloadSampler",
+    "VizError", "describe", "describe_tether", "payload_geometry", "rotation_matrix", "tether_line",
+]
