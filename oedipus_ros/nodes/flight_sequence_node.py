@@ -15,7 +15,8 @@ and watches each participant's ``<ns>/alive/<name>``; a participant that was
 there and vanishes (killed, or ended before the run did) aborts the run with
 ``aborted: flight_sequence_node: participant(s) ... vanished`` on
 /flight/phase, after at most graph.participant_timeout_s of wall time. A
-second flight clock (another run id on /flight/run) aborts too.
+second flight clock (another run id on /flight/run) aborts too. Participants in the same
+process (the in-process mission) are not watched over DDS liveliness (:mod:`oedipus_ros.ros.common`).
 """
 
 from __future__ import annotations
@@ -87,6 +88,8 @@ class FlightSequenceNode(GraphMember, Node):
             self.fail(second_clock_message(self.run_id, msg.frame_id, self.context.get_domain_id()))
 
     def _on_liveliness(self, name: str, info) -> None:  # noqa: ANN001 - QoSLivelinessChangedInfo
+        if self._peer_in_process(name):
+            return  # the in-process runner watches it, not DDS liveliness (ros/common.py)
         self.alive[name] = info.alive_count
         if info.alive_count_change < 0 and info.alive_count == 0 and not self.finished.done():
             gone = sorted(n for n, c in self.alive.items() if c == 0)

@@ -17,7 +17,7 @@ process id: unique per run). ``record.overwrite`` replaces an existing file. A w
 full) stops the recording: the node keeps the BagWriteError (file, byte offset, OS error) in
 ``write_error`` and resolves ``finished`` with False; what was written stays readable. The
 in-process mission raises it (``oedipus-mission`` prints one line, exit 2); a recorder process's
-``main`` prints it as one line and returns 2. Nothing escapes a callback (rclpy would log a traceback).
+``main`` returns 2 after the one line ``recorder_node: error: <file>: ... byte offset ...``. Nothing escapes a callback (rclpy would log a traceback).
 """
 
 from __future__ import annotations
@@ -97,8 +97,7 @@ class RecorderNode(GraphMember, Node):
         except BagWriteError as exc:  # disk full: stop recording, end this node's run as failed
             self.write_error = exc
             _WRITE_ERRORS.append(exc)
-            if not self.finished.done():
-                self.finished.set_result(False)
+            self.fail(str(exc))  # the others stop too; run_node prints this one line (file, offset)
             return
         if stamp is not None and topic in self.dense:
             self.last[topic] = stamp
@@ -116,13 +115,12 @@ def main(args: list[str] | None = None) -> int:
         return rc
     try:
         rc = run_node(RecorderNode, args)
-    except BagError as exc:
+    except BagError as exc:  # closing the file failed (at teardown): not reported by run_node
+        if not _WRITE_ERRORS:
+            print(f"recorder_node: error: {exc}", file=sys.stderr)
         _WRITE_ERRORS.append(exc)  # type: ignore[arg-type]
-        rc = 2
-    if _WRITE_ERRORS:  # disk full while recording: the file and the byte offset, in one line
-        print(f"error: {_WRITE_ERRORS[0]}", file=sys.stderr)
-        return 2
-    return rc
+    # disk full while recording: run_node printed the one line (file and byte offset); exit 2
+    return 2 if _WRITE_ERRORS else rc
 
 
 if __name__ == "__main__":

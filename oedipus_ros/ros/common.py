@@ -9,6 +9,13 @@ The flight-sequence node watches its participants' topics, the others watch
 last assertion; process ended: at once) aborts the run naming it. A node that
 hears two different run ids on ``/flight/run`` heard a second flight clock
 (another graph on the same ROS domain) and stops, saying so.
+
+In one process (the in-process mission) DDS liveliness is not used for the peers the runner
+created there (:meth:`GraphMember.set_in_process_peers`): Fast DDS 2.14 does not assert the
+automatic liveliness of a writer to a reader of the same participant (every node of an rclpy
+Context shares one), so those writers are declared not alive one lease after their last sample
+(here the single one at start-up) although they are still there. The runner knows their state
+instead: a node there cannot vanish without the whole process, and its failure ends the run.
 """
 
 from __future__ import annotations
@@ -30,6 +37,8 @@ from .lockstep import SyncPublisher, aborted_phase, standalone, watch_end
 from .params import declare_scenario_parameters, scenario_from_node
 
 if TYPE_CHECKING:
+    from collections.abc import Iterable
+
     from rclpy.node import Node
 
     from ..scenario import Scenario, Simulation
@@ -80,6 +89,7 @@ class GraphMember:
         self._alive_pub.publish(Header(frame_id=name))
         self._flight_alive = 0
         self._flight_gone_at: float | None = None
+        self.in_process_peers: frozenset[str] = frozenset()
         if name != FLIGHT_NODE:
             self.create_subscription(Header, topics.RUN, self._on_run, qos.alive(lease),
                                      event_callbacks=SubscriptionEventCallbacks(liveliness=self._on_flight_liveliness))
@@ -108,6 +118,18 @@ class GraphMember:
         if self.failure is None:
             self.failure = f"run aborted by {reason}"
 
+    def set_in_process_peers(self: "Node", names: "Iterable[str]") -> None:  # type: ignore[misc]
+        """The fully qualified names of the graph nodes in this process (the in-process runner):
+        their liveliness is not watched over DDS (see the module docstring)."""
+        self.in_process_peers = frozenset(names)
+
+    def _peer_in_process(self: "Node", name: str) -> bool:  # type: ignore[misc]
+        """Whether the graph node ``name`` is in this process: a participant under this node's
+        namespace, or (``name`` = the flight-sequence node) a flight-sequence node anywhere here."""
+        if name == FLIGHT_NODE:
+            return any(p.rsplit("/", 1)[-1] == FLIGHT_NODE for p in self.in_process_peers)
+        return f"/{self.ns}/{name}" in self.in_process_peers
+
     # -- the flight-sequence node's run id and liveliness
     def _on_run(self: "Node", msg: Header) -> None:  # type: ignore[misc]
         run = msg.frame_id
@@ -117,6 +139,8 @@ class GraphMember:
             self.fail(second_clock_message(self.run_id, run, self.context.get_domain_id()))
 
     def _on_flight_liveliness(self: "Node", info) -> None:  # type: ignore[misc]  # noqa: ANN001
+        if self._peer_in_process(FLIGHT_NODE):
+            return  # not over DDS liveliness in one process (see the module docstring)
         self._flight_alive = info.alive_count
         if info.alive_count_change < 0 and info.alive_count == 0 and self._flight_gone_at is None:
             self._flight_gone_at = time.monotonic()

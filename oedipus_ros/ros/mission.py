@@ -156,6 +156,12 @@ def _run(scenario: "Scenario", *, executor: str, extra_nodes: Any, participants:
             nodes.append(cls(context=ctx, namespace=ns, parameter_overrides=params + extra))
         if extra_nodes is not None:
             nodes.extend(extra_nodes(ctx, params, ns))
+        # Every graph node is here: liveliness between them is this loop's (a failure ends the
+        # run below), not DDS's, which Fast DDS does not assert inside one participant (ros/common.py).
+        here = [n.get_fully_qualified_name() for n in nodes]
+        for n in nodes:
+            if hasattr(n, "set_in_process_peers"):
+                n.set_in_process_peers(here)
         ex = {"events": lambda: EventsExecutor(context=ctx),
               "single": lambda: SingleThreadedExecutor(context=ctx),
               "multi": lambda: MultiThreadedExecutor(num_threads=2, context=ctx)}[executor]()
