@@ -151,21 +151,59 @@ def test_a_vanished_node_aborts_the_multiprocess_graph(tmp_path, victim, sig, na
         assert counts["/flight/phase"] == 2  # separation, and the flight node's abort
 
 
+def _clock_arrivals(procs: dict[str, Proc], timeout: float) -> list[tuple[float, float]]:
+    """(wall time s, flight time s) of every /clock tick heard until all of ``procs`` have exited."""
+    import time
+
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.experimental.events_executor import EventsExecutor
+    from rclpy.node import Node
+    from rosgraph_msgs.msg import Clock
+
+    from oedipus_ros.ros import qos, topics
+
+    ctx = Context()
+    rclpy.init(context=ctx)
+    node = Node("clock_gaps", context=ctx)
+    ticks: list[tuple[float, float]] = []
+    node.create_subscription(Clock, topics.CLOCK, lambda m: ticks.append(
+        (time.monotonic(), m.clock.sec + m.clock.nanosec * 1e-9)), qos.CLOCK)
+    ex = EventsExecutor(context=ctx)
+    ex.add_node(node)
+    try:
+        deadline = time.monotonic() + timeout
+        while any(p.p.poll() is None for p in procs.values()) and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.1)
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=ctx)
+    return ticks
+
+
 def test_slow_steps_longer_than_the_timeout_do_not_abort(tmp_path):
-    # Liveliness is asserted by DDS, not by step progress: with max_step = 1e-6 s each 0.5 s step
-    # takes seconds of wall time (`oedipus-sim run aft_tether --set flight.end=122 --set
-    # integrator.max_step=1.5e-6`: 1 s of flight in 4.2 s here), about twice a 1.5 s participant
-    # timeout or more, and the run ends normally.
-    common = ["graph.participant_timeout_s:=1.5", "flight.end:=122.0", "integrator.max_step:=1e-6",
-              "coning.window_s:=1.0"]
+    # Liveliness is asserted by DDS, not by step progress. Slow steps the schema accepts: 20 boom
+    # modes per direction through the explicit RK45, whose stability limit on the stiffest mode
+    # holds it to tiny internal steps (`oedipus-sim run aft_tether --set flight.end=122 --set
+    # booms.n_modes=20 --set integrator.method=RK45`: 1 s of flight in 5.8 s wall here, load ~5),
+    # and 2 s clock steps. The test measures the wall time between clock ticks (a step of every
+    # node) and requires one longer than the 1.5 s participant timeout; the run must end normally.
+    timeout_s = 1.5
+    common = [f"graph.participant_timeout_s:={timeout_s}", "graph.step:=2.0", "flight.end:=125.0",
+              "booms.n_modes:=20", "integrator.method:=RK45", "coning.window_s:=1.0"]
     procs = {n: Proc(node_cmd(n, *common), cwd=tmp_path) for n in GRAPH if n != "recorder_node"}
     try:
+        ticks = _clock_arrivals(procs, timeout=600)
         for name, p in procs.items():
-            rc = p.wait(timeout=300)
+            rc = p.wait(timeout=60)
             assert rc == 0, f"{name} exited {rc}:\n{p.err[-3000:]}"
-        assert "phase end at T+122.0 s" in procs["flight_sequence_node"].err
+        assert "phase end at T+125.0 s" in procs["flight_sequence_node"].err
     finally:
         _stop_all(procs)
+    assert len(ticks) >= 2 and [t for _, t in ticks][-2:] == [123.0, 125.0], ticks  # 121.0 may precede our match
+    gaps = [b[0] - a[0] for a, b in zip(ticks, ticks[1:])]
+    assert max(gaps) > timeout_s, f"no step took longer than the {timeout_s} s timeout (wall s: {gaps}): the test proves nothing"
 
 
 # -- item 4: SIGTERM to oedipus-mission finishes the bag -----------------------------------------
@@ -175,7 +213,8 @@ def _wait_progress(p: Proc, flight_time: float, timeout: float) -> None:
 
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
-        shown = [float(x) for x in re.findall(r"T\+ *(\d+\.\d) s ", p.err)]
+        # stderr is a pipe, not a terminal: the mission prints plain progress lines (no tqdm bar)
+        shown = [float(x) for x in re.findall(r"oedipus-mission: T\+ *(\d+\.\d) s of ", p.err)]
         if shown and max(shown) >= flight_time:
             return
         assert p.p.poll() is None, f"oedipus-mission exited ({p.p.returncode}) before T+{flight_time}:\n{p.err[-3000:]}"

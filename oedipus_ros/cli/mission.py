@@ -3,7 +3,9 @@
     oedipus-mission SCENARIO [--rate 0|FACTOR] [--set key=value ...] [--executor events|single|multi]
 
 Runs the scenario through :func:`oedipus_ros.ros.mission.run_mission`, shows
-progress (a tqdm bar over the flight time, with the real-time factor), prints the
+progress (a tqdm bar over the flight time, with the real-time factor, on a terminal;
+elsewhere a plain ``oedipus-mission: T+  230.0 s of T+800.0 s, 22x real time`` line
+every :data:`PLAIN_PROGRESS_S` of wall time), prints the
 coning summary and writes the bag's plot and JSON summary beside it.
 
 Exit status (cli/_entry.py): 0 ok; 2 bad input (the message names the key or
@@ -14,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -25,6 +28,8 @@ if TYPE_CHECKING:
     from rclpy.node import Node
 
 PROG = "oedipus-mission"
+#: wall time (s) between two plain progress lines when stderr is not a terminal
+PLAIN_PROGRESS_S = 5.0
 
 
 @command(PROG, newline=True)
@@ -51,7 +56,14 @@ def main(argv: list[str] | None = None) -> int:
                bar_format="{desc} {bar} {percentage:3.0f}% [{elapsed}<{remaining}{postfix}]",
                disable=not _is_tty(sys.stderr))
 
+    plain = {"next": time.monotonic() + PLAIN_PROGRESS_S} if bar.disable else None
+
     def show(T: float, rtf: float) -> None:
+        if plain is not None:  # not a terminal (a log, a pipe): a plain line now and then
+            if time.monotonic() >= plain["next"]:
+                plain["next"] = time.monotonic() + PLAIN_PROGRESS_S
+                print(f"{PROG}: T+{T:7.1f} s of T+{t1:.1f} s, {rtf:.0f}x real time", file=sys.stderr, flush=True)
+            return
         bar.set_description_str(f"T+{T:7.1f} s", refresh=False)
         bar.set_postfix_str(f"{rtf:.0f}x real time", refresh=False)
         bar.update(round(min(T, t1) - t0, 3) - bar.n)

@@ -10,6 +10,9 @@ directory (ending in ``/``), else ``bags/sweep/``; the file is
 ``<scenario>_<case_id>.mcap``. Much slower than the core runner (the graph runs
 ~60x real time against ~400x), so use it when the bags themselves are wanted.
 
+A SIGTERM to a worker (the sweep stopped) ends the case like a mission (nodes torn down, bag
+closed) and then the worker itself, so no queued case starts after it.
+
 It lives in the ROS shell (the sweep package is rclpy-free) and registers
 itself as runner ``graph`` when imported (``oedipus-sweep`` imports it).
 """
@@ -38,7 +41,7 @@ def case_bag_path(scenario: Scenario, case_id: str) -> Path:
 def run_graph(task: "CaseTask") -> "History":
     from ..analysis.bagdata import load_run
     from ..sweep.run import History
-    from .mission import run_mission
+    from .mission import Terminated, run_mission
 
     sc = Scenario.from_flat(task.flat, source=task.source)
     bag = case_bag_path(sc, task.case_id)
@@ -46,12 +49,32 @@ def run_graph(task: "CaseTask") -> "History":
     bag.unlink(missing_ok=True)  # a rerun of a failed case starts over
     sc = sc.replace(**{"record.path": str(bag), "record.layout": "file"})
     start = time.perf_counter()
-    res = run_mission(sc, record=True, domain_id=-1)  # a free domain, locked for the case
+    try:
+        res = run_mission(sc, record=True, domain_id=-1)  # a free domain, locked for the case
+    except Terminated as exc:  # the case's nodes are torn down and its bag is closed
+        _end_worker(exc)
+        raise
     if not res.ok:
         raise RuntimeError(f"graph run of case {task.case_id} failed: {res.failure or 'incomplete'} (bag {bag})")
     ct = load_run(bag, topics=["coning_true"]).coning_true
     return History(np.asarray(ct.t), np.asarray(ct.deviation), np.asarray(ct.coning), np.asarray(ct.momentum_offset),
                    time.perf_counter() - start, None)
+
+
+def _end_worker(exc: "Terminated") -> None:
+    """In a worker process (the sweep engines' pool), die of the signal that stopped the case.
+
+    A pool worker catches whatever the case raised, sends it back and takes the next queued case:
+    after a SIGTERM (the sweep being stopped) it would start that case and leave a second bag. So
+    once the case is torn down, the worker re-raises the signal with its default action.
+    """
+    import multiprocessing
+    import os
+    import signal
+
+    if multiprocessing.parent_process() is not None:
+        signal.signal(exc.signum, signal.SIG_DFL)
+        os.kill(os.getpid(), exc.signum)
 
 
 register_runner("graph", f"{__name__}:run_graph")
