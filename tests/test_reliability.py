@@ -306,7 +306,11 @@ def test_node_hearing_a_second_flight_clock_stops(tmp_path):
     procs = {"payload_node": Proc(node_cmd("payload_node", *common), cwd=tmp_path)}
     procs["payload_node"].wait_for("waiting for /clock", timeout=180)
     procs["flight_a"] = Proc(node_cmd("flight_sequence_node", *common), cwd=tmp_path)
+    # The payload node must know flight_a (its run id, so every endpoint flight_a created before)
+    # before flight_b starts: else, under load, a and b can find each other and quit before the
+    # payload node ever matched them, and all it can report is a vanished flight node.
     procs["flight_a"].wait_for("waiting for the participants", timeout=180)
+    procs["payload_node"].wait_for(r"following flight run [0-9a-f]{12}", timeout=180)
     procs["flight_b"] = Proc(node_cmd("flight_sequence_node", *common), cwd=tmp_path)
     try:
         for name, p in procs.items():

@@ -135,6 +135,8 @@ class GraphMember:
         run = msg.frame_id
         if self.run_id is None:
             self.run_id = run
+            if standalone():  # a node process says whose clock it follows (a mission starts them all)
+                self.get_logger().info(f"following flight run {run} (heard on {topics.RUN})")
         elif run != self.run_id:
             self.fail(second_clock_message(self.run_id, run, self.context.get_domain_id()))
 
