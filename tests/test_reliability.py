@@ -86,6 +86,21 @@ def test_mission_command_exits_3_on_a_real_integration_failure(tmp_path):
     assert counts["/aft/attitude"] > 1 and "/flight/phase" in counts
 
 
+def test_in_process_run_longer_than_the_participant_timeout_is_not_aborted(alarm):
+    # Every node of an in-process run shares one DDS participant, inside which Fast DDS does not
+    # assert automatic liveliness: each alive writer (one sample at start-up) was declared gone one
+    # lease after start-up and the run aborted with "participant(s) tether_node vanished". The runner
+    # watches its own nodes instead. The run must take several leases of wall time to prove it.
+    from oedipus_ros.ros.mission import run_mission
+
+    timeout_s = 0.5
+    sc = load_scenario("aft_tether", overrides={"flight.end": "200", "coning.window_s": "5",
+                                                "graph.participant_timeout_s": str(timeout_s)})
+    res = run_mission(sc)
+    assert res.ok and res.failure is None, res.failure
+    assert res.wall_time_s > 2 * timeout_s, f"the run took {res.wall_time_s:.2f} s: too short to prove anything"
+
+
 # -- item 2: a vanished node in the multi-process graph ------------------------------------------
 
 PARTICIPANTS = "['tether_node', 'payload_node', 'magnetometer_node', 'coning_node', 'recorder_node']"
