@@ -1,0 +1,279 @@
+"""The coupled run split for the node graph: the line side predicts, each payload integrates itself.
+
+The exchange scheme of the coupled graph (docs/COUPLED.md, "The graph"):
+
+1. At a lock-step boundary t_k the tether side holds the line state (both mass
+   centres, deployed length, spool rate, energy integrals; 19 components) and
+   receives each payload's *own* state at t_k (quaternion, body rates, modal
+   coordinates and rates: the payload nodes' telemetry).
+2. :class:`LinePredictor` integrates the whole coupled ODE system (the
+   monolithic equations and events of :mod:`.system`) from that composed state
+   over [t_k, t_k + h]: the payloads' motion over the step is *predicted by the
+   coupled model itself* started from the payloads' states, so the stiff line
+   is integrated with adaptive steps together with the attachment points'
+   motion it depends on (no stiff force is held or extrapolated across a step).
+   It samples, every ``profile_dt``, the inertial line force on each payload and
+   the spool's axial momentum p = J_s (omega_f . a + sigma) and its rate Q: a
+   force *profile* for the step.
+3. Each payload (:class:`DrivenPayload`) integrates its own equations over the
+   step with the profile, interpolated by a cubic spline (the torque from its
+   own attitude, the gravity-gradient torque from its own attitude, for the
+   forward payload the rotor momentum p a and reaction -Q a), exactly the
+   decoupled equations of :mod:`.driven`.
+4. The next step starts from the payloads' integrated states (step 1): the
+   prediction is corrected every step, so the prediction error does not grow.
+
+Why it is stable: what crosses a step boundary is a smooth, sampled function of
+time, not a stiff force held constant while the attachment point moves; the
+payload integrating a profile that the coupled equations produced for its own
+starting state reproduces the coupled motion up to the interpolation error of
+the profile (cubic spline: O(profile_dt^4) for smooth parts), and the line state
+never sees a payload state other than one integrated by the same equations.
+There is no explicit feedback of a stiff force with a step delay, which is what
+goes unstable when EA dt^2 / (mu l) is not small. The residual error is the
+interpolation error (and the spline's ringing next to a kink: taut/slack with
+line damping, spool stop) and is measured by the convergence table
+(tests/test_coupled_graph*.py, docs/COUPLED.md).
+
+Plain numpy / scipy; no rclpy. :mod:`oedipus_ros.nodes.coupled_tether_node`
+and the coupled mode of :mod:`oedipus_ros.nodes.payload_node` are the shells.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicSpline
+
+from ..dynamics.equations import rhs_general, rotation_matrix, unpack_coefficients
+from ..dynamics.integrate import Trajectory
+from .errors import CoupledConfigError, CoupledIntegrationError
+from .kernel import gravity_k
+from .system import CoupledModel, CoupledOptions, Event, _Runner
+
+__all__ = ["ForceProfile", "LinePredictor", "LineStep", "DrivenPayload", "N_LINE"]
+
+N_LINE = 19
+
+
+@dataclass(frozen=True)
+class ForceProfile:
+    """A payload's inputs over one step, sampled: t (s after separation, K >= 2 increasing, from the
+    step start to its end), force (K, 3; N, inertial, on this payload), and for the forward payload the
+    spool's axial momentum p (K; N m s) and its rate Q (K; N m) (zeros for the aft payload)."""
+
+    t: NDArray[np.float64]
+    force: NDArray[np.float64]
+    spool_momentum: NDArray[np.float64]
+    spool_torque: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.t)
+        if t.ndim != 1 or t.size < 2 or np.any(np.diff(t) <= 0):
+            raise CoupledConfigError("force profile: times must be >= 2 increasing values")
+        if np.shape(self.force) != (t.size, 3) or np.shape(self.spool_momentum) != (t.size,) \
+                or np.shape(self.spool_torque) != (t.size,):
+            raise CoupledConfigError("force profile: force (K, 3), spool_momentum (K,), spool_torque (K,) for K times")
+
+    def spline(self) -> CubicSpline:
+        """Cubic spline (not-a-knot; linear for 2 points) of [force, p, Q] over t."""
+        data = np.column_stack([self.force, self.spool_momentum, self.spool_torque])
+        return CubicSpline(self.t, data, axis=0, bc_type="not-a-knot" if self.t.size > 3 else "natural")
+
+
+@dataclass(frozen=True)
+class LineStep:
+    """What one predicted step gives: the two profiles, and the line samples at ``t_samples``:
+    tension (N), deployed length (m) and its rate (m/s), spool rate (rad/s), distance between the
+    attachment points (m), line direction (aft -> forward, inertial unit vector)."""
+
+    aft: ForceProfile
+    forward: ForceProfile
+    t_samples: NDArray[np.float64]
+    tension: NDArray[np.float64]
+    length: NDArray[np.float64]
+    length_rate: NDArray[np.float64]
+    spool_rate: NDArray[np.float64]
+    distance: NDArray[np.float64]
+    direction: NDArray[np.float64]
+
+
+class LinePredictor:
+    """The tether side: the line state, advanced a step at a time from the payloads' reported states."""
+
+    def __init__(self, model: CoupledModel, y0: NDArray[np.float64], mode0: NDArray[np.float64], *,
+                 t0: float = 0.0, options: CoupledOptions = CoupledOptions()) -> None:
+        self.model = model
+        self._runner = _Runner(model, options)
+        self._t = float(t0)
+        self._yl = np.array(y0[:N_LINE], dtype=float)
+        self._mode = np.array(mode0, dtype=float)
+
+    @property
+    def t(self) -> float:
+        return self._t
+
+    @property
+    def line_state(self) -> NDArray[np.float64]:
+        return self._yl.copy()
+
+    @property
+    def mode(self) -> NDArray[np.float64]:
+        return self._mode.copy()
+
+    @property
+    def events(self) -> tuple[Event, ...]:
+        return tuple(self._runner.events)
+
+    def compose(self, aft: NDArray[np.float64], forward: NDArray[np.float64]) -> NDArray[np.float64]:
+        m = self.model
+        y = np.empty(m.n_state)
+        y[:N_LINE] = self._yl
+        y[m.aft_slice] = aft
+        y[m.forward_slice] = forward
+        return y
+
+    def _consistent_mode(self, t: float, y: NDArray[np.float64]) -> None:
+        """After the payload states were replaced, the taut/slack mode must match the strain's sign."""
+        gate = self.model.line(t, y, self._mode)[17]
+        kind = "slack" if (self._mode[0] and gate < 0) else "taut" if (not self._mode[0] and gate > 0) else None
+        if kind is not None:
+            self._mode = self._runner._switch(kind, t, y, self._mode)
+            self._runner.events.append(Event(t, kind, tuple(float(v) for v in self._mode)))
+
+    def sample(self, t: float, y: NDArray[np.float64], mode: NDArray[np.float64]) -> NDArray[np.float64]:
+        """[force on aft (3), force on forward (3), p, Q, T, ell, ell_rate, sigma, L, direction (3)] at (t, y)."""
+        m = self.model
+        ls = m.line(t, y, mode)
+        f = ls[4] * ls[8:11]
+        J = m.config.spool.inertia
+        a = np.asarray(m.config.spool.axis)
+        wf = y[m.forward_slice][4:7]
+        p = J * (wf @ a + y[13])
+        if J > 0:
+            dy = m.derivative(t, y, mode)
+            Q = J * (dy[m.forward_slice][4:7] @ a + dy[13])
+        else:
+            Q = 0.0
+        return np.concatenate([-f, f, [p, Q, ls[4], y[12], ls[6], y[13], ls[0]], -ls[8:11]])
+
+    def advance(self, t1: float, aft: NDArray[np.float64], forward: NDArray[np.float64], *,
+                profile_t: NDArray[np.float64], sample_t: NDArray[np.float64]) -> LineStep:
+        """Predict [t, t1] from the payloads' states ``aft``, ``forward`` at the current time.
+
+        ``profile_t``: the profile's times (from the current time to t1, included); ``sample_t``: the
+        line-state sample times in (t, t1]. Returns the profiles and samples; keeps the line state at t1.
+        """
+        t0 = self._t
+        if not t1 > t0:
+            raise CoupledConfigError(f"advance: t1 must be after the current time {t0} s, got {t1}")
+        profile_t = np.asarray(profile_t, dtype=float)
+        if abs(profile_t[0] - t0) > 1e-9 or abs(profile_t[-1] - t1) > 1e-9:
+            raise CoupledConfigError("advance: the profile must span the step [t, t1]")
+        y = self.compose(aft, forward)
+        self._consistent_mode(t0, y)
+        grid = np.union1d(profile_t[1:], np.asarray(sample_t, dtype=float))
+        ts, ys, ms, t_end, y_end, mode_end, _ = self._runner.run(t0, y, self._mode, t1, grid)
+        t_all = np.concatenate([[t0], *ts])
+        y_all = np.concatenate([y[None, :], *ys])
+        m_all = np.concatenate([self._mode[None, :], *ms])
+        rows = np.array([self.sample(tt, yy, md) for tt, yy, md in zip(t_all, y_all, m_all)])
+        self._t, self._yl, self._mode = float(t1), np.array(y_end[:N_LINE]), np.array(mode_end)
+
+        def at(times: NDArray[np.float64]) -> NDArray[np.float64]:
+            idx = [int(np.argmin(np.abs(t_all - tt))) for tt in times]
+            if any(abs(t_all[i] - tt) > 1e-9 for i, tt in zip(idx, times)):
+                raise CoupledIntegrationError(f"line side: a sample time is missing in the step to {t1:.6g} s", time=t0)
+            return rows[idx]
+
+        P = at(profile_t)
+        S = at(np.asarray(sample_t, dtype=float))
+        zeros = np.zeros(profile_t.size)
+        return LineStep(
+            aft=ForceProfile(profile_t, P[:, 0:3], zeros, zeros),
+            forward=ForceProfile(profile_t, P[:, 3:6], P[:, 6], P[:, 7]),
+            t_samples=np.asarray(sample_t, dtype=float), tension=S[:, 8], length=S[:, 9], length_rate=S[:, 10],
+            spool_rate=S[:, 11], distance=S[:, 12], direction=S[:, 13:16])
+
+
+class DrivenPayload:
+    """One payload integrating itself over a step, driven by a :class:`ForceProfile` (the decoupled
+    equations of :mod:`.driven`; the forward payload with the spool rotor's momentum and reaction)."""
+
+    def __init__(self, model: CoupledModel, which: str, y0: NDArray[np.float64], *, t0: float = 0.0,
+                 rtol: float = 1e-10, atol: float = 1e-12, method: str = "DOP853") -> None:
+        if which not in ("aft", "forward"):
+            raise CoupledConfigError(f"which must be 'aft' or 'forward', got {which!r}")
+        self.model = model
+        self.which = which
+        self._t = float(t0)
+        self._y = np.array(y0, dtype=float)
+        self.rtol, self.atol, self.method = rtol, atol, method
+        buf = model.buffers[0] if which == "aft" else model.buffers[1]
+        self._coef = unpack_coefficients(buf)
+        self._rho = np.asarray(model.config.separation.attachment_aft if which == "aft"
+                               else model.config.separation.attachment_forward, dtype=float)
+        self._e = np.asarray(model.config.gravity.vertical, dtype=float)
+        self._J = model.config.spool.inertia if which == "forward" else 0.0
+        self._a = np.asarray(model.config.spool.axis, dtype=float)
+        #: the published model: the forward one keeps the spool's inertia (the rotor turning with it)
+        self.payload_model = model.aft if which == "aft" else model.forward
+        self._last_p = 0.0
+
+    @property
+    def t(self) -> float:
+        return self._t
+
+    @property
+    def y(self) -> NDArray[np.float64]:
+        return self._y.copy()
+
+    def _rhs(self, t: float, y: NDArray[np.float64], sp: CubicSpline) -> NDArray[np.float64]:
+        I0, I1, I2, g, G, Minv, K, D, _r, blocks = self._coef
+        v = sp(t)
+        F = v[0:3]
+        R = rotation_matrix(y[0:4])
+        torque = np.cross(self._rho, R.T @ F)
+        k = gravity_k(t, self.model.params)
+        eb = R.T @ self._e
+        h_rot = np.zeros(3)
+        if self._J > 0:
+            # Q = dp/dt of the same interpolant: the momentum the rotor exchanges over the step is exactly
+            # the change of p, whatever p does between the samples (the separation spike turns the spool
+            # within a millisecond; a separately sampled Q would lose that impulse).
+            h_rot = v[3] * self._a
+            Q = sp(t, 1)[3]
+            torque = torque - Q * self._a + 3.0 * k * self._J * (self._a @ eb) * np.cross(eb, self._a)
+        return rhs_general(y, I0, I1, I2, g, G, Minv, K, D, blocks, torque, h_rot, k, eb)
+
+    def step(self, profile: ForceProfile, sample_t: NDArray[np.float64]) -> Trajectory:
+        """Integrate over the profile's span (it must start at the current time); samples at ``sample_t``
+        (in (t, t_end], the last one the step end). The forward payload's h_body includes the rotor's
+        relative momentum (p - J_s omega . a) a, as the coupled run's does."""
+        t0, t1 = float(profile.t[0]), float(profile.t[-1])
+        if abs(t0 - self._t) > 1e-9:
+            raise CoupledConfigError(f"profile starts at {t0} s, the payload is at {self._t} s")
+        sample_t = np.asarray(sample_t, dtype=float)
+        if sample_t.size == 0 or abs(sample_t[-1] - t1) > 1e-9:
+            raise CoupledConfigError("the last sample time must be the step end")
+        sp = profile.spline()
+        sol = solve_ivp(self._rhs, (t0, t1), self._y, method=self.method, rtol=self.rtol, atol=self.atol,
+                        t_eval=sample_t, args=(sp,))
+        if sol.status != 0 or not np.all(np.isfinite(sol.y)):
+            raise CoupledIntegrationError(f"{self.which} payload integration failed near t = {t0:.6g} s: {sol.message}",
+                                          time=t0)
+        ys = np.asarray(sol.y, dtype=float).T
+        self._t, self._y = t1, ys[-1].copy()
+        p = sp(sample_t)[:, 3] if self._J > 0 else None
+        return self.trajectory(sample_t, ys, p)
+
+    def trajectory(self, t: NDArray[np.float64], ys: NDArray[np.float64],
+                   spool_momentum: NDArray[np.float64] | None = None) -> Trajectory:
+        tr = Trajectory(self.payload_model, np.asarray(t, dtype=float), ys)
+        if self._J > 0 and spool_momentum is not None:
+            rel = np.asarray(spool_momentum) - self._J * (ys[:, 4:7] @ self._a)
+            tr.__dict__["h_body"] = tr.h_body + rel[:, None] * self._a[None, :]
+        return tr
