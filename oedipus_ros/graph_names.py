@@ -14,7 +14,8 @@ from __future__ import annotations
 
 __all__ = [
     "CLOCK", "PHASE", "RUN", "ns_topics", "sync_topic", "alive_topic", "frames", "SYNC_NODES", "DENSE_KEYS",
-    "NS", "to_ns",
+    "NS", "to_ns", "COUPLED_NAMESPACES", "TETHER_NS", "FLIGHT_NS", "COUPLED_PARTICIPANTS", "profile_topic",
+    "tether_topics", "split_participant",
     "EXIT_OK", "EXIT_INPUT", "EXIT_FAILED", "EXIT_NOT_CONVERGED", "EXIT_INTERRUPTED",
 ]
 
@@ -48,6 +49,36 @@ def ns_topics(ns: str) -> dict[str, str]:
         "coning_window": f"{n}/coning/window",
         "coning_true": f"{n}/coning/true",
     }
+
+
+# --- the coupled graph (coupled_flight: both payloads at once) ----------------------------------
+
+#: Payload namespaces of a coupled run (each with payload, magnetometer and coning nodes).
+COUPLED_NAMESPACES = ("aft", "forward")
+#: Namespace of the one coupled tether node (its line-state topics and its sync/alive topics).
+TETHER_NS = "tether"
+#: Namespace of the flight-sequence node (and the recorder) in a coupled run.
+FLIGHT_NS = "flight"
+#: Lock-step participants of a coupled run, as ``<ns>/<node>``.
+COUPLED_PARTICIPANTS = (f"{TETHER_NS}/tether_node",
+                        *(f"{ns}/{node}" for ns in COUPLED_NAMESPACES
+                          for node in ("payload_node", "magnetometer_node", "coning_node")))
+
+
+def profile_topic(ns: str) -> str:
+    """Coupled run: the line's force profile on payload ``ns`` over one lock-step (trajectory_msgs/JointTrajectory)."""
+    return f"/{ns.strip('/')}/tether/force_profile"
+
+
+def tether_topics() -> dict[str, str]:
+    """Coupled run: the tether node's line-state topics (short key -> topic)."""
+    return {"spool": f"/{TETHER_NS}/spool", "line": f"/{TETHER_NS}/line", "direction": f"/{TETHER_NS}/direction"}
+
+
+def split_participant(name: str, default_ns: str) -> tuple[str, str]:
+    """``'<ns>/<node>'`` -> (ns, node); a bare ``'<node>'`` is under ``default_ns``."""
+    ns, _, node = name.strip("/").rpartition("/")
+    return (ns or default_ns.strip("/")), node
 
 
 def sync_topic(ns: str, node: str) -> str:

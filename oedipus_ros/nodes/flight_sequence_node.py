@@ -41,7 +41,10 @@ class FlightSequenceNode(GraphMember, Node):
         super().__init__("flight_sequence_node", **kwargs)  # the clock source runs on wall time
         self._setup_member()
         self.participants = list(declare(self, "participants", DEFAULT_PARTICIPANTS,
-                                         "node names (under the payload namespace) the clock waits for"))
+                                         "node names (under the payload namespace, or '<ns>/<node>') the clock "
+                                         "waits for"))
+        if self.coupled is not None and self.participants == DEFAULT_PARTICIPANTS:
+            self.participants = list(topics.COUPLED_PARTICIPANTS)  # both payload namespaces and /tether
         if standalone():
             self.get_logger().info(f"waiting for the participants {', '.join(self.participants)} under /{self.ns} "
                                    f"(their {topics.sync_topic(self.ns, '<name>')}) before starting {topics.CLOCK}")
@@ -55,7 +58,7 @@ class FlightSequenceNode(GraphMember, Node):
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos.CLOCK)
         self.phase_pub = self.create_publisher(String, topics.PHASE, qos.PHASE)
         for name in self.participants:
-            self.create_subscription(Header, topics.sync_topic(self.ns, name),
+            self.create_subscription(Header, topics.sync_topic(*topics.split_participant(name, self.ns)),
                                      lambda m, n=name: self._on_sync(n, m), qos.LATCHED)
         # liveliness: our run id out, the participants' presence in
         self.run_id = uuid.uuid4().hex[:12]
@@ -65,7 +68,8 @@ class FlightSequenceNode(GraphMember, Node):
         self.create_subscription(Header, topics.RUN, self._on_run_id, alive)
         self.alive: dict[str, int] = {}
         for name in self.participants:
-            self.create_subscription(Header, topics.alive_topic(self.ns, name), lambda m: None, alive,
+            self.create_subscription(Header, topics.alive_topic(*topics.split_participant(name, self.ns)),
+                                     lambda m: None, alive,
                                      event_callbacks=SubscriptionEventCallbacks(
                                          liveliness=lambda info, n=name: self._on_liveliness(n, info)))
         self.now_ns: int | None = None

@@ -10,6 +10,14 @@ the integrator), and publishes every telemetry sample in (previous, T]:
 - <ns>/angular_momentum  geometry_msgs/Vector3Stamped, inertial frame, N m s
 - <ns>/boom_modes        sensor_msgs/JointState, modal coordinates (1) and rates (1/s)
 - <ns>/energy            geometry_msgs/Vector3Stamped, x = kinetic J, y = strain J, z = dissipation W
+
+Coupled mode (a coupled scenario, under /aft or /forward): instead of a held force it
+takes <ns>/tether/force_profile (trajectory_msgs/JointTrajectory from the coupled
+tether node: the inertial line force, and for the forward payload the spool's axial
+momentum, sampled over the step that starts at its stamp) and integrates its own
+equations with the cubic-spline interpolated profile
+(:class:`oedipus_ros.coupled.exchange.DrivenPayload`); the same telemetry out (the
+forward payload's angular momentum includes the spool's relative momentum).
 """
 
 from __future__ import annotations
@@ -34,6 +42,9 @@ class PayloadNode(GraphMember, Node):
         super().__init__("payload_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
+        if self.coupled is not None:
+            self._setup_coupled()
+            return
         self.log_waiting({topics.CLOCK: "flight_sequence_node",
                           topics.ns_topics(self.ns)["tether_force"]: "tether_node"})
         sim = self.sim
@@ -95,6 +106,96 @@ class PayloadNode(GraphMember, Node):
             stamps = [self.t_ns + (k + 1) * self.period_ns for k in range(int(n))]
             self._publish(tr, stamps)
             del self.forces[self.t_ns]
+            self.t_ns = t1
+            self.sync.done(t1)
+
+    # -- coupled mode ------------------------------------------------------------------------------
+    def _setup_coupled(self) -> None:
+        from trajectory_msgs.msg import JointTrajectory
+
+        from ..coupled.exchange import DrivenPayload
+        from ..ros.errors import NodeConfigError
+
+        if self.ns not in topics.COUPLED_NAMESPACES:
+            raise NodeConfigError(f"coupled.enabled: a payload node of a coupled run runs under /aft or /forward, "
+                                  f"not /{self.ns} (-r __ns:=/aft)")
+        sim = self.sim
+        opts = self.coupled.options
+        self.driven = DrivenPayload(sim.setup.model, self.ns, sim.state0.vector, rtol=opts.rtol, atol=opts.atol,
+                                    method=opts.method)
+        self.log_waiting({topics.CLOCK: "flight_sequence_node",
+                          topics.profile_topic(self.ns): f"/{topics.TETHER_NS}/tether_node"})
+        self.offset_ns = timebase.to_ns(sim.flight_time_offset)
+        self.end_ns = timebase.to_ns(self.scenario.flight.end)
+        self.period_ns = timebase.to_ns(1.0 / self.scenario.graph.telemetry_rate_hz)
+        self.t_ns = self.offset_ns
+        self.target_ns = self.offset_ns
+        self.profiles: dict[int, object] = {}
+        self.published_initial = False
+        self.names = [lab.joint_name for lab in sim.model.coefficients.labels]
+        fr = topics.frames(self.ns)
+        self.frame_inertial, self.frame_body = fr["inertial"], fr["body"]
+        t = topics.ns_topics(self.ns)
+        self.pub_att = self.create_publisher(QuaternionStamped, t["attitude"], qos.DATA)
+        self.pub_w = self.create_publisher(Vector3Stamped, t["angular_velocity"], qos.DATA)
+        self.pub_h = self.create_publisher(Vector3Stamped, t["angular_momentum"], qos.DATA)
+        self.pub_q = self.create_publisher(JointState, t["boom_modes"], qos.DATA)
+        self.pub_e = self.create_publisher(Vector3Stamped, t["energy"], qos.DATA)
+        self.create_subscription(JointTrajectory, topics.profile_topic(self.ns), self._on_profile, qos.DATA)
+        self.create_subscription(Clock, topics.CLOCK, self._on_clock_coupled, qos.CLOCK)
+        self.sync.done(0)
+
+    def _on_profile(self, msg) -> None:  # noqa: ANN001 - trajectory_msgs/JointTrajectory
+        from ..coupled.exchange import ForceProfile
+
+        t0 = timebase.from_msg(msg.header.stamp)
+        rel = np.array([p.time_from_start.sec * timebase.NS + p.time_from_start.nanosec for p in msg.points],
+                       dtype=np.int64)
+        pos = np.array([list(p.positions) for p in msg.points], dtype=float)
+        t = (t0 + rel - self.offset_ns) / 1e9
+        spool = pos[:, 3] if pos.shape[1] > 3 else np.zeros(len(t))
+        self.profiles[t0] = (int(t0 + rel[-1]), ForceProfile(t, pos[:, 0:3], spool, np.zeros(len(t))))
+        self._advance_coupled()
+
+    def _on_clock_coupled(self, msg: Clock) -> None:
+        t = min(timebase.from_msg(msg.clock), self.end_ns)
+        if t > self.target_ns:
+            self.target_ns = t
+        if not self.published_initial and t >= self.offset_ns:
+            y0 = self.sim.state0.vector[None, :]
+            p0 = None
+            if self.ns == "forward":
+                m = self.sim.setup.model
+                p0 = np.array([m.config.spool.inertia * (y0[0, 4:7] @ np.asarray(m.config.spool.axis))])
+            self._publish(self.driven.trajectory(np.array([0.0]), y0, p0), [self.offset_ns])
+            self.published_initial = True
+            self.sync.done(self.offset_ns)
+        self._advance_coupled()
+
+    def _advance_coupled(self) -> None:
+        """Integrate each step whose profile is here, up to the clock (lock-step)."""
+        from ..coupled.errors import CoupledError
+
+        while self.t_ns < self.target_ns and not self.finished.done():
+            entry = self.profiles.get(self.t_ns)
+            if entry is None:
+                return  # wait for the tether node's profile of this step
+            t1, profile = entry
+            if t1 > self.target_ns:
+                return
+            n = (t1 - self.t_ns) // self.period_ns
+            if n < 1 or (t1 - self.t_ns) % self.period_ns:
+                self.fail(f"step {self.t_ns / 1e9:.3f}..{t1 / 1e9:.3f} s is not a multiple of the telemetry period "
+                          f"{self.period_ns / 1e9:g} s (graph.step / graph.telemetry_rate_hz)")
+                return
+            stamps = [self.t_ns + (k + 1) * self.period_ns for k in range(int(n))]
+            try:
+                tr = self.driven.step(profile, (np.array(stamps, dtype=np.int64) - self.offset_ns) / 1e9)
+            except CoupledError as exc:
+                self.fail(f"integration failed at flight time T+{self.t_ns / 1e9:.3f} s: {exc}")
+                return
+            self._publish(tr, stamps)
+            del self.profiles[self.t_ns]
             self.t_ns = t1
             self.sync.done(t1)
 

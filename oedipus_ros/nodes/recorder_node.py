@@ -39,7 +39,7 @@ from ..ros.params import check_ros_arguments
 
 _HEADER_FIRST = {"geometry_msgs/msg/Vector3Stamped", "geometry_msgs/msg/QuaternionStamped",
                  "sensor_msgs/msg/JointState", "sensor_msgs/msg/MagneticField", "std_msgs/msg/Header",
-                 "rosgraph_msgs/msg/Clock"}
+                 "rosgraph_msgs/msg/Clock", "trajectory_msgs/msg/JointTrajectory"}
 
 
 def _stamp_ns(data: bytes) -> int:
@@ -63,7 +63,8 @@ class RecorderNode(GraphMember, Node):
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
         rec = self.scenario.record
-        registry = topics.graph_topics(self.ns)
+        coupled = self.scenario.coupled.enabled  # both payload namespaces, the profiles, the line state
+        registry = topics.coupled_graph_topics() if coupled else topics.graph_topics(self.ns)
         wanted = [t.strip() for t in rec.topics.split(",") if t.strip()] or list(registry)
         unknown = [t for t in wanted if t not in registry]
         if unknown:
@@ -77,7 +78,10 @@ class RecorderNode(GraphMember, Node):
         except Exception as exc:  # BagError names the file and the OS error
             raise NodeConfigError(f"record.path: {exc}") from None
         names = topics.ns_topics(self.ns)
-        self.dense = [names[k] for k in topics.DENSE_KEYS if names[k] in wanted]
+        if coupled:
+            self.dense = [t for t in topics.coupled_dense_topics() if t in wanted]
+        else:
+            self.dense = [names[k] for k in topics.DENSE_KEYS if names[k] in wanted]
         self.last: dict[str, int] = {}
         self.start_ns = timebase.to_ns(self.scenario.flight.separation_start)
         for topic in wanted:

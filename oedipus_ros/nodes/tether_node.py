@@ -29,6 +29,11 @@ class TetherNode(GraphMember, Node):
         super().__init__("tether_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
+        if self.coupled is not None:
+            from ..ros.errors import NodeConfigError
+
+            raise NodeConfigError("coupled.enabled: a coupled scenario's tether node is coupled_tether_node "
+                                  "(oedipus_ros.nodes.coupled_tether_node), which owns the line of both payloads")
         self.log_waiting({topics.CLOCK: "flight_sequence_node"})
         self.profile = self.sim.tether
         self.offset = self.sim.flight_time_offset

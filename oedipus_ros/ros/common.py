@@ -16,6 +16,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import time
+from dataclasses import dataclass
 
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
@@ -32,7 +33,10 @@ from .params import declare_scenario_parameters, scenario_from_node
 if TYPE_CHECKING:
     from rclpy.node import Node
 
+    from ..coupled.flight import FlightSetup
+    from ..dynamics.integrate import PayloadModel, PayloadState
     from ..scenario import Scenario, Simulation
+    from ..scenario.coupled_build import CoupledSimulation
 
 FLIGHT_NODE = "flight_sequence_node"
 #: how long a node waits, after the flight-sequence node's liveliness topic went away, for the
@@ -60,12 +64,16 @@ class GraphMember:
     def _setup_member(self: "Node") -> None:  # type: ignore[misc]
         declare_scenario_parameters(self)
         self.scenario = scenario_from_node(self)
-        try:
-            self.sim = build(self.scenario)  # e.g. an unreadable tether.history_csv
-        except ScenarioError as exc:
-            raise NodeConfigError(str(exc)) from None
         ns = self.get_namespace().strip("/")
         self.ns = ns or self.scenario.payload.preset
+        self.coupled = None
+        try:
+            if self.scenario.coupled.enabled:  # both payloads at once (coupled_flight)
+                self.coupled, self.sim = coupled_member(self.scenario, self.ns)
+            else:
+                self.sim = build(self.scenario)  # e.g. an unreadable tether.history_csv
+        except ScenarioError as exc:
+            raise NodeConfigError(str(exc)) from None
         self.finished = Future()
         self.failure = None
         self.failed_here = False
@@ -128,6 +136,37 @@ class GraphMember:
         if gone is not None and time.monotonic() - gone >= _END_GRACE_S and not self.finished.done():
             self.fail(f"{FLIGHT_NODE} vanished: no liveliness on {topics.RUN} for "
                       f"graph.participant_timeout_s = {self._lease_s:g} s; the run is incomplete")
+
+
+@dataclass(frozen=True, eq=False)
+class CoupledPayloadSim:
+    """What a payload-namespace node of a coupled run needs of its payload (the ``sim`` of a
+    single-payload node): the payload model (the forward one with the spool's inertia), its state at
+    separation, the field, the flight time offset, and the coupled model and setup."""
+
+    model: "PayloadModel"
+    state0: "PayloadState"
+    field: "object"
+    flight_time_offset: float
+    setup: "FlightSetup"
+    which: str
+
+
+def coupled_member(scenario: "Scenario", ns: str) -> "tuple[CoupledSimulation, object]":
+    """(the coupled simulation, the node's ``sim``) of a coupled run for a node under ``/<ns>``:
+    a :class:`CoupledPayloadSim` under /aft or /forward, else the coupled simulation itself."""
+    from ..dynamics.integrate import PayloadState
+    from ..scenario.coupled_build import build_coupled_simulation
+
+    cs = build_coupled_simulation(scenario)
+    if ns not in topics.COUPLED_NAMESPACES:
+        return cs, cs
+    setup = cs.factory(cs.config)
+    m = setup.model
+    model = m.aft if ns == "aft" else m.forward
+    sl = m.aft_slice if ns == "aft" else m.forward_slice
+    state0 = PayloadState.from_vector(0.0, setup.y0[sl], model.n)
+    return cs, CoupledPayloadSim(model, state0, cs.field, cs.flight_time_offset, setup, ns)
 
 
 def second_clock_message(mine: str, other: str, domain: int) -> str:

@@ -24,7 +24,8 @@ from typing import TYPE_CHECKING, Any, Callable
 from ..ros_env import ensure_ros_environment
 from .stop import StopSignals, Terminated
 
-__all__ = ["EXECUTORS", "MissionResult", "Terminated", "node_classes", "run_mission", "scenario_parameters"]
+__all__ = ["EXECUTORS", "MissionResult", "Terminated", "coupled_nodes", "node_classes", "run_mission",
+           "scenario_parameters"]
 
 if TYPE_CHECKING:
     from rclpy.node import Node
@@ -87,6 +88,25 @@ def node_classes() -> dict[str, type]:
             "coning_node": ConingNode, "flight_sequence_node": FlightSequenceNode}
 
 
+def coupled_nodes() -> list[tuple[str, str, type]]:
+    """The nodes of a coupled run (coupled_flight) as (namespace, name, class): the one coupled tether
+    node under /tether, payload, magnetometer and coning nodes under /aft and /forward, the
+    flight-sequence node under /flight."""
+    from ..nodes.coning_node import ConingNode
+    from ..nodes.coupled_tether_node import CoupledTetherNode
+    from ..nodes.flight_sequence_node import FlightSequenceNode
+    from ..nodes.magnetometer_node import MagnetometerNode
+    from ..nodes.payload_node import PayloadNode
+    from . import topics
+
+    out: list[tuple[str, str, type]] = [(topics.TETHER_NS, "tether_node", CoupledTetherNode)]
+    for ns in topics.COUPLED_NAMESPACES:
+        out += [(ns, "payload_node", PayloadNode), (ns, "magnetometer_node", MagnetometerNode),
+                (ns, "coning_node", ConingNode)]
+    out.append((topics.FLIGHT_NS, "flight_sequence_node", FlightSequenceNode))
+    return out
+
+
 def run_mission(
     scenario: "Scenario",
     *,
@@ -140,8 +160,26 @@ def _run(scenario: "Scenario", *, executor: str, extra_nodes: Any, participants:
     ns = "/" + scenario.payload.preset
     params = scenario_parameters(scenario)
     try:
-        classes = node_classes()
-        if record:
+        if scenario.coupled.enabled:  # both payloads at once: /aft, /forward, /tether, /flight
+            from . import topics
+
+            ns = "/" + topics.FLIGHT_NS
+            layout = coupled_nodes()
+            if record:
+                from ..nodes.recorder_node import RecorderNode
+
+                layout = [(topics.FLIGHT_NS, "recorder_node", RecorderNode), *layout]
+                if participants is None:
+                    participants = [*topics.COUPLED_PARTICIPANTS, f"{topics.FLIGHT_NS}/recorder_node"]
+            for node_ns, name, cls in layout:
+                extra = []
+                if name == "flight_sequence_node" and participants is not None:
+                    extra = [Parameter("participants", value=list(participants))]
+                nodes.append(cls(context=ctx, namespace="/" + node_ns, parameter_overrides=params + extra))
+            classes = {}
+        else:
+            classes = node_classes()
+        if record and classes:
             from ..nodes.recorder_node import RecorderNode
 
             classes = {"recorder_node": RecorderNode, **classes}

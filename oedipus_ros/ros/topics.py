@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 from ..graph_names import CLOCK, DENSE_KEYS, PHASE, RUN, SYNC_NODES, alive_topic, frames, ns_topics, sync_topic
+from ..graph_names import (COUPLED_NAMESPACES, COUPLED_PARTICIPANTS, FLIGHT_NS, TETHER_NS, profile_topic,
+                           split_participant, tether_topics)
 
-__all__ = ["CLOCK", "PHASE", "RUN", "alive_topic", "DENSE_KEYS", "SYNC_NODES", "ns_topics", "sync_topic", "frames", "graph_topics"]
+__all__ = ["CLOCK", "PHASE", "RUN", "alive_topic", "DENSE_KEYS", "SYNC_NODES", "ns_topics", "sync_topic", "frames", "graph_topics",
+           "COUPLED_NAMESPACES", "COUPLED_PARTICIPANTS", "FLIGHT_NS", "TETHER_NS", "profile_topic", "split_participant",
+           "tether_topics", "coupled_graph_topics", "coupled_dense_topics"]
 
 
 def graph_topics(ns: str) -> dict[str, tuple[str, "type", object]]:
@@ -39,3 +43,36 @@ def graph_topics(ns: str) -> dict[str, tuple[str, "type", object]]:
         out[sync_topic(ns, node)] = ("std_msgs/msg/Header", Header, qos.LATCHED)
     return out
 
+
+
+def coupled_graph_topics(participants: "tuple[str, ...] | list[str]" = COUPLED_PARTICIPANTS
+                         ) -> dict[str, tuple[str, "type", object]]:
+    """Every topic of a coupled run (both payload namespaces, the force profiles, the line state)."""
+    from geometry_msgs.msg import Vector3Stamped
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Header
+    from trajectory_msgs.msg import JointTrajectory
+
+    from . import qos
+
+    out: dict[str, tuple[str, type, object]] = {}
+    for ns in COUPLED_NAMESPACES:
+        for topic, entry in graph_topics(ns).items():
+            if topic == ns_topics(ns)["tether_force"] or "/sync/" in topic:
+                continue  # the coupled graph hands force profiles instead; sync topics below
+            out[topic] = entry
+        out[profile_topic(ns)] = ("trajectory_msgs/msg/JointTrajectory", JointTrajectory, qos.DATA)
+    t = tether_topics()
+    out[t["spool"]] = ("sensor_msgs/msg/JointState", JointState, qos.DATA)
+    out[t["line"]] = ("geometry_msgs/msg/Vector3Stamped", Vector3Stamped, qos.DATA)
+    out[t["direction"]] = ("geometry_msgs/msg/Vector3Stamped", Vector3Stamped, qos.DATA)
+    for name in participants:
+        ns, node = split_participant(name, FLIGHT_NS)
+        out[sync_topic(ns, node)] = ("std_msgs/msg/Header", Header, qos.LATCHED)
+    return out
+
+
+def coupled_dense_topics() -> list[str]:
+    """Topics of a coupled run with a sample at every lock-step boundary."""
+    t = tether_topics()
+    return [ns_topics(ns)[k] for ns in COUPLED_NAMESPACES for k in DENSE_KEYS] + [t["spool"], t["line"], t["direction"]]

@@ -1,0 +1,195 @@
+"""coupled_tether_node: the one tether node of a coupled run (both payloads), owning translation, spool and line.
+
+Runs as ``/tether/tether_node``. Subscribes /clock and, for each payload
+namespace (/aft, /forward), <ns>/attitude, <ns>/angular_velocity and
+<ns>/boom_modes: the payload's own state at each lock-step boundary. When the
+clock has reached a step start T_k and both payloads' states at T_k are in, it
+predicts the step [T_k, T_k + graph.step] with the whole coupled model from
+those states (:class:`oedipus_ros.coupled.exchange.LinePredictor`: line,
+translation of both mass centres, spool, thrust and brake, their events) and
+publishes, before acknowledging T_k:
+
+- <ns>/tether/force_profile  trajectory_msgs/JointTrajectory stamped T_k, frame
+  ``inertial``: one point every ``1 / profile_rate_hz`` s from T_k to T_k + step
+  (time_from_start), positions = the inertial line force on that payload
+  (force.x/y/z, N) and, for /forward, the spool's axial momentum
+  (spool.momentum, N m s; its reaction is the interpolant's time derivative);
+- /tether/spool      sensor_msgs/JointState, joint ``spool``: position =
+  deployed (unstretched) length m, velocity = its rate m/s, effort = tension N;
+- /tether/line       geometry_msgs/Vector3Stamped, x = tension N, y = distance
+  between the attachment points m, z = spool rate rad/s;
+- /tether/direction  geometry_msgs/Vector3Stamped, unit vector of the line from
+  the aft attachment to the forward one, inertial frame;
+
+the last three at every telemetry sample in (T_k, T_k + step] (and at the
+start). Why this exchange is stable and how accurate it is: docs/COUPLED.md and
+:mod:`oedipus_ros.coupled.exchange`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from builtin_interfaces.msg import Duration
+from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from ..coupled.errors import CoupledError
+from ..coupled.exchange import LinePredictor
+from ..ros import convert, qos, timebase, topics
+from ..ros.common import GraphMember
+from ..ros.errors import NodeConfigError
+from ..ros.lockstep import run_node
+from ..ros.params import check_ros_arguments, declare
+
+PROFILE_RATE_HZ = 200.0
+OWN_PARAMETERS = ("profile_rate_hz",)
+
+
+class CoupledTetherNode(GraphMember, Node):
+    def __init__(self, **kwargs) -> None:  # noqa: ANN003
+        super().__init__("tether_node", **kwargs)
+        self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+        self._setup_member()
+        if self.coupled is None:
+            raise NodeConfigError("coupled.enabled: coupled_tether_node runs a coupled scenario (coupled.enabled: "
+                                  "true, e.g. coupled_flight); a single-payload scenario uses tether_node")
+        rate = float(declare(self, "profile_rate_hz", PROFILE_RATE_HZ,
+                             "force-profile samples per second handed to each payload", lo=1.0, hi=10000.0))
+        sc = self.scenario
+        self.step_ns = timebase.to_ns(sc.graph.step)
+        self.profile_ns = timebase.to_ns(1.0 / rate)
+        self.period_ns = timebase.to_ns(1.0 / sc.graph.telemetry_rate_hz)
+        for what, dt in (("profile_rate_hz", self.profile_ns), ("graph.telemetry_rate_hz", self.period_ns)):
+            if self.step_ns % dt:
+                raise NodeConfigError(f"{what}: graph.step = {sc.graph.step:g} s must be a whole number of its "
+                                      f"periods ({dt / 1e9:g} s)")
+        cs = self.coupled
+        setup = cs.factory(cs.config)
+        self.model = setup.model
+        self.predictor = LinePredictor(setup.model, setup.y0, setup.mode0, options=cs.options)
+        self.offset_ns = timebase.to_ns(cs.flight_time_offset)
+        self.end_ns = timebase.to_ns(sc.flight.end)
+        self.next_ns = self.offset_ns
+        self.now_ns = -1
+        self.state: dict[str, dict[int, dict[str, np.ndarray]]] = {ns: {} for ns in topics.COUPLED_NAMESPACES}
+        self.n_modes = {"aft": self.model.na, "forward": self.model.nf}
+        self.published_initial = False
+        self.inertial = topics.frames("aft")["inertial"]
+        self.spool_frame = topics.frames("forward")["body"]
+        self.pub_profile = {ns: self.create_publisher(JointTrajectory, topics.profile_topic(ns), qos.DATA)
+                            for ns in topics.COUPLED_NAMESPACES}
+        tt = topics.tether_topics()
+        self.pub_spool = self.create_publisher(JointState, tt["spool"], qos.DATA)
+        self.pub_line = self.create_publisher(Vector3Stamped, tt["line"], qos.DATA)
+        self.pub_dir = self.create_publisher(Vector3Stamped, tt["direction"], qos.DATA)
+        waits = {topics.CLOCK: "flight_sequence_node"}
+        for ns in topics.COUPLED_NAMESPACES:
+            t = topics.ns_topics(ns)
+            self.create_subscription(QuaternionStamped, t["attitude"],
+                                     lambda m, n=ns: self._on_part(n, "q", m.header.stamp, convert.quat(m.quaternion)),
+                                     qos.DATA)
+            self.create_subscription(Vector3Stamped, t["angular_velocity"],
+                                     lambda m, n=ns: self._on_part(n, "w", m.header.stamp, convert.vec(m.vector)),
+                                     qos.DATA)
+            self.create_subscription(JointState, t["boom_modes"],
+                                     lambda m, n=ns: self._on_part(n, "m", m.header.stamp,
+                                                                   np.concatenate([np.asarray(m.position, dtype=float),
+                                                                                   np.asarray(m.velocity, dtype=float)])),
+                                     qos.DATA)
+            waits[f"{t['attitude']}, {t['angular_velocity']}, {t['boom_modes']}"] = f"/{ns}/payload_node"
+        self.log_waiting(waits)
+        self.create_subscription(Clock, topics.CLOCK, self._on_clock, qos.CLOCK)
+        self.sync.done(0)
+
+    # -- inputs
+    def _on_part(self, ns: str, part: str, stamp, value: np.ndarray) -> None:  # noqa: ANN001
+        t_ns = timebase.from_msg(stamp)
+        if (t_ns - self.offset_ns) % self.step_ns and t_ns != self.end_ns:
+            return  # only the lock-step boundaries are needed
+        if t_ns < self.next_ns:
+            return
+        self.state[ns].setdefault(t_ns, {})[part] = value
+        self._try()
+
+    def _on_clock(self, msg: Clock) -> None:
+        self.now_ns = timebase.from_msg(msg.clock)
+        self._try()
+
+    def _payload_state(self, ns: str, t_ns: int) -> np.ndarray | None:
+        parts = self.state[ns].get(t_ns)
+        if parts is None or len(parts) < 3:
+            return None
+        return np.concatenate([parts["q"], parts["w"], parts["m"]])
+
+    # -- one step at a time
+    def _try(self) -> None:
+        while not self.finished.done() and self.next_ns <= self.now_ns:
+            if self.next_ns >= self.end_ns:
+                self.sync.done(self.now_ns)
+                return
+            states = {ns: self._payload_state(ns, self.next_ns) for ns in topics.COUPLED_NAMESPACES}
+            if any(v is None for v in states.values()):
+                return  # wait for both payloads' states at this step's start
+            t0_ns = self.next_ns
+            t1_ns = min(t0_ns + self.step_ns, self.end_ns)
+            try:
+                self._step(t0_ns, t1_ns, states["aft"], states["forward"])
+            except CoupledError as exc:
+                self.fail(f"line integration failed at flight time T+{t0_ns / 1e9:.3f} s: {exc}")
+                return
+            for ns in topics.COUPLED_NAMESPACES:
+                self.state[ns].pop(t0_ns, None)
+            self.next_ns = t1_ns
+            self.sync.done(t0_ns)
+
+    def _seconds(self, stamps: np.ndarray) -> np.ndarray:
+        return (stamps - self.offset_ns) / 1e9
+
+    def _step(self, t0_ns: int, t1_ns: int, aft: np.ndarray, forward: np.ndarray) -> None:
+        prof_ns = np.arange(t0_ns, t1_ns + 1, self.profile_ns, dtype=np.int64)
+        if prof_ns[-1] != t1_ns:
+            prof_ns = np.append(prof_ns, t1_ns)
+        samp_ns = np.arange(t0_ns + self.period_ns, t1_ns + 1, self.period_ns, dtype=np.int64)
+        if not self.published_initial:
+            y = self.predictor.compose(aft, forward)
+            row = self.predictor.sample(self._seconds(np.array([t0_ns]))[0], y, self.predictor.mode)
+            self._publish_line(t0_ns, row[8], row[9], row[10], row[11], row[12], row[13:16])
+            self.published_initial = True
+        ls = self.predictor.advance(float(self._seconds(np.array([t1_ns]))[0]), aft, forward,
+                                    profile_t=self._seconds(prof_ns), sample_t=self._seconds(samp_ns))
+        rel = (prof_ns - t0_ns).tolist()
+        for ns, prof in (("aft", ls.aft), ("forward", ls.forward)):
+            names = ["force.x", "force.y", "force.z"]
+            cols = [prof.force]
+            if ns == "forward":
+                names.append("spool.momentum")
+                cols.append(prof.spool_momentum[:, None])
+            data = np.hstack(cols)
+            pts = [JointTrajectoryPoint(positions=row.tolist(),
+                                        time_from_start=Duration(sec=int(r // timebase.NS), nanosec=int(r % timebase.NS)))
+                   for row, r in zip(data, rel)]
+            self.pub_profile[ns].publish(JointTrajectory(header=convert.header(t0_ns, self.inertial), joint_names=names,
+                                                         points=pts))
+        for k, s in enumerate(samp_ns.tolist()):
+            self._publish_line(s, ls.tension[k], ls.length[k], ls.length_rate[k], ls.spool_rate[k], ls.distance[k],
+                               ls.direction[k])
+
+    def _publish_line(self, t_ns: int, T: float, ell: float, ell_rate: float, sigma: float, L: float,
+                      direction: np.ndarray) -> None:
+        self.pub_spool.publish(JointState(header=convert.header(t_ns, self.spool_frame), name=["spool"],
+                                          position=[float(ell)], velocity=[float(ell_rate)], effort=[float(T)]))
+        self.pub_line.publish(convert.vector3_stamped(t_ns, self.inertial, np.array([T, L, sigma], dtype=float)))
+        self.pub_dir.publish(convert.vector3_stamped(t_ns, self.inertial, np.asarray(direction, dtype=float)))
+
+
+def main(args: list[str] | None = None) -> int:
+    return (check_ros_arguments(args, node="tether_node", own=OWN_PARAMETERS)
+            or run_node(CoupledTetherNode, args))
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
