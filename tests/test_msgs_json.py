@@ -78,7 +78,7 @@ def test_every_published_topic_is_documented_with_its_type():
                 assert match, f"{pub.topic_name} ({node.get_name()}) has no schema in msgs_json/topics"
                 assert match[0]["x-ros-type"] == _type_name(pub.msg_type), pub.topic_name
                 documented.add(match[0]["$id"])
-        stale = {s["$id"] for s in schemas.values()} - documented
+        stale = {s["$id"] for s in schemas.values() if not s.get("x-coupled")} - documented
         assert not stale, f"schemas for topics nobody publishes: {stale}"
     finally:
         for n in nodes:
@@ -117,3 +117,67 @@ def test_schema_fields_carry_units():
 
     for name, s in _schemas().items():
         walk(s, name)
+
+
+def _coupled_nodes(ctx, sc):
+    from oedipus_ros.ros.mission import coupled_nodes
+
+    return [cls(context=ctx, namespace="/" + ns, parameter_overrides=scenario_parameters(sc))
+            for ns, _name, cls in coupled_nodes()]
+
+
+def test_every_coupled_topic_is_documented_with_its_type():
+    """The coupled graph (coupled_flight: /aft, /forward, /tether, /flight at once): every topic its
+    nodes publish has a schema with its type, and every coupled-only schema is published."""
+    sc = load_scenario("coupled_flight", overrides={"flight.end": "125"})
+    ctx = Context()
+    rclpy.init(context=ctx)
+    nodes = []
+    try:
+        nodes = _coupled_nodes(ctx, sc)
+        schemas = _schemas()
+        documented = set()
+        for node in nodes:
+            ns = node.get_namespace().strip("/")
+            for pub in node.publishers:
+                if pub.topic_name in IGNORED:
+                    continue
+                match = [s for s in schemas.values() for n in (ns, *topics.COUPLED_NAMESPACES)
+                         if s["x-ros-topic"].replace("{ns}", n).replace("{node}", node.get_name()) == pub.topic_name]
+                assert match, f"{pub.topic_name} ({node.get_name()}) has no schema in msgs_json/topics"
+                assert match[0]["x-ros-type"] == _type_name(pub.msg_type), pub.topic_name
+                documented.add(match[0]["$id"])
+        assert ns_topic_not_published(nodes, "tether_force")
+        missing = {s["$id"] for s in schemas.values() if s.get("x-coupled")} - documented
+        assert not missing, f"coupled schemas nobody publishes: {missing}"
+    finally:
+        for n in nodes:
+            n.destroy_node()
+        rclpy.shutdown(context=ctx)
+
+
+def ns_topic_not_published(nodes, key: str) -> bool:
+    """The coupled graph hands force profiles, not the single-payload held force."""
+    names = {pub.topic_name for n in nodes for pub in n.publishers}
+    return not any(topics.ns_topics(ns)[key] in names for ns in topics.COUPLED_NAMESPACES)
+
+
+def test_coupled_messages_validate():
+    from coupled_probe import coupled_probe_factory
+
+    store: list = []
+    sc = load_scenario("coupled_flight", overrides={"flight.end": "124", "coning.window_s": "2"})
+    assert run_mission(sc, extra_nodes=coupled_probe_factory(store)).ok
+    probe = store[0]
+    schemas = _schemas()
+    checked = set()
+    for topic, raws in probe.raw.items():
+        ns = topic.strip("/").split("/")[0]
+        match = [s for s in schemas.values() if s["x-ros-topic"].replace("{ns}", ns) == topic]
+        assert match, topic
+        schema = json.loads(json.dumps(match[0]).replace("{ns}", ns))
+        validator = jsonschema.Draft202012Validator(schema)
+        for raw in raws[:: max(1, len(raws) // 10)]:
+            validator.validate(_to_dict(deserialize_message(raw, probe.types[topic])))
+        checked.add(match[0]["$id"])
+    assert {s["$id"] for s in schemas.values() if s.get("x-coupled")} <= checked

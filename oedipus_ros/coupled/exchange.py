@@ -48,7 +48,9 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
-from ..dynamics.equations import rhs_general, rotation_matrix, unpack_coefficients
+from numba import njit
+
+from ..dynamics.equations import _rotation_matrix, rhs_general, unpack_coefficients
 from ..dynamics.integrate import Trajectory
 from .errors import CoupledConfigError, CoupledIntegrationError
 from .kernel import gravity_k
@@ -199,6 +201,38 @@ class LinePredictor:
             spool_rate=S[:, 11], distance=S[:, 12], direction=S[:, 13:16])
 
 
+@njit(cache=True)
+def _driven_rhs(t, y, buf, params, rho, e, J, a, x, c):  # pragma: no cover - compiled
+    """One payload's rhs with the spline [force (3), p] (breaks x, CubicSpline coefficients c (4, K-1, 4))."""
+    I0, I1, I2, g, G, Minv, K, D, _r, blocks = unpack_coefficients(buf)
+    i = np.searchsorted(x, t, side="right") - 1
+    if i < 0:
+        i = 0
+    if i > x.shape[0] - 2:
+        i = x.shape[0] - 2
+    d = t - x[i]
+    v = ((c[0, i] * d + c[1, i]) * d + c[2, i]) * d + c[3, i]
+    R = _rotation_matrix(y[0:4])
+    Fb = np.zeros(3)
+    eb = np.zeros(3)
+    for r in range(3):
+        for s in range(3):
+            Fb[r] += R[s, r] * v[s]
+            eb[r] += R[s, r] * e[s]
+    torque = np.cross(rho, Fb)
+    k = gravity_k(t, params)
+    h_rot = np.zeros(3)
+    if J > 0:
+        # Q = dp/dt of the same interpolant: the momentum the rotor exchanges over the step is exactly
+        # the change of p, whatever p does between the samples (the separation spike turns the spool
+        # within a millisecond; a separately sampled Q would lose that impulse).
+        Q = (3.0 * c[0, i, 3] * d + 2.0 * c[1, i, 3]) * d + c[2, i, 3]
+        h_rot = v[3] * a
+        ae = a[0] * eb[0] + a[1] * eb[1] + a[2] * eb[2]
+        torque = torque - Q * a + 3.0 * k * J * ae * np.cross(eb, a)
+    return rhs_general(y, I0, I1, I2, g, G, Minv, K, D, blocks, torque, h_rot, k, eb)
+
+
 class DrivenPayload:
     """One payload integrating itself over a step, driven by a :class:`ForceProfile` (the decoupled
     equations of :mod:`.driven`; the forward payload with the spool rotor's momentum and reaction)."""
@@ -213,7 +247,6 @@ class DrivenPayload:
         self._y = np.array(y0, dtype=float)
         self.rtol, self.atol, self.method = rtol, atol, method
         buf = model.buffers[0] if which == "aft" else model.buffers[1]
-        self._coef = unpack_coefficients(buf)
         self._rho = np.asarray(model.config.separation.attachment_aft if which == "aft"
                                else model.config.separation.attachment_forward, dtype=float)
         self._e = np.asarray(model.config.gravity.vertical, dtype=float)
@@ -231,24 +264,6 @@ class DrivenPayload:
     def y(self) -> NDArray[np.float64]:
         return self._y.copy()
 
-    def _rhs(self, t: float, y: NDArray[np.float64], sp: CubicSpline) -> NDArray[np.float64]:
-        I0, I1, I2, g, G, Minv, K, D, _r, blocks = self._coef
-        v = sp(t)
-        F = v[0:3]
-        R = rotation_matrix(y[0:4])
-        torque = np.cross(self._rho, R.T @ F)
-        k = gravity_k(t, self.model.params)
-        eb = R.T @ self._e
-        h_rot = np.zeros(3)
-        if self._J > 0:
-            # Q = dp/dt of the same interpolant: the momentum the rotor exchanges over the step is exactly
-            # the change of p, whatever p does between the samples (the separation spike turns the spool
-            # within a millisecond; a separately sampled Q would lose that impulse).
-            h_rot = v[3] * self._a
-            Q = sp(t, 1)[3]
-            torque = torque - Q * self._a + 3.0 * k * self._J * (self._a @ eb) * np.cross(eb, self._a)
-        return rhs_general(y, I0, I1, I2, g, G, Minv, K, D, blocks, torque, h_rot, k, eb)
-
     def step(self, profile: ForceProfile, sample_t: NDArray[np.float64]) -> Trajectory:
         """Integrate over the profile's span (it must start at the current time); samples at ``sample_t``
         (in (t, t_end], the last one the step end). The forward payload's h_body includes the rotor's
@@ -260,8 +275,12 @@ class DrivenPayload:
         if sample_t.size == 0 or abs(sample_t[-1] - t1) > 1e-9:
             raise CoupledConfigError("the last sample time must be the step end")
         sp = profile.spline()
-        sol = solve_ivp(self._rhs, (t0, t1), self._y, method=self.method, rtol=self.rtol, atol=self.atol,
-                        t_eval=sample_t, args=(sp,))
+        c = np.ascontiguousarray(sp.c[:, :, 0:4])
+        x = np.ascontiguousarray(sp.x)
+        buf = self.model.buffers[0] if self.which == "aft" else self.model.buffers[1]
+        sol = solve_ivp(_driven_rhs, (t0, t1), self._y, method=self.method, rtol=self.rtol, atol=self.atol,
+                        t_eval=sample_t, args=(buf, self.model.params, self._rho, self._e, float(self._J), self._a,
+                                               x, c))
         if sol.status != 0 or not np.all(np.isfinite(sol.y)):
             raise CoupledIntegrationError(f"{self.which} payload integration failed near t = {t0:.6g} s: {sol.message}",
                                           time=t0)

@@ -1,0 +1,108 @@
+"""Test/benchmark helper for the coupled graph: records every coupled topic raw, compares with the core.
+
+A :class:`CoupledProbe` subscribes (raw) to every data topic of a coupled run (both payload
+namespaces, the force profiles, the line state); :func:`compare_with_core` reads the tension,
+the aft coning half-angle and the forward deviation from those records and compares them with
+the monolithic core run (:func:`oedipus_ros.coupled.system.simulate_coupled`) at the same stamps.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections import defaultdict
+
+import numpy as np
+from rclpy.node import Node
+from rclpy.serialization import deserialize_message
+
+from oedipus_ros.ros import qos, topics
+
+NS = 1_000_000_000
+
+
+def stamp_ns(raw: bytes) -> int:
+    sec, nsec = struct.unpack_from("<iI", raw, 4)
+    return sec * NS + nsec
+
+
+class CoupledProbe(Node):
+    """Records raw payloads of every coupled data topic (not a lock-step participant)."""
+
+    def __init__(self, **kwargs) -> None:  # noqa: ANN003
+        super().__init__("coupled_probe", **kwargs)
+        self.raw: dict[str, list[bytes]] = defaultdict(list)
+        self.types: dict[str, type] = {}
+        for topic, (_name, cls, profile) in topics.coupled_graph_topics().items():
+            if "/sync/" in topic:
+                continue
+            self.types[topic] = cls
+            self.create_subscription(cls, topic, lambda m, t=topic: self.raw[t].append(m), profile, raw=True)
+
+    def messages(self, topic: str) -> list:
+        return [deserialize_message(b, self.types[topic]) for b in self.raw[topic]]
+
+
+def coupled_probe_factory(store: list):
+    def make(ctx, params, ns):  # noqa: ANN001
+        p = CoupledProbe(context=ctx)
+        store.append(p)
+        return [p]
+
+    return make
+
+
+def series(probe: CoupledProbe, topic: str, field: str = "vector") -> tuple[np.ndarray, np.ndarray]:
+    """(stamps ns, values) of a Vector3Stamped topic: values (N, 3)."""
+    msgs = probe.messages(topic)
+    t = np.array([m.header.stamp.sec * NS + m.header.stamp.nanosec for m in msgs], dtype=np.int64)
+    v = np.array([[getattr(m, field).x, getattr(m, field).y, getattr(m, field).z] for m in msgs])
+    return t, v
+
+
+def core_reference(scenario, sample_dt: float):  # noqa: ANN001, ANN201
+    """The monolithic core run of ``scenario`` sampled every ``sample_dt`` s (the graph's telemetry)."""
+    from oedipus_ros.coupled.system import simulate_coupled
+    from oedipus_ros.scenario.coupled_build import build_coupled_simulation
+
+    cs = build_coupled_simulation(scenario)
+    s = cs.factory(cs.config)
+    return cs, simulate_coupled(s.model, s.y0, s.mode0, t_end=cs.t_end, sample_dt=sample_dt, options=cs.options,
+                                field=cs.field)
+
+
+def compare_with_core(probe: CoupledProbe, scenario, ref=None) -> dict[str, float]:  # noqa: ANN001
+    """Graph vs core: tension RMS difference (N), aft coning and forward deviation at the end (deg, both
+    runs and the difference), max attitude difference of each payload over the run (rad, angle of
+    q_graph^-1 q_core)."""
+    from oedipus_ros.coning.measures import coning_half_angle, deviation
+
+    if ref is None:
+        _, ref = core_reference(scenario, 1.0 / scenario.graph.telemetry_rate_hz)
+    off = scenario.flight.separation_start
+    ref_ns = np.round((ref.t + off) * NS).astype(np.int64)
+    t_line, line = series(probe, topics.tether_topics()["line"])
+    idx = np.searchsorted(ref_ns, t_line)
+    assert np.all(ref_ns[idx] == t_line), "graph and core sample stamps differ"
+    dT = line[:, 0] - ref.tension[idx]
+    out = {"tension_rms_diff_N": float(np.sqrt(np.mean(dT**2))), "tension_max_diff_N": float(np.abs(dT).max()),
+           "tension_rms_N": float(np.sqrt(np.mean(ref.tension[idx] ** 2)))}
+    for ns, tr in (("aft", ref.aft), ("forward", ref.forward)):
+        msgs = probe.messages(topics.ns_topics(ns)["attitude"])
+        ta = np.array([m.header.stamp.sec * NS + m.header.stamp.nanosec for m in msgs], dtype=np.int64)
+        qa = np.array([[m.quaternion.x, m.quaternion.y, m.quaternion.z, m.quaternion.w] for m in msgs])
+        j = np.searchsorted(ref_ns, ta)
+        qr = tr.quat[j] / np.linalg.norm(tr.quat[j], axis=1)[:, None]
+        dot = np.abs(np.sum(qa * qr, axis=1))
+        out[f"{ns}_attitude_max_diff_rad"] = float(np.max(2 * np.arccos(np.clip(dot, -1, 1))))
+        _, true = series(probe, topics.ns_topics(ns)["coning_true"])
+        end = -1
+        if ns == "aft":
+            g, c = true[end, 1], float(coning_half_angle(tr.h_body[j[end]][None, :])[0])
+            key = "aft_coning_end_deg"
+        else:
+            g, c = true[end, 0], float(deviation(tr.quat[j[end]][None, :], ref.field)[0])
+            key = "forward_deviation_end_deg"
+        out[key + "_graph"] = float(np.degrees(g))
+        out[key + "_core"] = float(np.degrees(c))
+        out[key + "_diff"] = float(np.degrees(g - c))
+    return out
