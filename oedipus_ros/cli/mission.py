@@ -58,10 +58,15 @@ def main(argv: list[str] | None = None) -> int:
 
     collectors: list = []
 
+    coupled_ns = ("aft", "forward") if scenario.coupled.enabled else ()
+
     def collect(ctx: Any, params: list[Any], ns: str) -> list["Node"]:
         from ..ros.collector import ConingCollector
 
-        collectors.append(ConingCollector(ns, context=ctx))
+        if coupled_ns:  # a coupled run: both payloads' coning
+            collectors.extend(ConingCollector(n, context=ctx, namespace="/" + n) for n in coupled_ns)
+        else:
+            collectors.append(ConingCollector(ns, context=ctx))
         return collectors
 
     try:
@@ -80,9 +85,13 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_FAILED
     print(f"{res.scenario}: {res.simulated_s:.0f} s of flight in {res.wall_time_s:.2f} s wall "
           f"({res.real_time_factor:.0f}x real time), {res.steps} clock steps, {'ok' if res.ok else 'FAILED'}")
-    _print_summary(collectors[0])
+    for k, col in enumerate(collectors):
+        if coupled_ns:
+            print(f"/{coupled_ns[k]}:")
+        _print_summary(col)
     if res.bag:
-        _write_analysis(Path(res.bag))
+        for n in coupled_ns or (None,):
+            _write_analysis(Path(res.bag), namespace=n)
     return EXIT_OK if res.ok else EXIT_FAILED
 
 
@@ -93,18 +102,20 @@ def _is_tty(stream: Any) -> bool:
         return False
 
 
-def _write_analysis(bag: Path) -> None:
-    """The recorded bag's paper-style plot and JSON summary beside it (msgs_json/analysis.json)."""
+def _write_analysis(bag: Path, namespace: str | None = None) -> None:
+    """The recorded bag's paper-style plot and JSON summary beside it (msgs_json/analysis.json);
+    for a coupled run one pair per payload namespace (``<bag>.<ns>.png``, ``<bag>.<ns>.summary.json``)."""
     import json
 
     from ..analysis.bagdata import load_run
     from ..analysis.plots import plot_runs
     from ..analysis.summary import summarize
 
-    run = load_run(bag)
+    run = load_run(bag) if namespace is None else load_run(bag, namespace=namespace)
     base = bag.with_suffix("") if bag.suffix == ".mcap" else bag
-    plot = base.parent / f"{base.name}.png"
-    summary = base.parent / f"{base.name}.summary.json"
+    tag = f".{namespace}" if namespace else ""
+    plot = base.parent / f"{base.name}{tag}.png"
+    summary = base.parent / f"{base.name}{tag}.summary.json"
     plot_runs([run], plot)
     summary.write_text(json.dumps(summarize(run).to_dict(), indent=2) + "\n")
     print(f"bag: {bag}\nplot: {plot}\nsummary: {summary}")
