@@ -36,8 +36,7 @@ def main() -> None:
     ap.add_argument("--single", action="store_true")
     ap.add_argument("--json", default="")
     args = ap.parse_args()
-    # a generous liveliness lease: on a loaded shared machine the benchmark measures speed, not liveliness
-    base = {"flight.end": args.end, "graph.participant_timeout_s": "60"}
+    base = {"flight.end": args.end}
     sc = load_scenario("coupled_flight", overrides=base)
     span = sc.flight.end - sc.flight.separation_start
     core_reference(load_scenario("coupled_flight", overrides={"flight.end": "125"}), 0.05)  # JIT warm-up

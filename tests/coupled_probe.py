@@ -28,15 +28,30 @@ def stamp_ns(raw: bytes) -> int:
 class CoupledProbe(Node):
     """Records raw payloads of every coupled data topic (not a lock-step participant)."""
 
-    def __init__(self, **kwargs) -> None:  # noqa: ANN003
+    def __init__(self, *, participant: bool = False, **kwargs) -> None:  # noqa: ANN003
         super().__init__("coupled_probe", **kwargs)
+        from oedipus_ros.ros.lockstep import SyncPublisher
+
         self.raw: dict[str, list[bytes]] = defaultdict(list)
         self.types: dict[str, type] = {}
+        self.dense = set(topics.coupled_dense_topics())
+        self.last: dict[str, int] = {}
+        #: as a lock-step participant ('flight/coupled_probe') the run cannot end before it has everything
+        self.sync = SyncPublisher(self, topics.FLIGHT_NS) if participant else None
         for topic, (_name, cls, profile) in topics.coupled_graph_topics().items():
             if "/sync/" in topic:
                 continue
             self.types[topic] = cls
-            self.create_subscription(cls, topic, lambda m, t=topic: self.raw[t].append(m), profile, raw=True)
+            self.create_subscription(cls, topic, lambda m, t=topic: self._on(t, m), profile, raw=True)
+        if self.sync is not None:
+            self.sync.done(0)
+
+    def _on(self, topic: str, raw: bytes) -> None:
+        self.raw[topic].append(raw)
+        if self.sync is not None and topic in self.dense:
+            self.last[topic] = stamp_ns(raw)
+            if len(self.last) == len(self.dense):
+                self.sync.done(min(self.last.values()))
 
     def messages(self, topic: str) -> list:
         return [deserialize_message(b, self.types[topic]) for b in self.raw[topic]]

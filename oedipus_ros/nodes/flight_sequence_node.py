@@ -29,7 +29,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header, String
 
 from ..ros import qos, timebase, topics
-from ..ros.common import GraphMember, second_clock_message
+from ..ros.common import GraphMember, keep_alive, second_clock_message
 from ..ros.lockstep import PHASE_END, run_node, standalone
 from ..ros.params import check_ros_arguments, declare
 
@@ -65,6 +65,8 @@ class FlightSequenceNode(GraphMember, Node):
         alive = qos.alive(g.participant_timeout_s)
         self.run_pub = self.create_publisher(Header, topics.RUN, alive)
         self.run_pub.publish(Header(frame_id=self.run_id))
+        if not standalone():
+            keep_alive(self, self.run_pub, Header(frame_id=self.run_id), g.participant_timeout_s)
         self.create_subscription(Header, topics.RUN, self._on_run_id, alive)
         self.alive: dict[str, int] = {}
         for name in self.participants:

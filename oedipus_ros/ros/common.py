@@ -86,6 +86,8 @@ class GraphMember:
         name = self.get_name()
         self._alive_pub = self.create_publisher(Header, topics.alive_topic(self.ns, name), qos.alive(lease))
         self._alive_pub.publish(Header(frame_id=name))
+        if not standalone():
+            keep_alive(self, self._alive_pub, Header(frame_id=name), lease)
         self._flight_alive = 0
         self._flight_gone_at: float | None = None
         if name != FLIGHT_NODE:
@@ -167,6 +169,15 @@ def coupled_member(scenario: "Scenario", ns: str) -> "tuple[CoupledSimulation, o
     sl = m.aft_slice if ns == "aft" else m.forward_slice
     state0 = PayloadState.from_vector(0.0, setup.y0[sl], model.n)
     return cs, CoupledPayloadSim(model, state0, cs.field, cs.flight_time_offset, setup, ns)
+
+
+def keep_alive(node: "Node", pub, msg: Header, lease_s: float) -> None:  # noqa: ANN001
+    """In a process that runs the whole graph (an in-process mission), re-publish ``msg`` on ``pub``
+    every lease / 4 of wall time. DDS automatic liveliness is asserted by the middleware towards other
+    processes, but not towards readers in the same process: without a write, every in-process writer
+    went "not alive" one lease after the start, aborting any run longer than
+    graph.participant_timeout_s of wall time (seen with coupled_flight). A write asserts it."""
+    node.create_timer(lease_s / 4.0, lambda: pub.publish(msg), clock=RclClock(clock_type=ClockType.STEADY_TIME))
 
 
 def second_clock_message(mine: str, other: str, domain: int) -> str:

@@ -1,0 +1,104 @@
+"""The coupled graph (coupled_flight: /aft and /forward at once, one coupled tether node under /tether).
+
+Verification against an independent path: the monolithic coupled core (one ODE system,
+:func:`oedipus_ros.coupled.system.simulate_coupled`) run over the same shortened flight; the graph
+splits it into the tether node's prediction and each payload node's own integration with the
+handed-over force profile (:mod:`oedipus_ros.coupled.exchange`). The full-flight convergence table
+over graph.step is produced by benchmarks/bench_coupled_graph.py (docs/COUPLED.md), not here.
+Determinism: byte-identical payloads run to run, as for the single-payload graph.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from coupled_probe import compare_with_core, core_reference, coupled_probe_factory, stamp_ns
+from oedipus_ros.ros import topics
+from oedipus_ros.ros.mission import run_mission
+from oedipus_ros.scenario import load_scenario
+
+# 20 s from separation: the spike, the thrust phase and its shut-off at ~T+135 s, the brake start.
+SHORT = {"flight.end": "141", "coning.window_s": "5"}
+
+
+def _run(**over: str):
+    store: list = []
+    sc = load_scenario("coupled_flight", overrides={**SHORT, **over})
+    res = run_mission(sc, extra_nodes=coupled_probe_factory(store))
+    assert res.ok, res.failure
+    return sc, res, store[0]
+
+
+@pytest.fixture(scope="module")
+def baseline():
+    return _run()
+
+
+def test_both_namespaces_and_the_line_state_carry_every_sample(baseline):
+    sc, res, probe = baseline
+    n = 20 * 20 + 1  # 20 Hz from T+121 to T+141 inclusive
+    every = 121 * 10**9 + np.arange(n) * 50_000_000
+    for ns in topics.COUPLED_NAMESPACES:
+        for key in ("attitude", "angular_velocity", "angular_momentum", "boom_modes", "energy", "magnetometer",
+                    "coning_true", "coning_measured"):
+            stamps = np.array([stamp_ns(b) for b in probe.raw[topics.ns_topics(ns)[key]]])
+            np.testing.assert_array_equal(stamps, every, err_msg=f"/{ns} {key}")
+        assert len(probe.raw[topics.profile_topic(ns)]) == 40  # one profile per 0.5 s step
+        assert not probe.raw.get(topics.ns_topics(ns)["tether_force"])
+    for topic in topics.tether_topics().values():
+        np.testing.assert_array_equal([stamp_ns(b) for b in probe.raw[topic]], every, err_msg=topic)
+    prof = probe.messages(topics.profile_topic("forward"))[0]
+    assert list(prof.joint_names) == ["force.x", "force.y", "force.z", "spool.momentum"]
+    assert len(prof.points) == 101 and prof.points[-1].time_from_start.nanosec == 500_000_000
+
+
+def test_graph_agrees_with_the_monolithic_core(baseline):
+    """Over the separation spike (2000 N), the thrust phase and the shut-off: the split run follows the
+    one-ODE-system run. Bounds: 30x the differences measured at graph.step = 0.5 s (tension RMS 3.6e-5 N,
+    aft attitude 3.5e-7 rad, forward 6.1e-5 rad); the coning angles themselves are ~3.5 and ~7 deg."""
+    sc, _, probe = baseline
+    d = compare_with_core(probe, sc)
+    assert d["tension_rms_diff_N"] < 1e-3
+    assert d["aft_attitude_max_diff_rad"] < 1e-5
+    assert d["forward_attitude_max_diff_rad"] < 2e-3
+    assert abs(d["aft_coning_end_deg_diff"]) < 1e-3
+    assert abs(d["forward_deviation_end_deg_diff"]) < 1e-2
+
+
+def test_same_scenario_twice_gives_identical_payloads(baseline):
+    _, _, probe = baseline
+    _, _, again = _run()
+    assert set(probe.raw) == set(again.raw)
+    for topic in probe.raw:
+        assert probe.raw[topic] == again.raw[topic], topic
+
+
+def test_shorter_step_agrees_too():
+    """graph.step = 0.25 s over 10 s: the same agreement (the scheme does not need the default step)."""
+    sc, _, probe = _run(**{"flight.end": "131", "graph.step": "0.25"})
+    d = compare_with_core(probe, sc)
+    assert d["tension_rms_diff_N"] < 1e-3 and d["aft_attitude_max_diff_rad"] < 1e-5
+    assert len(probe.raw[topics.profile_topic("aft")]) == 40
+
+
+def test_single_payload_nodes_refuse_the_coupled_scenario_and_back():
+    import rclpy
+    from rclpy.context import Context
+
+    from oedipus_ros.nodes.coupled_tether_node import CoupledTetherNode
+    from oedipus_ros.nodes.tether_node import TetherNode
+    from oedipus_ros.ros.errors import NodeConfigError
+    from oedipus_ros.ros.mission import scenario_parameters
+
+    ctx = Context()
+    rclpy.init(context=ctx)
+    try:
+        with pytest.raises(NodeConfigError, match="coupled_tether_node"):
+            TetherNode(context=ctx, namespace="/aft",
+                       parameter_overrides=scenario_parameters(load_scenario("coupled_flight")))
+        with pytest.raises(NodeConfigError, match="coupled.enabled"):
+            CoupledTetherNode(context=ctx, namespace="/tether",
+                              parameter_overrides=scenario_parameters(load_scenario("aft_tether")))
+    finally:
+        rclpy.shutdown(context=ctx)
