@@ -1,0 +1,89 @@
+"""The coupled graph as separate processes (``ros2 run``-style) gives the same records as in one process.
+
+Each node of the coupled run is its own process started as ``python -m oedipus_ros.nodes.<node>
+--ros-args --params-file config/coupled_flight.yaml -r __ns:=/<ns>`` (the coupled tether node under
+/tether, payload, magnetometer and coning nodes under /aft and /forward, the flight-sequence node
+under /flight); a probe in the test process records every coupled data topic and takes part in the
+lock-step. A 10 s segment must give byte-identical payloads to the in-process run.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import rclpy
+from rclpy.context import Context
+from rclpy.experimental.events_executor import EventsExecutor
+from std_msgs.msg import String
+
+from coupled_probe import CoupledProbe, coupled_probe_factory
+from oedipus_ros.ros import qos, topics
+from oedipus_ros.ros.mission import run_mission
+from oedipus_ros.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+OVERRIDES = {"flight.end": "131.0", "coning.window_s": "5.0"}
+NODES = [("tether", "coupled_tether_node"),
+         *((ns, n) for ns in ("aft", "forward") for n in ("payload_node", "magnetometer_node", "coning_node")),
+         ("flight", "flight_sequence_node")]
+PARTICIPANTS = "[" + ", ".join(f"'{p}'" for p in (*topics.COUPLED_PARTICIPANTS, "flight/coupled_probe")) + "]"
+
+
+def _spawn(ns: str, module: str) -> subprocess.Popen:
+    cmd = [sys.executable, "-m", f"oedipus_ros.nodes.{module}", "--ros-args", "--params-file",
+           str(ROOT / "config" / "coupled_flight.yaml"), "-r", f"__ns:=/{ns}"]
+    if module == "flight_sequence_node":
+        cmd += ["-p", f"participants:={PARTICIPANTS}"]
+    for k, v in OVERRIDES.items():
+        cmd += ["-p", f"{k}:={v}"]
+    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "PYTHONPATH": str(ROOT)}
+    return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def test_coupled_separate_processes_match_in_process_run():
+    ctx = Context()
+    rclpy.init(context=ctx)
+    probe = CoupledProbe(participant=True, context=ctx, namespace="/" + topics.FLIGHT_NS)
+    ended = []
+    probe.create_subscription(String, topics.PHASE, lambda m: ended.append(m.data), qos.PHASE)
+    ex = EventsExecutor(context=ctx)
+    ex.add_node(probe)
+    procs = [_spawn(ns, m) for ns, m in NODES]
+    try:
+        deadline = time.monotonic() + 240
+        while "end" not in ended and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.1)
+            dead = [p for p in procs if p.poll() not in (None, 0)]
+            assert not dead, dead[0].communicate()[1][-2000:]
+            assert not any(e.startswith("aborted") for e in ended), ended
+        assert "end" in ended, "the multi-process coupled run did not finish in 240 s"
+        end = time.monotonic() + 1.0
+        while time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.02)
+        for p in procs:
+            _out, err = p.communicate(timeout=60)
+            assert p.returncode == 0, err[-2000:]
+            assert "Traceback" not in err, err[-2000:]
+        multi = dict(probe.raw)
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.kill()
+        ex.shutdown()
+        probe.destroy_node()
+        rclpy.shutdown(context=ctx)
+    store: list = []
+    sc = load_scenario("coupled_flight", overrides=OVERRIDES)
+    assert run_mission(sc, extra_nodes=coupled_probe_factory(store)).ok
+    single = store[0].raw
+    compared = [topics.profile_topic(ns) for ns in topics.COUPLED_NAMESPACES] + list(topics.tether_topics().values()) \
+        + [topics.ns_topics(ns)[k] for ns in topics.COUPLED_NAMESPACES for k in ("attitude", "coning_true", "magnetometer")]
+    assert len(single[topics.tether_topics()["line"]]) == 10 * 20 + 1
+    for topic in compared:
+        a, b = multi[topic], single[topic]
+        first = next((i for i, (x, y) in enumerate(zip(a, b)) if x != y), None)
+        assert a == b, f"{topic}: {len(a)} vs {len(b)} messages, first difference at index {first}"
