@@ -121,7 +121,8 @@ def build(scenario: Scenario) -> Simulation:
     if scenario.coupled.enabled:
         raise ScenarioError(
             "this is a coupled two-payload scenario; the single-payload model cannot run it "
-            "(oedipus-sim run handles it; the node graph does not yet)", key="coupled.enabled", path=scenario.source)
+            "(oedipus-sim run and the coupled graph handle it: coupled_tether_node, payload nodes under /aft and "
+            "/forward)", key="coupled.enabled", path=scenario.source)
     try:
         payload = build_payload(scenario)
         model = build_model(payload, tether_attachment=scenario.tether.attachment, damping=scenario.damping.convention)
