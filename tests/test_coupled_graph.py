@@ -102,3 +102,26 @@ def test_single_payload_nodes_refuse_the_coupled_scenario_and_back():
                               parameter_overrides=scenario_parameters(load_scenario("aft_tether")))
     finally:
         rclpy.shutdown(context=ctx)
+
+
+def test_a_failing_coupled_tether_node_ends_the_run_naming_it(monkeypatch):
+    """Reliability rules hold for the coupled tether node: its failure is announced as an aborted
+    phase, every node stops, the run fails naming the node and the step."""
+    from oedipus_ros.coupled import exchange
+    from oedipus_ros.coupled.errors import CoupledIntegrationError
+
+    calls = []
+    orig = exchange.LinePredictor.advance
+
+    def failing(self, t1, *a, **k):  # noqa: ANN001
+        calls.append(t1)
+        if len(calls) == 4:  # the 4th step, T+122.5 .. 123 s
+            raise CoupledIntegrationError("step size underflow (injected)", time=1.5)
+        return orig(self, t1, *a, **k)
+
+    monkeypatch.setattr(exchange.LinePredictor, "advance", failing)
+    sc = load_scenario("coupled_flight", overrides=SHORT)
+    res = run_mission(sc)
+    assert not res.ok
+    assert res.failure.startswith("tether_node: line integration failed at flight time T+122.500 s"), res.failure
+    assert "injected" in res.failure
