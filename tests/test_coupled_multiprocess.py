@@ -87,3 +87,31 @@ def test_coupled_separate_processes_match_in_process_run():
         a, b = multi[topic], single[topic]
         first = next((i for i, (x, y) in enumerate(zip(a, b)) if x != y), None)
         assert a == b, f"{topic}: {len(a)} vs {len(b)} messages, first difference at index {first}"
+
+
+def test_killing_the_coupled_tether_node_aborts_every_other_process():
+    """Liveliness holds for the coupled graph: SIGKILL to the coupled tether node process and the flight
+    node aborts the run naming ``tether/tether_node``; every other node exits with EXIT_FAILED and one line."""
+    import signal
+
+    from reliability_helpers import Proc, node_cmd, wait_for_clock
+
+    from oedipus_ros.graph_names import EXIT_FAILED
+
+    common = ["graph.participant_timeout_s:=2.0", "coning.window_s:=5.0"]
+    procs = {f"{ns}/{m}": Proc(node_cmd(m, *common, ns=f"/{ns}", scenario="coupled_flight")) for ns, m in NODES}
+    try:
+        procs["flight/flight_sequence_node"].wait_for(r"phase separation at T\+121\.0 s", timeout=240)
+        wait_for_clock(123.0, timeout=240, procs=procs)
+        procs["tether/coupled_tether_node"].p.send_signal(signal.SIGKILL)
+        for name, p in procs.items():
+            if name.startswith("tether/"):
+                continue
+            rc = p.wait(timeout=120)
+            err = p.err
+            assert rc == EXIT_FAILED, f"{name} exited {rc}:\n{err[-3000:]}"
+            assert "tether/tether_node vanished" in err, f"{name}:\n{err[-3000:]}"
+            assert "Traceback" not in err, err[-3000:]
+    finally:
+        for p in procs.values():
+            p.kill()
