@@ -42,6 +42,7 @@ NODES = ["tether_node", "payload_node", "magnetometer_node", "coning_node", "fli
 EXPECTED_SCRIPTS = {
     **{n: f"oedipus_ros.nodes.{n}:main" for n in NODES},
     "recorder_node": "oedipus_ros.nodes.recorder_node:main",
+    "coupled_tether_node": "oedipus_ros.nodes.coupled_tether_node:main",
     "oedipus-sim": "oedipus_ros.cli.sim:main",
     "oedipus-mission": "oedipus_ros.cli.mission:main",
     "oedipus-replay": "oedipus_ros.cli.replay:main",

@@ -121,7 +121,8 @@ def plot_coupled(run: Any, facts: dict[str, Any], out_dir: Path) -> dict[str, st
     ax[0].set_ylim(0, 2.5)
     ax[0].set_ylabel("tension (N)")
     ax[0].axvline(facts["separation_end_T_s"], color="k", lw=0.5, ls="--")
-    ax[0].set_title("coupled_flight through the graph: line tension (axis clipped at 2.5 N; the 2000 N spike at T+121 s)")
+    ax[0].set_title(f"coupled_flight, graph: tension (clipped at 2.5 N; peak {facts['tension_max_N']:.0f} N at separation)",
+                    fontsize=10)
     ax[1].plot(s["t"], s["ell"])
     ax[1].set_ylabel("deployed length (m)")
     ax[1].set_xlabel("flight time T (s)")
