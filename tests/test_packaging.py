@@ -43,6 +43,7 @@ EXPECTED_SCRIPTS = {
     **{n: f"oedipus_ros.nodes.{n}:main" for n in NODES},
     "recorder_node": "oedipus_ros.nodes.recorder_node:main",
     "visualization_node": "oedipus_ros.nodes.visualization_node:main",
+    "coupled_tether_node": "oedipus_ros.nodes.coupled_tether_node:main",
     "oedipus-sim": "oedipus_ros.cli.sim:main",
     "oedipus-mission": "oedipus_ros.cli.mission:main",
     "oedipus-replay": "oedipus_ros.cli.replay:main",
