@@ -29,7 +29,7 @@ from sensor_msgs.msg import MagneticField
 from ..coning.estimators import ConeFitStream, SpinPrior, WindowConfig, field_deviation
 from ..coning.measures import coning_half_angle, deviation, momentum_offset
 from ..magnetometer import Magnetometer
-from ..ros import convert, qos, timebase, topics
+from ..ros import cdr, qos, timebase, topics
 from ..ros.common import GraphMember
 from ..ros.lockstep import run_node
 from ..ros.params import check_ros_arguments
@@ -67,14 +67,17 @@ class ConingNode(GraphMember, Node):
         self.pub_meas = self.create_publisher(Vector3Stamped, t["coning_measured"], qos.DATA)
         self.pub_win = self.create_publisher(Vector3Stamped, t["coning_window"], qos.DATA)
         self.pub_true = self.create_publisher(Vector3Stamped, t["coning_true"], qos.DATA)
-        self.create_subscription(MagneticField, t["magnetometer"], self._on_mag, qos.DATA)
-        self.create_subscription(QuaternionStamped, t["attitude"], self._on_att, qos.DATA)
-        self.create_subscription(Vector3Stamped, t["angular_momentum"], self._on_mom, qos.DATA)
+        # per-message path: CDR bytes out and in (ros/cdr.py), no message objects
+        self._cdr_body = cdr.StampedLayout(self.frame_body, 3)
+        self._cdr_inertial = cdr.StampedLayout(self.frame_inertial, 3)
+        self.create_subscription(MagneticField, t["magnetometer"], self._on_mag, qos.DATA, raw=True)
+        self.create_subscription(QuaternionStamped, t["attitude"], self._on_att, qos.DATA, raw=True)
+        self.create_subscription(Vector3Stamped, t["angular_momentum"], self._on_mom, qos.DATA, raw=True)
         self.sync.done(0)
 
-    def _on_mag(self, msg: MagneticField) -> None:
-        t_ns = timebase.from_msg(msg.header.stamp)
-        self.mag_buf.append((t_ns, convert.vec(msg.magnetic_field)))
+    def _on_mag(self, data: bytes) -> None:
+        t_ns, b = cdr.unpack_stamped(data, 3)
+        self.mag_buf.append((t_ns, np.array(b)))
         if (t_ns - self.origin_ns) % self.step_ns == 0:  # lock-step boundary: process the step
             self._process_mag()
 
@@ -85,24 +88,27 @@ class ConingNode(GraphMember, Node):
         dev = field_deviation(b)
         fits = self.stream.push(t / 1e9, b)
         for fit in fits:
-            self.pub_win.publish(convert.vector3_stamped(
-                timebase.to_ns(fit.t_center), self.frame_body, (fit.coning, fit.momentum_offset, fit.residual_rms)))
+            self.pub_win.publish(self._cdr_body.pack(
+                timebase.to_ns(fit.t_center), (float(fit.coning), float(fit.momentum_offset), float(fit.residual_rms))))
         ends = [timebase.to_ns(f.t_end) for f in fits]
         j = 0
+        pack, dev = self._cdr_body.pack, dev.tolist()
         for k, t_ns in enumerate(t.tolist()):
             while j < len(fits) and ends[j] <= t_ns:  # a window's estimate is known from its end on
                 self.latest = (fits[j].coning, fits[j].momentum_offset)
                 j += 1
-            self.pub_meas.publish(convert.vector3_stamped(t_ns, self.frame_body, (float(dev[k]), *self.latest)))
+            self.pub_meas.publish(pack(t_ns, (dev[k], *self.latest)))
         self.mag_ns = int(t[-1])
         self._sync()
 
-    def _on_att(self, msg: QuaternionStamped) -> None:
-        self.att[timebase.from_msg(msg.header.stamp)] = convert.quat(msg.quaternion)
+    def _on_att(self, data: bytes) -> None:
+        t_ns, q = cdr.unpack_stamped(data, 4)
+        self.att[t_ns] = np.array(q)
         self._truth()
 
-    def _on_mom(self, msg: Vector3Stamped) -> None:
-        self.mom[timebase.from_msg(msg.header.stamp)] = convert.vec(msg.vector)
+    def _on_mom(self, data: bytes) -> None:
+        t_ns, h = cdr.unpack_stamped(data, 3)
+        self.mom[t_ns] = np.array(h)
         self._truth()
 
     def _truth(self) -> None:
@@ -114,8 +120,9 @@ class ConingNode(GraphMember, Node):
         R = _rotations(q)
         h_body = np.einsum("tba,tb->ta", R, H)
         v = np.stack([deviation(q, self.field), coning_half_angle(h_body), momentum_offset(H, self.field)], axis=1)
-        for t_ns, row in zip(both, v):
-            self.pub_true.publish(convert.vector3_stamped(t_ns, self.frame_inertial, row))
+        pack = self._cdr_inertial.pack
+        for t_ns, row in zip(both, v.tolist()):
+            self.pub_true.publish(pack(t_ns, row))
         self.truth_ns = both[-1]
         self._sync()
 

@@ -28,7 +28,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header, String
 
-from ..ros import qos, timebase, topics
+from ..ros import cdr, qos, timebase, topics
 from ..ros.common import GraphMember, second_clock_message
 from ..ros.lockstep import PHASE_END, run_node, standalone
 from ..ros.params import check_ros_arguments, declare
@@ -56,7 +56,7 @@ class FlightSequenceNode(GraphMember, Node):
         self.phase_pub = self.create_publisher(String, topics.PHASE, qos.PHASE)
         for name in self.participants:
             self.create_subscription(Header, topics.sync_topic(self.ns, name),
-                                     lambda m, n=name: self._on_sync(n, m), qos.LATCHED)
+                                     lambda m, n=name: self._on_sync(n, m), qos.LATCHED, raw=True)
         # liveliness: our run id out, the participants' presence in
         self.run_id = uuid.uuid4().hex[:12]
         alive = qos.alive(g.participant_timeout_s)
@@ -78,8 +78,8 @@ class FlightSequenceNode(GraphMember, Node):
     def _all_at(self, t_ns: int) -> bool:
         return len(self.progress) == len(self.participants) and min(self.progress.values()) >= t_ns
 
-    def _on_sync(self, name: str, msg: Header) -> None:
-        self.progress[name] = max(self.progress.get(name, -1), timebase.from_msg(msg.stamp))
+    def _on_sync(self, name: str, data: bytes) -> None:
+        self.progress[name] = max(self.progress.get(name, -1), cdr.stamp_ns(data))
         self._try_step()
 
     def _on_run_id(self, msg: Header) -> None:

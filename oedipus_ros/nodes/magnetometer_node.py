@@ -13,14 +13,14 @@ gets the noise of (seed, k), so any process layout gives the same values.
 from __future__ import annotations
 
 import numpy as np
-from geometry_msgs.msg import QuaternionStamped, Vector3
+from geometry_msgs.msg import QuaternionStamped
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from scipy.spatial.transform import Rotation, Slerp
 from sensor_msgs.msg import MagneticField
 
 from ..magnetometer import Magnetometer
-from ..ros import convert, qos, timebase, topics
+from ..ros import cdr, qos, timebase, topics
 from ..ros.common import GraphMember
 from ..ros.lockstep import run_node
 from ..ros.params import check_ros_arguments
@@ -44,12 +44,13 @@ class MagnetometerNode(GraphMember, Node):
         self.frame = topics.frames(self.ns)["magnetometer"]
         t = topics.ns_topics(self.ns)
         self.pub = self.create_publisher(MagneticField, t["magnetometer"], qos.DATA)
-        self.create_subscription(QuaternionStamped, t["attitude"], self._on_attitude, qos.DATA)
+        self._cdr = cdr.StampedLayout(self.frame, 12)  # field (3) + covariance (9), CDR bytes out
+        self.create_subscription(QuaternionStamped, t["attitude"], self._on_attitude, qos.DATA, raw=True)
         self.sync.done(0)
 
-    def _on_attitude(self, msg: QuaternionStamped) -> None:
-        t_ns = timebase.from_msg(msg.header.stamp)
-        self.buffer.append((t_ns, convert.quat(msg.quaternion)))
+    def _on_attitude(self, data: bytes) -> None:
+        t_ns, q = cdr.unpack_stamped(data, 4)
+        self.buffer.append((t_ns, np.array(q)))
         if (t_ns - self.origin_ns) % self.step_ns == 0:  # step boundary: process the step at once
             self._process()
 
@@ -72,10 +73,9 @@ class MagnetometerNode(GraphMember, Node):
             else:
                 qs = q
             b = self.sensor.measure(qs, index=np.array(ks))
-            for sn, v in zip(s_ns.tolist(), b):
-                self.pub.publish(MagneticField(header=convert.header(sn, self.frame),
-                                               magnetic_field=Vector3(x=float(v[0]), y=float(v[1]), z=float(v[2])),
-                                               magnetic_field_covariance=self.covariance))
+            pack, cov = self._cdr.pack, self.covariance
+            for sn, v in zip(s_ns.tolist(), b.tolist()):
+                self.pub.publish(pack(sn, (*v, *cov)))
         self.last = self.buffer[-1]
         self.buffer = []
         self.sync.done(int(t[-1]))

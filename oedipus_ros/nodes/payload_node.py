@@ -23,7 +23,7 @@ from sensor_msgs.msg import JointState
 
 from ..dynamics.errors import IntegrationError
 from ..dynamics.integrate import Stepper, Trajectory
-from ..ros import convert, qos, timebase, topics
+from ..ros import cdr, qos, timebase, topics
 from ..ros.common import GraphMember
 from ..ros.lockstep import run_node
 from ..ros.params import check_ros_arguments
@@ -54,12 +54,18 @@ class PayloadNode(GraphMember, Node):
         self.pub_h = self.create_publisher(Vector3Stamped, t["angular_momentum"], qos.DATA)
         self.pub_q = self.create_publisher(JointState, t["boom_modes"], qos.DATA)
         self.pub_e = self.create_publisher(Vector3Stamped, t["energy"], qos.DATA)
-        self.create_subscription(Vector3Stamped, t["tether_force"], self._on_force, qos.DATA)
+        # per-message path: CDR bytes out and in (ros/cdr.py), no message objects
+        self._cdr_att = cdr.StampedLayout(self.frame_inertial, 4)
+        self._cdr_body = cdr.StampedLayout(self.frame_body, 3)
+        self._cdr_inertial = cdr.StampedLayout(self.frame_inertial, 3)
+        self._cdr_q = cdr.JointStateLayout(self.frame_body, self.names, len(self.names), len(self.names))
+        self.create_subscription(Vector3Stamped, t["tether_force"], self._on_force, qos.DATA, raw=True)
         self.create_subscription(Clock, topics.CLOCK, self._on_clock, qos.CLOCK)
         self.sync.done(0)  # ready
 
-    def _on_force(self, msg: Vector3Stamped) -> None:
-        self.forces[timebase.from_msg(msg.header.stamp)] = convert.vec(msg.vector)
+    def _on_force(self, data: bytes) -> None:
+        t_ns, f = cdr.unpack_stamped(data, 3)
+        self.forces[t_ns] = np.array(f)
         self._advance()
 
     def _on_clock(self, msg: Clock) -> None:
@@ -99,16 +105,17 @@ class PayloadNode(GraphMember, Node):
             self.sync.done(t1)
 
     def _publish(self, tr: Trajectory, stamps: list[int]) -> None:
-        H, w, quat = tr.h_inertial, tr.omega, tr.quat
-        energy = np.stack([tr.kinetic_energy, tr.potential_energy, tr.dissipation], axis=1)
-        q, v = tr.q, tr.qdot
+        quat = tr.quat
+        H, w = tr.h_inertial.tolist(), tr.omega.tolist()
+        energy = np.stack([tr.kinetic_energy, tr.potential_energy, tr.dissipation], axis=1).tolist()
+        q, v = tr.q.tolist(), tr.qdot.tolist()
+        att, body, inertial, joints = self._cdr_att.pack, self._cdr_body.pack, self._cdr_inertial.pack, self._cdr_q.pack
         for k, s in enumerate(stamps):
-            self.pub_att.publish(convert.quaternion_stamped(s, self.frame_inertial, quat[k]))
-            self.pub_w.publish(convert.vector3_stamped(s, self.frame_body, w[k]))
-            self.pub_h.publish(convert.vector3_stamped(s, self.frame_inertial, H[k]))
-            self.pub_q.publish(convert.joint_state(s, self.frame_body, self.names, q[k], v[k]))
-            self.pub_e.publish(convert.vector3_stamped(s, self.frame_body, energy[k]))
-
+            self.pub_att.publish(att(s, (quat[k] / np.linalg.norm(quat[k])).tolist()))
+            self.pub_w.publish(body(s, w[k]))
+            self.pub_h.publish(inertial(s, H[k]))
+            self.pub_q.publish(joints(s, q[k], v[k]))
+            self.pub_e.publish(body(s, energy[k]))
 
 def main(args: list[str] | None = None) -> int:
     return check_ros_arguments(args, node="payload_node") or run_node(PayloadNode, args)

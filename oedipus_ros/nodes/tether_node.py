@@ -18,7 +18,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 
-from ..ros import convert, qos, timebase, topics
+from ..ros import cdr, qos, timebase, topics
 from ..ros.common import GraphMember
 from ..ros.lockstep import run_node
 from ..ros.params import check_ros_arguments
@@ -37,6 +37,7 @@ class TetherNode(GraphMember, Node):
         self.enabled = self.scenario.tether.enabled
         self.frame = topics.frames(self.ns)["inertial"]
         self.pub = self.create_publisher(Vector3Stamped, topics.ns_topics(self.ns)["tether_force"], qos.DATA)
+        self._cdr = cdr.StampedLayout(self.frame, 3)  # CDR bytes out (ros/cdr.py)
         self.create_subscription(Clock, topics.CLOCK, self._on_clock, qos.CLOCK)
         self.next_ns = timebase.to_ns(self.offset)
         self.sync.done(0)
@@ -52,7 +53,7 @@ class TetherNode(GraphMember, Node):
         now = timebase.from_msg(msg.clock)
         while self.next_ns <= now and self.next_ns < self.end_ns:
             mid = (self.next_ns + 0.5 * self.step_ns) / timebase.NS
-            self.pub.publish(convert.vector3_stamped(self.next_ns, self.frame, self.force_at(mid)))
+            self.pub.publish(self._cdr.pack(self.next_ns, np.asarray(self.force_at(mid), dtype=float).tolist()))
             self.next_ns += self.step_ns
         self.sync.done(now)
 

@@ -6,7 +6,7 @@ import numpy as np
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.node import Node
 
-from . import qos, timebase, topics
+from . import cdr, qos, topics
 
 
 class ConingCollector(Node):
@@ -17,10 +17,11 @@ class ConingCollector(Node):
         self.rows: dict[str, list[tuple[int, float, float, float]]] = {"true": [], "measured": []}
         t = topics.ns_topics(ns.strip("/"))
         for key, topic in (("true", t["coning_true"]), ("measured", t["coning_measured"])):
-            self.create_subscription(Vector3Stamped, topic, lambda m, k=key: self._on(k, m), qos.DATA)
+            self.create_subscription(Vector3Stamped, topic, lambda m, k=key: self._on(k, m), qos.DATA, raw=True)
 
-    def _on(self, key: str, m: Vector3Stamped) -> None:
-        self.rows[key].append((timebase.from_msg(m.header.stamp), m.vector.x, m.vector.y, m.vector.z))
+    def _on(self, key: str, data: bytes) -> None:
+        t_ns, v = cdr.unpack_stamped(data, 3)  # raw: no message objects per sample
+        self.rows[key].append((t_ns, *v))
 
     def arrays(self, key: str) -> tuple[np.ndarray, np.ndarray]:
         """(flight time s (N,), values (N, 3) rad) sorted by stamp."""

@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING, Callable
 from rclpy.task import Future
 from std_msgs.msg import Header, String
 
-from . import qos, timebase, topics
+from . import cdr, qos, topics
 from .stop import StopSignals, Terminated  # noqa: F401 - re-exported
 
 if TYPE_CHECKING:
@@ -58,12 +58,13 @@ class SyncPublisher:
     def __init__(self, node: "Node", ns: str) -> None:
         self._node_name = node.get_name()
         self._pub = node.create_publisher(Header, topics.sync_topic(ns, self._node_name), qos.LATCHED)
+        self._pack = cdr.HeaderLayout(self._node_name).pack  # CDR bytes: no message objects per step
         self.done_ns = -1
 
     def done(self, t_ns: int) -> None:
         if t_ns > self.done_ns:
             self.done_ns = t_ns
-            self._pub.publish(Header(stamp=timebase.to_msg(t_ns), frame_id=self._node_name))
+            self._pub.publish(self._pack(t_ns))
 
 
 def watch_end(node: "Node", finished: Future, on_end: Callable[[], None] | None = None,

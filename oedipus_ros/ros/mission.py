@@ -171,20 +171,41 @@ def _run(scenario: "Scenario", *, executor: str, extra_nodes: Any, participants:
         flight = next(n for n in nodes if n.get_name() == "flight_sequence_node")
         start = time.perf_counter()
         t0 = scenario.flight.separation_start
-        last_report = 0.0
         members = [n for n in nodes if hasattr(n, "finished")]
         recorder = next((n for n in nodes if n.get_name() == "recorder_node"), None)
+        # Spin in slices, not one event per call: the checks (signals, a failed node, progress) then
+        # cost nothing per message. A busy EventsExecutor does not return at its timeout, so a
+        # 0.1 s wall-clock timer does the checks and ends the slice (``wake``) on a stop request;
+        # ``wake`` is also set when the flight ends or any node fails (a recorder's write error too).
+        from rclpy.clock import Clock as RclClock
+        from rclpy.clock import ClockType
+        from rclpy.task import Future
+
+        wake = Future()
+
+        def _wake(f: Future | None = None) -> None:
+            if not wake.done() and (f is None or f is flight.finished or f.result() is False):
+                wake.set_result(True)
+
+        def _tick() -> None:
+            if stop.signum is not None:
+                _wake()
+            now = time.perf_counter()
+            if progress is not None and flight.now_ns is not None:
+                progress(flight.now_ns / 1e9, (flight.now_ns / 1e9 - t0) / max(now - start, 1e-9))
+
+        for n in members:
+            n.finished.add_done_callback(_wake)
+        ticker = flight.create_timer(0.2 if progress is not None else 0.1, _tick,
+                                     clock=RclClock(clock_type=ClockType.STEADY_TIME))
         while not flight.finished.done():
-            ex.spin_once(timeout_sec=0.1)
+            ex.spin_until_future_complete(wake, timeout_sec=0.1)
             stop.check()  # SIGINT / SIGTERM: leave through the teardown below
             if recorder is not None and recorder.write_error is not None:
                 raise recorder.write_error  # disk full while recording: end the run (BagWriteError)
             if any(n.finished.done() and n.finished.result() is False for n in members):
                 break  # a node failed: the run ends now (its abort phase is already on its way)
-            now = time.perf_counter()
-            if progress is not None and now - last_report > 0.2 and flight.now_ns is not None:
-                last_report = now
-                progress(flight.now_ns / 1e9, (flight.now_ns / 1e9 - t0) / max(now - start, 1e-9))
+        flight.destroy_timer(ticker)
         wall = time.perf_counter() - start
         # Drain: deliver what is still in flight to non-participants (probes, the end phase).
         drain_until = time.perf_counter() + 0.3
