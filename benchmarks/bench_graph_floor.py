@@ -74,6 +74,7 @@ def floor(scenario: str, over: dict[str, str], *, record: bool) -> tuple[float, 
     from rclpy.parameter import Parameter
     from rclpy.signals import SignalHandlerOptions
     from rclpy.task import Future
+    from std_msgs.msg import Header
 
     from oedipus_ros.ros import cdr, qos, topics
     from oedipus_ros.ros.domain import acquire_domain
@@ -136,14 +137,14 @@ def floor(scenario: str, over: dict[str, str], *, record: bool) -> tuple[float, 
                     clock_pub.publish(clock_struct.pack(b"\x00\x01\x00\x00", state["now"] // 10**9, state["now"] % 10**9))
 
             for name in participants:
-                flight.create_subscription(reg[topics.sync_topic(ns, name)][1], topics.sync_topic(ns, name),
+                flight.create_subscription(Header, topics.sync_topic(ns, name),
                                            lambda d, n=name: on_sync(n, d), qos.LATCHED, raw=True)
             kept: list[bytes] = []
             for name, pubs in out.items():
                 node = rclpy.create_node(name, namespace=ns, context=ctx, parameter_overrides=sim_time)
                 nodes.append(node)
                 sync = cdr.HeaderLayout(name)
-                sync_pub = node.create_publisher(reg[topics.sync_topic(ns, name)][1], topics.sync_topic(ns, name),
+                sync_pub = node.create_publisher(Header, topics.sync_topic(ns, name),
                                                  qos.LATCHED)
                 made = [(node.create_publisher(reg[topic][1], topic, reg[topic][2]), data, c) for topic, data, c in pubs]
 
@@ -173,7 +174,7 @@ def floor(scenario: str, over: dict[str, str], *, record: bool) -> tuple[float, 
                 rec = rclpy.create_node("recorder_node", namespace=ns, context=ctx, parameter_overrides=sim_time)
                 nodes.append(rec)
                 rec_sync = cdr.HeaderLayout("recorder_node")
-                rec_pub = rec.create_publisher(reg[topics.sync_topic(ns, "recorder_node")][1],
+                rec_pub = rec.create_publisher(Header,
                                                topics.sync_topic(ns, "recorder_node"), qos.LATCHED)
                 seen = {"dense": 0}
                 rec_pub.publish(rec_sync.pack(0))

@@ -380,26 +380,33 @@ def _model(p: NDArray[np.float64], tau: NDArray[np.float64], jac: bool = False):
     c, s = np.cos(th), np.sin(th)
     cps, sps = np.cos(ps), np.sin(ps)
 
-    def apply(v0, v1, v2):  # Rz(-psi) Rx(-theta) v
+    # Written column by column into preallocated arrays (no stack / broadcast copies: the fit
+    # calls this ~50 times per window); the same elementwise expressions, so the same bits.
+    def apply(v0, v1, v2, out):  # Rz(-psi) Rx(-theta) v, into out (N, 3)
         vy = c * v1 + s * v2
         vz = -s * v1 + c * v2
-        return np.stack(np.broadcast_arrays(cps * v0 + sps * vy, -sps * v0 + cps * vy, vz), axis=-1)
+        out[:, 0] = cps * v0 + sps * vy
+        out[:, 1] = -sps * v0 + cps * vy
+        out[:, 2] = vz
+        return out
 
     w1x, w1y, w1z = sb * cph, -sb * sph, cb
-    m = apply(w1x, w1y, w1z)
+    m = apply(w1x, w1y, w1z, np.empty(tau.shape + (3,)))
     if not jac:
         return m
     w2y = c * w1y + s * w1z
     w2z = -s * w1y + c * w1z
     J = np.empty(tau.shape + (3, _NP))
-    J[:, :, 0] = np.stack([sps * w2z, cps * w2z, -w2y], axis=-1)
-    J[:, :, 1] = apply(cb * cph, -cb * sph, -sb)
-    dphi = apply(-sb * sph, -sb * cph, 0.0)
-    J[:, :, 2] = dphi
+    J[:, 0, 0] = sps * w2z
+    J[:, 1, 0] = cps * w2z
+    J[:, 2, 0] = -w2y
+    apply(cb * cph, -cb * sph, -sb, J[:, :, 1])
+    dphi = apply(-sb * sph, -sb * cph, 0.0, J[:, :, 2])
     J[:, :, 3] = dphi * tau[:, None]
-    dpsi = np.stack([m[:, 1], -m[:, 0], np.zeros_like(tau)], axis=-1)
-    J[:, :, 4] = dpsi
-    J[:, :, 5] = dpsi * tau[:, None]
+    J[:, 0, 4] = m[:, 1]
+    J[:, 1, 4] = -m[:, 0]
+    J[:, 2, 4] = 0.0
+    J[:, :, 5] = J[:, :, 4] * tau[:, None]
     J[:, :, 6] = J[:, :, 0] * tau[:, None]
     J[:, :, 7] = J[:, :, 1] * tau[:, None]
     return m, J

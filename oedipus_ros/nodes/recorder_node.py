@@ -83,15 +83,26 @@ class RecorderNode(GraphMember, Node):
         for topic in wanted:
             type_name, cls, profile = registry[topic]
             self.writer.add_topic(topic, type_name, qos=_qos_info(profile))
-            self.create_subscription(cls, topic, lambda data, t=topic, n=type_name: self._on(t, n, data),
-                                     profile, raw=True)
+            self.create_subscription(cls, topic, self._callback(topic, type_name), profile, raw=True)
         self.sync.done(0)
 
-    def _on(self, topic: str, type_name: str, data: bytes) -> None:
+    def _callback(self, topic: str, type_name: str):  # noqa: ANN202 - the subscription callback
+        # Per message: the sim clock read without building an rclpy Time (Clock.now's handle read),
+        # the stamp read only where there is one.
+        clock = self.get_clock().handle
+        header_first = type_name in _HEADER_FIRST
+
+        def on(data: bytes) -> None:
+            with clock:
+                now = clock.get_now().nanoseconds
+            self._on(topic, header_first, data, now)
+
+        return on
+
+    def _on(self, topic: str, header_first: bool, data: bytes, now: int) -> None:
         if self.write_error is not None:
             return
-        now = self.get_clock().now().nanoseconds
-        stamp = _stamp_ns(data) if type_name in _HEADER_FIRST else None
+        stamp = _stamp_ns(data) if header_first else None
         try:
             self.writer.write(topic, data, log_time_ns=max(now, self.start_ns), publish_time_ns=stamp)
         except BagWriteError as exc:  # disk full: stop recording, end this node's run as failed
