@@ -5,8 +5,9 @@
 Prints, in one run: the core alone (whole-run API, and the stepping API with
 the graph's lock-step and telemetry rate), the graph with each executor, and
 the graph with a probe subscribed raw to every data topic (as a recorder
-would be): simulated seconds per wall second, messages per second, and the
-overhead against the core. Single runs on a noisy 2-core machine: compare
+would be), and the graph as ``oedipus-mission`` runs it (collector, progress,
+recorder; viz off): simulated seconds per wall second, messages per second, and
+the overhead against the core. Single runs on a noisy 2-core machine: compare
 within the table.
 """
 
@@ -77,6 +78,12 @@ def main() -> None:
     res = run_mission(sc, executor="events", extra_nodes=probe_factory(store))
     received = sum(len(v) for v in store[0].raw.values())
     rows.append(("graph + raw probe on all data topics, events", res.wall_time_s, n_msgs + received))
+    # What users run: oedipus-mission's path (the coning collector, a progress callback), viz off,
+    # recorder on as shipped; benchmarks/bench_graph_floor.py has it beside rclpy's floor.
+    from bench_graph_floor import graph as mission_path
+
+    wall, cpu = mission_path(args.scenario, {}, record=True)
+    rows.append((f"mission path + recorder (CPU {cpu:.2f} s), events", wall, n_msgs * 2))
     core = rows[0][1]
     graph = next(w for name, w, _ in rows if name.startswith("graph, events"))
     recw = next(w for name, w, _ in rows if "recorder" in name)

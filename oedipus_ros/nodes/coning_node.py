@@ -104,14 +104,18 @@ class ConingNode(GraphMember, Node):
     def _on_att(self, data: bytes) -> None:
         t_ns, q = cdr.unpack_stamped(data, 4)
         self.att[t_ns] = np.array(q)
-        self._truth()
+        if t_ns in self.mom and (t_ns - self.origin_ns) % self.step_ns == 0:
+            self._truth()
 
     def _on_mom(self, data: bytes) -> None:
         t_ns, h = cdr.unpack_stamped(data, 3)
         self.mom[t_ns] = np.array(h)
-        self._truth()
+        if t_ns in self.att and (t_ns - self.origin_ns) % self.step_ns == 0:
+            self._truth()
 
     def _truth(self) -> None:
+        # Called when a step boundary's sample has both attitude and H (the payload publishes a
+        # step's samples in stamp order and the next step only after this node's sync).
         both = sorted(self.att.keys() & self.mom.keys())
         if not both or (both[-1] - self.origin_ns) % self.step_ns:
             return  # wait for the step boundary, then do the whole step at once
