@@ -117,6 +117,7 @@ class PayloadNode(GraphMember, Node):
             self.pub_q.publish(joints(s, q[k], v[k]))
             self.pub_e.publish(body(s, energy[k]))
 
+
 def main(args: list[str] | None = None) -> int:
     return check_ros_arguments(args, node="payload_node") or run_node(PayloadNode, args)
 
