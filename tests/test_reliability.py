@@ -94,8 +94,23 @@ def test_in_process_run_longer_than_the_participant_timeout_is_not_aborted(alarm
     from oedipus_ros.ros.mission import run_mission
 
     timeout_s = 0.5
-    sc = load_scenario("aft_tether", overrides={"flight.end": "200", "coning.window_s": "5",
+    # Paced (graph.rate) so the run lasts several leases of wall time however fast the machine is.
+    sc = load_scenario("aft_tether", overrides={"flight.end": "200", "coning.window_s": "5", "graph.rate": "40",
                                                 "graph.participant_timeout_s": str(timeout_s)})
+    res = run_mission(sc)
+    assert res.ok and res.failure is None, res.failure
+    assert res.wall_time_s > 2 * timeout_s, f"the run took {res.wall_time_s:.2f} s: too short to prove anything"
+
+
+def test_in_process_coupled_run_longer_than_the_participant_timeout_is_not_aborted(alarm):
+    # The coupled graph names its participants '<ns>/<node>' (tether/tether_node under the flight
+    # node's /flight namespace): the in-process exemption must match those names too. Before the
+    # fix the flight node looked for /flight/tether/tether_node and aborted one lease after start-up.
+    from oedipus_ros.ros.mission import run_mission
+
+    timeout_s = 0.5
+    sc = load_scenario("coupled_flight", overrides={"flight.end": "124", "viz.enabled": "false", "graph.rate": "2",
+                                                    "graph.participant_timeout_s": str(timeout_s)})
     res = run_mission(sc)
     assert res.ok and res.failure is None, res.failure
     assert res.wall_time_s > 2 * timeout_s, f"the run took {res.wall_time_s:.2f} s: too short to prove anything"

@@ -59,20 +59,25 @@ class PayloadNode(GraphMember, Node):
         self.names = [lab.joint_name for lab in sim.model.coefficients.labels]
         fr = topics.frames(self.ns)
         self.frame_inertial, self.frame_body = fr["inertial"], fr["body"]
+        t = self._create_telemetry_publishers()
+        self.create_subscription(Vector3Stamped, t["tether_force"], self._on_force, qos.DATA, raw=True)
+        self.create_subscription(Clock, topics.CLOCK, self._on_clock, qos.CLOCK)
+        self.sync.done(0)  # ready
+
+    def _create_telemetry_publishers(self) -> dict[str, str]:
+        """The five telemetry publishers and their CDR layouts (both modes); returns the topic names."""
         t = topics.ns_topics(self.ns)
         self.pub_att = self.create_publisher(QuaternionStamped, t["attitude"], qos.DATA)
         self.pub_w = self.create_publisher(Vector3Stamped, t["angular_velocity"], qos.DATA)
         self.pub_h = self.create_publisher(Vector3Stamped, t["angular_momentum"], qos.DATA)
         self.pub_q = self.create_publisher(JointState, t["boom_modes"], qos.DATA)
         self.pub_e = self.create_publisher(Vector3Stamped, t["energy"], qos.DATA)
-        # per-message path: CDR bytes out and in (ros/cdr.py), no message objects
+        # per-message path: CDR bytes out (ros/cdr.py), no message objects
         self._cdr_att = cdr.StampedLayout(self.frame_inertial, 4)
         self._cdr_body = cdr.StampedLayout(self.frame_body, 3)
         self._cdr_inertial = cdr.StampedLayout(self.frame_inertial, 3)
         self._cdr_q = cdr.JointStateLayout(self.frame_body, self.names, len(self.names), len(self.names))
-        self.create_subscription(Vector3Stamped, t["tether_force"], self._on_force, qos.DATA, raw=True)
-        self.create_subscription(Clock, topics.CLOCK, self._on_clock, qos.CLOCK)
-        self.sync.done(0)  # ready
+        return t
 
     def _on_force(self, data: bytes) -> None:
         t_ns, f = cdr.unpack_stamped(data, 3)
@@ -141,12 +146,7 @@ class PayloadNode(GraphMember, Node):
         self.names = [lab.joint_name for lab in sim.model.coefficients.labels]
         fr = topics.frames(self.ns)
         self.frame_inertial, self.frame_body = fr["inertial"], fr["body"]
-        t = topics.ns_topics(self.ns)
-        self.pub_att = self.create_publisher(QuaternionStamped, t["attitude"], qos.DATA)
-        self.pub_w = self.create_publisher(Vector3Stamped, t["angular_velocity"], qos.DATA)
-        self.pub_h = self.create_publisher(Vector3Stamped, t["angular_momentum"], qos.DATA)
-        self.pub_q = self.create_publisher(JointState, t["boom_modes"], qos.DATA)
-        self.pub_e = self.create_publisher(Vector3Stamped, t["energy"], qos.DATA)
+        self._create_telemetry_publishers()
         self.create_subscription(JointTrajectory, topics.profile_topic(self.ns), self._on_profile, qos.DATA)
         self.create_subscription(Clock, topics.CLOCK, self._on_clock_coupled, qos.CLOCK)
         self.sync.done(0)

@@ -132,11 +132,13 @@ class GraphMember:
         self.in_process_peers = frozenset(names)
 
     def _peer_in_process(self: "Node", name: str) -> bool:  # type: ignore[misc]
-        """Whether the graph node ``name`` is in this process: a participant under this node's
-        namespace, or (``name`` = the flight-sequence node) a flight-sequence node anywhere here."""
+        """Whether the graph node ``name`` is in this process: a participant ``<node>`` under this
+        node's namespace or ``<ns>/<node>`` (the coupled graph's names), or (``name`` = the
+        flight-sequence node) a flight-sequence node anywhere here."""
         if name == FLIGHT_NODE:
             return any(p.rsplit("/", 1)[-1] == FLIGHT_NODE for p in self.in_process_peers)
-        return f"/{self.ns}/{name}" in self.in_process_peers
+        ns, node = topics.split_participant(name, self.ns)
+        return f"/{ns}/{node}" in self.in_process_peers
 
     # -- the flight-sequence node's run id and liveliness
     def _on_run(self: "Node", msg: Header) -> None:  # type: ignore[misc]
