@@ -412,13 +412,13 @@ def test_visualization_node_in_its_own_process_publishes_the_same_markers(bags):
 
 
 def test_viz_core_imports_no_ros():
-    """geometry, markers, cdr, from_bag, export, animate are plain numpy: no rclpy, no message packages."""
+    """geometry, markers, cdr, from_bag, export, animate, coupled are plain numpy: no rclpy, no message packages."""
     import subprocess
     import sys
 
     code = (
         "import sys, numpy as np\n"
-        "from oedipus_ros.viz import geometry, markers, cdr, from_bag, export, animate\n"
+        "from oedipus_ros.viz import geometry, markers, cdr, from_bag, export, animate, coupled\n"
         "from oedipus_ros.scenario import build, load_scenario\n"
         "sim = build(load_scenario('aft_tether_damped'))\n"
         "m = sim.model\n"

@@ -159,7 +159,7 @@ class BoomSampler:
         self.t = np.array([boom.t1, boom.t2], dtype=float)  # (2, 3)
         self.phi = clamped_free_shapes(x, n, 0) if n else np.zeros((0, x.size))  # (n, K)
         self.S = _cumulative_kernel(x, n) if n else np.zeros((x.size, 0, 0))  # (K, n, n)
-        self.S_flat = self.S.transpose(1, 0, 2).reshape(n, -1)  # (n, K n): S_flat[n, k n' + m] = S[k, n, m]
+        self.S_flat = self.S.transpose(1, 0, 2).reshape(n, -1) if n else np.zeros((0, 0))  # (n, K n): S_flat[n, k n' + m] = S[k, n, m]
         self.tip_row = self.index(1.0)
         self.mass_kg = tuple(p.mass for p in boom.point_masses)
 
