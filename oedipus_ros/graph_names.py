@@ -14,7 +14,7 @@ from __future__ import annotations
 
 __all__ = [
     "CLOCK", "PHASE", "RUN", "ns_topics", "sync_topic", "alive_topic", "frames", "SYNC_NODES", "DENSE_KEYS",
-    "NS", "to_ns", "COUPLED_NAMESPACES", "TETHER_NS", "FLIGHT_NS", "COUPLED_PARTICIPANTS", "profile_topic",
+    "NS", "to_ns", "COUPLED_NAMESPACES", "TETHER_NS", "FLIGHT_NS", "COUPLED_PARTICIPANTS", "profile_topic", "position_topic",
     "tether_topics", "split_participant",
     "EXIT_OK", "EXIT_INPUT", "EXIT_FAILED", "EXIT_NOT_CONVERGED", "EXIT_INTERRUPTED",
 ]
@@ -64,6 +64,11 @@ FLIGHT_NS = "flight"
 COUPLED_PARTICIPANTS = (f"{TETHER_NS}/tether_node",
                         *(f"{ns}/{node}" for ns in COUPLED_NAMESPACES
                           for node in ("payload_node", "magnetometer_node", "coning_node")))
+
+
+def position_topic(ns: str) -> str:
+    """Coupled run: payload ``ns``'s mass centre in the falling frame (geometry_msgs/PointStamped, m)."""
+    return f"/{ns.strip('/')}/position"
 
 
 def profile_topic(ns: str) -> str:

@@ -101,6 +101,8 @@ class LineStep:
     spool_rate: NDArray[np.float64]
     distance: NDArray[np.float64]
     direction: NDArray[np.float64]
+    #: mass centres at ``t_samples`` (K, 6): aft y[0:3], forward y[6:9], m, falling frame (the visualization)
+    centres: NDArray[np.float64] | None = None
 
 
 class LinePredictor:
@@ -147,7 +149,8 @@ class LinePredictor:
             self._runner.events.append(Event(t, kind, tuple(float(v) for v in self._mode)))
 
     def sample(self, t: float, y: NDArray[np.float64], mode: NDArray[np.float64]) -> NDArray[np.float64]:
-        """[force on aft (3), force on forward (3), p, Q, T, ell, ell_rate, sigma, L, direction (3)] at (t, y)."""
+        """[force on aft (3), force on forward (3), p, Q, T, ell, ell_rate, sigma, L, direction (3),
+        aft mass centre (3), forward mass centre (3)] at (t, y)."""
         m = self.model
         ls = m.line(t, y, mode)
         f = ls[4] * ls[8:11]
@@ -160,7 +163,7 @@ class LinePredictor:
             Q = J * (dy[m.forward_slice][4:7] @ a + dy[13])
         else:
             Q = 0.0
-        return np.concatenate([-f, f, [p, Q, ls[4], y[12], ls[6], y[13], ls[0]], -ls[8:11]])
+        return np.concatenate([-f, f, [p, Q, ls[4], y[12], ls[6], y[13], ls[0]], -ls[8:11], y[0:3], y[6:9]])
 
     def advance(self, t1: float, aft: NDArray[np.float64], forward: NDArray[np.float64], *,
                 profile_t: NDArray[np.float64], sample_t: NDArray[np.float64]) -> LineStep:
@@ -198,7 +201,7 @@ class LinePredictor:
             aft=ForceProfile(profile_t, P[:, 0:3], zeros, zeros),
             forward=ForceProfile(profile_t, P[:, 3:6], P[:, 6], P[:, 7]),
             t_samples=np.asarray(sample_t, dtype=float), tension=S[:, 8], length=S[:, 9], length_rate=S[:, 10],
-            spool_rate=S[:, 11], distance=S[:, 12], direction=S[:, 13:16])
+            spool_rate=S[:, 11], distance=S[:, 12], direction=S[:, 13:16], centres=S[:, 16:22])
 
 
 @njit(cache=True)

@@ -21,7 +21,11 @@ publishes, before acknowledging T_k:
 - /tether/direction  geometry_msgs/Vector3Stamped, unit vector of the line from
   the aft attachment to the forward one, inertial frame;
 
-the last three at every telemetry sample in (T_k, T_k + step] (and at the
+- <ns>/position       geometry_msgs/PointStamped, frame ``inertial``: the payload's mass centre
+  in the falling frame, m (origin at the pair's barycentre at separation; for the
+  visualization, docs/VISUALIZATION.md);
+
+the last four at every telemetry sample in (T_k, T_k + step] (and at the
 start). Why this exchange is stable and how accurate it is: docs/COUPLED.md and
 :mod:`oedipus_ros.coupled.exchange`.
 """
@@ -30,7 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 from builtin_interfaces.msg import Duration
-from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
+from geometry_msgs.msg import Point, PointStamped, QuaternionStamped, Vector3Stamped
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
@@ -86,6 +90,8 @@ class CoupledTetherNode(GraphMember, Node):
         self.pub_spool = self.create_publisher(JointState, tt["spool"], qos.DATA)
         self.pub_line = self.create_publisher(Vector3Stamped, tt["line"], qos.DATA)
         self.pub_dir = self.create_publisher(Vector3Stamped, tt["direction"], qos.DATA)
+        self.pub_pos = {ns: self.create_publisher(PointStamped, topics.position_topic(ns), qos.DATA)
+                        for ns in topics.COUPLED_NAMESPACES}
         waits = {topics.CLOCK: "flight_sequence_node"}
         for ns in topics.COUPLED_NAMESPACES:
             t = topics.ns_topics(ns)
@@ -157,7 +163,7 @@ class CoupledTetherNode(GraphMember, Node):
         if not self.published_initial:
             y = self.predictor.compose(aft, forward)
             row = self.predictor.sample(self._seconds(np.array([t0_ns]))[0], y, self.predictor.mode)
-            self._publish_line(t0_ns, row[8], row[9], row[10], row[11], row[12], row[13:16])
+            self._publish_line(t0_ns, row[8], row[9], row[10], row[11], row[12], row[13:16], row[16:22])
             self.published_initial = True
         ls = self.predictor.advance(float(self._seconds(np.array([t1_ns]))[0]), aft, forward,
                                     profile_t=self._seconds(prof_ns), sample_t=self._seconds(samp_ns))
@@ -176,14 +182,17 @@ class CoupledTetherNode(GraphMember, Node):
                                                          points=pts))
         for k, s in enumerate(samp_ns.tolist()):
             self._publish_line(s, ls.tension[k], ls.length[k], ls.length_rate[k], ls.spool_rate[k], ls.distance[k],
-                               ls.direction[k])
+                               ls.direction[k], ls.centres[k])
 
     def _publish_line(self, t_ns: int, T: float, ell: float, ell_rate: float, sigma: float, L: float,
-                      direction: np.ndarray) -> None:
+                      direction: np.ndarray, centres: np.ndarray) -> None:
         self.pub_spool.publish(JointState(header=convert.header(t_ns, self.spool_frame), name=["spool"],
                                           position=[float(ell)], velocity=[float(ell_rate)], effort=[float(T)]))
         self.pub_line.publish(convert.vector3_stamped(t_ns, self.inertial, np.array([T, L, sigma], dtype=float)))
         self.pub_dir.publish(convert.vector3_stamped(t_ns, self.inertial, np.asarray(direction, dtype=float)))
+        for ns, c in (("aft", centres[0:3]), ("forward", centres[3:6])):
+            self.pub_pos[ns].publish(PointStamped(header=convert.header(t_ns, self.inertial),
+                                                  point=Point(x=float(c[0]), y=float(c[1]), z=float(c[2]))))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -13,6 +13,14 @@ It takes part in the lock-step: its sync reports the step boundary up to which
 every marker array is published, so the clock cannot outrun it. It changes
 nothing another node publishes (only subscribes). The arrays are encoded
 straight to CDR (:mod:`oedipus_ros.viz.cdr`) and published as bytes.
+
+Coupled flight (one node under /aft and one under /forward, participants
+``<ns>/visualization_node``): the payload is drawn with its mass centre at
+``viz.separation_scale`` x <ns>/position (from the coupled tether node), the
+tether-force arrow is the line force on it (tension x /tether/direction, at the
+same sample), and the /aft node adds the tether line between the two drawn
+attachment points (it also subscribes /forward/attitude and /forward/position);
+see :mod:`oedipus_ros.viz.coupled`.
 """
 
 from __future__ import annotations
@@ -23,7 +31,7 @@ import numpy as np
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
-from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
+from geometry_msgs.msg import PointStamped, QuaternionStamped, Vector3Stamped
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
@@ -33,6 +41,8 @@ from ..ros.errors import NodeConfigError
 from ..ros.lockstep import run_node
 from ..viz import GeometryOptions, PayloadSampler, describe, payload_geometry
 from ..viz.cdr import encode_marker_array
+from ..viz.coupled import check_separation_scale, coupled_samplers, describe_payload, line_marker
+from ..viz.geometry import rotation_matrix
 
 _IN = ("attitude", "boom_modes", "angular_momentum")
 
@@ -65,21 +75,36 @@ class VisualizationNode(GraphMember, Node):
         self.step_ns = timebase.to_ns(sc.graph.step)
         model = sim.model
         self.labels = [lab.joint_name for lab in model.coefficients.labels]
-        self.sampler = PayloadSampler(model.payload, model.coefficients.labels,
-                                      tether_attachment=model.tether_attachment, field=sim.field,
-                                      options=GeometryOptions(magnification=v.magnification))
-        self.frame = topics.frames(self.ns)["inertial"]
+        options = GeometryOptions(magnification=v.magnification)
         t = topics.ns_topics(self.ns)
+        cls = {"attitude": QuaternionStamped, "boom_modes": JointState, "angular_momentum": Vector3Stamped}
+        inputs = {key: (t[key], cls[key]) for key in _IN}
+        if self.coupled is None:
+            self.sampler = PayloadSampler(model.payload, model.coefficients.labels,
+                                          tether_attachment=model.tether_attachment, field=sim.field, options=options)
+        else:  # coupled flight: drawn at viz.separation_scale x <ns>/position (module docstring)
+            self.scale = check_separation_scale(v.separation_scale)
+            pair = coupled_samplers(sim.setup.model, field=sim.field, options=options)
+            self.sampler = pair[0] if self.ns == "aft" else pair[1]
+            self.other_r_t = pair[1].r_t
+            tt = topics.tether_topics()
+            inputs |= {"position": (topics.position_topic(self.ns), PointStamped),
+                       "line": (tt["line"], Vector3Stamped), "direction": (tt["direction"], Vector3Stamped)}
+            if self.ns == "aft":  # draws the line too: the forward attachment point
+                inputs |= {"other_attitude": (topics.ns_topics("forward")["attitude"], QuaternionStamped),
+                           "other_position": (topics.position_topic("forward"), PointStamped)}
+        self.keys = tuple(inputs)
+        self.frame = topics.frames(self.ns)["inertial"]
         self.next_ns = self.origin_ns  # next marker sample time
-        self.data: dict[str, dict[int, bytes]] = {k: {} for k in _IN}
-        self.seen = {k: -1 for k in _IN}  # last stamp per input topic (each arrives in order)
+        self.data: dict[str, dict[int, bytes]] = {k: {} for k in self.keys}
+        self.seen = {k: -1 for k in self.keys}  # last stamp per input topic (each arrives in order)
         self.forces: dict[int, np.ndarray] = {}
         self.order: np.ndarray | None = None
         self.pub = self.create_publisher(MarkerArray, t["markers"], qos.DATA)
-        cls = {"attitude": QuaternionStamped, "boom_modes": JointState, "angular_momentum": Vector3Stamped}
-        for key in _IN:
-            self.create_subscription(cls[key], t[key], lambda data, k=key: self._on(k, data), qos.DATA, raw=True)
-        self.create_subscription(Vector3Stamped, t["tether_force"], self._on_force, qos.DATA, raw=True)
+        for key, (topic, c) in inputs.items():
+            self.create_subscription(c, topic, lambda data, k=key: self._on(k, data), qos.DATA, raw=True)
+        if self.coupled is None:
+            self.create_subscription(Vector3Stamped, t["tether_force"], self._on_force, qos.DATA, raw=True)
         self.published = 0
         self.sync.done(0)
 
@@ -115,9 +140,9 @@ class VisualizationNode(GraphMember, Node):
     def _advance(self) -> None:
         while self.next_ns <= self.end_ns:
             t_ns = self.next_ns
-            if any(t_ns not in self.data[k] for k in _IN):
+            if any(t_ns not in self.data[k] for k in self.keys):
                 break
-            force = self._force_for(t_ns)
+            force = self._force_for(t_ns) if self.coupled is None else np.zeros(3)  # coupled: from the line
             if force is None:
                 break
             self._draw(t_ns, force)
@@ -140,12 +165,37 @@ class VisualizationNode(GraphMember, Node):
             else:
                 self.order = np.arange(len(self.labels))
         q = np.asarray(js.position, dtype=float)[self.order]
+        if self.coupled is not None:
+            self.pub.publish(encode_marker_array(self._coupled_specs(t_ns, att, q, h), frame=self.frame))
+            self.published += 1
+            return
         g = payload_geometry(self.sampler, t=t_ns / timebase.NS, quat=(att.x, att.y, att.z, att.w), q=q,
                              momentum=(h.x, h.y, h.z), tether_force=force)
         self.pub.publish(encode_marker_array(describe(g), frame=self.frame))
         self.published += 1
         for k in [k for k in self.forces if k + self.step_ns < t_ns]:
             del self.forces[k]
+
+    def _coupled_specs(self, t_ns: int, att, q: np.ndarray, h) -> list:  # noqa: ANN001
+        """This payload at viz.separation_scale x its mass centre; /aft adds the tether line."""
+        def point(key: str) -> np.ndarray:
+            p = deserialize_message(self.data[key].pop(t_ns), PointStamped).point
+            return np.array([p.x, p.y, p.z])
+
+        def vec(key: str) -> np.ndarray:
+            w = deserialize_message(self.data[key].pop(t_ns), Vector3Stamped).vector
+            return np.array([w.x, w.y, w.z])
+
+        tension = vec("line")[0]
+        force = tension * vec("direction") * (1.0 if self.ns == "aft" else -1.0)  # direction: aft -> forward
+        g = payload_geometry(self.sampler, t=t_ns / timebase.NS, quat=(att.x, att.y, att.z, att.w), q=q,
+                             momentum=(h.x, h.y, h.z), tether_force=force, origin=self.scale * point("position"))
+        specs = list(describe_payload(g, self.scale))
+        if self.ns == "aft":
+            o = deserialize_message(self.data["other_attitude"].pop(t_ns), QuaternionStamped).quaternion
+            end = self.scale * point("other_position") + rotation_matrix((o.x, o.y, o.z, o.w)) @ self.other_r_t
+            specs.append(line_marker(g.t, g.tether_point, end))
+        return specs
 
     def _sync(self) -> None:
         """Done up to the latest step boundary (or the end) all inputs reached with no sample pending."""

@@ -93,10 +93,10 @@ def node_classes(*, viz: bool = False) -> dict[str, type]:
     return out
 
 
-def coupled_nodes() -> list[tuple[str, str, type]]:
+def coupled_nodes(*, viz: bool = False) -> list[tuple[str, str, type]]:
     """The nodes of a coupled run (coupled_flight) as (namespace, name, class): the one coupled tether
-    node under /tether, payload, magnetometer and coning nodes under /aft and /forward, the
-    flight-sequence node under /flight."""
+    node under /tether, payload, magnetometer and coning nodes under /aft and /forward (and with
+    ``viz`` a visualization node in each: viz.enabled), the flight-sequence node under /flight."""
     from ..nodes.coning_node import ConingNode
     from ..nodes.coupled_tether_node import CoupledTetherNode
     from ..nodes.flight_sequence_node import FlightSequenceNode
@@ -108,6 +108,10 @@ def coupled_nodes() -> list[tuple[str, str, type]]:
     for ns in topics.COUPLED_NAMESPACES:
         out += [(ns, "payload_node", PayloadNode), (ns, "magnetometer_node", MagnetometerNode),
                 (ns, "coning_node", ConingNode)]
+        if viz:
+            from ..nodes.visualization_node import VisualizationNode
+
+            out.append((ns, "visualization_node", VisualizationNode))
     out.append((topics.FLIGHT_NS, "flight_sequence_node", FlightSequenceNode))
     return out
 
@@ -169,13 +173,16 @@ def _run(scenario: "Scenario", *, executor: str, extra_nodes: Any, participants:
             from . import topics
 
             ns = "/" + topics.FLIGHT_NS
-            layout = coupled_nodes()
+            layout = coupled_nodes(viz=scenario.viz.enabled)
+            if participants is None and (record or scenario.viz.enabled):  # <ns>/visualization_node, recorder
+                participants = [*topics.COUPLED_PARTICIPANTS,
+                                *(f"{n}/visualization_node" for n in topics.COUPLED_NAMESPACES
+                                  if scenario.viz.enabled),
+                                *([f"{topics.FLIGHT_NS}/recorder_node"] if record else [])]
             if record:
                 from ..nodes.recorder_node import RecorderNode
 
                 layout = [(topics.FLIGHT_NS, "recorder_node", RecorderNode), *layout]
-                if participants is None:
-                    participants = [*topics.COUPLED_PARTICIPANTS, f"{topics.FLIGHT_NS}/recorder_node"]
             for node_ns, name, cls in layout:
                 extra = []
                 if name == "flight_sequence_node" and participants is not None:

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 from ..graph_names import CLOCK, DENSE_KEYS, PHASE, RUN, SYNC_NODES, alive_topic, frames, ns_topics, sync_topic
-from ..graph_names import (COUPLED_NAMESPACES, COUPLED_PARTICIPANTS, FLIGHT_NS, TETHER_NS, profile_topic,
+from ..graph_names import (COUPLED_NAMESPACES, COUPLED_PARTICIPANTS, FLIGHT_NS, TETHER_NS, position_topic, profile_topic,
                            split_participant, tether_topics)
 
 __all__ = ["CLOCK", "PHASE", "RUN", "alive_topic", "DENSE_KEYS", "SYNC_NODES", "ns_topics", "sync_topic", "frames", "graph_topics",
-           "COUPLED_NAMESPACES", "COUPLED_PARTICIPANTS", "FLIGHT_NS", "TETHER_NS", "profile_topic", "split_participant",
+           "COUPLED_NAMESPACES", "COUPLED_PARTICIPANTS", "FLIGHT_NS", "TETHER_NS", "profile_topic", "position_topic", "split_participant",
            "tether_topics", "coupled_graph_topics", "coupled_dense_topics"]
 
 
@@ -50,7 +50,7 @@ def graph_topics(ns: str) -> dict[str, tuple[str, "type", object]]:
 def coupled_graph_topics(participants: "tuple[str, ...] | list[str]" = COUPLED_PARTICIPANTS
                          ) -> dict[str, tuple[str, "type", object]]:
     """Every topic of a coupled run (both payload namespaces, the force profiles, the line state)."""
-    from geometry_msgs.msg import Vector3Stamped
+    from geometry_msgs.msg import PointStamped, Vector3Stamped
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Header
     from trajectory_msgs.msg import JointTrajectory
@@ -64,6 +64,7 @@ def coupled_graph_topics(participants: "tuple[str, ...] | list[str]" = COUPLED_P
                 continue  # the coupled graph hands force profiles instead; sync topics below
             out[topic] = entry
         out[profile_topic(ns)] = ("trajectory_msgs/msg/JointTrajectory", JointTrajectory, qos.DATA)
+        out[position_topic(ns)] = ("geometry_msgs/msg/PointStamped", PointStamped, qos.DATA)
     t = tether_topics()
     out[t["spool"]] = ("sensor_msgs/msg/JointState", JointState, qos.DATA)
     out[t["line"]] = ("geometry_msgs/msg/Vector3Stamped", Vector3Stamped, qos.DATA)

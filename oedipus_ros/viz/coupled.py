@@ -34,10 +34,12 @@ from numpy.typing import ArrayLike
 
 from .errors import VizError
 from .geometry import GeometryOptions, PayloadGeometry, PayloadSampler, payload_geometry, tether_line
-from .markers import TEXT, MarkerSpec, describe, describe_tether
+from .markers import COLORS, LINE_STRIP, TEXT, MarkerSpec, describe, describe_tether
 
-__all__ = ["DEFAULT_SEPARATION_SCALE", "CoupledScene", "centres_from_state", "coupled_samplers", "check_separation_scale", "coupled_scene",
+__all__ = ["DEFAULT_SEPARATION_SCALE", "CoupledScene", "centres_from_state", "coupled_samplers", "describe_payload", "line_marker", "check_separation_scale", "coupled_scene",
            "describe_coupled"]
+
+_LINE = MarkerSpec(ns="tether", id=0, kind=LINE_STRIP, t=0.0, scale=(0.01, 0.0, 0.0), color=COLORS["tether"])
 
 #: Default compression of the mass-centre positions (see the module docstring).
 DEFAULT_SEPARATION_SCALE = 0.01
@@ -100,14 +102,19 @@ def coupled_scene(samplers: tuple[PayloadSampler, PayloadSampler], states: tuple
 def describe_coupled(scene: CoupledScene) -> tuple[MarkerSpec, ...]:
     """Markers of the coupled scene: each payload's markers (namespaces ``<name>/...``), its text
     stating the separation scale, and the tether line (namespace ``tether``)."""
-    out: list[MarkerSpec] = []
-    for g in (scene.aft, scene.forward):
-        for m in describe(g):
-            if m.kind == TEXT:
-                m = dataclasses.replace(m, text=f"{m.text}\nline x{scene.separation_scale:g}")
-            out.append(m)
-    out.append(describe_tether(scene.aft, scene.forward))
-    return tuple(out)
+    return (*describe_payload(scene.aft, scene.separation_scale),
+            *describe_payload(scene.forward, scene.separation_scale), describe_tether(scene.aft, scene.forward))
+
+
+def describe_payload(g: PayloadGeometry, separation_scale: float) -> tuple[MarkerSpec, ...]:
+    """One payload's markers of the coupled scene (its text states the separation scale)."""
+    return tuple(dataclasses.replace(m, text=f"{m.text}\nline x{separation_scale:g}") if m.kind == TEXT else m
+                 for m in describe(g))
+
+
+def line_marker(t: float, start: ArrayLike, end: ArrayLike) -> MarkerSpec:
+    """The tether line (namespace ``tether``) between two drawn attachment points, m, inertial."""
+    return dataclasses.replace(_LINE, t=float(t), points=(tuple(map(float, start)), tuple(map(float, end))))
 
 
 def centres_from_state(y: ArrayLike) -> tuple[np.ndarray, np.ndarray]:

@@ -27,6 +27,9 @@ class VizSection(Section):
         of 6 full flights each; docs/VISUALIZATION.md).
     magnification: [1, 10000], factor the boom deflections are drawn with
         (1 = true geometry); default 10.
+    separation_scale: (0, 1], coupled flight only: each payload is drawn at its
+        own size with its mass centre at separation_scale x its position, the
+        tether between the drawn attachment points; default 0.01.
     """
 
     SECTION: ClassVar[str] = "viz"
@@ -34,6 +37,8 @@ class VizSection(Section):
     enabled: bool = key(True, "bool", "run the visualization node (3-D markers)")
     rate_hz: float = key(1.0, "float", "marker rate in flight time", unit="Hz", lo=0.0, hi=1000.0, lo_open=True)
     magnification: float = key(10.0, "float", "boom deflection magnification", lo=1.0, hi=10000.0)
+    separation_scale: float = key(0.01, "float", "coupled flight: scale of the mass-centre positions",
+                                  lo=0.0, hi=1.0, lo_open=True)
 
     def check_scenario(self, scenario: "Scenario") -> None:
         tel = scenario.graph.telemetry_rate_hz
