@@ -42,7 +42,7 @@ Arrows (inertial, starting at ``origin`` unless stated):
 - tether force F (N) at the attachment point R r_t, drawn as ``force_scale`` m per N,
   so its length is proportional to the tension.
 
-Two payloads (the coupled flight, not built yet). Everything is already
+Two payloads (the coupled flight: :mod:`.coupled`). Everything is
 relative to ``origin``: a second payload is a second :class:`PayloadGeometry`
 computed by :func:`payload_geometry` with its own model, state and ``origin``
 (the mass centre from the relative motion of the two bodies), and the tether
