@@ -160,6 +160,46 @@ class LumpedModel:
                     S[rows_v, pv + 3 * i: pv + 3 * i + 3] = 1
         return S.tocsc()
 
+    @cached_property
+    def _groups(self):  # noqa: ANN202
+        """Greedy column colouring of :attr:`jac_sparsity` (columns in a group share no row)."""
+        S = self.jac_sparsity
+        n = S.shape[1]
+        groups: list[list[int]] = []
+        rows_of: list[set] = []
+        for j in range(n):
+            rows = set(S.indices[S.indptr[j]: S.indptr[j + 1]].tolist())
+            for g, used in zip(groups, rows_of):
+                if not (rows & used):
+                    g.append(j)
+                    used |= rows
+                    break
+            else:
+                groups.append([j])
+                rows_of.append(set(rows))
+        return [np.array(g) for g in groups]
+
+    def jacobian(self, t: float, y: NDArray[np.float64], mode: NDArray[np.float64]):  # noqa: ANN201
+        """Finite-difference Jacobian on :attr:`jac_sparsity` (forward differences, step sqrt(eps) max(1, |y|)),
+        as a sparse CSC matrix. (scipy's own num_jac grows its step without bound on the integral
+        states' empty columns; this fixed step does not.)"""
+        from scipy.sparse import csc_matrix
+
+        ba, bf = self.coupled.buffers
+        p, lp = self.coupled.params, self.lparams
+        S = self.jac_sparsity
+        f0 = rhs_lumped(t, y, ba, bf, p, lp, mode)
+        h = 1.5e-8 * np.maximum(1.0, np.abs(y))
+        data = np.zeros(S.nnz)
+        for g in self._groups:
+            yp = y.copy()
+            yp[g] += h[g]
+            df = rhs_lumped(t, yp, ba, bf, p, lp, mode) - f0
+            for j in g:
+                a, b = S.indptr[j], S.indptr[j + 1]
+                data[a:b] = df[S.indices[a:b]] / h[j]
+        return csc_matrix((data, S.indices, S.indptr), shape=S.shape)
+
 
 def build_lumped(coupled: CoupledModel, *, n_beads: int, linear_density: float | None = None,
                  uniform_field: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> LumpedModel:
@@ -376,10 +416,11 @@ class _LumpedRunner:
         t, y, mode = float(t0), np.array(y0, float), np.array(mode0, float)
         ts, ys, ms = [], [], []
         n_ev = 0
-        extra = {}
-        if o.method in ("Radau", "BDF") and o.sparse_jacobian:
-            extra["jac_sparsity"] = m.jac_sparsity
         while t < t_end:
+            extra = {}
+            if o.method in ("Radau", "BDF") and o.sparse_jacobian:
+                md_j = mode.copy()
+                extra["jac"] = lambda tt, yy, *_a, _m=md_j: m.jacobian(tt, yy, _m)
             evs = self._event_functions(mode)
             te = t_eval[(t_eval > t) & (t_eval <= t_end)]
             if te.size == 0 or te[-1] < t_end:
@@ -415,21 +456,22 @@ class _LumpedRunner:
 
 
 def simulate_lumped(model: LumpedModel, y0: NDArray[np.float64], mode0: NDArray[np.float64], *, t_end: float,
+                    t0: float = 0.0,
                     sample_dt: float = 0.5, options: LumpedOptions = LumpedOptions(),
                     field: NDArray[np.float64] | tuple = (0.0, 0.0, 1.0)) -> LumpedTrajectory:
-    """Integrate the lumped-tether system from t = 0 to ``t_end`` (s after separation)."""
-    if not t_end > 0:
-        raise CoupledConfigError(f"t_end must be > 0 s, got {t_end}")
+    """Integrate the lumped-tether system from ``t0`` to ``t_end`` (s after separation)."""
+    if not t_end > t0:
+        raise CoupledConfigError(f"t_end must be after t0 = {t0} s, got {t_end}")
     if not sample_dt > 0:
         raise CoupledConfigError(f"sample_dt must be > 0 s, got {sample_dt}")
-    grid = sample_dt * np.arange(1, int(np.floor(t_end / sample_dt + 1e-9)) + 1)
+    grid = t0 + sample_dt * np.arange(1, int(np.floor((t_end - t0) / sample_dt + 1e-9)) + 1)
     if grid.size == 0 or grid[-1] < t_end - 1e-9:
         grid = np.append(grid, t_end)
     runner = _LumpedRunner(model, options)
     start = _time.perf_counter()
-    ts, ys, ms = runner.run(0.0, y0, mode0, t_end, grid)
+    ts, ys, ms = runner.run(t0, y0, mode0, t_end, grid)
     wall = _time.perf_counter() - start
-    return LumpedTrajectory(model, np.concatenate([[0.0], *ts]), np.concatenate([y0[None, :], *ys]),
+    return LumpedTrajectory(model, np.concatenate([[t0], *ts]), np.concatenate([y0[None, :], *ys]),
                             np.concatenate([np.asarray(mode0, float)[None, :], *ms]), tuple(runner.events),
                             np.asarray(field, float), wall_time=wall, n_rhs=runner.n_rhs)
 

@@ -20,12 +20,16 @@ class LineSection(Section):
     damping_time: s, [0, 10], Kelvin-Voigt retardation time (T = EA (eps +
         tau eps_rate)); default 0.05 (loss factor ~0.03 at the deployed line's
         ~0.6 rad/s oscillation).
-    linear_density: kg/m, [0, 1], informational (the line is massless); default
-        0.0029 (Cu + PTFE of the section above).
+    linear_density: kg/m, [0, 1], wire mass per unstretched length (used by the
+        lumped-mass line, line.beads > 0; informational for the massless line);
+        default 0.0029 (Cu + PTFE of the section above).
+    beads: int, [0, 1000], number of point masses of the lumped-mass line
+        (oedipus_ros.coupled.lumped); 0 (default) is the massless line.
     """
 
     SECTION: ClassVar[str] = "line"
     ORDER: ClassVar[int] = 161
     EA: float = key(2.0e4, "float", "axial stiffness", unit="N", lo=0.0, hi=1e9, lo_open=True)
     damping_time: float = key(0.05, "float", "Kelvin-Voigt retardation time", unit="s", lo=0.0, hi=10.0)
-    linear_density: float = key(2.9e-3, "float", "linear density (informational)", unit="kg/m", lo=0.0, hi=1.0)
+    linear_density: float = key(2.9e-3, "float", "linear density", unit="kg/m", lo=0.0, hi=1.0)
+    beads: int = key(0, "int", "lumped-mass line: number of beads (0 = massless)", lo=0, hi=1000)
