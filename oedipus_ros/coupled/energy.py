@@ -33,7 +33,7 @@ from ..dynamics.integrate import Trajectory
 from .kernel import OFF, gravity_k
 from .lumped_kernel import chain_forces
 
-__all__ = ["energy_breakdown", "energy_summary"]
+__all__ = ["energy_breakdown", "energy_summary", "lumped_summary"]
 
 
 def _payload_terms(model, y: NDArray[np.float64]) -> tuple[float, float, Trajectory]:  # noqa: ANN001
@@ -109,4 +109,20 @@ def energy_summary(tr) -> dict[str, float]:  # noqa: ANN001
     out["forward_balance_residual_J"] = float(
         e["attach_power_forward"][-1] + e["spool_pull_work"][-1] + e["thrust_work"][-1] - (fwd[-1] - fwd[0])
         - e["boom_dissipation_forward"][-1] - e["brake_work"][-1] - e["wire_out"][-1])
+    return out
+
+
+def lumped_summary(tr, *, flight_time_offset: float = 121.0) -> dict:  # noqa: ANN001
+    """Summary of a lumped-tether run: both payloads' coning metrics, the spool-end tension and the energy
+    bookkeeping (:func:`energy_summary`)."""
+    from ..analysis.metrics import coning_metrics
+
+    T = tr.t + flight_time_offset
+    c = tr.coupled
+    out: dict = {name: coning_metrics(T, p.deviation, p.coning, p.momentum_offset).to_dict()
+                 for name, p in (("aft", c.aft), ("forward", c.forward))}
+    out["line"] = {"beads": tr.model.n_beads, "deployed_length_final_m": float(tr.length[-1]),
+                   "tension_spool_end_final_N": float(tr.tension[-1]),
+                   "tension_aft_end_final_N": float(tr.tension_segments[-1, -1])}
+    out["energy"] = energy_summary(tr)
     return out

@@ -49,7 +49,7 @@ from .kernel import OFF, spool_radius
 from .lumped_kernel import N_EXTRA, N_LP, chain_forces, rhs_lumped, rhs_lumped_with_hold
 from .system import CoupledModel, Event
 
-__all__ = ["LumpedModel", "LumpedOptions", "LumpedTrajectory", "build_lumped", "initial_lumped_state",
+__all__ = ["LumpedModel", "LumpedOptions", "LumpedTrajectory", "build_lumped", "initial_lumped_state", "lumped_from_scenario",
            "simulate_lumped"]
 
 
@@ -486,3 +486,18 @@ def chain_tensions(pf, pa, X, ell, EA):  # noqa: ANN001, ANN201
 
 def deployed_radius(model: LumpedModel, ell: float) -> float:
     return float(spool_radius(float(ell), model.coupled.params))
+
+
+def lumped_from_scenario(scenario, *, n_beads: int | None = None):  # noqa: ANN001, ANN201
+    """(model, y0, mode0) of a coupled scenario with its ``line.beads`` (or ``n_beads``) lumped-mass line.
+
+    The scenario layer is imported lazily (core modules do not depend on it at import time).
+    """
+    from ..scenario.coupled_build import build_coupled_simulation
+
+    sim = build_coupled_simulation(scenario)
+    s = sim.factory(sim.config)
+    n = int(scenario.line.beads if n_beads is None else n_beads)
+    lm = build_lumped(s.model, n_beads=n)
+    y, mode = initial_lumped_state(lm, s.y0, s.mode0)
+    return lm, y, mode
