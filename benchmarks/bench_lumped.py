@@ -1,6 +1,6 @@
 """Speed of the coupled flight with the lumped-mass tether (issue 12).
 
-    python benchmarks/bench_lumped.py [--beads 10 40] [--t-end 677] [--wall-limit 600] [--json PATH]
+    python benchmarks/bench_lumped.py [--beads 10 40] [--t-end 677] [--wall-limit 600] [--set KEY=VALUE] [--json PATH]
 
 Runs coupled_flight (from separation, T+121 s; default to T+800 s) with N beads
 (line.beads) on the core, Radau with the sparse finite-difference Jacobian
@@ -18,12 +18,12 @@ import multiprocessing as mp
 import time
 
 
-def _run(n: int, t_end: float, q) -> None:  # noqa: ANN001
+def _run(n: int, t_end: float, sets: list, q) -> None:  # noqa: ANN001
     from oedipus_ros.coupled.lumped import LumpedOptions, build_lumped, initial_lumped_state, simulate_lumped
-    from oedipus_ros.scenario import load_scenario
+    from oedipus_ros.scenario import load_scenario, parse_set_args
     from oedipus_ros.scenario.coupled_build import build_coupled_simulation
 
-    sim = build_coupled_simulation(load_scenario("coupled_flight"))
+    sim = build_coupled_simulation(load_scenario("coupled_flight", overrides=parse_set_args(sets)))
     s = sim.factory(sim.config)
     lm = build_lumped(s.model, n_beads=n)
     y, m = initial_lumped_state(lm, s.y0, s.mode0)
@@ -32,7 +32,7 @@ def _run(n: int, t_end: float, q) -> None:  # noqa: ANN001
     dt = 1.0
     start = time.perf_counter()
     while t < t_end:
-        step = min(dt, t_end - t)
+        step = min(dt, t_end - t)  # 1 s chunks: the rate reached is reported even if the run is stopped
         tr = simulate_lumped(lm, y, m, t0=t, t_end=t + step, sample_dt=step, options=LumpedOptions(rtol=1e-6, atol=1e-8))
         y, m = tr.y[-1], tr.modes[-1]
         t += step
@@ -44,12 +44,13 @@ def main() -> None:
     p.add_argument("--beads", type=int, nargs="+", default=[10, 40])
     p.add_argument("--t-end", type=float, default=677.0)
     p.add_argument("--wall-limit", type=float, default=600.0)
+    p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--json", metavar="PATH")
     args = p.parse_args()
     rows = []
     for n in args.beads:
         q = mp.Queue()
-        proc = mp.Process(target=_run, args=(n, args.t_end, q))
+        proc = mp.Process(target=_run, args=(n, args.t_end, args.sets, q))
         proc.start()
         last = (0.0, 0.0)
         deadline = time.monotonic() + args.wall_limit + 120.0

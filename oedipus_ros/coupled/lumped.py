@@ -137,7 +137,8 @@ class LumpedModel:
 
     @cached_property
     def jac_sparsity(self):  # noqa: ANN201
-        """Sparsity pattern: the coupled block dense, each bead coupled to its neighbours and the ends."""
+        """Sparsity pattern: the coupled block dense and depending on every bead (spool pull); each bead on its
+        neighbours and the coupled state."""
         n, nc, nb = self.n_state, self.n_coupled, self.n_beads
         S = lil_matrix((n, n), dtype=np.int8)
         ne = nc + N_EXTRA
@@ -145,10 +146,8 @@ class LumpedModel:
         if nb == 0:
             return S.tocsc()
         px, pv = self.bead_pos.start, self.bead_vel.start
-        for j in (0, nb - 1):  # end beads act on the payloads / spool
-            S[:ne, px + 3 * j: px + 3 * j + 3] = 1
-            S[:ne, pv + 3 * j: pv + 3 * j + 3] = 1
-        S[nc:ne, px:] = 1
+        # the end beads act on the payloads; every segment on the spool pull (the mean over segments)
+        S[:ne, px:] = 1
         for j in range(nb):
             rows_x = slice(px + 3 * j, px + 3 * j + 3)
             rows_v = slice(pv + 3 * j, pv + 3 * j + 3)
