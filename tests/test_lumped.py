@@ -110,10 +110,11 @@ def test_string_wave_speed_and_modes_converge():
 
 def test_string_vibration_in_time():
     """The integrated chain (time domain, N = 10) oscillates in its first transverse mode at the beaded-string
-    frequency (zero crossings over 5 periods), 1e-4."""
+    frequency (interpolated zero crossings over 3 periods), 1e-4. EA = 50 N keeps the longitudinal modes (excited
+    at second order) only ~7x faster than the transverse wave, so the explicit integrator stays quick."""
     from scipy.integrate import solve_ivp
 
-    n, L, T, EA, rho = 10, 100.0, 1.0, 2e4, 2.9e-3
+    n, L, T, EA, rho = 10, 100.0, 1.0, 50.0, 2.9e-3
     ell = L / (1 + T / EA)
     mb = rho * ell / (n + 1)
     pf, pa, z = np.zeros(3), np.array([L, 0.0, 0.0]), np.zeros(3)
@@ -129,10 +130,11 @@ def test_string_vibration_in_time():
     s0 = np.concatenate([X0.ravel(), np.zeros(3 * n)])
     w1 = 2 * math.sqrt(T / (mb * L / (n + 1))) * math.sin(math.pi / (2 * (n + 1)))
     P = 2 * math.pi / w1
-    sol = solve_ivp(f, (0, 5.2 * P), s0, method="DOP853", rtol=1e-10, atol=1e-13, dense_output=True)
-    tt = np.linspace(0, 5.2 * P, 20001)
+    sol = solve_ivp(f, (0, 3.2 * P), s0, method="DOP853", rtol=1e-10, atol=1e-13, dense_output=True)
+    tt = np.linspace(0, 3.2 * P, 20001)
     yy = sol.sol(tt)[3 * (n // 2) + 1]
-    zc = tt[1:][np.sign(yy[1:]) != np.sign(yy[:-1])]
+    i = np.nonzero(np.sign(yy[1:]) != np.sign(yy[:-1]))[0]
+    zc = tt[i] - yy[i] * (tt[i + 1] - tt[i]) / (yy[i + 1] - yy[i])
     P_est = 2 * (zc[-1] - zc[0]) / (len(zc) - 1)
     assert abs(P_est / P - 1) < 1e-4, (P_est, P)
 
