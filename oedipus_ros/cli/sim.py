@@ -137,15 +137,21 @@ def cmd_run(args: argparse.Namespace) -> int:
     summary = run_summary(sim, tr)
     if args.csv:
         _write_csv(Path(args.csv), sim, tr)
+    if not _write_summary(args, summary):
+        _print_run(summary)
+    return 0
+
+
+def _write_summary(args: argparse.Namespace, summary: dict[str, Any]) -> bool:
+    """``--summary PATH`` writes the JSON summary; ``--json`` prints it (returns True: nothing else to print)."""
     if args.summary:
         Path(args.summary).parent.mkdir(parents=True, exist_ok=True)
         Path(args.summary).write_text(json.dumps(summary, indent=2) + "\n")
     if args.json:
         json.dump(summary, sys.stdout, indent=2)
         print()
-    else:
-        _print_run(summary)
-    return 0
+        return True
+    return False
 
 
 def cmd_run_coupled(args: argparse.Namespace, scenario: Any) -> int:
@@ -165,12 +171,7 @@ def cmd_run_coupled(args: argparse.Namespace, scenario: Any) -> int:
             w = csv.writer(fh)
             w.writerow(cols)
             w.writerows(np.column_stack(list(cols.values())).tolist())
-    if args.summary:
-        Path(args.summary).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.summary).write_text(json.dumps(summary, indent=2) + "\n")
-    if args.json:
-        json.dump(summary, sys.stdout, indent=2)
-        print()
+    if _write_summary(args, summary):
         return 0
     print(f"scenario {summary['scenario']} (coupled: both payloads, computed tether)")
     for name in ("aft", "forward"):
