@@ -11,6 +11,7 @@ summary present, mcap's indexed reader and rosbags read it. The child sets both 
 
 from __future__ import annotations
 
+import contextlib
 import os
 import select
 import signal
@@ -235,10 +236,12 @@ def test_close_from_a_handler_during_write_is_deferred_to_its_end(tmp_path) -> N
         assert r.complete and r.warnings == [] and r.message_count() == i
 
 
-def test_keyboard_interrupt_during_a_chunk_write_keeps_the_file_whole(tmp_path) -> None:
-    """KeyboardInterrupt raised while a chunk is on its way to the file: the chunk is still written
-    whole, ``with`` closes the file, and every message acknowledged (and the interrupted one) reads back."""
-    from oedipus_ros.bag import BagWriter
+@contextlib.contextmanager
+def _interrupt_on_record(opcode: bytes):
+    """While active, the first write of an MCAP record with ``opcode`` sends this process SIGUSR1,
+    whose handler raises KeyboardInterrupt (process-directed, like Ctrl-C / kill), then waits a
+    little so the handler may run in the main thread meanwhile. Yields a list that is non-empty
+    once it fired."""
     from oedipus_ros.bag.writer import _DiskStream
 
     def handler(signum, frame):  # noqa: ANN001
@@ -246,28 +249,37 @@ def test_keyboard_interrupt_during_a_chunk_write_keeps_the_file_whole(tmp_path) 
 
     prev = signal.signal(signal.SIGUSR1, handler)
     real = _DiskStream.write
-    fired = []
+    fired: list[bool] = []
 
     def slow(self, data):  # noqa: ANN001
-        if data[:1] == b"\x06" and not fired:  # the first chunk record
+        if data[:1] == opcode and not fired:
             fired.append(True)
-            os.kill(os.getpid(), signal.SIGUSR1)  # process-directed, like Ctrl-C / kill
-            time.sleep(0.05)  # the handler may run in the main thread meanwhile
+            os.kill(os.getpid(), signal.SIGUSR1)
+            time.sleep(0.05)
         return real(self, data)
+
+    _DiskStream.write = slow
+    try:
+        yield fired
+    finally:
+        _DiskStream.write = real
+        signal.signal(signal.SIGUSR1, prev)
+
+
+def test_keyboard_interrupt_during_a_chunk_write_keeps_the_file_whole(tmp_path) -> None:
+    """KeyboardInterrupt raised while a chunk is on its way to the file: the chunk is still written
+    whole, ``with`` closes the file, and every message acknowledged (and the interrupted one) reads back."""
+    from oedipus_ros.bag import BagWriter
 
     path = tmp_path / "interrupted.mcap"
     acknowledged = 0
-    try:
-        _DiskStream.write = slow
+    with _interrupt_on_record(b"\x06") as fired:  # the first chunk record
         with pytest.raises(KeyboardInterrupt):
             with BagWriter(path, chunk_size=512) as w:
                 w.add_topic("/clock", "rosgraph_msgs/msg/Clock")
                 for i in range(10_000):
                     w.write("/clock", b"\x00\x01\x00\x00" + i.to_bytes(4, "little") * 2, log_time_ns=i)
                     acknowledged += 1
-    finally:
-        _DiskStream.write = real
-        signal.signal(signal.SIGUSR1, prev)
     assert fired and w.closed and w.error is None
     with BagReader(path) as r:
         assert r.complete and r.warnings == []
@@ -281,37 +293,18 @@ def test_keyboard_interrupt_during_a_chunk_write_keeps_the_file_whole(tmp_path) 
 def test_keyboard_interrupt_during_close_still_finishes_the_file(tmp_path) -> None:
     """A second Ctrl-C while close() writes the summary: the file is still finished and released."""
     from oedipus_ros.bag import BagWriter
-    from oedipus_ros.bag.writer import _DiskStream
-
-    def handler(signum, frame):  # noqa: ANN001
-        raise KeyboardInterrupt
-
-    prev = signal.signal(signal.SIGUSR1, handler)
-    real = _DiskStream.write
-    fired = []
-
-    def slow(self, data):  # noqa: ANN001
-        if data[:1] == b"\x0f" and not fired:  # the data end record: close() is under way
-            fired.append(True)
-            os.kill(os.getpid(), signal.SIGUSR1)
-            time.sleep(0.05)
-        return real(self, data)
 
     path = tmp_path / "close.mcap"
     w = BagWriter(path, chunk_size=512)
     w.add_topic("/clock", "rosgraph_msgs/msg/Clock")
     for i in range(300):
         w.write("/clock", b"\x00\x01\x00\x00" + i.to_bytes(4, "little") * 2, log_time_ns=i)
-    try:
-        _DiskStream.write = slow
+    with _interrupt_on_record(b"\x0f") as fired:  # the data end record: close() is under way
         try:
             w.close()
         except KeyboardInterrupt:
             pass
         w.close()  # waits for the close in progress; idempotent
-    finally:
-        _DiskStream.write = real
-        signal.signal(signal.SIGUSR1, prev)
     assert fired and w.closed and w.error is None
     with BagReader(path) as r:
         assert r.complete and r.warnings == [] and r.message_count() == 300
