@@ -54,7 +54,7 @@ from ..dynamics.equations import _rotation_matrix, rhs_general, unpack_coefficie
 from ..dynamics.integrate import Trajectory
 from .errors import CoupledConfigError, CoupledIntegrationError
 from .kernel import gravity_k
-from .system import CoupledModel, CoupledOptions, Event, _Runner
+from .system import CoupledModel, CoupledOptions, Event, SteppingState, _Runner
 
 __all__ = ["ForceProfile", "LinePredictor", "LineStep", "DrivenPayload", "N_LINE"]
 
@@ -105,7 +105,7 @@ class LineStep:
     centres: NDArray[np.float64] | None = None
 
 
-class LinePredictor:
+class LinePredictor(SteppingState):
     """The tether side: the line state, advanced a step at a time from the payloads' reported states."""
 
     def __init__(self, model: CoupledModel, y0: NDArray[np.float64], mode0: NDArray[np.float64], *,
@@ -117,20 +117,8 @@ class LinePredictor:
         self._mode = np.array(mode0, dtype=float)
 
     @property
-    def t(self) -> float:
-        return self._t
-
-    @property
     def line_state(self) -> NDArray[np.float64]:
         return self._yl.copy()
-
-    @property
-    def mode(self) -> NDArray[np.float64]:
-        return self._mode.copy()
-
-    @property
-    def events(self) -> tuple[Event, ...]:
-        return tuple(self._runner.events)
 
     def compose(self, aft: NDArray[np.float64], forward: NDArray[np.float64]) -> NDArray[np.float64]:
         m = self.model

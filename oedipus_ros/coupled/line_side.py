@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from .errors import CoupledIntegrationError
-from .system import CoupledModel, CoupledOptions, Event, _Runner
+from .system import CoupledModel, CoupledOptions, Event, SteppingState, _Runner
 
 __all__ = ["LineSide", "LineSamples"]
 
@@ -45,7 +45,7 @@ class LineSamples:
     spool_torque: NDArray[np.float64]
 
 
-class LineSide:
+class LineSide(SteppingState):
     """Advance translation + line + spool to a time, the payloads' states given as tracks."""
 
     def __init__(self, model: CoupledModel, y0: NDArray[np.float64], mode0: NDArray[np.float64], *, t0: float = 0.0,
@@ -58,20 +58,8 @@ class LineSide:
         self._mode = np.array(mode0, dtype=float)
 
     @property
-    def t(self) -> float:
-        return self._t
-
-    @property
     def y(self) -> NDArray[np.float64]:
         return self._y.copy()
-
-    @property
-    def mode(self) -> NDArray[np.float64]:
-        return self._mode.copy()
-
-    @property
-    def events(self) -> tuple[Event, ...]:
-        return tuple(self._runner.events)
 
     def _compose(self, t: float, yl: NDArray[np.float64], aft: Track, fwd: Track) -> NDArray[np.float64]:
         m = self.model

@@ -509,7 +509,30 @@ def simulate_coupled(model: CoupledModel, y0: NDArray[np.float64], mode0: NDArra
                              wall_time=wall, n_rhs=runner.n_rhs, segments=tuple(runner.segments))
 
 
-class CoupledStepper:
+
+class SteppingState:
+    """What every stepping side of the coupled model exposes: its time ``t`` (s after separation),
+    the event mode (``mode``: taut, thrust, brake slipping, spool empty) and the events so far.
+    Subclasses set ``_t``, ``_mode`` and ``_runner``."""
+
+    _t: float
+    _mode: NDArray[np.float64]
+    _runner: "_Runner"
+
+    @property
+    def t(self) -> float:
+        return self._t
+
+    @property
+    def mode(self) -> NDArray[np.float64]:
+        return self._mode.copy()
+
+    @property
+    def events(self) -> tuple[Event, ...]:
+        return tuple(self._runner.events)
+
+
+class CoupledStepper(SteppingState):
     """Advance the coupled system to a given time (the stepping API).
 
     A driver (e.g. a tether node) calls :meth:`advance_to` with the next
@@ -527,20 +550,8 @@ class CoupledStepper:
         self._mode = np.array(mode0, dtype=float)
 
     @property
-    def t(self) -> float:
-        return self._t
-
-    @property
     def y(self) -> NDArray[np.float64]:
         return self._y.copy()
-
-    @property
-    def mode(self) -> NDArray[np.float64]:
-        return self._mode.copy()
-
-    @property
-    def events(self) -> tuple[Event, ...]:
-        return tuple(self._runner.events)
 
     def advance_to(self, t: float, *, n_samples: int = 1) -> CoupledTrajectory:
         """Integrate to ``t``; returns ``n_samples`` equally spaced samples in (t_now, t]."""
