@@ -51,9 +51,9 @@ class Probe(Node):
             self.sync.done(min(stamp_ns(self.raw[k][-1]) for k in DENSE))
 
 
-def probe_factory(store: list):
+def probe_factory(store: list, *, participant: bool = False):
     def make(ctx, params, ns):
-        p = Probe(ns, context=ctx)
+        p = Probe(ns, participant=participant, context=ctx)
         store.append(p)
         return [p]
 

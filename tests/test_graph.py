@@ -20,7 +20,13 @@ SHORT = {"flight.end": "141", "coning.window_s": "5"}
 def _run(executor: str = "events", **over: str):
     store: list = []
     sc = load_scenario("aft_tether", overrides={**SHORT, **over})
-    res = run_mission(sc, executor=executor, extra_nodes=probe_factory(store))
+    # The probe is a lock-step participant: the run cannot end before it has every dense sample
+    # (as a bystander it depended on the 0.3 s drain, which a loaded machine can outlast).
+    from oedipus_ros.nodes.flight_sequence_node import DEFAULT_PARTICIPANTS
+
+    participants = [*DEFAULT_PARTICIPANTS, *(["visualization_node"] if sc.viz.enabled else []), "probe"]
+    res = run_mission(sc, executor=executor, extra_nodes=probe_factory(store, participant=True),
+                      participants=participants)
     assert res.ok
     return res, dict(store[0].raw)
 
