@@ -9,7 +9,7 @@ Prints, in one run (variants interleaved, ``--repeats`` rounds, medians):
 - ``graph + recorder``: the same with the MCAP recorder (``record=True``, a temporary file),
   as shipped: it takes the messages from the publishers in the process (``record_tap``);
 - ``graph + recorder, subscribed``: the recorder on DDS subscriptions (``record_tap=False``, as a
-  recorder in its own process receives them; the same bag, tests/test_recorder_tap.py);
+  recorder in its own process receives them; the same bag, tests/nodes/test_recorder_tap.py);
 - ``floor``: the same messages through rclpy with nothing else: one EventsExecutor, one node
   per graph node publishing that node's messages of each lock-step (same topics, types,
   QoS, per-step counts, pre-serialized CDR of the same sizes) from its ``/clock`` callback,

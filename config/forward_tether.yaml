@@ -14,7 +14,7 @@
 # stability-bound, BDF orders > 2 are not stable on the imaginary axis) and changes nothing
 # measurable: over T+121..T+221 s, runs with 1, 2 or 3 modes per direction agree with each other
 # to 1e-7 deg and with rigid booms to 4e-4 deg in deviation, 1.2e-4 deg in coning (maximum
-# difference; tests/test_convergence.py checks 1 mode vs rigid over 30 s).
+# difference; tests/dynamics/test_convergence.py checks 1 mode vs rigid over 30 s).
 # So this scenario uses rigid booms (booms.n_modes: 0, their inertia kept). Override with
 # --set booms.n_modes=3 to integrate the flexible booms anyway.
 #

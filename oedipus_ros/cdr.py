@@ -29,9 +29,9 @@ the same, decode only (bytes in memory)        7.2 s / 1.5 s                   0
 Bytes: XCDR1 little endian, encapsulation ``00 01 00 00``, as rmw_fastrtps writes them: each
 field aligned to its own size counted from after the 4-byte encapsulation, padding bytes zero,
 strings uint32 length (with the NUL) + bytes + NUL, sequences uint32 count + elements (aligned
-only when there are any). ``tests/test_cdr.py`` and ``tests/test_coupled_graph.py`` hold every
-layout byte for byte to what a typed rclpy publish puts on the wire; ``tests/test_viz.py`` the
-MarkerArray to rclpy's values; ``tests/test_analysis.py`` the topic decoder to the generic one.
+only when there are any). ``tests/ros/test_cdr.py`` and ``tests/graph/test_coupled_graph.py`` hold every
+layout byte for byte to what a typed rclpy publish puts on the wire; ``tests/viz/test_viz.py`` the
+MarkerArray to rclpy's values; ``tests/analysis/test_analysis.py`` the topic decoder to the generic one.
 
 * Encode (the nodes): :class:`StampedLayout` (a Header, then n float64: Vector3Stamped,
   QuaternionStamped, MagneticField), :class:`HeaderLayout`, :class:`JointStateLayout` /

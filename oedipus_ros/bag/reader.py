@@ -47,7 +47,7 @@ _MSG_FIXED = 2 + 4 + 8 + 8  # channel, sequence, log time, publish time
 #: the one place not parsed by mcap.records. Reading 150k messages (benchmarks/bench_bag_write.py's
 #: bag, best of 5, old and new reader interleaved): Message.read per message took 1.08 s against
 #: 0.51 s for the earlier hand-written reader; this unpack 0.27 s against 0.26 s (a quieter moment
-#: of the shared machine). tests/test_bag_interop.py checks the result against mcap's reader.
+#: of the shared machine). tests/bag/test_bag_interop.py checks the result against mcap's reader.
 _MESSAGE_HEAD = struct.Struct("<BQHIQQ")
 _OP_MESSAGE = int(Opcode.MESSAGE)  # a plain int: compared once per message
 _KNOWN_OPS = frozenset(range(0x01, 0x10))

@@ -18,11 +18,11 @@ public way to place them so, nor to hand it a chunk laid out in bulk, hence :cla
 (the same bytes as the subclass of ``mcap.writer.Writer`` it replaces, for every compression:
 checked on multi-chunk bags with a flush and a late topic). The per-message part, the Message
 and MessageIndex records of a chunk, is laid out in bulk with numpy (:func:`_pack_chunk`:
-``tests/test_fast_paths.py`` holds it to ``Message.write`` / ``MessageIndex.write`` byte for
+``tests/nodes/test_fast_paths.py`` holds it to ``Message.write`` / ``MessageIndex.write`` byte for
 byte), instead of one ``Writer.add_message`` per message (a Message object and seven record
 writes each): 1.16 us per message through :meth:`BagWriter.appender` against 4.99 us
 (``python benchmarks/bench_bag_write.py --mcap-writer``, 200k messages, best of 5, load 2.7;
-the recorder writes ~117 k per flight). ``tests/test_bag_format.py`` checks the layout.
+the recorder writes ~117 k per flight). ``tests/bag/test_bag_format.py`` checks the layout.
 
 Schemas: name ``pkg/msg/Type``, encoding ``ros2msg``, data = rosbag2's complete definition text
 (:mod:`.definitions`). Channels: message encoding ``cdr``, metadata ``offered_qos_profiles``

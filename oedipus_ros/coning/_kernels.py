@@ -5,7 +5,7 @@ per aft flight); as numpy expressions that is ~70 array operations of 400 elemen
 evaluation, mostly call overhead. These loops compute the same IEEE products, sums and
 negations in the same order per element (numba without fastmath: no contraction into fused
 multiply-adds, no reassociation), so the same bits; the sines and cosines stay numpy's
-(``tests/test_fast_paths.py`` checks both against the numpy expressions).
+(``tests/nodes/test_fast_paths.py`` checks both against the numpy expressions).
 """
 
 from __future__ import annotations

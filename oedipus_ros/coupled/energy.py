@@ -26,7 +26,7 @@ the forward one with the spool rotor), ``tidal_work_aft/forward`` (integral of t
 its mass centre times its velocity), ``gg_time_aft/forward`` (integral of (dk/dt / k) V_gg);
 :func:`gravity_work` combines them into the work of gravity on each payload.
 
-Per-body balances (exact in the model, tests/test_lumped.py), W_g = :func:`gravity_work`:
+Per-body balances (exact in the model, tests/coupled/test_lumped.py), W_g = :func:`gravity_work`:
 aft: attach_power_aft + W_g,aft = Delta(aft translational + rotational + vibrational) + boom_dissipation_aft;
 forward: attach_power_forward + spool_pull_work + thrust_work + W_g,fwd = Delta(forward + spool) +
 boom_dissipation_forward + brake_work + wire_out.

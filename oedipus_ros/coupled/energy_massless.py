@@ -233,7 +233,7 @@ def _stored_rows(t, y, modes, p, work, EA, grav):  # pragma: no cover - compiled
 class EnergyBook:
     """:func:`energy_sample` with the stored terms in compiled code (:func:`_stored_rows`, the payloads'
     energies from the payload kernel's bookkeeping; checked against the numpy :func:`stored_energies`,
-    built on the payload Trajectory, in tests/test_coupled_graph.py): what the coupled tether node
+    built on the payload Trajectory, in tests/graph/test_coupled_graph.py): what the coupled tether node
     calls once per lock-step."""
 
     def __init__(self, model) -> None:  # noqa: ANN001 - CoupledModel

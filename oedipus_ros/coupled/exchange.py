@@ -33,7 +33,7 @@ There is no explicit feedback of a stiff force with a step delay, which is what
 goes unstable when EA dt^2 / (mu l) is not small. The residual error is the
 interpolation error (and the spline's ringing next to a kink: taut/slack with
 line damping, spool stop) and is measured by the convergence table
-(tests/test_coupled_graph*.py, docs/COUPLED.md).
+(tests/graph/test_coupled_graph.py, docs/COUPLED.md).
 
 Both sides integrate through the one stepper (:mod:`oedipus_ros.stepping`): the line side the
 coupled system (:class:`.system.CoupledSystem`), each payload the payload kernel with the
@@ -489,7 +489,7 @@ def not_a_knot_coefficients(x: NDArray[np.float64], y: NDArray[np.float64]):  # 
     scipy's ``CubicSpline(x, y, bc_type="not-a-knot").c`` layout (highest power first, local variable
     x - x_i). The same equations as scipy's (the slopes from the tridiagonal system whose end rows are
     the not-a-knot conditions), solved by the Thomas algorithm instead of LAPACK's banded solver, so
-    the coefficients agree to rounding (tests/test_coupled_graph.py); per step this replaces scipy's
+    the coefficients agree to rounding (tests/graph/test_coupled_graph.py); per step this replaces scipy's
     Python-side construction, the payload node's largest cost after its integration."""
     n = x.shape[0]
     m = y.shape[1]

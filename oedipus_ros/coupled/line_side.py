@@ -9,7 +9,7 @@ vector [quat, omega, q, qdot] over the step (in a graph: interpolated from the
 payload node's samples). It returns, per sample, the line force on each payload
 (inertial) and, for the forward payload, the spool's absolute axial momentum and
 its reaction, exactly the inputs :func:`.driven.drive_payload` takes. Given the
-exact tracks it reproduces the monolithic run (tests/test_coupled_decoupling.py);
+exact tracks it reproduces the monolithic run (tests/coupled/test_coupled_decoupling.py);
 how a graph predicts the tracks over a lock-step is the graph's scheme.
 """
 

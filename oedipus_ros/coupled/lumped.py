@@ -63,7 +63,7 @@ cited (Banerjee 1990, Kim & Vadali 1995, Williams 2008), could not be checked
 against their text here; the previous scheme is replaced and those three are no
 longer cited. The bookkeeping at an insertion (what it conserves exactly, what it
 creates and records) is stated in :func:`insert_bead` and tested
-(tests/test_lumped.py). A reversing spool merges the first bead back into the
+(tests/coupled/test_lumped.py). A reversing spool merges the first bead back into the
 forward payload when s falls to h / 2 (:func:`remove_bead`).
 
 Neglected: the spool segment's wire (at most 2 rho h, 0.5 kg at N = 10) is carried

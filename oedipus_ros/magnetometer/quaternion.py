@@ -5,7 +5,7 @@ rotation matrices run these once per lock-step on a handful of samples, where ``
 ``Slerp`` spend most of their time in per-call dispatch and checks. Each kernel here is the
 arithmetic of scipy 1.17's compiled kernel (``scipy/spatial/transform/_rotation_cy.pyx``) in the
 same order, compiled by numba (no fast-math: no reassociation, no fused multiply-add), so the
-results are the same floating-point numbers as the public API's (``tests/test_fast_paths.py``
+results are the same floating-point numbers as the public API's (``tests/nodes/test_fast_paths.py``
 holds every function to ``Rotation`` / ``Slerp`` with ``array_equal``, at random and at small
 angles). Vector products go through the same numpy calls ``Rotation.apply`` makes.
 

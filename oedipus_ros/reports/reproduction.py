@@ -172,7 +172,7 @@ def report(results: ReproductionResults, figs: dict[str, str], elapsed_s: float)
           for n, m in sens.modes.items()],
         *[f"| θ = {th:g}° | {_deg(m.coning_800)} | {_deg(m.deviation_max)} |" for th, m in sens.theta.items()],
         "",
-        "tests/test_convergence.py holds the 3 → 5 mode change of the coning at T+800 s below 0.1°.",
+        "tests/dynamics/test_convergence.py holds the 3 → 5 mode change of the coning at T+800 s below 0.1°.",
         "",
         "### 4. Deviation versus coning",
         "",

@@ -9,7 +9,7 @@ payload's mass centre; zero for the single-payload graph).
 
 Booms. Element ``xi`` (in [0, 1]) of a boom with root r, axis e, transverse
 directions t1, t2 and length l is exactly the model's element position
-(``dynamics/assembly.py``, ``tests/test_inertia_direct.py``)
+(``dynamics/assembly.py``, ``tests/dynamics/test_inertia_direct.py``)
 
     p(xi) = r + (l xi - Delta(xi)) e + u(xi),
     u(xi) = l sum_n phi_n(xi) (q_n1 t1 + q_n2 t2),

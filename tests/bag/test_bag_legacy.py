@@ -1,9 +1,9 @@
 """Bags written before the bag layer moved onto ``mcap.writer.Writer`` read exactly as before.
 
-``tests/data/legacy_v1.mcap`` was written by the hand-assembled writer of commit d388642 and
+``tests/bag/data/legacy_v1.mcap`` was written by the hand-assembled writer of commit d388642 and
 ``legacy_v1.json`` holds what that commit's reader read from it (whole, and cut at 60 % of its
 length like a killed recording; the message list as a SHA-256 of every message's topic, type,
-times and bytes); ``tests/data/make_legacy_bag.py`` made both. This is a
+times and bytes); ``tests/bag/data/make_legacy_bag.py`` made both. This is a
 regression test: the reference is the earlier code's own output, frozen. The second test writes
 the same content with today's writer and checks that the reader gets the same topics, messages
 and metadata (the byte layout may differ; what is read may not).

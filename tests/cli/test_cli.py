@@ -101,7 +101,7 @@ def test_mission_ctrl_c_is_one_line_and_exit_130(tmp_path):
 
     from child_signals import default_sigint
 
-    repo = Path(__file__).resolve().parents[1]
+    repo = Path(__file__).resolve().parents[2]
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(repo), os.environ.get("PYTHONPATH", "")])}
     proc = subprocess.Popen([sys.executable, "-m", "oedipus_ros.cli.mission", "aft_tether", "--rate", "1",
                              "--set", f"record.path={tmp_path / 'int.mcap'}"], env=env, cwd=tmp_path,

@@ -34,7 +34,7 @@ from oedipus_ros.scenario import (
     scenario_names,
 )
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 CONFIG = REPO / "config"
 SCENARIOS = ("aft_free", "aft_tether", "aft_tether_damped", "forward_tether")
 

@@ -16,7 +16,7 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 from oedipus_ros.cli.analyze import main  # noqa: E402
 from test_analysis import DEFAULT_TAU, precessing_H, synthetic_bag  # noqa: E402
 
-SCHEMA = json.loads((Path(__file__).resolve().parents[1] / "msgs_json" / "analysis.json").read_text())
+SCHEMA = json.loads((Path(__file__).resolve().parents[2] / "msgs_json" / "analysis.json").read_text())
 
 
 @pytest.fixture(scope="module")

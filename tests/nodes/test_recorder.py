@@ -25,7 +25,7 @@ from oedipus_ros.ros.mission import run_mission
 from oedipus_ros.ros import topics
 from oedipus_ros.scenario import load_scenario
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")

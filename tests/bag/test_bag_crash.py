@@ -28,7 +28,7 @@ from rosgraph_msgs.msg import Clock
 
 from oedipus_ros.bag import BagReader
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 WRITER = textwrap.dedent('''
     import signal, struct, sys, time
     from oedipus_ros.bag import BagWriter, build_manifest

@@ -13,7 +13,7 @@ from pathlib import Path
 from oedipus_ros.scenario import SECTIONS, Scenario
 from oedipus_ros.scenario.sections import __path__ as SECTIONS_PATH
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 PKG = REPO / "oedipus_ros"
 
 

@@ -18,7 +18,7 @@ from oedipus_ros.bag import (BagError, BagFormatError, BagReader, BagWriteError,
                              build_manifest, message_definition, type_hash)
 
 SHARE = Path(sys.prefix) / "share"
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 SEP = "=" * 80
 QOS_KEYS = ["history", "depth", "reliability", "durability", "deadline", "lifespan", "liveliness",
             "liveliness_lease_duration", "avoid_ros_namespace_conventions"]

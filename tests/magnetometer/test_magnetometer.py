@@ -244,7 +244,7 @@ def test_input_errors_name_the_argument():
 
 
 def test_core_modules_do_not_import_ros():
-    root = pathlib.Path(__file__).resolve().parents[1] / "oedipus_ros"
+    root = pathlib.Path(__file__).resolve().parents[2] / "oedipus_ros"
     for sub in ("magnetometer", "coning"):
         for path in (root / sub).glob("*.py"):
             assert "rclpy" not in path.read_text(), path

@@ -26,7 +26,7 @@ from oedipus_ros.ros.mission import run_mission
 from oedipus_ros.ros import qos, topics
 from oedipus_ros.scenario import load_scenario
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 NODES = ["tether_node", "payload_node", "magnetometer_node", "coning_node", "flight_sequence_node"]
 OVERRIDES = {"flight.end": "151.0", "coning.window_s": "10.0"}
 COMPARED = ["coning_measured", "coning_true", "coning_window", "magnetometer", "attitude", "tether_force"]

@@ -16,7 +16,7 @@ from oedipus_ros.ros.mission import node_classes, run_mission, scenario_paramete
 from oedipus_ros.ros import topics
 from oedipus_ros.scenario import load_scenario
 
-SCHEMAS = Path(__file__).resolve().parents[1] / "msgs_json" / "topics"
+SCHEMAS = Path(__file__).resolve().parents[2] / "msgs_json" / "topics"
 NS = "aft"
 IGNORED = {"/rosout", "/parameter_events"}
 

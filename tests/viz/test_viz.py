@@ -24,7 +24,7 @@ from oedipus_ros.scenario import build, load_scenario
 from oedipus_ros.viz import GeometryOptions, PayloadSampler, VizError, describe, payload_geometry
 from oedipus_ros.viz.markers import ARROW, CYLINDER, LINE_STRIP, SPHERE, TEXT
 
-SCHEMA = Path(__file__).resolve().parents[1] / "msgs_json" / "topics" / "markers.json"
+SCHEMA = Path(__file__).resolve().parents[2] / "msgs_json" / "topics" / "markers.json"
 
 
 def _R(quat) -> np.ndarray:
@@ -388,7 +388,7 @@ def test_visualization_node_in_its_own_process_publishes_the_same_markers(bags):
     from oedipus_ros.nodes.flight_sequence_node import DEFAULT_PARTICIPANTS
     from oedipus_ros.ros.mission import run_mission
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     over = {"flight.end": "136", "flight.separation_end": "131", "coning.window_s": "5"}
     cmd = [sys.executable, "-m", "oedipus_ros.nodes.visualization_node", "--ros-args", "--params-file",
            str(root / "config" / "aft_tether_damped.yaml"), "-r", "__ns:=/aft",

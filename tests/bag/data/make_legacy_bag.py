@@ -1,10 +1,10 @@
-"""Write tests/data/legacy_v1.mcap and its expected read (legacy_v1.json) -- run ONCE with the
+"""Write tests/bag/data/legacy_v1.mcap and its expected read (legacy_v1.json) -- run ONCE with the
 hand-assembled writer/reader of commit d388642 (before the bag layer moved onto mcap.writer.Writer).
 
 The fixture is frozen: it must not be regenerated with a newer writer (test_bag_legacy.py reads it
 with the current reader and compares with the JSON the old reader produced: a regression test).
 
-    python tests/data/make_legacy_bag.py
+    python tests/bag/data/make_legacy_bag.py
 """
 
 from __future__ import annotations

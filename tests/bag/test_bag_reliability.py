@@ -22,7 +22,7 @@ import pytest
 from oedipus_ros.bag import BagReader, BagWriteError, BagWriter
 from oedipus_ros.bag.names import default_bag_path
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 CLOCK = "rosgraph_msgs/msg/Clock"
 
 

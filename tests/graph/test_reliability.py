@@ -487,7 +487,7 @@ def test_lone_payload_node_says_what_it_waits_for(tmp_path):
 def test_sweep_package_imports_nothing_from_the_shell():
     import ast
 
-    root = Path(__file__).resolve().parents[1] / "oedipus_ros" / "sweep"
+    root = Path(__file__).resolve().parents[2] / "oedipus_ros" / "sweep"
     offenders = []
     for path in sorted(root.glob("*.py")):
         for node in ast.walk(ast.parse(path.read_text())):

@@ -28,7 +28,7 @@ from oedipus_ros.sweep import spec as spec_mod
 from oedipus_ros.sweep.cases import case_id, case_overrides
 from oedipus_ros.sweep.table import Column, CsvTable, ParquetTable
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 SHORT = {"booms.n_modes": 1, "flight.end": 140}
 
 

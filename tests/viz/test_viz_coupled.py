@@ -20,7 +20,7 @@ from oedipus_ros.cdr import encode_marker_array
 from oedipus_ros.viz.coupled import centres_from_state, coupled_samplers, coupled_scene, describe_coupled
 from oedipus_ros.viz.markers import TEXT
 
-SCHEMA = Path(__file__).resolve().parents[1] / "msgs_json" / "topics" / "markers.json"
+SCHEMA = Path(__file__).resolve().parents[2] / "msgs_json" / "topics" / "markers.json"
 
 
 @pytest.fixture(scope="module")

@@ -26,7 +26,7 @@ from oedipus_ros.ros import qos, topics
 from oedipus_ros.ros.mission import run_mission
 from oedipus_ros.scenario import load_scenario
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 OVERRIDES = {"flight.end": "131.0", "coning.window_s": "5.0"}
 NODES = [("tether", "coupled_tether_node"),
          *((ns, n) for ns in ("aft", "forward") for n in ("payload_node", "magnetometer_node", "coning_node")),
