@@ -26,7 +26,7 @@ os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from coupled_probe import compare_with_core, core_reference, coupled_probe_factory  # noqa: E402
-from oedipus_ros.ros.mission import run_mission  # noqa: E402
+from oedipus_ros.graph.mission import run_mission  # noqa: E402
 from oedipus_ros.scenario import load_scenario  # noqa: E402
 
 

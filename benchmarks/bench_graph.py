@@ -25,7 +25,7 @@ os.environ.setdefault("ROS_DOMAIN_ID", "42")
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from oedipus_ros.dynamics.integrate import Stepper  # noqa: E402
-from oedipus_ros.ros.mission import run_mission  # noqa: E402
+from oedipus_ros.graph.mission import run_mission  # noqa: E402
 from oedipus_ros.scenario import build, load_scenario  # noqa: E402
 
 

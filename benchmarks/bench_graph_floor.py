@@ -41,7 +41,7 @@ from pathlib import Path
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 os.environ.setdefault("ROS_DOMAIN_ID", "42")
 
-from oedipus_ros.ros.mission import run_mission  # noqa: E402
+from oedipus_ros.graph.mission import run_mission  # noqa: E402
 from oedipus_ros.scenario import load_scenario  # noqa: E402
 
 BASE = {"viz.enabled": "false"}

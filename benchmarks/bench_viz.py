@@ -97,7 +97,7 @@ def main() -> None:
           f"{c['rclpy_msg_us']:.0f} us")
     if args.skip_graph:
         return
-    from oedipus_ros.ros.mission import run_mission
+    from oedipus_ros.graph.mission import run_mission
 
     walls: dict[str, list[float]] = {}
     cpus: dict[str, list[float]] = {}

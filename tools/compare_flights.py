@@ -36,7 +36,10 @@ def _vector3_stamped(data: bytes) -> tuple[int, tuple[float, float, float]]:
 def record(name: str, end: float) -> dict[str, np.ndarray]:
     from mcap.reader import make_reader
 
-    from oedipus_ros.ros.mission import run_mission
+    try:
+        from oedipus_ros.graph.mission import run_mission
+    except ImportError:  # a tree from before the graph runners moved out of ros/ (to compare with it)
+        from oedipus_ros.ros.mission import run_mission  # type: ignore[no-redef]
     from oedipus_ros.scenario import load_scenario
 
     series: dict[str, list] = {}

@@ -24,7 +24,10 @@ DEFAULT = ("aft_tether", "forward_tether", "coupled_flight")
 def digests(name: str, end: float) -> dict[str, dict[str, object]]:
     from mcap.reader import make_reader
 
-    from oedipus_ros.ros.mission import run_mission
+    try:
+        from oedipus_ros.graph.mission import run_mission
+    except ImportError:  # a tree from before the graph runners moved out of ros/ (to compare with it)
+        from oedipus_ros.ros.mission import run_mission  # type: ignore[no-redef]
     from oedipus_ros.scenario import load_scenario
 
     with tempfile.TemporaryDirectory() as tmp:

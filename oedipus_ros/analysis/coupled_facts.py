@@ -7,7 +7,7 @@ on the aft payload at each step start) and both payloads' ``coning/true`` and
 ``angular_momentum``. Event times come from the samples (20 Hz): the thrust shut-off is the
 spool-rate maximum, the end of separation the first sample after it with the spool stopped
 (spool rate exactly 0: the brake holding). The definitions are the core-run summary's
-(:mod:`oedipus_ros.coupled.summary`, which uses the helpers below) so the two can be compared.
+(:mod:`oedipus_ros.analysis.coupled_summary`, which uses the helpers below) so the two can be compared.
 Flight time T in s, angles in degrees, forces in N, lengths in m.
 """
 

@@ -20,7 +20,7 @@ from ..analysis.coupled_facts import PrescribedTether, compare_coupled, coupled_
 from ..analysis.reproduction import CoreMetrics, GraphRun, Sensitivity, core_metrics, reproduction_results
 from ..dynamics.payload import oedipus_aft, oedipus_forward
 from ..reports import reproduction as report
-from ..ros.mission import run_mission
+from ..graph.mission import run_mission
 from ..scenario import build, load_scenario
 from ..viz.from_bag import analysis_topic_names
 

@@ -2,7 +2,7 @@
 
     oedipus-mission SCENARIO [--rate 0|FACTOR] [--set key=value ...] [--executor events|single|multi]
 
-Runs the scenario through :func:`oedipus_ros.ros.mission.run_mission`, shows
+Runs the scenario through :func:`oedipus_ros.graph.mission.run_mission`, shows
 progress (a tqdm bar over the flight time, with the real-time factor, on a terminal;
 elsewhere a plain ``oedipus-mission: T+  230.0 s of T+800.0 s, 22x real time`` line
 every :data:`PLAIN_PROGRESS_S` of wall time), prints the
@@ -21,7 +21,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..graph_names import EXIT_FAILED, EXIT_OK
-from ..ros.mission import EXECUTORS, Terminated, run_mission
+from ..graph import EXECUTORS
+from ..ros.stop import Terminated
 from ._entry import command
 
 if TYPE_CHECKING:
@@ -51,6 +52,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.overwrite:
         overrides["record.overwrite"] = "true"
     scenario = load_scenario(args.scenario, overrides=overrides)
+    # start-up: rclpy and the node classes add ~1.8 s of imports to the scenario's ~1.2 s
+    # (python -X importtime, load 7); a bad scenario or option is refused before them
+    from ..graph.mission import run_mission
+
     t0, t1 = scenario.flight.separation_start, scenario.flight.end
     bar = tqdm(total=round(t1 - t0, 3), initial=0, unit="s", desc=f"T+{t0:.1f} s", file=sys.stderr,
                bar_format="{desc} {bar} {percentage:3.0f}% [{elapsed}<{remaining}{postfix}]",

@@ -170,7 +170,7 @@ def _print_payloads(summary: dict) -> None:
 
 def cmd_run_coupled(args: argparse.Namespace, scenario: Any) -> int:
     """``run`` of a coupled scenario (coupled.enabled): both payloads and the computed line."""
-    from ..coupled.summary import coupled_columns, coupled_summary
+    from ..analysis.coupled_summary import coupled_columns, coupled_summary
     from ..scenario.coupled_build import build_coupled_simulation
 
     sim = build_coupled_simulation(scenario)

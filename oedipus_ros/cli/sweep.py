@@ -66,7 +66,7 @@ def _sigterm(signum: int, frame: Any) -> None:
 @command(PROG)
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    from ..ros import sweep_graph  # noqa: F401 - registers runner "graph" (no rclpy import until a case runs)
+    from ..graph import sweep_runner  # noqa: F401 - registers runner "graph" (no rclpy import until a case runs)
     from ..sweep import load_sweep, prepare, run_sweep
 
     spec = load_sweep(args.sweep, output=args.output)

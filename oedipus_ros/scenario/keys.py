@@ -18,12 +18,9 @@ import numbers
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar, Literal
+from typing import Any, ClassVar, Literal, Protocol
 
 from .errors import ScenarioError
-
-if TYPE_CHECKING:
-    from .aggregate import Scenario
 
 __all__ = ["Kind", "KeySpec", "Section", "key", "fmt_number", "NAME_PATTERN"]
 
@@ -210,6 +207,14 @@ def key(default: Any, kind: Kind, doc: str, **spec: Any) -> Any:
     return dataclasses.field(default=default, metadata={"spec": KeySpec(kind=kind, doc=doc, **spec)})
 
 
+class SectionsView(Protocol):
+    """What :meth:`Section.check_scenario` sees of the whole scenario: each section by its name
+    (``scenario.graph.step``). The :class:`~oedipus_ros.scenario.Scenario` aggregate, a floor above
+    the sections it is made of, is one."""
+
+    def __getattr__(self, section: str) -> Any: ...  # noqa: ANN401 - a section dataclass
+
+
 class Section:
     """Base of the section dataclasses: validate and normalise every field from its KeySpec, then check.
 
@@ -236,7 +241,7 @@ class Section:
     def check(self) -> None:
         """Checks across this section's keys (override; raise :class:`ScenarioError` naming the key)."""
 
-    def check_scenario(self, scenario: "Scenario") -> None:
+    def check_scenario(self, scenario: SectionsView) -> None:
         """Checks against other sections of the whole ``scenario`` (override; run after the built-in ones)."""
 
     def to_dict(self) -> dict[str, Any]:

@@ -59,7 +59,7 @@ __all__ = ["SweepSpec", "Distribution", "ReferenceSpec", "load_sweep", "loads_sw
 #: runner name -> "module:function" that turns a CaseTask into a History (imported in the worker, so a
 #: runner added here works in every engine). The core runner never imports rclpy. Shell-side runners
 #: register themselves (``oedipus_ros.sweep.run.register_runner``): ``graph`` is added by importing
-#: ``oedipus_ros.ros.sweep_graph`` (oedipus-sweep does).
+#: ``oedipus_ros.graph.sweep_runner`` (oedipus-sweep does).
 RUNNERS = {"core": "oedipus_ros.sweep.run:run_core"}
 OUTPUT_FORMATS = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}
 DEFAULT_REPORT_TIMES = (450.0, 800.0)

@@ -229,7 +229,7 @@ def test_bag_reference_reads_the_recorded_magnetometer_deviation(tmp_path):
     """A recorded run is a reference: deviation from coning/measured, coning from coning/true."""
     from oedipus_ros.analysis.bagdata import load_run
     from oedipus_ros.fit.reference import load_bag_reference
-    from oedipus_ros.ros.mission import run_mission
+    from oedipus_ros.graph.mission import run_mission
     from oedipus_ros.scenario import load_scenario as _load
 
     bag = tmp_path / "ref.mcap"

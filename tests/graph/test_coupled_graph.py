@@ -15,7 +15,7 @@ import pytest
 
 from coupled_probe import compare_with_core, core_reference, coupled_probe_factory, stamp_ns
 from oedipus_ros.ros import topics
-from oedipus_ros.ros.mission import run_mission
+from oedipus_ros.graph.mission import run_mission
 from oedipus_ros.scenario import load_scenario
 
 # 20 s from separation: the spike, the thrust phase and its shut-off at ~T+135 s, the brake start.
@@ -89,7 +89,7 @@ def test_single_payload_nodes_refuse_the_coupled_scenario_and_back():
     from oedipus_ros.nodes.coupled_tether_node import CoupledTetherNode
     from oedipus_ros.nodes.tether_node import TetherNode
     from oedipus_ros.ros.errors import NodeConfigError
-    from oedipus_ros.ros.mission import scenario_parameters
+    from oedipus_ros.graph.mission import scenario_parameters
 
     ctx = Context()
     rclpy.init(context=ctx)

@@ -23,7 +23,7 @@ from std_msgs.msg import String
 from process_helpers import drain_and_reap
 from coupled_probe import CoupledProbe, coupled_probe_factory
 from oedipus_ros.ros import qos, topics
-from oedipus_ros.ros.mission import run_mission
+from oedipus_ros.graph.mission import run_mission
 from oedipus_ros.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]

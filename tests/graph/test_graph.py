@@ -11,7 +11,7 @@ import pytest
 from rclpy.serialization import deserialize_message
 
 from graph_probe import TYPES, probe_factory
-from oedipus_ros.ros.mission import run_mission
+from oedipus_ros.graph.mission import run_mission
 from oedipus_ros.scenario import load_scenario
 
 SHORT = {"flight.end": "141", "coning.window_s": "5"}

@@ -22,7 +22,7 @@ from std_msgs.msg import String
 
 from process_helpers import drain_and_reap
 from graph_probe import Probe, probe_factory
-from oedipus_ros.ros.mission import run_mission
+from oedipus_ros.graph.mission import run_mission
 from oedipus_ros.ros import qos, topics
 from oedipus_ros.scenario import load_scenario
 

@@ -43,7 +43,7 @@ def alarm():
 def test_in_process_integration_failure_ends_run_and_closes_bag(tmp_path, monkeypatch, alarm):
     from oedipus_ros.dynamics import integrate
     from oedipus_ros.dynamics.errors import IntegrationError
-    from oedipus_ros.ros.mission import run_mission
+    from oedipus_ros.graph.mission import run_mission
 
     real_step = integrate.Stepper.step
     calls = []
@@ -91,7 +91,7 @@ def test_in_process_run_longer_than_the_participant_timeout_is_not_aborted(alarm
     # assert automatic liveliness: each alive writer (one sample at start-up) was declared gone one
     # lease after start-up and the run aborted with "participant(s) tether_node vanished". The runner
     # watches its own nodes instead. The run must take several leases of wall time to prove it.
-    from oedipus_ros.ros.mission import run_mission
+    from oedipus_ros.graph.mission import run_mission
 
     timeout_s = 0.5
     # Paced (graph.rate) so the run lasts several leases of wall time however fast the machine is.
@@ -106,7 +106,7 @@ def test_in_process_coupled_run_longer_than_the_participant_timeout_is_not_abort
     # The coupled graph names its participants '<ns>/<node>' (tether/tether_node under the flight
     # node's /flight namespace): the in-process exemption must match those names too. Before the
     # fix the flight node looked for /flight/tether/tether_node and aborted one lease after start-up.
-    from oedipus_ros.ros.mission import run_mission
+    from oedipus_ros.graph.mission import run_mission
 
     timeout_s = 0.5
     sc = load_scenario("coupled_flight", overrides={"flight.end": "124", "viz.enabled": "false", "graph.rate": "2",
@@ -190,7 +190,7 @@ def test_a_lapse_is_confirmed_before_the_abort_names_anyone():
     from rclpy.context import Context
 
     from oedipus_ros.nodes.flight_sequence_node import FlightSequenceNode
-    from oedipus_ros.ros.mission import scenario_parameters
+    from oedipus_ros.graph.mission import scenario_parameters
 
     ctx = Context()
     rclpy.init(context=ctx)
@@ -452,7 +452,7 @@ def test_node_hearing_a_second_flight_clock_stops(tmp_path):
 def test_bag_log_times_start_at_separation(tmp_path):
     from mcap.reader import make_reader
 
-    from oedipus_ros.ros.mission import run_mission
+    from oedipus_ros.graph.mission import run_mission
 
     bag = tmp_path / "t.mcap"
     sc = load_scenario("aft_tether", overrides={**SHORT, "record.path": str(bag)})
@@ -504,7 +504,7 @@ def test_sweep_package_imports_nothing_from_the_shell():
 
 def test_graph_runner_registers_itself_with_the_sweep():
     code = ("import sys; from oedipus_ros.sweep.spec import RUNNERS; assert 'graph' not in RUNNERS, RUNNERS; "
-            "import oedipus_ros.ros.sweep_graph as g; assert RUNNERS['graph'] == 'oedipus_ros.ros.sweep_graph:run_graph'; "
+            "import oedipus_ros.graph.sweep_runner as g; assert RUNNERS['graph'] == 'oedipus_ros.graph.sweep_runner:run_graph'; "
             "assert 'rclpy' not in sys.modules, 'registering must not import rclpy'")
     res = subprocess.run([sys.executable, "-c", code], env=child_env(), capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr[-3000:]

@@ -8,7 +8,7 @@ from rclpy.serialization import deserialize_message
 from std_msgs.msg import String
 
 from graph_probe import TYPES, probe_factory
-from oedipus_ros.ros.mission import run_mission
+from oedipus_ros.graph.mission import run_mission
 from oedipus_ros.ros import qos, topics
 from oedipus_ros.ros.errors import NodeConfigError
 from oedipus_ros.scenario import load_scenario

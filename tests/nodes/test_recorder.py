@@ -21,7 +21,7 @@ from rclpy.serialization import deserialize_message
 
 from child_signals import default_sigint
 from graph_probe import TYPES, probe_factory
-from oedipus_ros.ros.mission import run_mission
+from oedipus_ros.graph.mission import run_mission
 from oedipus_ros.ros import topics
 from oedipus_ros.scenario import load_scenario
 

@@ -15,7 +15,7 @@ import pytest
 from rclpy.serialization import serialize_message
 
 from oedipus_ros.bag import BagReader
-from oedipus_ros.ros.mission import run_mission
+from oedipus_ros.graph.mission import run_mission
 from oedipus_ros.scenario import load_scenario
 
 
@@ -126,7 +126,7 @@ def test_no_clock_publisher_here_means_no_tap(ctx, tmp_path):
 
 
 def _params(tmp_path) -> list:
-    from oedipus_ros.ros.mission import scenario_parameters
+    from oedipus_ros.graph.mission import scenario_parameters
 
     return scenario_parameters(load_scenario("aft_tether", overrides={
         "viz.enabled": "false", "record.path": str(tmp_path / "t.mcap")}))

@@ -9,7 +9,7 @@ from rclpy.parameter import Parameter
 
 from graph_probe import Probe
 from oedipus_ros.bag import BagReader
-from oedipus_ros.ros.mission import run_mission, scenario_parameters
+from oedipus_ros.graph.mission import run_mission, scenario_parameters
 from oedipus_ros.nodes.replay_node import replay
 from oedipus_ros.scenario import Scenario, load_scenario
 

@@ -12,7 +12,7 @@ from rclpy.context import Context
 from rclpy.serialization import deserialize_message
 
 from graph_probe import TYPES, probe_factory
-from oedipus_ros.ros.mission import node_classes, run_mission, scenario_parameters
+from oedipus_ros.graph.mission import node_classes, run_mission, scenario_parameters
 from oedipus_ros.ros import topics
 from oedipus_ros.scenario import load_scenario
 
@@ -120,7 +120,7 @@ def test_schema_fields_carry_units():
 
 
 def _coupled_nodes(ctx, sc):
-    from oedipus_ros.ros.mission import coupled_nodes
+    from oedipus_ros.graph.mission import coupled_nodes
 
     return [cls(context=ctx, namespace="/" + ns, parameter_overrides=scenario_parameters(sc))
             for ns, _name, cls in coupled_nodes()]

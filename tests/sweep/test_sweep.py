@@ -417,7 +417,7 @@ def test_example_sweep_file_is_valid():
 def test_graph_runner_records_one_bag_per_case(tmp_path, capsys):
     """runner: graph goes through the node graph and leaves a bag per case whose coning
     matches the table row (the row is computed from the bag)."""
-    import oedipus_ros.ros.sweep_graph  # noqa: F401 - registers runner "graph" (as oedipus-sweep does)
+    import oedipus_ros.graph.sweep_runner  # noqa: F401 - registers runner "graph" (as oedipus-sweep does)
     from oedipus_ros.analysis.bagdata import load_run
     from oedipus_ros.sweep import load_sweep, prepare, run_sweep
 

@@ -8,7 +8,7 @@ import pytest
 from rclpy.serialization import deserialize_message
 
 from graph_probe import TYPES, probe_factory
-from oedipus_ros.ros.mission import run_mission
+from oedipus_ros.graph.mission import run_mission
 from oedipus_ros.scenario import ScenarioError, build, load_scenario
 from oedipus_ros.tether import TensionHistory, TetherError
 

@@ -200,7 +200,7 @@ def test_cdr_encoding_equals_rclpy_serialization(aft):
 # ---------------------------------------------------------------------------- the node in the graph
 
 def _run(tmp: Path, name: str, viz: bool):
-    from oedipus_ros.ros.mission import run_mission
+    from oedipus_ros.graph.mission import run_mission
 
     sc = load_scenario("aft_tether_damped", overrides={
         "flight.end": "136", "flight.separation_end": "131", "coning.window_s": "5",
@@ -386,7 +386,7 @@ def test_visualization_node_in_its_own_process_publishes_the_same_markers(bags):
     from graph_probe import probe_factory
 
     from oedipus_ros.nodes.flight_sequence_node import DEFAULT_PARTICIPANTS
-    from oedipus_ros.ros.mission import run_mission
+    from oedipus_ros.graph.mission import run_mission
 
     root = Path(__file__).resolve().parents[2]
     over = {"flight.end": "136", "flight.separation_end": "131", "coning.window_s": "5"}

@@ -107,7 +107,7 @@ def test_separation_scale_out_of_range_is_refused(coupled):
 # -- the coupled graph with visualization (oedipus-mission coupled_flight), recorded ------------------
 
 def _run_graph(tmp: Path, name: str, viz: bool) -> Path:
-    from oedipus_ros.ros.mission import run_mission
+    from oedipus_ros.graph.mission import run_mission
 
     sc = load_scenario("coupled_flight", overrides={
         "flight.end": "131", "coning.window_s": "5", "viz.enabled": str(viz).lower(),

@@ -3,13 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar
+from typing import ClassVar
 
 from ..errors import ScenarioError
-from ..keys import Section, fmt_number, key
-
-if TYPE_CHECKING:
-    from ..aggregate import Scenario
+from ..keys import Section, SectionsView, fmt_number, key
 
 __all__ = ["VizSection"]
 
@@ -40,7 +37,7 @@ class VizSection(Section):
     separation_scale: float = key(0.01, "float", "coupled flight: scale of the mass-centre positions",
                                   lo=0.0, hi=1.0, lo_open=True)
 
-    def check_scenario(self, scenario: "Scenario") -> None:
+    def check_scenario(self, scenario: SectionsView) -> None:
         tel = scenario.graph.telemetry_rate_hz
         ratio = tel / self.rate_hz
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:

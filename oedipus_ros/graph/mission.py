@@ -1,7 +1,7 @@
 """In-process mission runner: every node of the graph in one executor.
 
-Composes tether, payload, magnetometer, coning and flight-sequence nodes in a
-fresh rclpy Context, runs the scenario from separation to the end of the
+Composes tether, payload, magnetometer, coning and flight-sequence nodes (:mod:`oedipus_ros.nodes`;
+this floor sits above them) in a fresh rclpy Context, runs the scenario from separation to the end of the
 flight (as fast as possible, or paced at a real-time factor) and reports
 progress through a callback. The command is :mod:`oedipus_ros.cli.mission`.
 
@@ -19,20 +19,37 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Callable
+from typing import Any, Callable
 
+import rclpy
+from rclpy.clock import Clock as RclClock
+from rclpy.clock import ClockType
+from rclpy.context import Context
+from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
+from rclpy.experimental.events_executor import EventsExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
+
+from ..nodes.coning_node import ConingNode
+from ..nodes.coupled_tether_node import CoupledTetherNode
+from ..nodes.flight_sequence_node import DEFAULT_PARTICIPANTS, FlightSequenceNode
+from ..nodes.magnetometer_node import MagnetometerNode
+from ..nodes.payload_node import PayloadNode
+from ..nodes.recorder_node import RecorderNode
+from ..nodes.tether_node import TetherNode
+from ..nodes.visualization_node import VisualizationNode
+from ..ros import topics
+from ..ros.domain import acquire_domain
+from ..ros.stop import StopSignals, Terminated
 from ..ros_env import ensure_ros_environment
-from .stop import StopSignals, Terminated
+from ..scenario import Scenario
+from . import EXECUTORS
 
 __all__ = ["EXECUTORS", "MissionResult", "Terminated", "coupled_nodes", "node_classes", "run_mission",
            "scenario_parameters"]
 
-if TYPE_CHECKING:
-    from rclpy.node import Node
-
-    from ..scenario import Scenario
-
-EXECUTORS = ("events", "single", "multi")
 
 
 @dataclass
@@ -65,10 +82,8 @@ def _failure(nodes: list[Any]) -> str | None:
     return f"{n.get_name()}: {getattr(n, 'failure', None) or 'failed'}"
 
 
-def scenario_parameters(scenario: "Scenario") -> list[Any]:
+def scenario_parameters(scenario: Scenario) -> list[Any]:
     """The scenario as rclpy Parameter overrides (same names as the YAML keys)."""
-    from rclpy.parameter import Parameter
-
     out = []
     for key, value in scenario.to_flat().items():
         if isinstance(value, tuple):
@@ -78,17 +93,10 @@ def scenario_parameters(scenario: "Scenario") -> list[Any]:
 
 
 def node_classes(*, viz: bool = False) -> dict[str, type]:
-    from ..nodes.coning_node import ConingNode
-    from ..nodes.flight_sequence_node import FlightSequenceNode
-    from ..nodes.magnetometer_node import MagnetometerNode
-    from ..nodes.payload_node import PayloadNode
-    from ..nodes.tether_node import TetherNode
-
+    """The node classes of a single-payload run by node name (``viz``: with the visualization node)."""
     out = {"tether_node": TetherNode, "payload_node": PayloadNode, "magnetometer_node": MagnetometerNode,
            "coning_node": ConingNode, "flight_sequence_node": FlightSequenceNode}
     if viz:  # viz.enabled: the 3-D markers (nodes/visualization_node.py)
-        from ..nodes.visualization_node import VisualizationNode
-
         out = {"visualization_node": VisualizationNode, **out}
     return out
 
@@ -97,30 +105,21 @@ def coupled_nodes(*, viz: bool = False) -> list[tuple[str, str, type]]:
     """The nodes of a coupled run (coupled_flight) as (namespace, name, class): the one coupled tether
     node under /tether, payload, magnetometer and coning nodes under /aft and /forward (and with
     ``viz`` a visualization node in each: viz.enabled), the flight-sequence node under /flight."""
-    from ..nodes.coning_node import ConingNode
-    from ..nodes.coupled_tether_node import CoupledTetherNode
-    from ..nodes.flight_sequence_node import FlightSequenceNode
-    from ..nodes.magnetometer_node import MagnetometerNode
-    from ..nodes.payload_node import PayloadNode
-    from . import topics
-
     out: list[tuple[str, str, type]] = [(topics.TETHER_NS, "tether_node", CoupledTetherNode)]
     for ns in topics.COUPLED_NAMESPACES:
         out += [(ns, "payload_node", PayloadNode), (ns, "magnetometer_node", MagnetometerNode),
                 (ns, "coning_node", ConingNode)]
         if viz:
-            from ..nodes.visualization_node import VisualizationNode
-
             out.append((ns, "visualization_node", VisualizationNode))
     out.append((topics.FLIGHT_NS, "flight_sequence_node", FlightSequenceNode))
     return out
 
 
 def run_mission(
-    scenario: "Scenario",
+    scenario: Scenario,
     *,
     executor: str = "events",
-    extra_nodes: Callable[[Any, list[Any], str], list["Node"]] | None = None,
+    extra_nodes: Callable[[Any, list[Any], str], list[Node]] | None = None,
     participants: list[str] | None = None,
     progress: Callable[[float, float], None] | None = None,
     domain_id: int | None = None,
@@ -141,8 +140,6 @@ def run_mission(
     A node's failure ends the run at once (``ok=False``, ``failure`` names the node and why).
     """
     ensure_ros_environment()
-    from .domain import acquire_domain
-
     if executor not in EXECUTORS:
         raise ValueError(f"executor must be one of {EXECUTORS}, got {executor!r}")
     if domain_id == -1:
@@ -155,16 +152,9 @@ def run_mission(
                     stop=stop)
 
 
-def _run(scenario: "Scenario", *, executor: str, extra_nodes: Any, participants: list[str] | None,
+def _run(scenario: Scenario, *, executor: str, extra_nodes: Any, participants: list[str] | None,
          progress: Callable[[float, float], None] | None, domain_id: int, record: bool,
          record_tap: bool, stop: StopSignals) -> MissionResult:
-    import rclpy
-    from rclpy.context import Context
-    from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
-    from rclpy.experimental.events_executor import EventsExecutor
-    from rclpy.parameter import Parameter
-    from rclpy.signals import SignalHandlerOptions
-
     ctx = Context()
     # No rclpy signal handlers: Ctrl-C is a KeyboardInterrupt, SIGTERM a Terminated, both
     # leave through the ``finally`` below that destroys the nodes (the recorder closes its bag).
@@ -174,8 +164,6 @@ def _run(scenario: "Scenario", *, executor: str, extra_nodes: Any, participants:
     params = scenario_parameters(scenario)
     try:
         if scenario.coupled.enabled:  # both payloads at once: /aft, /forward, /tether, /flight
-            from . import topics
-
             ns = "/" + topics.FLIGHT_NS
             layout = coupled_nodes(viz=scenario.viz.enabled)
             if participants is None and (record or scenario.viz.enabled):  # <ns>/visualization_node, recorder
@@ -184,8 +172,6 @@ def _run(scenario: "Scenario", *, executor: str, extra_nodes: Any, participants:
                                   if scenario.viz.enabled),
                                 *([f"{topics.FLIGHT_NS}/recorder_node"] if record else [])]
             if record:
-                from ..nodes.recorder_node import RecorderNode
-
                 layout = [(topics.FLIGHT_NS, "recorder_node", RecorderNode), *layout]
             for node_ns, name, cls in layout:
                 extra = []
@@ -197,13 +183,9 @@ def _run(scenario: "Scenario", *, executor: str, extra_nodes: Any, participants:
             viz = scenario.viz.enabled
             classes = node_classes(viz=viz)
             if (record or viz) and participants is None:
-                from ..nodes.flight_sequence_node import DEFAULT_PARTICIPANTS
-
                 participants = [*DEFAULT_PARTICIPANTS, *(["visualization_node"] if viz else []),
                                 *(["recorder_node"] if record else [])]
         if record and classes:
-            from ..nodes.recorder_node import RecorderNode
-
             classes = {"recorder_node": RecorderNode, **classes}
         for name, cls in classes.items():
             extra = []
@@ -234,10 +216,6 @@ def _run(scenario: "Scenario", *, executor: str, extra_nodes: Any, participants:
         # cost nothing per message. A busy EventsExecutor does not return at its timeout, so a
         # 0.1 s wall-clock timer does the checks and ends the slice (``wake``) on a stop request;
         # ``wake`` is also set when the flight ends or any node fails (a recorder's write error too).
-        from rclpy.clock import Clock as RclClock
-        from rclpy.clock import ClockType
-        from rclpy.task import Future
-
         wake = Future()
 
         def _wake(f: Future | None = None) -> None:

@@ -15,9 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis.coupled_facts import direction_steps_deg, fft_period, force_angles, recoil_speed, time_mean
-from ..analysis.metrics import coning_metrics
-from .system import CoupledTrajectory
+from .coupled_facts import direction_steps_deg, fft_period, force_angles, recoil_speed, time_mean
+from .metrics import coning_metrics
+from ..coupled.system import CoupledTrajectory
 
 __all__ = ["coupled_summary", "coupled_columns"]
 

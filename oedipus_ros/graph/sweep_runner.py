@@ -13,23 +13,24 @@ directory (ending in ``/``), else ``bags/sweep/``; the file is
 A SIGTERM to a worker (the sweep stopped) ends the case like a mission (nodes torn down, bag
 closed) and then the worker itself, so no queued case starts after it.
 
-It lives in the ROS shell (the sweep package is rclpy-free) and registers
+It sits above the nodes it composes (the sweep package is rclpy-free) and registers
 itself as runner ``graph`` when imported (``oedipus-sweep`` imports it).
 """
 
 from __future__ import annotations
 
+import multiprocessing
+import os
+import signal
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..analysis.bagdata import load_run
+from ..ros.stop import Terminated
 from ..scenario import Scenario
-from ..sweep.run import register_runner
-
-if TYPE_CHECKING:
-    from ..sweep.run import CaseTask, History
+from ..sweep.run import CaseTask, History, register_runner
 
 
 def case_bag_path(scenario: Scenario, case_id: str) -> Path:
@@ -38,11 +39,8 @@ def case_bag_path(scenario: Scenario, case_id: str) -> Path:
     return directory / f"{scenario.name}_{case_id}.mcap"
 
 
-def run_graph(task: "CaseTask") -> "History":
-    from ..analysis.bagdata import load_run
-    from ..sweep.run import History
-    from .mission import Terminated, run_mission
-
+def run_graph(task: CaseTask) -> History:
+    from .mission import run_mission  # start-up: registering the runner (every oedipus-sweep) loads no rclpy
     sc = Scenario.from_flat(task.flat, source=task.source)
     bag = case_bag_path(sc, task.case_id)
     bag.parent.mkdir(parents=True, exist_ok=True)
@@ -61,17 +59,13 @@ def run_graph(task: "CaseTask") -> "History":
                    time.perf_counter() - start, None)
 
 
-def _end_worker(exc: "Terminated") -> None:
+def _end_worker(exc: Terminated) -> None:
     """In a worker process (the sweep engines' pool), die of the signal that stopped the case.
 
     A pool worker catches whatever the case raised, sends it back and takes the next queued case:
     after a SIGTERM (the sweep being stopped) it would start that case and leave a second bag. So
     once the case is torn down, the worker re-raises the signal with its default action.
     """
-    import multiprocessing
-    import os
-    import signal
-
     if multiprocessing.parent_process() is not None:
         signal.signal(exc.signum, signal.SIG_DFL)
         os.kill(os.getpid(), exc.signum)
