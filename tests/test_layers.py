@@ -135,6 +135,28 @@ def _local_imports(tree: ast.AST) -> list[ast.stmt]:
     return list(found.values())
 
 
+def _local_import_groups(tree: ast.AST) -> list[list[ast.stmt]]:
+    """The function-local imports in runs of consecutive import statements (one block, one reason)."""
+    local = {id(n) for n in _local_imports(tree)}
+    groups: list[list[ast.stmt]] = []
+    for node in ast.walk(tree):
+        for field in ("body", "orelse", "finalbody"):
+            stmts = getattr(node, field, None)
+            if not isinstance(stmts, list):  # a lambda's or an expression's body
+                continue
+            run: list[ast.stmt] = []
+            for stmt in stmts:
+                if id(stmt) in local:
+                    run.append(stmt)
+                    continue
+                if run:
+                    groups.append(run)
+                run = []
+            if run:
+                groups.append(run)
+    return groups
+
+
 def edges_of(name: str, source: str, modules: set[str], *, is_package: bool = False) -> set[str]:
     """The package modules ``source`` (module ``name``) depends on (the rule in the module docstring)."""
     out: set[str] = set()
@@ -244,14 +266,16 @@ def violations(modules: dict[str, tuple[str, bool]]) -> list[str]:
 
 
 def unexplained_local_imports(modules: dict[str, tuple[str, bool]]) -> list[str]:
-    """The function-local imports of ``modules`` without a comment (on their line or the line above)."""
+    """The function-local imports of ``modules`` without a comment saying why: a block of consecutive
+    imports is explained by a comment on the line above it or on any of its lines."""
     bad = []
     for name, (src, _is_pkg) in sorted(modules.items()):
         lines = src.splitlines()
-        for node in _local_imports(_parse(src)):
-            here, above = lines[node.lineno - 1], lines[node.lineno - 2] if node.lineno > 1 else ""
-            if "#" not in here and not above.strip().startswith("#"):
-                bad.append(f"{name}:{node.lineno} imports inside a function without a comment saying why")
+        for group in _local_import_groups(_parse(src)):
+            first, last = group[0].lineno, group[-1].end_lineno or group[-1].lineno
+            above = lines[first - 2].strip() if first > 1 else ""
+            if not above.startswith("#") and not any("#" in line for line in lines[first - 1:last]):
+                bad.append(f"{name}:{first} imports inside a function without a comment saying why")
     return bad
 
 
@@ -346,10 +370,14 @@ def test_a_subpackage_cycle_is_caught():
     assert not any("cycle among modules" in v for v in found), found
 
 
+def test_every_function_local_import_says_why():
+    assert unexplained_local_imports(package_modules()) == []
+
+
 def test_an_unexplained_function_local_import_is_caught():
-    mods = {"oedipus_ros.tether.fake": ("def f():\n    import numpy\n", False),
+    mods = {"oedipus_ros.tether.fake": ("def f():\n    import numpy\n\n    x = 1\n    import scipy  # why\n", False),
             "oedipus_ros.tether.ok": ("def f():\n    import dask  # optional extra\n\n"
-                                      "def g():\n    # start-up: measured\n    import scipy\n", False)}
+                                      "def g():\n    # start-up: measured\n    import scipy\n    import numpy\n", False)}
     assert unexplained_local_imports(mods) == [
         "oedipus_ros.tether.fake:2 imports inside a function without a comment saying why"]
 

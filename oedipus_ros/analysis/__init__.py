@@ -11,7 +11,7 @@ _LAZY = {"RunData": "bagdata", "TopicArrays": "bagdata", "load_run": "bagdata", 
 
 def __getattr__(name: str):  # noqa: ANN202 - PEP 562: bag reading and scipy.signal/stats load on first use
     if name in _LAZY:
-        import importlib
+        import importlib  # start-up: see __getattr__ (bag reading, scipy.signal/stats on first use)
 
         return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

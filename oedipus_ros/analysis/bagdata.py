@@ -37,17 +37,20 @@ truncated / corrupt file with warnings naming the file and byte offset).
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 import json
 import math
-import re
-from dataclasses import dataclass, field
 from pathlib import Path
+import re
 from typing import Any, Iterable, Mapping, Sequence
 
+from mcap.records import Schema
+from mcap_ros2.decoder import DecoderFactory
 import numpy as np
 from numpy.typing import NDArray
 
 from .. import graph_names as _names
+from ..bag import BagReader
 from ..bag.errors import BagError
 from ..cdr import decode_fixed, leaf_dtype, norm_type, parse_msgdefs
 
@@ -314,9 +317,6 @@ def _flatten(obj: Any, prefix: str, out: dict[str, Any]) -> None:
 
 
 def _decode_generic(type_name: str, schema_text: str, datas: Sequence[bytes]) -> dict[str, np.ndarray]:
-    from mcap.records import Schema
-    from mcap_ros2.decoder import DecoderFactory
-
     schema = Schema(id=1, name=type_name, encoding="ros2msg", data=schema_text.encode())
     decode = DecoderFactory().decoder_for("cdr", schema)
     if decode is None:
@@ -426,8 +426,6 @@ def decode_topic(topic: str, type_name: str, schema_text: str, datas: Sequence[b
 def _open_reader(path: str | Path) -> Any:
     """The one place that opens a bag: :class:`oedipus_ros.bag.BagReader` (a context manager with
     ``topics()``, ``messages(topics)``, ``metadata()``, ``manifest()``, ``warnings``)."""
-    from ..bag import BagReader
-
     return BagReader(path)
 
 

@@ -6,13 +6,15 @@ text); its JSON Schema is ``msgs_json/manifest.json``.
 
 from __future__ import annotations
 
+from datetime import datetime, timedelta, timezone
 import json
 import math
-import subprocess
-import zlib
-from datetime import datetime, timedelta, timezone
 from pathlib import Path
+import subprocess
 from typing import Any, Mapping
+import zlib
+
+from .. import __version__
 
 MANIFEST_RECORD = "oedipus_ros.manifest"
 MANIFEST_KEY = "manifest"
@@ -73,8 +75,6 @@ def build_manifest(scenario: Any = None, *, name: str | None = None, scenario_fi
     ``git rev-parse HEAD`` of this package's source tree (None outside a repository).
     ``wall_clock_start``: default now (UTC). ``extra``: more JSON-able entries under ``extra``.
     """
-    from .. import __version__
-
     if parameters is None:
         parameters = scenario.to_flat() if scenario is not None else {}
     params = _plain(dict(parameters))

@@ -20,21 +20,24 @@ order, without loading its data (the scan must not read every candidate chunk wh
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import heapq
 import io
 import json
 import os
-import struct
-import zlib
-from dataclasses import dataclass
 from pathlib import Path
+import struct
 from typing import Any, Iterable, Iterator, NamedTuple
+import zlib
 
+import lz4.frame
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import EndOfFile
 from mcap.opcode import Opcode
-from mcap.records import ChunkIndex, DataEnd, Footer, Header, Message, Metadata, MetadataIndex, Schema
-from mcap.records import Channel as ChannelRecord
+from mcap.records import (Channel as ChannelRecord, ChunkIndex, DataEnd, Footer, Header, Message, Metadata,
+                          MetadataIndex, Schema)
+import yaml
+import zstandard
 
 from .errors import BagError, BagFormatError
 from .manifest import MANIFEST_CRC_KEY, MANIFEST_KEY, MANIFEST_RECORD
@@ -198,8 +201,6 @@ class BagReader:
             meta = p / "metadata.yaml"
             if meta.is_file():
                 try:
-                    import yaml
-
                     doc = yaml.safe_load(meta.read_text(encoding="utf-8"))
                     rel = doc["rosbag2_bagfile_information"]["relative_file_paths"]
                     found = [p / Path(str(r)).name for r in rel if (p / Path(str(r)).name).is_file()]
@@ -689,8 +690,6 @@ class BagReader:
         if text is None:
             return None
         try:
-            import yaml
-
             value = yaml.safe_load(text)
         except Exception as exc:  # noqa: BLE001
             self._warn(f"rosbag2 metadata record is not valid YAML ({exc}); metadata record",
@@ -731,8 +730,6 @@ def _decompress(raw: bytes, compression: str, size: int) -> bytes:
     if compression == "":
         data = raw
     elif compression == "zstd":
-        import zstandard
-
         reader = zstandard.ZstdDecompressor().stream_reader(raw, read_across_frames=True)
         parts, total = [], 0
         while total <= size:
@@ -743,8 +740,6 @@ def _decompress(raw: bytes, compression: str, size: int) -> bytes:
             total += len(piece)
         data = b"".join(parts)
     elif compression == "lz4":
-        import lz4.frame
-
         d = lz4.frame.LZ4FrameDecompressor()
         data = d.decompress(raw, max_length=size + 1)
     else:

@@ -43,29 +43,30 @@ that cannot write its header and manifest at open (disk full) removes the file i
 
 from __future__ import annotations
 
+from operator import itemgetter
 import os
+from pathlib import Path
 import stat
 import struct
 import threading
-import zlib
-from pathlib import Path
-from operator import itemgetter
 from typing import Any, Callable, Literal, NamedTuple
+import zlib
 
 import lz4.frame
-import numpy as np
-import zstandard
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
-from mcap.records import (Channel, Chunk, ChunkIndex, DataEnd, Footer, Header, McapRecord, Metadata, MetadataIndex,
-                          Schema, Statistics, SummaryOffset)
+from mcap.records import (Channel, Chunk, ChunkIndex, DataEnd, Footer, Header, McapRecord, Metadata,
+                          MetadataIndex, Schema, Statistics, SummaryOffset)
+import numpy as np
 from numpy.typing import NDArray
+import zstandard
 
+from .. import __version__
 from .definitions import DefinitionNotFoundError, full_definition, normalize_type_name, type_hash
 from .errors import BagError, BagWriteError
 from .manifest import MANIFEST_RECORD, manifest_record
-from .metadata_yaml import TopicEntry, serialized_metadata, write_metadata_yaml
-from .qos import QosProfileInfo, as_list, qos_yaml
+from .metadata_yaml import serialized_metadata, TopicEntry, write_metadata_yaml
+from .qos import as_list, qos_yaml, QosProfileInfo
 
 PROFILE = "ros2"
 _U64 = 2**64 - 1
@@ -84,8 +85,6 @@ _MAGIC = b"\x89MCAP0\r\n"  # MCAP format version 0, at the start and the end of 
 
 
 def _library() -> str:
-    from .. import __version__
-
     return f"oedipus_ros/{__version__} (rosbag2_storage_mcap layout)"
 
 

@@ -162,6 +162,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = p.parse_args(argv)
     _check(p, args)
 
+    # start-up: bag reading, scipy.signal/stats and viz are ~4.8 s of imports (load 11) that --help and bad options skip
     from ..analysis.bagdata import BagDataError, load_run, nothing_loaded_reason
     from ..analysis.summary import summarize
 
@@ -213,12 +214,14 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _visualize(args: argparse.Namespace) -> int:
     """--markers and --animate (oedipus_ros.viz); messages on stderr, 2 on bad input."""
+    # start-up: as in main(): only --markers / --animate need viz
     from ..bag.errors import BagError
     from ..graph_names import EXIT_INPUT
     from ..viz import GeometryOptions, VizError
 
     try:
         if args.markers:
+            # start-up: only --markers writes a marker bag
             from ..viz.export import write_marker_bag
 
             out, n, warns = write_marker_bag(args.bags[0], args.markers, rate_hz=args.viz_rate,

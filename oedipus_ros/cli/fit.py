@@ -78,6 +78,7 @@ def _print(res: Any) -> None:
 @command(PROG)
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    # start-up: the fit and the scenario (scipy.optimize, numba) are ~4.4 s of imports (load 11) that --help skips
     from ..fit import FitError, calibrate, load_reference
     from ..scenario import parse_set_args
 

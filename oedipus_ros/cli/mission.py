@@ -35,6 +35,7 @@ PLAIN_PROGRESS_S = 5.0
 
 @command(PROG, newline=True)
 def main(argv: list[str] | None = None) -> int:
+    # start-up: the scenario is ~1.5 s of imports (load 11) that --help skips
     from tqdm import tqdm
 
     from ..scenario import load_scenario, parse_set_args, scenario_names
@@ -78,6 +79,7 @@ def main(argv: list[str] | None = None) -> int:
     coupled_ns = ("aft", "forward") if scenario.coupled.enabled else ()
 
     def collect(ctx: Any, params: list[Any], ns: str) -> list["Node"]:
+        # start-up: as in _print_summary (the collector needs rclpy)
         from ..ros.collector import ConingCollector
 
         if coupled_ns:  # a coupled run: both payloads' coning
@@ -143,6 +145,7 @@ def _write_analysis(bag: Path, namespace: str | None = None) -> None:
 
 def _print_summary(col: Any) -> None:
     """Coning at T+450 / T+800 and maxima, true and magnetometer-only (degrees)."""
+    # start-up: the summary's metrics and the collector (rclpy) are ~0.3 s that a bad scenario skips
     import numpy as np
 
     from ..analysis.metrics import coning_metrics

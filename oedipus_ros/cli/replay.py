@@ -41,6 +41,7 @@ def _check_options(args: argparse.Namespace) -> None:
 
 def _check_bag(bag: str) -> None:
     """Refuse, with one line, a bag whose topics are not ROS 2 messages (nothing to republish)."""
+    # start-up: the bag reader and the replay node (rclpy) are ~1 s (load 11) that --help skips
     from ..bag import BagFormatError, BagReader
 
     with BagReader(bag) as r:
@@ -65,6 +66,7 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     _check_options(args)
     _check_bag(args.bag)
+    # start-up: see _check_bag
     from ..nodes.replay_node import replay
 
     try:

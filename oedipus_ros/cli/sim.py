@@ -17,15 +17,16 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+import sys
+from typing import Any, TYPE_CHECKING
 
 import numpy as np
+from tqdm import tqdm
 
 from .. import __version__
 from ..analysis.metrics import coning_metrics
-from ..dynamics.integrate import resolve_method
+from ..dynamics.integrate import method_advice, resolve_method, simulate
 from ..graph_names import EXIT_NOT_CONVERGED
 from ..scenario import build, describe_keys, format_keys, load_scenario, parse_set_args, scenario_names
 from ._entry import command
@@ -109,15 +110,12 @@ def _print_run(s: dict[str, Any]) -> None:
 def _run_with_progress(sim: "Simulation", mode: str) -> "Trajectory":
     """Integrate, with a tqdm bar on stderr: ``on`` always, ``auto`` on a terminal once the run has
     taken 2 s, ``off`` never. Start-up advice (a method that will be slow on stiff booms) first."""
-    from ..dynamics.integrate import method_advice, simulate
-
     advice = method_advice(sim.model, sim.options, duration=sim.t_end)
     if advice:
         print(f"oedipus-sim: warning: {advice}", file=sys.stderr, flush=True)
     if mode == "off" or (mode == "auto" and not sys.stderr.isatty()):
         return sim.run()
     kw = dict(t_end=sim.t_end, sample_dt=sim.sample_dt, tether=sim.tether, options=sim.options, field=sim.field)
-    from tqdm import tqdm
 
     off = sim.flight_time_offset
     # mininterval 0: a frame at every progress call (every 5 simulated seconds), however fast the run
@@ -170,6 +168,7 @@ def _print_payloads(summary: dict) -> None:
 
 def cmd_run_coupled(args: argparse.Namespace, scenario: Any) -> int:
     """``run`` of a coupled scenario (coupled.enabled): both payloads and the computed line."""
+    # start-up: the coupled model (line kernels, lumped line, calibration, modal analysis) is ~1.5 s of imports (load 11) a single-payload run skips
     from ..analysis.coupled_summary import coupled_columns, coupled_summary
     from ..scenario.coupled_build import build_coupled_simulation
 
@@ -225,6 +224,7 @@ def energy_run_summary(run: Any) -> dict[str, Any]:
     """Summary of an energy-bookkept coupled run (:func:`~oedipus_ros.scenario.coupled_build.run_energy`):
     both payloads' metrics, the line (spool-end and aft-end segment tensions of the bookkept part), the
     energy bookkeeping (J) and the performance."""
+    # start-up: as in cmd_run_coupled
     from ..scenario.coupled_build import energy_columns
 
     sim, hist, tr = run.sim, run.history, run.lumped
@@ -277,6 +277,7 @@ def _energy_csv(path: Path, run: Any) -> None:
 
 
 def _run_coupled_energy(args: argparse.Namespace, sim: Any) -> int:
+    # start-up: as in cmd_run_coupled
     from ..scenario.coupled_build import run_energy
 
     run = run_energy(sim)
@@ -319,6 +320,7 @@ def _run_coupled_energy(args: argparse.Namespace, sim: Any) -> int:
 
 def cmd_calibrate_coupled(args: argparse.Namespace) -> int:
     """Calibrate spool.brake_torque and thrust.shutoff_rate: the spool stops at 958 m at T+448 s."""
+    # start-up: as in cmd_run_coupled
     from ..coupled.calibrate import calibrate
     from ..scenario.coupled_build import build_coupled_simulation
 
@@ -339,6 +341,7 @@ def cmd_calibrate_coupled(args: argparse.Namespace) -> int:
 
 
 def modes_summary(sim: "Simulation") -> dict[str, Any]:
+    # start-up: as in cmd_run_coupled (scipy.linalg eigenproblems)
     from ..dynamics.modal import clamped_hub_modes, free_modes
 
     spin = float(sim.state0.omega[2])

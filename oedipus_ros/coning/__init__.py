@@ -23,7 +23,7 @@ _ESTIMATORS = {
 
 def __getattr__(name: str):  # noqa: ANN202 - PEP 562: the estimators (scipy.optimize) load on first use
     if name in _ESTIMATORS:
-        from . import estimators
+        from . import estimators  # start-up: scipy.optimize loads on first use (see __getattr__)
 
         return getattr(estimators, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

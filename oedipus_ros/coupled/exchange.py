@@ -51,12 +51,13 @@ from numpy.typing import NDArray
 from scipy.interpolate import CubicSpline
 
 from ..dynamics.integrate import Trajectory
-from ..dynamics.kernel import IN_E_B, IN_GG, IN_H_ROTOR, IN_TORQUE, SCRATCH_R, SCRATCH_V, payload_rhs, rotation_into
-from ..dynamics.kernel import work_size as payload_work_size
+from ..dynamics.kernel import (IN_E_B, IN_GG, IN_H_ROTOR, IN_TORQUE, payload_rhs, rotation_into, SCRATCH_R,
+                               SCRATCH_V, work_size as payload_work_size)
 from ..stepping import COMPILED, Event, Model, Stepper
 from ..stepping.jit import njit, purge_stale_cache
+from .energy_massless import attachment_powers
 from .errors import CoupledConfigError, CoupledIntegrationError
-from .kernel import MODE, attached_force, gravity_k, line_state, massless_rhs
+from .kernel import attached_force, gravity_k, line_state, massless_rhs, MODE
 from .system import CoupledModel, CoupledOptions, CoupledSystem
 
 # driven_payload (below) calls into the payload kernel and the coupled kernel's gravity: numba's cache
@@ -195,8 +196,6 @@ class LinePredictor:
                    grid: NDArray[np.float64], profile_t: NDArray[np.float64], t_all: NDArray[np.float64],
                    y_all: NDArray[np.float64], m_all: NDArray[np.float64]) -> NDArray[np.float64]:
         """The attachment and spool-pull work over one predicted step (J, (3,)); see ``__init__``."""
-        from .energy_massless import attachment_powers
-
         n = profile_t.size - 1
         h = np.diff(profile_t)
         if n % 4 == 0 and np.allclose(h, h[0], rtol=1e-9, atol=0.0):
@@ -220,8 +219,6 @@ class LinePredictor:
 
     def _work(self, segments) -> NDArray[np.float64]:  # noqa: ANN001 - (t_a, t_b, OdeSolution, mode) list
         """Integral of :func:`.energy_massless.attachment_powers` over the segments (J, (3,))."""
-        from .energy_massless import attachment_powers
-
         total = np.zeros(3)
         for ta, tb, sol, md in segments:
             ts = np.clip(np.asarray(sol.ts, dtype=float), ta, tb)

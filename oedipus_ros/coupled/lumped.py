@@ -93,10 +93,10 @@ Stored samples (:class:`LumpedTrajectory`) have a fixed width: the beads present
 
 from __future__ import annotations
 
-import math
-import time as _time
 from dataclasses import dataclass, field
 from functools import cached_property
+import math
+import time as _time
 
 import numpy as np
 from numpy.typing import NDArray
@@ -104,10 +104,11 @@ from scipy.sparse import csc_matrix, lil_matrix
 
 from ..dynamics.equations import rotation_matrix
 from ..stepping import COMPILED, METHODS, Stepper
+from .energy import energy_breakdown
 from .errors import CoupledConfigError
-from .kernel import EX, MODE, N_EXTRA, OFF, W_HOLD, beaded_events, beaded_rhs, beaded_work_size, work_size
+from .kernel import beaded_events, beaded_rhs, beaded_work_size, EX, MODE, N_EXTRA, OFF, W_HOLD, work_size
 from .line import chain_forces, spool_radius
-from .system import CoupledModel, CoupledSystem
+from .system import CoupledModel, CoupledSystem, CoupledTrajectory
 
 __all__ = ["LumpedModel", "LumpedOptions", "LumpedTrajectory", "build_lumped", "initial_lumped_state",
            "simulate_lumped", "suggested_options", "insert_bead", "remove_bead", "REFERENCE_LENGTH"]
@@ -449,8 +450,6 @@ class LumpedTrajectory:
     def coupled(self):  # noqa: ANN201
         """The payload/translation part as a :class:`~.system.CoupledTrajectory` (its line-derived
         properties are the massless line's formulas; use :attr:`tension_segments` for the chain)."""
-        from .system import CoupledTrajectory
-
         return CoupledTrajectory(self.model.coupled, self.t, self.y[:, : self.model.n_coupled], self.modes,
                                  self.events, self.field)
 
@@ -539,8 +538,6 @@ class LumpedTrajectory:
     @cached_property
     def energy_terms(self) -> dict[str, NDArray[np.float64]]:
         """:func:`.energy.energy_breakdown` at every sample."""
-        from .energy import energy_breakdown
-
         rows = [energy_breakdown(self.model, t, y) for t, y in zip(self.t, self.y)]
         return {k: np.array([r[k] for r in rows]) for k in rows[0]}
 

@@ -25,18 +25,19 @@ onto a denser grid); compare ``residual_rms_deg`` with the expected noise.
 
 from __future__ import annotations
 
-import math
-import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
+import math
+import time
 from typing import Any
 
 import numpy as np
 from scipy.optimize import least_squares
 
-from ..scenario import Scenario, ScenarioError, build, key_spec, load_scenario
+from ..scenario import build, key_spec, load_scenario, Scenario, ScenarioError
+from ..scenario.coupled_build import build_coupled_simulation
 from .errors import FitError
-from .reference import GRIDS, Reference, model_history, residual
+from .reference import GRIDS, model_history, Reference, residual
 
 __all__ = ["FitResult", "calibrate", "fit_bounds", "FITTABLE_KINDS"]
 
@@ -183,7 +184,6 @@ def calibrate(
         except ScenarioError as exc:
             raise FitError(f"the optimiser reached an invalid scenario: {exc}", key=exc.key) from None
         if scen.coupled.enabled:  # coupled flight (issue 11): fit the aft payload's history
-            from ..scenario.coupled_build import build_coupled_simulation
 
             sim = build_coupled_simulation(scen)
             tr = sim.run().aft

@@ -29,17 +29,19 @@ reference is a clear :class:`FitError`.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 import csv
+from dataclasses import dataclass, field
 import math
 import os
-from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..analysis.bagdata import load_run
+from ..bag import BagError
 from .errors import FitError
 
 __all__ = [
@@ -247,9 +249,6 @@ def load_bag_reference(path: str | os.PathLike[str], quantity: str | None = None
     ``<ns>/coning/measured`` (what flight data is); ``coning`` and
     ``momentum_offset`` are the true values of ``<ns>/coning/true``.
     """
-    from ..analysis.bagdata import load_run
-    from ..bag import BagError
-
     q = quantity or "deviation"
     try:
         run = load_run(path, topics=["coning_measured", "coning_true"])

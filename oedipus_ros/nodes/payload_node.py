@@ -22,18 +22,22 @@ forward payload's angular momentum includes the spool's relative momentum).
 
 from __future__ import annotations
 
-import numpy as np
 from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
+import numpy as np
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory
 
+from .. import cdr
+from ..coupled.errors import CoupledError
+from ..coupled.exchange import DrivenPayload, ForceProfile
 from ..dynamics.errors import IntegrationError
 from ..dynamics.integrate import Stepper, Trajectory
-from .. import cdr
 from ..ros import qos, timebase, topics
 from ..ros.common import GraphMember
+from ..ros.errors import NodeConfigError
 from ..ros.lockstep import run_node
 from ..ros.params import check_ros_arguments
 
@@ -127,11 +131,6 @@ class PayloadNode(GraphMember, Node):
 
     # -- coupled mode ------------------------------------------------------------------------------
     def _setup_coupled(self) -> None:
-        from trajectory_msgs.msg import JointTrajectory
-
-        from ..coupled.exchange import DrivenPayload
-        from ..ros.errors import NodeConfigError
-
         if self.ns not in topics.COUPLED_NAMESPACES:
             raise NodeConfigError(f"coupled.enabled: a payload node of a coupled run runs under /aft or /forward, "
                                   f"not /{self.ns} (-r __ns:=/aft)")
@@ -157,8 +156,6 @@ class PayloadNode(GraphMember, Node):
         self.sync.done(0)
 
     def _on_profile(self, data: bytes) -> None:
-        from ..coupled.exchange import ForceProfile
-
         t0, rel, pos = cdr.unpack_trajectory(data)
         t = (t0 + rel - self.offset_ns) / 1e9
         spool = pos[:, 3] if pos.shape[1] > 3 else np.zeros(len(t))
@@ -182,8 +179,6 @@ class PayloadNode(GraphMember, Node):
 
     def _advance_coupled(self) -> None:
         """Integrate each step whose profile is here, up to the clock (lock-step)."""
-        from ..coupled.errors import CoupledError
-
         while self.t_ns < self.target_ns and not self.finished.done():
             entry = self.profiles.get(self.t_ns)
             if entry is None:

@@ -12,16 +12,19 @@ from __future__ import annotations
 
 import importlib
 import time
-from typing import TYPE_CHECKING, Iterable
+from typing import Iterable, TYPE_CHECKING
 
+import rclpy
+from rclpy.context import Context
+from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 
 from ..bag import BagReader
-from ..ros import qos as graph_qos
-from ..ros import timebase, topics
+from ..ros import qos as graph_qos, timebase, topics
+from ..ros_env import ensure_ros_environment
 
 if TYPE_CHECKING:
     from pathlib import Path
@@ -94,12 +97,6 @@ class ReplayNode(Node):
 def replay(bag: "str | Path", *, rate: float = 1.0, start: float | None = None, end: float | None = None,
            topics_filter: Iterable[str] | None = None, extra_nodes=None, context=None) -> ReplayNode:  # noqa: ANN001
     """Replay ``bag`` in this process until its end; ``extra_nodes(context)`` join the executor."""
-    import rclpy
-    from rclpy.context import Context
-    from rclpy.experimental.events_executor import EventsExecutor
-
-    from ..ros_env import ensure_ros_environment
-
     ensure_ros_environment()
     own = context is None
     ctx = context or Context()

@@ -12,8 +12,8 @@ phi0 + phi_rate t (the paper's Eq. 11).
 
 from __future__ import annotations
 
-import numpy as np
 from geometry_msgs.msg import Vector3Stamped
+import numpy as np
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
@@ -21,6 +21,7 @@ from rosgraph_msgs.msg import Clock
 from .. import cdr
 from ..ros import qos, timebase, topics
 from ..ros.common import GraphMember
+from ..ros.errors import NodeConfigError
 from ..ros.lockstep import run_node
 from ..ros.params import check_ros_arguments
 
@@ -31,8 +32,6 @@ class TetherNode(GraphMember, Node):
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
         if self.coupled is not None:
-            from ..ros.errors import NodeConfigError
-
             raise NodeConfigError("coupled.enabled: a coupled scenario's tether node is coupled_tether_node "
                                   "(oedipus_ros.nodes.coupled_tether_node), which owns the line of both payloads")
         self.log_waiting({topics.CLOCK: "flight_sequence_node"})

@@ -20,21 +20,21 @@ instead: a node there cannot vanish without the whole process, and its failure e
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+import time
 from typing import TYPE_CHECKING
 
-import time
-from dataclasses import dataclass
-
-from rclpy.clock import Clock as RclClock
-from rclpy.clock import ClockType
+from rclpy.clock import Clock as RclClock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.task import Future
 from std_msgs.msg import Header, String
 
-from ..scenario import ScenarioError, build
 from . import qos, topics
+from ..dynamics.integrate import PayloadState
+from ..scenario import build, ScenarioError
+from ..scenario.coupled_build import build_coupled_simulation
 from .errors import NodeConfigError
-from .lockstep import SyncPublisher, aborted_phase, standalone, watch_end
+from .lockstep import aborted_phase, standalone, SyncPublisher, watch_end
 from .params import declare_scenario_parameters, scenario_from_node
 from .tap import TapPublisher
 
@@ -44,7 +44,7 @@ if TYPE_CHECKING:
     from rclpy.node import Node
 
     from ..coupled.flight import FlightSetup
-    from ..dynamics.integrate import PayloadModel, PayloadState
+    from ..dynamics.integrate import PayloadModel
     from ..scenario import Scenario, Simulation
     from ..scenario.coupled_build import CoupledSimulation
 
@@ -190,9 +190,6 @@ class CoupledPayloadSim:
 def coupled_member(scenario: "Scenario", ns: str) -> "tuple[CoupledSimulation, object]":
     """(the coupled simulation, the node's ``sim``) of a coupled run for a node under ``/<ns>``:
     a :class:`CoupledPayloadSim` under /aft or /forward, else the coupled simulation itself."""
-    from ..dynamics.integrate import PayloadState
-    from ..scenario.coupled_build import build_coupled_simulation
-
     cs = build_coupled_simulation(scenario)
     if ns not in topics.COUPLED_NAMESPACES:
         return cs, cs

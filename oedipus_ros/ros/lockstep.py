@@ -23,14 +23,24 @@ node is still there) is in :mod:`oedipus_ros.ros.common`.
 
 from __future__ import annotations
 
+import faulthandler
 import sys
+import time
 from typing import TYPE_CHECKING, Callable
 
+import rclpy
+from rclpy.duration import Duration
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental.events_executor import EventsExecutor
+from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from std_msgs.msg import Header, String
 
 from .. import cdr
+from ..ros_env import ensure_ros_environment
 from . import qos, topics
+from .domain import share_domain
+from .errors import NodeConfigError
 from .stop import StopSignals, Terminated  # noqa: F401 - re-exported
 
 if TYPE_CHECKING:
@@ -105,10 +115,6 @@ def flush_publishers(node: "Node", timeout_s: float = 5.0) -> None:
     with it: DDS drops what a deleted writer had not delivered. ``timeout_s`` bounds
     the whole wait (a killed subscriber never acknowledges), the abort phase first.
     """
-    import time
-
-    from rclpy.duration import Duration
-
     deadline = time.monotonic() + timeout_s
     pubs = sorted(node.publishers, key=lambda p: p.topic_name != topics.PHASE)
     for pub in pubs:
@@ -139,15 +145,7 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
     rclpy's own signal handlers are not installed: on SIGTERM they would shut the context
     down and then re-raise the default action, killing the process before its teardown.
     """
-    from ..ros_env import ensure_ros_environment
-
     ensure_ros_environment()
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
-    from rclpy.signals import SignalHandlerOptions
-
-    from .domain import share_domain
-    from .errors import NodeConfigError
 
     global _DOMAIN_SHARE, _STANDALONE
     _STANDALONE = True
@@ -180,17 +178,12 @@ def _arm_teardown_watchdog() -> None:
     finalization: it prints every thread's stack (where it hung) and exits with status 1. A
     teardown that finishes in time (the bag closed, the context shut down) is not affected.
     """
-    import faulthandler
-
     sys.stderr.flush()
     faulthandler.dump_traceback_later(TEARDOWN_TIMEOUT_S, exit=True)
 
 
 def _spin(node: "Node", stop: StopSignals) -> int:
     """Spin ``node`` until its run ends; one line and :data:`EXIT_FAILED` if it failed."""
-    import rclpy
-    from rclpy.experimental.events_executor import EventsExecutor
-
     executor = EventsExecutor()
     executor.add_node(node)
     # Spin in slices and look at the stop request between them (SIGINT / SIGTERM).

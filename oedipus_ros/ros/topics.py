@@ -2,9 +2,17 @@
 
 from __future__ import annotations
 
-from ..graph_names import CLOCK, DENSE_KEYS, PHASE, RUN, SYNC_NODES, alive_topic, frames, ns_topics, sync_topic
-from ..graph_names import (COUPLED_NAMESPACES, COUPLED_PARTICIPANTS, FLIGHT_NS, TETHER_NS, energy_topic, position_topic,
-                           profile_topic, split_participant, tether_topics)
+from geometry_msgs.msg import PointStamped, QuaternionStamped, Vector3Stamped
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState, MagneticField
+from std_msgs.msg import Header, String
+from trajectory_msgs.msg import JointTrajectory
+from visualization_msgs.msg import MarkerArray
+
+from . import qos
+from ..graph_names import (alive_topic, CLOCK, COUPLED_NAMESPACES, COUPLED_PARTICIPANTS, DENSE_KEYS,
+                           energy_topic, FLIGHT_NS, frames, ns_topics, PHASE, position_topic, profile_topic,
+                           RUN, split_participant, SYNC_NODES, sync_topic, TETHER_NS, tether_topics)
 
 __all__ = ["CLOCK", "PHASE", "RUN", "alive_topic", "DENSE_KEYS", "SYNC_NODES", "ns_topics", "sync_topic", "frames", "graph_topics",
            "COUPLED_NAMESPACES", "COUPLED_PARTICIPANTS", "FLIGHT_NS", "TETHER_NS", "profile_topic", "position_topic", "split_participant",
@@ -16,14 +24,6 @@ def graph_topics(ns: str) -> dict[str, tuple[str, "type", object]]:
 
     The registry the recorder and replay use (msgs_json/topics/ documents the same set).
     """
-    from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
-    from rosgraph_msgs.msg import Clock
-    from sensor_msgs.msg import JointState, MagneticField
-    from std_msgs.msg import Header, String
-    from visualization_msgs.msg import MarkerArray
-
-    from . import qos
-
     t = ns_topics(ns)
     v3 = ("geometry_msgs/msg/Vector3Stamped", Vector3Stamped, qos.DATA)
     out: dict[str, tuple[str, type, object]] = {
@@ -50,13 +50,6 @@ def graph_topics(ns: str) -> dict[str, tuple[str, "type", object]]:
 def coupled_graph_topics(participants: "tuple[str, ...] | list[str]" = COUPLED_PARTICIPANTS
                          ) -> dict[str, tuple[str, "type", object]]:
     """Every topic of a coupled run (both payload namespaces, the force profiles, the line state)."""
-    from geometry_msgs.msg import PointStamped, Vector3Stamped
-    from sensor_msgs.msg import JointState
-    from std_msgs.msg import Header
-    from trajectory_msgs.msg import JointTrajectory
-
-    from . import qos
-
     out: dict[str, tuple[str, type, object]] = {}
     for ns in COUPLED_NAMESPACES:
         for topic, entry in graph_topics(ns).items():

@@ -15,11 +15,14 @@ loader) substitutes the chosen preset's before applying what the file sets.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 import dataclasses
 import functools
-from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any
+from typing import Any, TYPE_CHECKING
 
+import numpy as np
+
+from ..dynamics.payload import boom_undeformed_inertia, radial_pair
 from .catalogue import is_key, key_default, key_spec, preset_defaults, unknown_key_error
 from .errors import ScenarioError
 from .keys import fmt_number
@@ -133,10 +136,6 @@ def _hub_problem(inertia: tuple[float, float, float], root_offset: float, length
 
     Cached: the boom integrals take tens of ms, and the cases of a sweep mostly share their booms.
     """
-    from ..dynamics.payload import boom_undeformed_inertia, radial_pair
-
-    import numpy as np
-
     pair = radial_pair(
         "boom", along="x", root_offset=root_offset, length=length, density=density, EI=EI,
         tip_mass=tip_mass, loss_per_cycle=loss_per_cycle, n_modes=n_modes, plane_offset=plane_offset,

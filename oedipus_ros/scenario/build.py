@@ -162,6 +162,8 @@ def build(scenario: Scenario) -> Simulation:
 def build_magnetometer(scenario: Scenario) -> "MagnetometerConfig":
     """The magnetometer model of ``scenario`` (sample counter k at flight time
     separation_start + k / graph.magnetometer_rate_hz)."""
+    # start-up: scipy.spatial.transform and the magnetometer add ~0.6 s to importing the scenario
+    # (every command does), and only a run with the sensor needs them
     from scipy.spatial.transform import Rotation
 
     from ..magnetometer import MagnetometerConfig, MagnetometerError

@@ -8,23 +8,27 @@ spool, thrust, separation and gravity from their sections.
 
 from __future__ import annotations
 
-import math
+import dataclasses
 from dataclasses import dataclass
+import math
 from typing import Callable
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..coupled import (CoupledConfig, CoupledConfigError, CoupledOptions, GravityConfig, LineConfig, SeparationConfig,
-                       SpoolConfig, ThrustConfig, build_coupled, initial_coupled_state)
+from ..coupled import (build_coupled, CoupledConfig, CoupledConfigError, CoupledOptions, GravityConfig,
+                       initial_coupled_state, LineConfig, SeparationConfig, SpoolConfig, ThrustConfig)
+from ..coupled.energy import energy_breakdown
 from ..coupled.flight import FlightSetup
+from ..coupled.lumped import (build_lumped, initial_lumped_state, LumpedOptions, simulate_lumped,
+                              suggested_options)
 from ..coupled.system import CoupledTrajectory, simulate_coupled
 from ..dynamics.errors import ModelError
 from ..dynamics.integrate import build_model, initial_state
 from ..dynamics.payload import oedipus_forward
+from .aggregate import Scenario
 from .build import build_payload
 from .errors import ScenarioError
-from .aggregate import Scenario
 
 __all__ = ["CoupledSimulation", "EnergyRun", "ENERGY_COLUMNS", "build_coupled_simulation", "coupled_config",
            "energy_columns", "lumped_from_scenario", "run_energy"]
@@ -110,8 +114,6 @@ def build_coupled_simulation(scenario: Scenario) -> CoupledSimulation:
 def lumped_from_scenario(scenario: Scenario, *, n_beads: int | None = None, segment_length: float | None = None):  # noqa: ANN201
     """(model, y0, mode0) of a coupled scenario with its ``line.beads`` (or ``n_beads``) lumped-mass line and its
     ``line.segment_length`` (or ``segment_length``; 0 = ell_ref / (N + 1.5))."""
-    from ..coupled.lumped import build_lumped, initial_lumped_state
-
     sim = build_coupled_simulation(scenario)
     s = sim.factory(sim.config)
     n = int(scenario.line.beads if n_beads is None else n_beads)
@@ -164,10 +166,6 @@ def run_energy(sim: CoupledSimulation, *, beads: int | None = None, beads_from: 
     through separation, :func:`~oedipus_ros.coupled.system.simulate_coupled` up to the first spool stop,
     then the beads on the straight line between the attachments, as oedipus_ros.coupled.lumped_study did, with
     the brake holding from the stop on: :data:`HOLD_BRAKE_TORQUE`)."""
-    import dataclasses as _dc
-
-    from ..coupled.lumped import LumpedOptions, build_lumped, initial_lumped_state, simulate_lumped, suggested_options
-
     ln = sim.scenario.line
     n = int(ln.beads if beads is None else beads)
     proto = str(ln.beads_from if beads_from is None else beads_from)
@@ -196,8 +194,8 @@ def run_energy(sim: CoupledSimulation, *, beads: int | None = None, beads_from: 
             raise ScenarioError("line.beads_from = spool_stop: the spool does not stop before the end of the run",
                                 key="line.beads_from", path=sim.scenario.source)
         t0 = float(c.t[-1])
-        held = sim.factory(_dc.replace(sim.config, spool=_dc.replace(sim.config.spool, brake_torque=HOLD_BRAKE_TORQUE)))
-        lm = _dc.replace(build_lumped(held.model, n_beads=n, segment_length=h), ell0=float(c.y[-1, 12]))
+        held = sim.factory(dataclasses.replace(sim.config, spool=dataclasses.replace(sim.config.spool, brake_torque=HOLD_BRAKE_TORQUE)))
+        lm = dataclasses.replace(build_lumped(held.model, n_beads=n, segment_length=h), ell0=float(c.y[-1, 12]))
         opts = options(lm)
         y, m = initial_lumped_state(lm, c.y[-1], c.modes[-1])
         tr = simulate_lumped(lm, y, m, t0=t0, t_end=sim.t_end, sample_dt=sim.sample_dt, options=opts, field=sim.field)
@@ -238,8 +236,6 @@ def energy_columns(run: EnergyRun) -> dict[str, float]:
     work in, energy change plus losses out; the forward with its spool, thrust, brake and the wire leaving it).
     Gravity's work is from the integrals the kernel records (oedipus_ros.coupled.energy.gravity_work).
     """
-    from ..coupled.energy import energy_breakdown
-
     tr = run.lumped
     a = energy_breakdown(tr.model, float(tr.t[0]), tr.y[0])
     b = energy_breakdown(tr.model, float(tr.t[-1]), tr.y[-1])

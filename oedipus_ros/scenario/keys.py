@@ -11,14 +11,16 @@ parameter file. Nothing here knows any particular section
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 import dataclasses
+from dataclasses import dataclass
 import difflib
 import math
 import numbers
 import re
-from collections.abc import Mapping
-from dataclasses import dataclass
 from typing import Any, ClassVar, Literal, Protocol
+
+import numpy as np
 
 from .errors import ScenarioError
 
@@ -162,7 +164,6 @@ def _number(value: Any) -> float | None:
     """int or float (not bool) as float, else None."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         try:  # numpy scalars
-            import numpy as np
 
             if isinstance(value, (np.integer, np.floating)) and not isinstance(value, np.bool_):
                 return float(value)

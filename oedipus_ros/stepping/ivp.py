@@ -126,7 +126,7 @@ def solve(method: str, rhs: Callable, events: Callable, p: NDArray[np.float64], 
 
 def _odeint(calls: _Callables, t0: float, y0: NDArray[np.float64], times: NDArray[np.float64], rtol: float,
             atol: float, max_step: float, h0: float) -> ScipyResult:
-    from scipy.integrate import odeint
+    from scipy.integrate import odeint  # same start-up saving as solve_ivp above (scipy.integrate)
 
     grid = np.concatenate([[t0], times])
     y, info = odeint(calls.fun, y0, grid, tfirst=True, rtol=rtol, atol=atol,

@@ -22,28 +22,37 @@ processes when no address is given; the workers must be able to import
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
 import importlib
 import json
 import math
 import multiprocessing
 import os
+from pathlib import Path
 import signal
 import sys
 import time
 import traceback
-import uuid
-from collections.abc import Iterator
-from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
+import uuid
 
 import numpy as np
+from tqdm import tqdm
 
 from .. import __version__
-from ..scenario import Scenario, key_spec
-from .cases import Case, build_cases
+from ..analysis.metrics import coning_metrics
+from ..dynamics.errors import IntegrationError, ModelError
+from ..fit.errors import FitError
+from ..fit.reference import load_reference, Reference, residual
+from ..scenario import build, key_spec, Scenario, ScenarioError
+from ..scenario.coupled_build import ENERGY_COLUMNS
+from ..tether.errors import TetherError
+from .cases import base_scenario, build_cases, Case
 from .errors import SweepError, SweepRunError
-from .spec import RUNNERS, SweepSpec, fingerprint
+from .spec import fingerprint, RUNNERS, SweepSpec
 from .table import Column, open_table
 
 __all__ = ["CaseTask", "History", "Plan", "SweepResult", "ENGINES", "prepare", "columns", "execute", "run_core",
@@ -168,8 +177,6 @@ def metric_columns(report_times: tuple[float, ...], reference: ReferenceData | N
     payload's (``forward_`` prefix) and the energy bookkeeping (:data:`ENERGY_COLUMNS`, J)."""
     cols = _payload_columns(report_times)
     if coupled:
-        from ..scenario.coupled_build import ENERGY_COLUMNS
-
         cols += _payload_columns(report_times, "forward_")
         cols += [Column("beads", "int"), Column("beads_from", "str")]
         cols += [Column(k, "float") for k in ENERGY_COLUMNS]
@@ -192,8 +199,6 @@ def columns(spec: SweepSpec, reference: ReferenceData | None, *, coupled: bool =
 def metrics_row(h: History, report_times: tuple[float, ...], reference: ReferenceData | None) -> dict[str, Any]:
     """Degrees: tip-off coning, the measures at each report time (NaN outside the run), maxima (and when),
     end values, RMS difference from the reference on the overlap (NaN if none)."""
-    from ..analysis.metrics import coning_metrics
-
     row: dict[str, Any] = {}
     series = {"deviation": h.deviation, "coning": h.coning, "momentum_offset": h.momentum_offset}
     payloads = [("", series)]
@@ -214,8 +219,6 @@ def metrics_row(h: History, report_times: tuple[float, ...], reference: Referenc
     if h.extra:
         row.update(h.extra)
     if reference is not None:
-        from ..fit.reference import Reference, residual
-
         ref = Reference(reference.quantity, np.asarray(reference.flight_time), np.asarray(reference.values))
         _, r = residual(h.flight_time, series[reference.quantity], ref, reference.grid)
         row[f"rms_diff_{reference.quantity}_deg"] = float(np.degrees(np.sqrt(np.mean(r * r)))) if r.size else math.nan
@@ -231,8 +234,6 @@ def metrics_row(h: History, report_times: tuple[float, ...], reference: Referenc
 
 def run_core(task: CaseTask) -> History:
     """The fast path: Scenario -> :func:`oedipus_ros.scenario.build` -> ``Simulation.run()``."""
-    from ..scenario import build
-
     scenario = Scenario.from_flat(task.flat, source=task.source)
     if scenario.coupled.enabled:
         # coupled flight (issues 11, 12): both payloads and the energy bookkeeping, through the lumped-line
@@ -272,10 +273,6 @@ def _one_line(text: str) -> str:
 
 def execute(task: CaseTask, reference: ReferenceData | None = None) -> dict[str, Any]:
     """Run one case and return its table row. Never raises for a failing case: the row says ``failed``."""
-    from ..dynamics.errors import IntegrationError, ModelError
-    from ..scenario import ScenarioError
-    from ..tether.errors import TetherError
-
     if reference is None:
         reference = _WORKER_REFERENCE
     row: dict[str, Any] = {"case_id": task.case_id, "case_index": task.index, **task.params}
@@ -326,9 +323,6 @@ class _ProcessEngine:
         self.pool = None
 
     def results(self, tasks: list[CaseTask], reference: ReferenceData | None) -> Iterator[dict[str, Any]]:
-        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-        from concurrent.futures.process import BrokenProcessPool
-
         self.pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=_mp_context(),
                                         initializer=_init_process_worker, initargs=(reference,))
 
@@ -376,7 +370,7 @@ class _DaskEngine:
 
     def results(self, tasks: list[CaseTask], reference: ReferenceData | None) -> Iterator[dict[str, Any]]:
         try:
-            from distributed import Client, LocalCluster, as_completed
+            from distributed import Client, LocalCluster, as_completed  # optional extra: oedipus_ros[dask]
         except ImportError:
             raise SweepError("--engine dask needs the 'distributed' package (pip install distributed)",
                              key="--engine") from None
@@ -429,9 +423,6 @@ def prepare(spec: SweepSpec) -> Plan:
     reference = None
     salt_parts: dict[str, Any] = {"runner": spec.runner, "report_times": list(spec.report_times)}
     if spec.reference is not None:
-        from ..fit.errors import FitError
-        from ..fit.reference import load_reference
-
         try:
             ref = load_reference(spec.reference.path, spec.reference.quantity)
         except FitError as exc:
@@ -453,8 +444,6 @@ def prepare(spec: SweepSpec) -> Plan:
 def _is_coupled(spec: SweepSpec) -> bool:
     """Whether the sweep's base scenario (with its ``set:``) is a coupled one (the row layout is per sweep;
     a grid over ``coupled.enabled`` keeps the base's layout)."""
-    from .cases import base_scenario
-
     return bool(base_scenario(spec).coupled.enabled)
 
 
@@ -493,8 +482,6 @@ def run_sweep(plan: Plan | SweepSpec, *, engine: str = "process", workers: int |
                          n_workers)
     bar = None
     if progress:
-        from tqdm import tqdm
-
         bar = tqdm(total=len(plan.cases), initial=result.skipped, unit="case", desc=spec.output.name,
                    file=stream or sys.stderr, dynamic_ncols=True, smoothing=0.1)
     start = time.perf_counter()

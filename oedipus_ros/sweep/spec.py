@@ -37,19 +37,20 @@ case's validated Scenario before anything runs. Every problem is a
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 import hashlib
 import json
 import math
 import os
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..scenario import ScenarioError, all_keys, is_key, key_spec, resolve_scenario_path
-from ..yamlload import YamlMap, load_yaml
+from ..fit.reference import GRIDS, QUANTITIES
+from ..scenario import all_keys, is_key, key_spec, resolve_scenario_path, ScenarioError
+from ..yamlload import load_yaml, YamlMap
 from .errors import SweepError
 from .fields import At, Check, Choice, Field, Integer, Numbers, Record, Text, ValueType
 
@@ -320,14 +321,10 @@ def _scenario_source(raw: Any, at: At) -> tuple[str, Path]:
 
 
 def _quantities() -> tuple[str, ...]:
-    from ..fit.reference import QUANTITIES
-
     return QUANTITIES
 
 
 def _grids() -> tuple[str, ...]:
-    from ..fit.reference import GRIDS
-
     return GRIDS
 
 

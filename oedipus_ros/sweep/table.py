@@ -301,7 +301,7 @@ class ParquetTable(ResultTable):
         self.journal = path.with_name(path.name + ".partial.jsonl")
         self.metadata = metadata or {}
         if path.exists():
-            import pyarrow.parquet as pq
+            import pyarrow.parquet as pq  # optional extra: oedipus_ros[parquet]
 
             try:
                 names = pq.read_schema(path).names
@@ -339,7 +339,7 @@ class ParquetTable(ResultTable):
         _fsync(self._fh)
 
     def _arrow_table(self):
-        import pyarrow as pa
+        import pyarrow as pa  # optional extra: oedipus_ros[parquet]
 
         types = {"str": pa.string(), "int": pa.int64(), "float": pa.float64(), "bool": pa.bool_(),
                  "json": pa.list_(pa.float64())}
@@ -354,7 +354,7 @@ class ParquetTable(ResultTable):
         return table.replace_schema_metadata({k.encode(): v.encode() for k, v in self.metadata.items()})
 
     def _merge(self) -> None:
-        import pyarrow.parquet as pq
+        import pyarrow.parquet as pq  # optional extra: oedipus_ros[parquet]
 
         table = self._arrow_table()
         _atomic_write(self.path, lambda tmp: pq.write_table(table, tmp))
@@ -403,7 +403,7 @@ def read_table(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
     if p.suffix.lower() == ".csv":
         with p.open(newline="") as fh:
             return list(csv.DictReader(fh))
-    import pyarrow.parquet as pq
+    import pyarrow.parquet as pq  # optional extra: oedipus_ros[parquet]
 
     try:
         return pq.read_table(p).to_pylist()

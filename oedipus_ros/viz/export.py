@@ -13,7 +13,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import yaml
+
+from ..bag import BagReader, BagWriter
+from ..bag.qos import QosProfileInfo
 from ..cdr import encode_marker_array
+from ..graph_names import ns_topics
 from .errors import VizError
 from .from_bag import geometries, load_states
 from .geometry import GeometryOptions
@@ -25,10 +30,6 @@ _NS = 1_000_000_000
 
 
 def _qos(text: str) -> list:
-    import yaml
-
-    from ..bag.qos import QosProfileInfo
-
     def dur(d) -> int | None:  # noqa: ANN001
         if not isinstance(d, dict):
             return None
@@ -58,9 +59,6 @@ def write_marker_bag(src: str | Path, dst: str | Path, *, rate_hz: float | None 
     rate_hz: marker rate in flight time (default: the run's viz.rate_hz);
     magnification: default the run's viz.magnification.
     """
-    from ..bag import BagReader, BagWriter
-    from ..graph_names import ns_topics
-
     src, dst = Path(src), Path(dst)
     if dst.exists():
         raise VizError(f"{dst}: exists; choose a new output file")
@@ -80,7 +78,6 @@ def write_marker_bag(src: str | Path, dst: str | Path, *, rate_hz: float | None 
             for name, info in infos.items():
                 if name != marker_topic:
                     w.add_topic(name, info.type_name, qos=_qos(info.qos_yaml))
-            from ..bag.qos import QosProfileInfo
 
             w.add_topic(marker_topic, "visualization_msgs/msg/MarkerArray",
                         qos=QosProfileInfo(reliability="reliable", durability="transient_local", history="keep_last",

@@ -18,8 +18,11 @@ from typing import Iterator
 
 import numpy as np
 
+from ..analysis.bagdata import load_run
+from ..bag import BagReader
+from ..scenario import build, describe_keys, from_ros_parameters, ScenarioError
 from .errors import VizError
-from .geometry import GeometryOptions, PayloadGeometry, PayloadSampler, payload_geometry
+from .geometry import GeometryOptions, payload_geometry, PayloadGeometry, PayloadSampler
 
 __all__ = ["BagStates", "load_states", "geometries"]
 
@@ -66,7 +69,6 @@ class BagStates:
 
 
 def _scenario(run) -> tuple[object, list[str]]:  # noqa: ANN001
-    from ..scenario import ScenarioError, build, describe_keys, from_ros_parameters
 
     m = run.manifest or {}
     params = m.get("parameters") if isinstance(m.get("parameters"), dict) else None
@@ -85,8 +87,6 @@ def _scenario(run) -> tuple[object, list[str]]:  # noqa: ANN001
 
 def load_states(path: str | Path, *, options: GeometryOptions | None = None) -> BagStates:
     """Load everything needed to draw the run in ``path`` (raises :class:`VizError` naming what is missing)."""
-    from ..analysis.bagdata import load_run
-
     keys = ("attitude", "boom_modes", "angular_momentum", "tether_force")
     run = load_run(path, topics=list(keys))
     missing = [k for k in ("attitude", "angular_momentum") if k not in run]
@@ -154,7 +154,5 @@ def analysis_topic_names(path: str | Path) -> list[str]:
     lengths), 1.7 s for the 680 arrays of a full flight (measured), and no
     analysis uses it.
     """
-    from ..bag import BagReader
-
     with BagReader(path) as r:
         return [t for t, info in r.topics().items() if info.type_name != "visualization_msgs/msg/MarkerArray"]

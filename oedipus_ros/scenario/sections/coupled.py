@@ -5,7 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar, Literal
 
-from ..keys import Section, key
+from ..errors import ScenarioError
+from ..keys import key, Section
 
 __all__ = ["CoupledSection"]
 
@@ -50,7 +51,6 @@ class CoupledSection(Section):
     atol: float = key(1e-11, "float", "coupled absolute tolerance", lo=0.0, hi=1e-2, lo_open=True)
 
     def check_scenario(self, scenario) -> None:  # noqa: ANN001
-        from ..errors import ScenarioError
 
         if self.enabled and scenario.payload.preset != "aft":
             raise ScenarioError("needs payload.preset: aft (the payload/booms/initial keys "
