@@ -15,22 +15,20 @@ same YAML with the same messages:
 :class:`YamlMap` (a ``dict`` that also knows the line of each key) and every
 list a :class:`YamlList` (a ``list`` that knows its line), so a later
 validation step can point at the line of the offending key. Errors are
-raised as the caller's own :class:`~oedipus_ros.located_error.LocatedError`
-subclass (``error=ScenarioError``), so each layer keeps its own type.
+raised as the caller's :class:`~oedipus_ros.errors.LocatedError` (``error=ScenarioError`` for a
+scenario), located by file and line.
 """
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
+import re
 from typing import Any
 
 import yaml
 from yaml.nodes import MappingNode, Node, SequenceNode
 
-from .located_error import LocatedError
-
-__all__ = ["RosSafeLoader", "YamlMap", "YamlList", "load_yaml", "load_scalar", "malformed_yaml_error"]
+from .errors import LocatedError
 
 
 class RosSafeLoader(yaml.SafeLoader):

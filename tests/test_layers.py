@@ -47,7 +47,7 @@ ROS_TOP = {"rclpy", "rosidl_runtime_py", "rosidl_parser", "rosidl_adapter", "rmw
 #: The floors, bottom first: a module may import its own floor and those below. A module belongs to
 #: the floor of the longest prefix that names it (``oedipus_ros`` alone: the package's ``__init__``).
 FLOORS: tuple[tuple[str, ...], ...] = (
-    ("oedipus_ros", "oedipus_ros.graph_names", "oedipus_ros.errors", "oedipus_ros.located_error"),  # names, exit codes, errors
+    ("oedipus_ros", "oedipus_ros.graph_names", "oedipus_ros.errors"),  # names, exit codes, the errors
     ("oedipus_ros.yamlload", "oedipus_ros.cdr", "oedipus_ros.ros_env"),  # utilities
     ("oedipus_ros.stepping",),  # the one stepper and the numba helpers
     ("oedipus_ros.tether", "oedipus_ros.coning", "oedipus_ros.magnetometer"),  # no payload dynamics needed
@@ -418,36 +418,64 @@ def test_the_readme_layout_names_every_floor_and_console_script():
 # ------------------------------------------------------------------------ one error root, one exit map
 
 
-def test_every_layer_error_derives_from_oedipus_error():
+#: The modules users import (README, "Public modules"): each subpackage's __init__ and these. Only
+#: they declare ``__all__``; every other module is an implementation detail of its subpackage.
+PUBLIC_MODULES = {"oedipus_ros.errors", "oedipus_ros.graph_names", "oedipus_ros.graph.mission",
+                  "oedipus_ros.coupled.lumped", "oedipus_ros.coupled.energy"}
+
+
+def test_all_only_on_public_modules():
+    mods = package_modules()
+    declaring = {name for name, (src, _) in mods.items()
+                 if any(isinstance(n, ast.Assign) and any(isinstance(t, ast.Name) and t.id == "__all__"
+                                                          for t in n.targets) for n in _parse(src).body)}
+    packages = {name for name, (_, is_pkg) in mods.items() if is_pkg}
+    assert declaring - packages == PUBLIC_MODULES
+    readme = (ROOT.parent / "README.md").read_text(encoding="utf-8")
+    section = readme.split("Public modules", 1)[1].split("\n\n", 1)[0]
+    assert all(f"`{m}`" in section for m in PUBLIC_MODULES), "README's Public modules paragraph"
+
+
+#: Exception classes defined outside oedipus_ros.errors, each with why it is not one users catch.
+INTERNAL_EXCEPTIONS = {
+    "oedipus_ros.bag.definitions.DefinitionNotFoundError": "a BagError to callers; the writer catches it",
+    "oedipus_ros.cdr.LayoutMismatch": "the fixed-layout decoder's signal to decode message by message",
+    "oedipus_ros.ros.stop.Terminated": "SIGTERM as a KeyboardInterrupt (exit 130 like Ctrl-C)",
+}
+
+
+def test_one_error_root_and_few_kinds_under_it():
+    """Every error users catch is in oedipus_ros.errors, under OedipusError, at most 8 kinds under the
+    root; any other exception class of the package is private or listed in INTERNAL_EXCEPTIONS."""
     import importlib
     import inspect
 
-    from oedipus_ros.errors import OedipusError
+    from oedipus_ros import errors
 
-    mods = [m for m in package_modules() if m.endswith(".errors") or m == "oedipus_ros.located_error"]
-    assert len(mods) >= 12
-    found = {}
-    for name in mods:
+    public = {n: c for n, c in inspect.getmembers(errors, inspect.isclass)
+              if issubclass(c, BaseException) and c.__module__ == errors.__name__}
+    assert set(public) == set(errors.__all__)
+    assert all(issubclass(c, errors.OedipusError) for c in public.values())
+    assert 1 < len(public) - 1 <= 8, sorted(public)
+    elsewhere = set()
+    for name, (src, _is_pkg) in package_modules().items():
+        if name == errors.__name__ or "Exception" not in src and "Error" not in src and "Interrupt" not in src:
+            continue
         mod = importlib.import_module(name)
         for cls_name, cls in inspect.getmembers(mod, inspect.isclass):
-            if issubclass(cls, BaseException) and cls.__module__ == name:
-                found[f"{name}.{cls_name}"] = cls
-    assert {"oedipus_ros.scenario.errors.ScenarioError", "oedipus_ros.dynamics.errors.IntegrationError",
-            "oedipus_ros.bag.errors.BagError", "oedipus_ros.ros.errors.NodeConfigError",
-            "oedipus_ros.coning.errors.ConingError", "oedipus_ros.magnetometer.errors.MagnetometerError",
-            "oedipus_ros.tether.errors.TetherError", "oedipus_ros.sweep.errors.SweepRunError",
-            "oedipus_ros.fit.errors.FitError", "oedipus_ros.located_error.LocatedError"} <= set(found)
-    assert [n for n, c in found.items() if not issubclass(c, OedipusError)] == []
+            if issubclass(cls, BaseException) and cls.__module__ == name and not cls_name.startswith("_"):
+                elsewhere.add(f"{name}.{cls_name}")
+    assert elsewhere == set(INTERNAL_EXCEPTIONS)
 
 
 @pytest.mark.parametrize(("make", "code", "line"), [
     (lambda: __import__("oedipus_ros.scenario", fromlist=["x"]).ScenarioError("bad", key="a.b"), 2,
      "prog: error: a.b: bad"),
-    (lambda: __import__("oedipus_ros.dynamics.errors", fromlist=["x"]).IntegrationError(
+    (lambda: __import__("oedipus_ros.errors", fromlist=["x"]).IntegrationError(
         "diverged at t = 3 s", time=3.0, reason="divergence"), 3, "prog: integration failed: diverged at t = 3 s"),
-    (lambda: __import__("oedipus_ros.bag.errors", fromlist=["x"]).BagFormatError("f.mcap: bad magic"), 2,
+    (lambda: __import__("oedipus_ros.errors", fromlist=["x"]).BagError("f.mcap: bad magic"), 2,
      "prog: error: f.mcap: bad magic"),
-    (lambda: __import__("oedipus_ros.sweep.errors", fromlist=["x"]).SweepRunError("worker died"), 3,
+    (lambda: __import__("oedipus_ros.errors", fromlist=["x"]).RunError("worker died"), 3,
      "prog: error: worker died"),
     (lambda: FileNotFoundError(2, "No such file or directory", "x.yaml"), 2,
      "prog: error: x.yaml: No such file or directory"),

@@ -51,31 +51,12 @@ from numpy.typing import NDArray
 
 from .. import graph_names as _names
 from ..bag import BagReader
-from ..bag.errors import BagError
 from ..cdr import decode_fixed, leaf_dtype, norm_type, parse_msgdefs
-
-__all__ = [
-    "BagDataError",
-    "ConingSeries",
-    "MomentumSeries",
-    "RunData",
-    "TopicArrays",
-    "WindowSeries",
-    "ANALYSIS_KEYS",
-    "analysis_topics",
-    "decode_topic",
-    "load_run",
-    "nothing_loaded_reason",
-]
+from ..errors import BagError
 
 NAMESPACES = ("aft", "forward")
 #: Short keys (see :func:`oedipus_ros.graph_names.ns_topics`) the summary and plots use.
 ANALYSIS_KEYS = ("coning_true", "coning_measured", "coning_window", "angular_momentum")
-
-
-class BagDataError(BagError):
-    """A bag that cannot be loaded (missing, not MCAP, undecodable messages); the message names the
-    file, ``path`` / ``offset`` locate it (a :class:`oedipus_ros.bag.BagError`)."""
 
 
 # =========================================================================== arrays
@@ -320,7 +301,7 @@ def _decode_generic(type_name: str, schema_text: str, datas: Sequence[bytes]) ->
     schema = Schema(id=1, name=type_name, encoding="ros2msg", data=schema_text.encode())
     decode = DecoderFactory().decoder_for("cdr", schema)
     if decode is None:
-        raise BagDataError(f"cannot decode {type_name}")
+        raise BagError(f"cannot decode {type_name}")
     columns: dict[str, list[Any]] = {}
     for i, d in enumerate(datas):
         flat: dict[str, Any] = {}
@@ -381,10 +362,10 @@ def decode_topic(topic: str, type_name: str, schema_text: str, datas: Sequence[b
     if leaves is None:
         try:
             leaves = _decode_generic(type_name, schema_text, datas)
-        except BagDataError:
+        except BagError:
             raise
         except Exception as exc:  # a schema/data mismatch deep inside the decoder
-            raise BagDataError(f"topic {topic} ({type_name}): cannot decode messages: {exc}") from exc
+            raise BagError(f"topic {topic} ({type_name}): cannot decode messages: {exc}") from exc
     t = None
     t_source = "log_time"
     for sec, nsec, src in _STAMPS:
@@ -439,7 +420,7 @@ def load_run(path: str | Path, *, topics: Iterable[str] | None = None, namespace
     ``topics``: names to decode (full ``/aft/coning/true``, relative ``coning/true`` or short keys
     ``coning_true`` of :func:`oedipus_ros.graph_names.ns_topics`); None = every topic. Only these
     are decoded. ``namespace``: ``aft`` / ``forward``; default detected from the topic names.
-    ``fast=False`` forces the generic per-message decoder. Raises :class:`BagDataError` for a
+    ``fast=False`` forces the generic per-message decoder. Raises :class:`BagError` for a
     missing or unreadable file; a partial read keeps what was read and lists ``warnings`` (so
     does a topic whose messages cannot be decoded with its schema: it is skipped).
     """
@@ -450,7 +431,7 @@ def load_run(path: str | Path, *, topics: Iterable[str] | None = None, namespace
             if not infos and r.warnings:  # valid magic, nothing readable after it
                 w0 = str(r.warnings[0])
                 prefix = f"{getattr(r, 'path', path)}: "
-                raise BagDataError(f"{path}: no readable topics in the bag "
+                raise BagError(f"{path}: no readable topics in the bag "
                                    f"({w0[len(prefix):] if w0.startswith(prefix) else w0})", path=path)
             manifest = r.manifest()
             metadata = r.metadata()
@@ -473,15 +454,15 @@ def load_run(path: str | Path, *, topics: Iterable[str] | None = None, namespace
                         logs[m.topic].append(m.log_time_ns)
             warnings = list(r.warnings)
     except BagError as exc:
-        raise BagDataError(str(exc), path=exc.path if exc.path is not None else path, offset=exc.offset) from exc
+        raise BagError(str(exc), path=exc.path if exc.path is not None else path, offset=exc.offset) from exc
     except OSError as exc:
-        raise BagDataError(f"{exc.filename or path}: {exc.strerror or exc}", path=path) from exc
+        raise BagError(f"{exc.filename or path}: {exc.strerror or exc}", path=path) from exc
     arrays = {}
     for n in wanted:
         info = infos[n]
         try:
             arrays[n] = decode_topic(n, info.type_name, info.schema_text, datas[n], logs[n], fast=fast)
-        except BagDataError as exc:  # one undecodable topic does not sink the others
+        except BagError as exc:  # one undecodable topic does not sink the others
             warnings.append(f"{path}: {exc}; topic skipped")
     _phase_times(arrays)
     return RunData(path, arrays, ns, manifest, metadata or {}, warnings,

@@ -19,12 +19,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = [
-    "CoupledComparison", "CoupledFacts", "DeploymentArithmetic", "ForceAngles", "PayloadFacts", "PrescribedTether",
-    "compare_coupled", "coupled_facts", "deployment_arithmetic", "direction_steps_deg", "fft_period", "force_angles",
-    "recoil_speed", "time_mean",
-]
-
 # ---------------------------------------------------------------------------- helpers (also the core run's summary)
 
 

@@ -19,8 +19,6 @@ from .coupled_facts import direction_steps_deg, fft_period, force_angles, recoil
 from .metrics import coning_metrics
 from ..coupled.system import CoupledTrajectory
 
-__all__ = ["coupled_summary", "coupled_columns"]
-
 
 def coupled_summary(tr: CoupledTrajectory, *, flight_time_offset: float = 121.0) -> dict[str, Any]:
     """Machine-readable summary of a coupled run."""

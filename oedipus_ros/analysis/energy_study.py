@@ -40,22 +40,15 @@ Definitions (J, over each row's bookkept window ``energy_from_T_s`` .. T+800 s):
 from __future__ import annotations
 
 import csv
+from dataclasses import dataclass, field
 import json
 import math
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .errors import AnalysisInputError
-
-__all__ = [
-    "ATT_A", "ATT_F", "ASSUMED_LINE_DAMPING_TIME_S", "FLIGHT_AFT_DEG", "FLIGHT_FWD_DEG", "HISTORIES", "SPREADS",
-    "SWEEPS", "Closest", "EndsGroup", "EnergyAnswer", "EnergyStudy", "FlightCriterion", "History", "Loss160",
-    "NeededEnergy", "Spread", "StudyError", "SweepTable", "derive", "end_label", "failed_cases", "load_histories",
-    "load_table", "load_tables", "needed_energy", "study", "sweep_table",
-]
+from ..errors import ParameterError
 
 #: sweep name (config/sweeps/energy_<name>.yaml, table energy_<name>.csv) -> what it varies
 SWEEPS = {
@@ -83,10 +76,6 @@ FLIGHT_AFT_DEG, FLIGHT_FWD_DEG = 40.0, 7.0
 ASSUMED_LINE_DAMPING_TIME_S = 0.05
 
 
-class StudyError(AnalysisInputError):
-    """A sweep table the study cannot use (missing, or without the energy columns); exit status 2."""
-
-
 # --------------------------------------------------------------------------- tables
 
 
@@ -110,7 +99,7 @@ def load_table(path: Path) -> tuple[list[str], list[dict[str, Any]]]:
         names = list(reader.fieldnames or [])
         rows = [{k: _value(v) for k, v in r.items()} for r in reader]
     if "case_index" not in names or "status" not in names or "aft_attitude_work_J" not in names:
-        raise StudyError(f"{path}: not a coupled sweep table with the energy columns (oedipus-sweep of a "
+        raise ParameterError(f"{path}: not a coupled sweep table with the energy columns (oedipus-sweep of a "
                          "config/sweeps/energy_*.yaml)")
     keys = names[names.index("case_index") + 1: names.index("status")]
     return keys, [r for r in rows if r["status"] == "ok"]
@@ -206,14 +195,14 @@ def sweep_table(name: str, keys: list[str], rows: list[dict[str, Any]], failures
 
 def load_tables(tables_dir: Path) -> dict[str, SweepTable]:
     """Every ``energy_<name>.csv`` of :data:`SWEEPS` found in ``tables_dir``, in :data:`SWEEPS` order;
-    :class:`StudyError` if there is none."""
+    :class:`ParameterError` if there is none."""
     found = {}
     for name in SWEEPS:
         p = Path(tables_dir) / f"energy_{name}.csv"
         if p.exists():
             found[name] = sweep_table(name, *load_table(p), failed_cases(p))
     if not found:
-        raise StudyError(f"no energy_*.csv sweep table in {tables_dir} (run oedipus-sweep config/sweeps/energy_offset.yaml)")
+        raise ParameterError(f"no energy_*.csv sweep table in {tables_dir} (run oedipus-sweep config/sweeps/energy_offset.yaml)")
     return found
 
 

@@ -12,8 +12,6 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["ConingMetrics", "coning_metrics", "value_at"]
-
 #: Flight times at which the paper compares (separation complete, end of data), s.
 REPORT_TIMES = (450.0, 800.0)
 

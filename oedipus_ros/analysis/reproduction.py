@@ -24,11 +24,6 @@ from .bagdata import RunData
 from .metrics import value_at
 from .summary import RunSummary, dominant_period
 
-__all__ = [
-    "CoreMetrics", "GraphRun", "ReproductionResults", "STATEMENTS", "Sensitivity", "Statement", "core_metrics",
-    "reproduction_results",
-]
-
 
 @dataclass(frozen=True)
 class Statement:

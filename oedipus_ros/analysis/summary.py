@@ -63,22 +63,6 @@ from scipy import optimize, signal
 from .bagdata import ConingSeries, MomentumSeries, RunData
 from .metrics import REPORT_TIMES, ConingMetrics, coning_metrics, value_at
 
-__all__ = [
-    "GrowthFit",
-    "PeriodEstimate",
-    "Precession",
-    "RunSummary",
-    "SeriesSummary",
-    "Timeline",
-    "dominant_period",
-    "fit_growth",
-    "momentum_path",
-    "momentum_precession",
-    "run_field_direction",
-    "summarize",
-    "timeline",
-]
-
 DEFAULT_SEPARATION_END = 450.0
 DEFAULT_MIN_PERIOD_S = 30.0
 DEFAULT_STOP_RATIO = 0.05

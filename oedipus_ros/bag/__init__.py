@@ -11,19 +11,17 @@
   rosbag2 finds them; :func:`build_manifest`: the run manifest (``msgs_json/manifest.json``).
 """
 
-from .definitions import MessageDefinition, default_share_dirs, full_definition, message_definition, type_hash
-from .errors import BagError, BagFormatError, BagWriteError, DefinitionNotFoundError
-from .manifest import MANIFEST_KEY, MANIFEST_RECORD, build_manifest, git_commit
+from .definitions import default_share_dirs, full_definition, message_definition, MessageDefinition, type_hash
+from .manifest import build_manifest, git_commit, MANIFEST_KEY, MANIFEST_RECORD
 from .metadata_yaml import metadata_yaml_text, serialized_metadata
 from .names import default_bag_path
-from .qos import QosProfileInfo, qos_yaml
+from .qos import qos_yaml, QosProfileInfo
 from .reader import BagMessage, BagReader, TopicInfo
 from .writer import BagWriter
 
 __all__ = [
-    "MANIFEST_KEY", "MANIFEST_RECORD",
-    "BagError", "BagFormatError", "BagMessage", "BagReader", "BagWriteError", "BagWriter", "DefinitionNotFoundError",
-    "MessageDefinition", "QosProfileInfo", "TopicInfo",
-    "build_manifest", "default_bag_path", "default_share_dirs", "full_definition", "git_commit", "message_definition",
-    "metadata_yaml_text", "qos_yaml", "serialized_metadata", "type_hash",
+    "MANIFEST_KEY", "MANIFEST_RECORD", "BagMessage", "BagReader", "BagWriter",
+    "MessageDefinition", "QosProfileInfo", "TopicInfo", "build_manifest", "default_bag_path",
+    "default_share_dirs", "full_definition", "git_commit", "message_definition", "metadata_yaml_text",
+    "qos_yaml", "serialized_metadata", "type_hash"
 ]

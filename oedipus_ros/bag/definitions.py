@@ -21,15 +21,15 @@ wheels put their definitions).
 
 from __future__ import annotations
 
+from functools import lru_cache
 import json
 import os
+from pathlib import Path
 import re
 import sys
-from functools import lru_cache
-from pathlib import Path
 from typing import Iterable, NamedTuple
 
-from .errors import BagError, DefinitionNotFoundError
+from ..errors import BagError
 
 SEPARATOR = "=" * 80
 
@@ -100,6 +100,12 @@ def package_share_dir(pkg: str, share_dirs: tuple[Path, ...]) -> Path | None:
         if (share / pkg).is_dir():
             return share / pkg
     return None
+
+
+class DefinitionNotFoundError(BagError):
+    """A message type's definition (.msg/.idl) or type hash (.json) is not in the share dirs: a
+    :class:`~oedipus_ros.errors.BagError` to callers; the writer catches it to record a channel
+    without a type hash."""
 
 
 class _NotFound(Exception):

@@ -8,13 +8,13 @@ mapping; ``metadata.yaml`` (bag-directory layout, for ``ros2 bag play`` / ``rosb
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
+import os
 from pathlib import Path
 from typing import Any, Mapping
 
-from .errors import BagWriteError
-from .qos import QosProfileInfo, dump_yaml, profile_dict
+from ..errors import BagError
+from .qos import dump_yaml, profile_dict, QosProfileInfo
 
 VERSION = 9
 STORAGE_IDENTIFIER = "mcap"
@@ -71,7 +71,7 @@ def metadata_yaml_text(**kwargs: Any) -> str:
 
 
 def write_metadata_yaml(directory: str | os.PathLike[str], **kwargs: Any) -> Path:
-    """Write ``<directory>/metadata.yaml`` atomically (temporary file + rename); BagWriteError on failure."""
+    """Write ``<directory>/metadata.yaml`` atomically (temporary file + rename); BagError on failure."""
     path = Path(directory) / "metadata.yaml"
     tmp = path.with_name(".metadata.yaml.tmp")
     try:
@@ -81,5 +81,5 @@ def write_metadata_yaml(directory: str | os.PathLike[str], **kwargs: Any) -> Pat
             os.fsync(f.fileno())
         os.replace(tmp, path)
     except OSError as exc:
-        raise BagWriteError(f"{path}: cannot write the bag metadata: {exc.strerror or exc}", path=path) from None
+        raise BagError(f"{path}: cannot write the bag metadata: {exc.strerror or exc}", path=path) from None
     return path

@@ -7,7 +7,7 @@ fit in the file, or, after a damaged stretch, resumes at the next record that is
 Every chunk is checked (record header, decompression, size, CRC) before its messages are used; a
 bad chunk is skipped. Each problem becomes an entry of :attr:`BagReader.warnings` naming the file
 and the byte offset ("<file>: ... at byte offset N"); anything that makes the file unreadable as a
-whole raises :class:`BagError` (:class:`BagFormatError`) naming it. Loops are bounded by the file
+whole raises :class:`BagError` (:class:`BagError`) naming it. Loops are bounded by the file
 size: no hang, no read past the end of the file.
 
 Records are parsed with mcap's own record classes (``mcap.records``: ``Header.read``,
@@ -39,7 +39,7 @@ from mcap.records import (Channel as ChannelRecord, ChunkIndex, DataEnd, Footer,
 import yaml
 import zstandard
 
-from .errors import BagError, BagFormatError
+from ..errors import BagError
 from .manifest import MANIFEST_CRC_KEY, MANIFEST_KEY, MANIFEST_RECORD
 
 MAGIC = b"\x89MCAP0\r\n"
@@ -189,7 +189,7 @@ class BagReader:
             raise
         except Exception as exc:  # noqa: BLE001 - anything unexpected about a bad file is a BagError
             self.close()
-            raise BagFormatError(f"{self.path}: unreadable MCAP file: {type(exc).__name__}: {exc}",
+            raise BagError(f"{self.path}: unreadable MCAP file: {type(exc).__name__}: {exc}",
                                  path=self.path) from None
 
     # ------------------------------------------------------------------ opening
@@ -247,9 +247,9 @@ class BagReader:
 
     def _load(self) -> None:
         if self.size == 0:
-            raise BagFormatError(f"{self.path}: empty file, not an MCAP bag", path=self.path, offset=0)
+            raise BagError(f"{self.path}: empty file, not an MCAP bag", path=self.path, offset=0)
         if self._pread(0, 8) != MAGIC:
-            raise BagFormatError(f"{self.path}: not an MCAP file (bad magic at byte offset 0)", path=self.path,
+            raise BagError(f"{self.path}: not an MCAP file (bad magic at byte offset 0)", path=self.path,
                                  offset=0)
         self._read_header()
         problem = self._read_summary()

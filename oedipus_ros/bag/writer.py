@@ -36,7 +36,7 @@ from the program's shutdown path (``with BagWriter(...)`` / node teardown). :met
 idempotent and safe to call from a signal handler: called while this thread is inside
 :meth:`write` (the handler interrupted it), the close happens at the end of that write.
 
-Errors: I/O errors raise :class:`BagWriteError` naming the file, the byte offset and the OS error;
+Errors: I/O errors raise :class:`BagError` naming the file, the byte offset and the OS error;
 after one, the writer refuses further writes and :meth:`close` only releases the file. A writer
 that cannot write its header and manifest at open (disk full) removes the file it created.
 """
@@ -62,8 +62,8 @@ from numpy.typing import NDArray
 import zstandard
 
 from .. import __version__
+from ..errors import BagError
 from .definitions import DefinitionNotFoundError, full_definition, normalize_type_name, type_hash
-from .errors import BagError, BagWriteError
 from .manifest import MANIFEST_RECORD, manifest_record
 from .metadata_yaml import serialized_metadata, TopicEntry, write_metadata_yaml
 from .qos import as_list, qos_yaml, QosProfileInfo
@@ -346,7 +346,7 @@ class BagWriter:
         #: messages in chunks already handed to the OS (what a SIGKILL cannot lose)
         self.flushed_message_count = 0
         self.closed = False
-        self.error: BagWriteError | None = None
+        self.error: BagError | None = None
         self._lock = threading.RLock()
         self._busy_thread: int | None = None
         self._close_pending = False
@@ -376,13 +376,13 @@ class BagWriter:
             self.path = target / f"{target.name}_0.mcap"
             try:
                 if target.exists() and (not target.is_dir() or any(target.iterdir())) and not overwrite:
-                    raise BagWriteError(f"{target}: bag directory already exists and is not empty "
+                    raise BagError(f"{target}: bag directory already exists and is not empty "
                                         "(choose another path, remove it or overwrite)", path=target)
                 if not target.exists():
                     made_dir = target
                 target.mkdir(parents=True, exist_ok=True)
             except OSError as exc:
-                raise BagWriteError(f"{target}: cannot create the bag directory: {exc.strerror or exc}",
+                raise BagError(f"{target}: cannot create the bag directory: {exc.strerror or exc}",
                                     path=target) from None
         else:
             self.directory = None
@@ -390,17 +390,17 @@ class BagWriter:
             try:
                 target.parent.mkdir(parents=True, exist_ok=True)
             except OSError as exc:
-                raise BagWriteError(f"{target}: cannot create the directory {target.parent}: "
+                raise BagError(f"{target}: cannot create the directory {target.parent}: "
                                     f"{exc.strerror or exc}", path=target) from None
         flags = os.O_WRONLY | os.O_CREAT | (os.O_TRUNC if overwrite else os.O_EXCL) | getattr(os, "O_CLOEXEC", 0)
         try:
             self._fd = os.open(self.path, flags, 0o644)
         except FileExistsError:
-            raise BagWriteError(f"{self.path}: file already exists (not overwritten; choose another path "
+            raise BagError(f"{self.path}: file already exists (not overwritten; choose another path "
                                 "or overwrite it: overwrite=True, record.overwrite, oedipus-mission --overwrite)",
                                 path=self.path) from None
         except OSError as exc:
-            raise BagWriteError(f"{self.path}: cannot create the bag file: {exc.strerror or exc}",
+            raise BagError(f"{self.path}: cannot create the bag file: {exc.strerror or exc}",
                                 path=self.path) from None
         self._stream = _DiskStream(self._fd)
         self._mcap = _McapFile(self._stream, compression)
@@ -418,18 +418,18 @@ class BagWriter:
     # ------------------------------------------------------------------ low level
 
     def _io(self, what: str, call: Any) -> Any:
-        """Run one call that writes records; an OSError becomes BagWriteError (kept in ``.error``)."""
+        """Run one call that writes records; an OSError becomes BagError (kept in ``.error``)."""
         if self.error is not None:
-            raise BagWriteError(f"{self.path}: the writer failed earlier ({self.error}); nothing more is written",
+            raise BagError(f"{self.path}: the writer failed earlier ({self.error}); nothing more is written",
                                 path=self.path, offset=self.error.offset)
         try:
             return call()
         except OSError as exc:
             raise self._failed(what, exc) from None
 
-    def _failed(self, what: str, exc: OSError) -> BagWriteError:
+    def _failed(self, what: str, exc: OSError) -> BagError:
         offset = self._stream.offset if self._stream is not None else 0
-        self.error = BagWriteError(f"{self.path}: writing {what} failed at byte offset {offset}: "
+        self.error = BagError(f"{self.path}: writing {what} failed at byte offset {offset}: "
                                    f"{exc.strerror or exc} (errno {exc.errno})", path=self.path, offset=offset)
         return self.error
 
@@ -477,9 +477,9 @@ class BagWriter:
         if self.closed or self.error is not None:
             self._lock.release()
             if self.error is not None:
-                raise BagWriteError(f"{self.path}: {op} after an earlier write error ({self.error})",
+                raise BagError(f"{self.path}: {op} after an earlier write error ({self.error})",
                                     path=self.path, offset=self.error.offset)
-            raise BagWriteError(f"{self.path}: {op} on a closed BagWriter", path=self.path)
+            raise BagError(f"{self.path}: {op} on a closed BagWriter", path=self.path)
         self._busy_thread = threading.get_ident()
 
     def _leave(self) -> None:
@@ -571,7 +571,7 @@ class BagWriter:
         starts with a ``builtin_interfaces/Time`` (a Header or a Clock) and its publish time is
         that stamp (a negative stamp, or data shorter than a stamp, leave the log time); else
         the publish time is the log time. Safe to call from one thread at a time per writer (a
-        node's callbacks); after :meth:`close` the next look raises BagWriteError."""
+        node's callbacks); after :meth:`close` the next look raises BagError."""
         self._enter("appender")
         try:
             ch = self._channels.get(topic)
@@ -764,7 +764,7 @@ class BagWriter:
         finally:
             exc = self._release()
             if exc is not None and self.error is None:
-                self.error = BagWriteError(f"{self.path}: closing the file failed: {exc.strerror or exc}",
+                self.error = BagError(f"{self.path}: closing the file failed: {exc.strerror or exc}",
                                            path=self.path, offset=self._stream.offset)
                 raise self.error from None
         if self.directory is not None and self.error is None:

@@ -23,8 +23,6 @@ from typing import Callable, Sequence, TypeVar
 from ..errors import OedipusError
 from ..graph_names import EXIT_INPUT, EXIT_INTERRUPTED, EXIT_OK
 
-__all__ = ["command", "report", "oserror_message"]
-
 Main = TypeVar("Main", bound=Callable[..., int])
 
 

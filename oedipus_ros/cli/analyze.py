@@ -29,14 +29,14 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 from pathlib import Path
+import sys
 from typing import Any, Sequence
 
 from .. import __version__
+from ..errors import LocatedError
 from ..graph_names import EXIT_OK
 from ._entry import command
-from .errors import OptionError
 
 PROG = "oedipus-analyze"
 DEFAULT_TOPICS = ("coning_true", "coning_measured", "coning_window", "angular_momentum", "/flight/phase", "/clock")
@@ -163,7 +163,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     _check(p, args)
 
     # start-up: bag reading, scipy.signal/stats and viz are ~4.8 s of imports (load 11) that --help and bad options skip
-    from ..analysis.bagdata import BagDataError, load_run, nothing_loaded_reason
+    from ..analysis.bagdata import load_run, nothing_loaded_reason
+    from ..errors import BagError
     from ..analysis.summary import summarize
 
     topics = list(args.topics) if args.topics else list(DEFAULT_TOPICS)
@@ -177,7 +178,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(f"{PROG}: warning: {bag}: topic {name} is not in the bag", file=sys.stderr)
         why = nothing_loaded_reason(run)
         if why is not None:
-            raise BagDataError(why, path=bag)
+            raise BagError(why, path=bag)
         runs.append(run)
         summaries.append(summarize(run, growth_span=tuple(args.growth_span) if args.growth_span else None,
                                    period_span=tuple(args.period_span) if args.period_span else None,
@@ -196,7 +197,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             plot_runs(runs, args.plot)
         except (OSError, ValueError) as exc:
-            raise OptionError(f"{args.plot}: cannot write the plot: {getattr(exc, 'strerror', None) or exc}",
+            raise LocatedError(f"{args.plot}: cannot write the plot: {getattr(exc, 'strerror', None) or exc}",
                               key="--plot") from None
     if args.json:
         json.dump(doc, sys.stdout, indent=2, allow_nan=False)
@@ -215,9 +216,10 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _visualize(args: argparse.Namespace) -> int:
     """--markers and --animate (oedipus_ros.viz); messages on stderr, 2 on bad input."""
     # start-up: as in main(): only --markers / --animate need viz
-    from ..bag.errors import BagError
+    from ..errors import BagError
     from ..graph_names import EXIT_INPUT
-    from ..viz import GeometryOptions, VizError
+    from ..viz import GeometryOptions
+    from ..errors import ParameterError
 
     try:
         if args.markers:
@@ -237,7 +239,7 @@ def _visualize(args: argparse.Namespace) -> int:
             states = load_states(args.bags[0], options=opts)
             out = animate(list(geometries(states, args.viz_rate or 0.25)), args.animate)
             print(f"animation: {out}", file=sys.stderr)
-    except (VizError, BagError) as exc:
+    except (ParameterError, BagError) as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return EXIT_INPUT
     except OSError as exc:

@@ -79,7 +79,8 @@ def _print(res: Any) -> None:
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     # start-up: the fit and the scenario (scipy.optimize, numba) are ~4.4 s of imports (load 11) that --help skips
-    from ..fit import FitError, calibrate, load_reference
+    from ..fit import calibrate, load_reference
+    from ..errors import LocatedError
     from ..scenario import parse_set_args
 
     params = [k.strip() for k in args.params.split(",") if k.strip()]
@@ -90,9 +91,9 @@ def main(argv: list[str] | None = None) -> int:
         try:
             start[k] = float(v)
         except ValueError:
-            raise FitError(f"start value {v!r} is not a number", key=k) from None
+            raise LocatedError(f"start value {v!r} is not a number", key=k) from None
     if args.max_evals < 1:
-        raise FitError(f"must be >= 1, got {args.max_evals}", key="--max-evals")
+        raise LocatedError(f"must be >= 1, got {args.max_evals}", key="--max-evals")
     ref = load_reference(args.reference, args.quantity)
     res = calibrate(args.scenario, ref, params, overrides=overrides, start=start, grid=args.grid,
                     max_evals=args.max_evals)

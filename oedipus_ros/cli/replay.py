@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import argparse
 import math
+from pathlib import Path
 import re
 import sys
-from pathlib import Path
 
+from ..errors import LocatedError
 from ..graph_names import EXIT_OK
 from ._entry import command
-from .errors import OptionError
 
 PROG = "oedipus-replay"
 #: Replay speed (sim seconds per wall second) accepted.
@@ -28,21 +28,22 @@ _ROS_TYPE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*/(msg|srv|action)/[A-Za-z][A-Za-z
 def _check_options(args: argparse.Namespace) -> None:
     lo, hi = RATE_RANGE
     if not (math.isfinite(args.rate) and lo < args.rate <= hi):
-        raise OptionError(f"must be a finite number in ({lo:g}, {hi:g}] (sim seconds per wall second), "
+        raise LocatedError(f"must be a finite number in ({lo:g}, {hi:g}] (sim seconds per wall second), "
                           f"got {args.rate!r}", key="--rate")
     lo, hi = TIME_RANGE
     for name in ("start", "end"):
         v = getattr(args, name)
         if v is not None and not (math.isfinite(v) and lo <= v <= hi):
-            raise OptionError(f"must be a flight time in [{lo:g}, {hi:g}] s, got {v!r}", key=f"--{name}")
+            raise LocatedError(f"must be a flight time in [{lo:g}, {hi:g}] s, got {v!r}", key=f"--{name}")
     if args.start is not None and args.end is not None and not args.end > args.start:
-        raise OptionError(f"must be greater than --start ({args.start:g} s), got {args.end:g}", key="--end")
+        raise LocatedError(f"must be greater than --start ({args.start:g} s), got {args.end:g}", key="--end")
 
 
 def _check_bag(bag: str) -> None:
     """Refuse, with one line, a bag whose topics are not ROS 2 messages (nothing to republish)."""
     # start-up: the bag reader and the replay node (rclpy) are ~1 s (load 11) that --help skips
-    from ..bag import BagFormatError, BagReader
+    from ..bag import BagReader
+    from ..errors import BagError
 
     with BagReader(bag) as r:
         info = r.topics()
@@ -50,7 +51,7 @@ def _check_bag(bag: str) -> None:
            if not _ROS_TYPE.match(i.type_name or "") or (i.message_encoding and i.message_encoding != "cdr")}
     if bad:
         t, ty = next(iter(sorted(bad.items())))
-        raise BagFormatError(f"{bag}: not a ROS 2 bag: topic {t} has type {ty!r} "
+        raise BagError(f"{bag}: not a ROS 2 bag: topic {t} has type {ty!r} "
                              f"(encoding {info[t].message_encoding or '?'}); only ROS 2 CDR messages can be replayed",
                              path=Path(bag))
 
@@ -72,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         node = replay(args.bag, rate=args.rate, start=args.start, end=args.end, topics_filter=args.topics)
     except ValueError as exc:  # the replay node's own checks (unknown topic)
-        raise OptionError(str(exc)) from None
+        raise LocatedError(str(exc)) from None
     for w in node.warnings:
         print(f"{PROG}: warning: {w}", file=sys.stderr)
     print(f"replayed {node.published} messages from {args.bag}")

@@ -25,9 +25,9 @@ import threading
 from typing import Any
 
 from .. import __version__
+from ..errors import LocatedError
 from ..graph_names import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK
 from ._entry import command
-from .errors import OptionError
 PROG = "oedipus-sweep"
 
 
@@ -74,9 +74,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{PROG}: checking {spec.n} cases...", file=sys.stderr, flush=True)
     plan = prepare(spec)
     if args.workers is not None and args.workers < 1:
-        raise OptionError(f"must be >= 1, got {args.workers}", key="--workers")
+        raise LocatedError(f"must be >= 1, got {args.workers}", key="--workers")
     if args.scheduler and args.engine != "dask":
-        raise OptionError("needs --engine dask", key="--scheduler")
+        raise LocatedError("needs --engine dask", key="--scheduler")
     if args.dry_run:
         cases = [{"case_index": c.index, "case_id": c.case_id, **c.params} for c in plan.cases]
         if args.json:

@@ -5,14 +5,12 @@ from attitude and H. :mod:`.estimators`: the same quantities from the
 magnetometer alone (per-sample deviation, windowed cone fit).
 """
 
-from .errors import ConingError
 from .measures import angle_between, coning_half_angle, deviation, momentum_offset, spin_axis_inertial
 
 __all__ = [
-    "angle_between", "coning_half_angle", "deviation", "momentum_offset", "spin_axis_inertial",
-    "ConeFit", "ConeFitSeries", "ConeFitStream", "ConingError", "DeviationEnvelope", "SpinPrior",
-    "TrueConingSeries", "WindowConfig", "deviation_envelope", "field_deviation", "fit_cone",
-    "windowed_cone_fit", "windowed_truth",
+    "angle_between", "coning_half_angle", "deviation", "momentum_offset", "spin_axis_inertial", "ConeFit",
+    "ConeFitSeries", "ConeFitStream", "DeviationEnvelope", "SpinPrior", "TrueConingSeries", "WindowConfig",
+    "deviation_envelope", "field_deviation", "fit_cone", "windowed_cone_fit", "windowed_truth"
 ]
 
 _ESTIMATORS = {

@@ -45,23 +45,8 @@ from scipy.optimize import leastsq, minimize_scalar
 from scipy.spatial.transform import Rotation
 
 from . import _kernels
-from .errors import ConingError
+from ..errors import ParameterError
 from .measures import angle_between
-
-__all__ = [
-    "WindowConfig",
-    "SpinPrior",
-    "ConeFit",
-    "ConeFitSeries",
-    "DeviationEnvelope",
-    "TrueConingSeries",
-    "ConeFitStream",
-    "field_deviation",
-    "deviation_envelope",
-    "fit_cone",
-    "windowed_cone_fit",
-    "windowed_truth",
-]
 
 #: Sample-time tolerance on window boundaries, s.
 _EPS_T = 1e-9
@@ -105,15 +90,15 @@ class WindowConfig:
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.window) and self.window > 0.0):
-            raise ConingError(f"window: must be > 0 s and finite, got {self.window}")
+            raise ParameterError(f"window: must be > 0 s and finite, got {self.window}")
         step = self.window if self.step is None else self.step
         if not (np.isfinite(step) and 0.0 < step <= self.window):
-            raise ConingError(f"step: must be in (0, window = {self.window}] s, got {self.step}")
+            raise ParameterError(f"step: must be in (0, window = {self.window}] s, got {self.step}")
         object.__setattr__(self, "step", float(step))
         if not np.isfinite(self.origin):
-            raise ConingError(f"origin: must be finite, got {self.origin}")
+            raise ParameterError(f"origin: must be finite, got {self.origin}")
         if isinstance(self.min_samples, bool) or not isinstance(self.min_samples, (int, np.integer)) or self.min_samples < 12:
-            raise ConingError(f"min_samples: must be an integer >= 12, got {self.min_samples!r}")
+            raise ParameterError(f"min_samples: must be an integer >= 12, got {self.min_samples!r}")
 
     def bounds(self, i: int) -> tuple[float, float]:
         """Start and end (s) of window i."""
@@ -168,11 +153,11 @@ class SpinPrior:
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.spin_rate) and self.spin_rate > 0.0):
-            raise ConingError(f"spin_rate: must be > 0 rad/s, got {self.spin_rate}")
+            raise ParameterError(f"spin_rate: must be > 0 rad/s, got {self.spin_rate}")
         if not (np.isfinite(self.inertia_ratio) and 0.0 < self.inertia_ratio <= 2.0) or abs(self.inertia_ratio - 1.0) < 1e-3:
-            raise ConingError(f"inertia_ratio: C/A must be in (0, 2] and not 1, got {self.inertia_ratio}")
+            raise ParameterError(f"inertia_ratio: C/A must be in (0, 2] and not 1, got {self.inertia_ratio}")
         if not (np.isfinite(self.tolerance) and 0.0 < self.tolerance < 1.0):
-            raise ConingError(f"tolerance: must be in (0, 1), got {self.tolerance}")
+            raise ParameterError(f"tolerance: must be in (0, 1), got {self.tolerance}")
 
     def field_rate(self, theta: float, beta: float) -> float:
         """Predicted mean rotation rate of the field about body z, rad/s (signed)."""
@@ -286,16 +271,16 @@ def _body_directions(field: ArrayLike, mount: ArrayLike | None, name: str = "fie
     if b.ndim == 1:
         b = b[None, :]
     if b.ndim != 2 or b.shape[1] != 3:
-        raise ConingError(f"{name}: must have shape (N, 3), got {b.shape}")
+        raise ParameterError(f"{name}: must have shape (N, 3), got {b.shape}")
     if not np.all(np.isfinite(b)):
-        raise ConingError(f"{name}: samples must be finite")
+        raise ParameterError(f"{name}: samples must be finite")
     n = np.linalg.norm(b, axis=1)
     if b.shape[0] and n.min() <= 0.0:
-        raise ConingError(f"{name}: sample {int(np.argmin(n))} is the zero vector (no direction)")
+        raise ParameterError(f"{name}: sample {int(np.argmin(n))} is the zero vector (no direction)")
     if mount is not None and b.shape[0]:
         q = np.asarray(mount, dtype=float)
         if q.shape != (4,) or not np.all(np.isfinite(q)) or abs(np.linalg.norm(q) - 1.0) > 1e-3:
-            raise ConingError(f"mount: must be a unit quaternion [x, y, z, w] (sensor -> body), got {mount!r}")
+            raise ParameterError(f"mount: must be a unit quaternion [x, y, z, w] (sensor -> body), got {mount!r}")
         b = Rotation.from_quat(q).apply(b).reshape(-1, 3)
     return b / np.linalg.norm(b, axis=1, keepdims=True) if b.shape[0] else b
 
@@ -314,9 +299,9 @@ def field_deviation(field: ArrayLike, *, mount: ArrayLike | None = None) -> NDAr
 def _times(t: ArrayLike, n: int) -> NDArray[np.float64]:
     tt = np.asarray(t, dtype=float)
     if tt.shape != (n,):
-        raise ConingError(f"t: must have shape ({n},) to match the samples, got {tt.shape}")
+        raise ParameterError(f"t: must have shape ({n},) to match the samples, got {tt.shape}")
     if not np.all(np.isfinite(tt)) or np.any(np.diff(tt) <= 0.0):
-        raise ConingError("t: sample times must be finite and strictly increasing")
+        raise ParameterError("t: sample times must be finite and strictly increasing")
     return tt
 
 
@@ -333,7 +318,7 @@ def deviation_envelope(t: ArrayLike, deviation: ArrayLike, config: WindowConfig 
     """Max / min of the deviation (rad) per window of ``config``."""
     d = np.asarray(deviation, dtype=float)
     if d.ndim != 1:
-        raise ConingError(f"deviation: must have shape (N,), got {d.shape}")
+        raise ParameterError(f"deviation: must have shape (N,), got {d.shape}")
     tt = _times(t, d.size)
     rows = []
     for i, m in _windows(tt, config):
@@ -352,7 +337,7 @@ def windowed_truth(
     c = np.asarray(coning, dtype=float)
     o = np.asarray(momentum_offset, dtype=float)
     if c.ndim != 1 or o.shape != c.shape:
-        raise ConingError(f"coning, momentum_offset: must both have shape (N,), got {c.shape} and {o.shape}")
+        raise ParameterError(f"coning, momentum_offset: must both have shape (N,), got {c.shape} and {o.shape}")
     tt = _times(t, c.size)
     rows = []
     for i, m in _windows(tt, config):
@@ -580,7 +565,7 @@ def fit_cone(
     u = _body_directions(field, mount)
     tt = _times(t, u.shape[0])
     if u.shape[0] < 12:
-        raise ConingError(f"field: a cone fit needs >= 12 samples, got {u.shape[0]}")
+        raise ParameterError(f"field: a cone fit needs >= 12 samples, got {u.shape[0]}")
     a = float(tt[0]) if t_start is None else float(t_start)
     b = float(tt[-1]) if t_end is None else float(t_end)
     tc = 0.5 * (a + b)
@@ -588,7 +573,7 @@ def fit_cone(
     sols = [_solve(tau, u, p0) for p0 in _starts(tau, u)]
     sols = [s for s in sols if np.all(np.isfinite(s.x))]
     if not sols:
-        raise ConingError("field: the cone fit did not converge for any start (data not cone-like?)")
+        raise ParameterError("field: the cone fit did not converge for any start (data not cone-like?)")
     n = u.shape[0]
     cands = [_Candidate.of(s, n) for s in sols]
     best = min(cands, key=lambda c: c.cost)
@@ -657,7 +642,7 @@ class ConeFitStream:
         if tt.size == 0:
             return []
         if self._t_last is not None and tt[0] <= self._t_last:
-            raise ConingError(f"t: samples must arrive in time order; got {tt[0]} s after {self._t_last} s")
+            raise ParameterError(f"t: samples must arrive in time order; got {tt[0]} s after {self._t_last} s")
         self._t_last = float(tt[-1])
         if self._t_first is None:
             self._t_first = float(tt[0])

@@ -11,8 +11,6 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["angle_between", "spin_axis_inertial", "deviation", "coning_half_angle", "momentum_offset"]
-
 
 def angle_between(a: ArrayLike, b: ArrayLike) -> NDArray[np.float64]:
     """Angle (rad) between vectors along the last axis; atan2 form, accurate near 0 and pi."""

@@ -9,12 +9,12 @@ gravity and spool) -> :mod:`.system` (the massless line's model, integration and
 """
 
 from .config import CoupledConfig, GravityConfig, LineConfig, SeparationConfig, SpoolConfig, ThrustConfig
-from .errors import CoupledConfigError, CoupledError, CoupledIntegrationError
 from .line_side import LineSamples, LineSide
-from .system import (CoupledModel, CoupledOptions, CoupledStepper, CoupledTrajectory, Event, build_coupled,
+from .system import (build_coupled, CoupledModel, CoupledOptions, CoupledStepper, CoupledTrajectory, Event,
                      initial_coupled_state, simulate_coupled)
 
-__all__ = ["CoupledConfig", "GravityConfig", "LineConfig", "SeparationConfig", "SpoolConfig", "ThrustConfig",
-           "CoupledConfigError", "CoupledError", "CoupledIntegrationError", "CoupledModel", "CoupledOptions",
-           "CoupledStepper", "CoupledTrajectory", "Event", "LineSamples", "LineSide", "build_coupled", "initial_coupled_state",
-           "simulate_coupled"]
+__all__ = [
+    "CoupledConfig", "GravityConfig", "LineConfig", "SeparationConfig", "SpoolConfig", "ThrustConfig",
+    "CoupledModel", "CoupledOptions", "CoupledStepper", "CoupledTrajectory", "Event", "LineSamples",
+    "LineSide", "build_coupled", "initial_coupled_state", "simulate_coupled"
+]

@@ -15,19 +15,17 @@ store in the scenario file (with a comment naming this command).
 from __future__ import annotations
 
 import dataclasses
-import time
 from dataclasses import dataclass
+import time
 from typing import Callable
 
 import numpy as np
 from scipy.optimize import root
 
+from ..errors import IntegrationError
 from .config import CoupledConfig
-from .errors import CoupledIntegrationError
-from .flight import TARGET_LENGTH, TARGET_STOP_TIME, FlightSetup
+from .flight import FlightSetup, TARGET_LENGTH, TARGET_STOP_TIME
 from .system import CoupledOptions, simulate_coupled
-
-__all__ = ["Calibration", "calibrate", "deployment_end"]
 
 
 @dataclass(frozen=True)
@@ -81,7 +79,7 @@ def calibrate(factory: Callable[[CoupledConfig], FlightSetup], config: CoupledCo
             return np.array([10.0 + abs(brake), 10.0 + abs(rate)])
         try:
             t_stop, ell, _ = deployment_end(factory(_with(config, brake, rate)), options)
-        except CoupledIntegrationError as exc:  # the spool ran out of wire: too weak a brake
+        except IntegrationError as exc:  # the spool ran out of wire: too weak a brake
             return np.array([(exc.time - target_time) / target_time, (config.spool.total_length - target_length) / target_length])
         return np.array([(t_stop - target_time) / target_time, (ell - target_length) / target_length])
 

@@ -12,15 +12,12 @@ so that the spool stops at 958 m at T+448 s; that is the only fit.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 
 import numpy as np
 
-from .errors import CoupledConfigError
-
-__all__ = ["LineConfig", "SpoolConfig", "ThrustConfig", "SeparationConfig", "GravityConfig", "CoupledConfig",
-           "MU_EARTH", "R_EARTH"]
+from ..errors import ParameterError
 
 #: Earth's gravitational parameter, m^3/s^2 (WGS 84).
 MU_EARTH = 3.986004418e14
@@ -32,17 +29,17 @@ def _check(name: str, value: float, lo: float, hi: float, *, lo_open: bool = Fal
     ok = np.isfinite(value) and (value > lo if lo_open else value >= lo) and value <= hi
     if not ok:
         br = "(" if lo_open else "["
-        raise CoupledConfigError(f"{name} must be in {br}{lo:g}, {hi:g}], got {value!r}")
+        raise ParameterError(f"{name} must be in {br}{lo:g}, {hi:g}], got {value!r}")
 
 
 def _vec(name: str, v, *, unit: bool = False) -> tuple[float, float, float]:
     a = np.asarray(v, dtype=float)
     if a.shape != (3,) or not np.all(np.isfinite(a)):
-        raise CoupledConfigError(f"{name} must be a finite 3-vector, got {v!r}")
+        raise ParameterError(f"{name} must be a finite 3-vector, got {v!r}")
     if unit:
         n = float(np.linalg.norm(a))
         if n == 0.0:
-            raise CoupledConfigError(f"{name} must be a non-zero direction, got {v!r}")
+            raise ParameterError(f"{name} must be a non-zero direction, got {v!r}")
         a = a / n
     return (float(a[0]), float(a[1]), float(a[2]))
 
@@ -197,7 +194,7 @@ class GravityConfig:
 
     def __post_init__(self) -> None:
         if self.mode not in ("none", "arc", "fixed"):
-            raise CoupledConfigError(f"gravity.mode must be 'none', 'arc' or 'fixed', got {self.mode!r}")
+            raise ParameterError(f"gravity.mode must be 'none', 'arc' or 'fixed', got {self.mode!r}")
         _check("gravity.apogee_height (m)", self.apogee_height, 0.0, 1e8)
         _check("gravity.apogee_time (s)", self.apogee_time, -1e5, 1e5)
         _check("gravity.vertical_from_field (rad)", self.vertical_from_field, 0.0, math.pi)
@@ -224,9 +221,9 @@ class CoupledConfig:
     def __post_init__(self) -> None:
         if self.spool.inertia == 0.0:
             if self.line.damping_time != 0.0:
-                raise CoupledConfigError("a massless spool (spool.inertia = 0) needs line.damping_time = 0")
+                raise ParameterError("a massless spool (spool.inertia = 0) needs line.damping_time = 0")
             if self.thrust.force != 0.0 and self.thrust.shutoff_rate != 0.0:
-                raise CoupledConfigError("a massless spool (spool.inertia = 0) cannot have a thrust phase "
+                raise ParameterError("a massless spool (spool.inertia = 0) cannot have a thrust phase "
                                          "(set thrust.shutoff_rate = 0)")
         if self.separation.initial_length >= self.spool.total_length:
-            raise CoupledConfigError("separation.initial_length must be < spool.total_length")
+            raise ParameterError("separation.initial_length must be < spool.total_length")

@@ -16,12 +16,10 @@ from numpy.typing import NDArray
 
 from ..dynamics.equations import rotation_matrix
 from ..dynamics.kernel import IN_E_B, IN_GG, IN_H_ROTOR, IN_TORQUE, payload_rhs, work_size
+from ..errors import ParameterError
 from ..stepping import Model, Stepper
-from .errors import CoupledConfigError
 from .kernel import gravity_k
 from .system import CoupledOptions, CoupledTrajectory
-
-__all__ = ["drive_payload"]
 
 
 class _FromHistory(Model):
@@ -69,16 +67,16 @@ class _FromHistory(Model):
         payload_rhs(y, 0, p, 0, work, 0, dy, 0)
 
     def error(self, message: str, *, time: float, reason: str) -> Exception:
-        return CoupledConfigError(message)
+        return ParameterError(message)
 
 
 def drive_payload(tr: CoupledTrajectory, which: str, *, rtol: float = 1e-11, atol: float = 1e-13
                   ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Integrate payload ``which`` ('aft' or 'forward') over the coupled run's span; returns (t, y) at tr.t."""
     if which not in ("aft", "forward"):
-        raise CoupledConfigError(f"which must be 'aft' or 'forward', got {which!r}")
+        raise ParameterError(f"which must be 'aft' or 'forward', got {which!r}")
     if not tr.segments:
-        raise CoupledConfigError("drive_payload needs a coupled run made with dense=True")
+        raise ParameterError("drive_payload needs a coupled run made with dense=True")
     sl = tr.model.aft_slice if which == "aft" else tr.model.forward_slice
     options = CoupledOptions(method="DOP853", rtol=rtol, atol=atol)
     y = tr.y[0, sl].copy()

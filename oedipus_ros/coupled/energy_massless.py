@@ -50,9 +50,6 @@ from .kernel import MODE, gravity_k, line_state
 # The compiled bookkeeping below calls into the payload kernel and the coupled kernel.
 purge_stale_cache(__file__, ("oedipus_ros.dynamics.kernel", "oedipus_ros.coupled.kernel"))
 
-__all__ = ["TERMS", "STORED", "INTEGRALS", "stored_energies", "attachment_powers", "energy_rates", "energy_sample",
-           "EnergyBook"]
-
 STORED = ("aft_translational", "forward_translational", "aft_rotational", "aft_vibrational", "forward_rotational",
           "forward_vibrational", "spool", "tether_elastic", "tether_kinetic", "gravity", "total_mechanical")
 INTEGRALS = ("thrust_work", "brake_work", "boom_dissipation_aft", "boom_dissipation_forward", "tether_damping",

@@ -53,19 +53,16 @@ from scipy.interpolate import CubicSpline
 from ..dynamics.integrate import Trajectory
 from ..dynamics.kernel import (IN_E_B, IN_GG, IN_H_ROTOR, IN_TORQUE, payload_rhs, rotation_into, SCRATCH_R,
                                SCRATCH_V, work_size as payload_work_size)
+from ..errors import IntegrationError, ParameterError
 from ..stepping import COMPILED, Event, Model, Stepper
 from ..stepping.jit import njit, purge_stale_cache
 from .energy_massless import attachment_powers
-from .errors import CoupledConfigError, CoupledIntegrationError
 from .kernel import attached_force, gravity_k, line_state, massless_rhs, MODE
 from .system import CoupledModel, CoupledOptions, CoupledSystem
 
 # driven_payload (below) calls into the payload kernel and the coupled kernel's gravity: numba's cache
 # of this module must follow them.
 purge_stale_cache(__file__, ("oedipus_ros.dynamics.kernel", "oedipus_ros.coupled.kernel"))
-
-__all__ = ["ForceProfile", "LinePredictor", "LineStep", "DrivenPayload", "N_LINE", "driven_payload",
-           "not_a_knot_coefficients"]
 
 N_LINE = 19
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(4)
@@ -88,10 +85,10 @@ class ForceProfile:
     def __post_init__(self) -> None:
         t = np.asarray(self.t)
         if t.ndim != 1 or t.size < 2 or np.any(np.diff(t) <= 0):
-            raise CoupledConfigError("force profile: times must be >= 2 increasing values")
+            raise ParameterError("force profile: times must be >= 2 increasing values")
         if np.shape(self.force) != (t.size, 3) or np.shape(self.spool_momentum) != (t.size,) \
                 or np.shape(self.spool_torque) != (t.size,):
-            raise CoupledConfigError("force profile: force (K, 3), spool_momentum (K,), spool_torque (K,) for K times")
+            raise ParameterError("force profile: force (K, 3), spool_momentum (K,), spool_torque (K,) for K times")
 
     def spline(self) -> CubicSpline:
         """Cubic spline (not-a-knot; linear for 2 points) of [force, p, Q] over t."""
@@ -245,10 +242,10 @@ class LinePredictor:
         """
         t0 = self.t
         if not t1 > t0:
-            raise CoupledConfigError(f"advance: t1 must be after the current time {t0} s, got {t1}")
+            raise ParameterError(f"advance: t1 must be after the current time {t0} s, got {t1}")
         profile_t = np.asarray(profile_t, dtype=float)
         if abs(profile_t[0] - t0) > 1e-9 or abs(profile_t[-1] - t1) > 1e-9:
-            raise CoupledConfigError("advance: the profile must span the step [t, t1]")
+            raise ParameterError("advance: the profile must span the step [t, t1]")
         y = self.compose(aft, forward)
         self._consistent_mode(t0, y)
         grid = np.union1d(profile_t[1:], np.asarray(sample_t, dtype=float))
@@ -270,7 +267,7 @@ class LinePredictor:
             hi = np.clip(np.searchsorted(t_all, times), 1, t_all.size - 1)
             idx = np.where(np.abs(t_all[hi - 1] - times) <= np.abs(t_all[hi] - times), hi - 1, hi)
             if np.any(np.abs(t_all[idx] - times) > 1e-9):
-                raise CoupledIntegrationError(f"line side: a sample time is missing in the step to {t1:.6g} s", time=t0)
+                raise IntegrationError(f"line side: a sample time is missing in the step to {t1:.6g} s", time=t0)
             return rows[idx]
 
         P = at(profile_t)
@@ -405,7 +402,7 @@ class _Driven(Model):
         return np.zeros(payload_work_size(int(self.block[0])))
 
     def error(self, message: str, *, time: float, reason: str) -> Exception:
-        return CoupledIntegrationError(message, time=time)
+        return IntegrationError(message, time=time)
 
 
 class DrivenPayload:
@@ -418,7 +415,7 @@ class DrivenPayload:
         method, the step size carried from step to step) instead of scipy's ``solve_ivp`` (the reference
         path)."""
         if which not in ("aft", "forward"):
-            raise CoupledConfigError(f"which must be 'aft' or 'forward', got {which!r}")
+            raise ParameterError(f"which must be 'aft' or 'forward', got {which!r}")
         self.model = model
         self.which = which
         # "DOP853C" (the compiled coupled core's name for the same method) runs the compiled loop here too,
@@ -453,10 +450,10 @@ class DrivenPayload:
         relative momentum (p - J_s omega . a) a, as the coupled run's does."""
         t0, t1 = float(profile.t[0]), float(profile.t[-1])
         if abs(t0 - self.t) > 1e-9:
-            raise CoupledConfigError(f"profile starts at {t0} s, the payload is at {self.t} s")
+            raise ParameterError(f"profile starts at {t0} s, the payload is at {self.t} s")
         sample_t = np.asarray(sample_t, dtype=float)
         if sample_t.size == 0 or abs(sample_t[-1] - t1) > 1e-9:
-            raise CoupledConfigError("the last sample time must be the step end")
+            raise ParameterError("the last sample time must be the step end")
         x = np.ascontiguousarray(profile.t, dtype=float)
         if self.compiled and x.size > 3:  # the same not-a-knot spline, built in compiled code
             c = not_a_knot_coefficients(x, np.ascontiguousarray(np.column_stack([profile.force,

@@ -18,8 +18,6 @@ from ..dynamics.payload import oedipus_aft, oedipus_forward
 from .config import CoupledConfig
 from .system import CoupledModel, build_coupled, initial_coupled_state
 
-__all__ = ["FlightSetup", "oedipus_flight", "SEPARATION_START", "TARGET_LENGTH", "TARGET_STOP_TIME"]
-
 #: Flight time of separation start, s (the paper).
 SEPARATION_START = 121.0
 #: Deployed length at the end of separation, m (the paper).

@@ -55,11 +55,6 @@ from .line import chain_forces, massless_line, spool_radius
 # line kernels: drop the cache when one of those changed.
 purge_stale_cache(__file__, ("oedipus_ros.dynamics.kernel", "oedipus_ros.coupled.line"))
 
-__all__ = ["P", "N_PARAMS", "MODE", "SHUTOFF", "BEADED", "OFF", "W_GATE", "W_HOLD", "W_LINE", "EVENT_KINDS",
-           "N_EXTRA", "EX", "beaded_rhs", "beaded_events", "beaded_work_size", "attachment_points",
-           "gravity_k", "gravity_kdot", "work_size", "massless_rhs", "massless_events", "line_state", "line_rows", "bodies",
-           "attached_force"]
-
 #: Offsets into the parameter vector ``p``: the constants.
 P = dict(m_a=0, m_f=1, rho_a=2, rho_f=5, EA=8, c=9, J=10, axis=11, r_core=14, width=15, d_wire=16,
          L_total=17, brake=18, thrust=19, thrust_dir=20, mu=23, R_apo=24, t_apo=25, gravity=26,

@@ -26,8 +26,6 @@ import numpy as np
 
 from ..stepping.jit import njit
 
-__all__ = ["segment_tension", "spool_radius", "spool_radius_slope", "massless_line", "chain_forces", "LINE"]
-
 # Parameter indices this module reads (the first block of the coupled parameter vector, kernel.P).
 _EA, _C, _J, _R_CORE, _WIDTH, _D_WIRE, _L_TOTAL, _BRAKE, _FIXED_R = 8, 9, 10, 14, 15, 16, 17, 18, 30
 _RHO_A, _RHO_F = 2, 5

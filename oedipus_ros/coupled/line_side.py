@@ -26,8 +26,6 @@ from ..stepping import COMPILED, Event, Stepper
 from .kernel import massless_rhs
 from .system import CoupledModel, CoupledOptions, CoupledSystem
 
-__all__ = ["LineSide", "LineSamples"]
-
 Track = Callable[[float], NDArray[np.float64]]
 N_LINE = 19
 

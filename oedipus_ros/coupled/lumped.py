@@ -103,9 +103,9 @@ from numpy.typing import NDArray
 from scipy.sparse import csc_matrix, lil_matrix
 
 from ..dynamics.equations import rotation_matrix
+from ..errors import ParameterError
 from ..stepping import COMPILED, METHODS, Stepper
 from .energy import energy_breakdown
-from .errors import CoupledConfigError
 from .kernel import beaded_events, beaded_rhs, beaded_work_size, EX, MODE, N_EXTRA, OFF, W_HOLD, work_size
 from .line import chain_forces, spool_radius
 from .system import CoupledModel, CoupledSystem, CoupledTrajectory
@@ -132,9 +132,9 @@ class LumpedOptions:
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
-            raise CoupledConfigError(f"lumped integrator method must be one of {', '.join(METHODS)}, got {self.method!r}")
+            raise ParameterError(f"lumped integrator method must be one of {', '.join(METHODS)}, got {self.method!r}")
         if not (0 < self.rtol < 1 and 0 < self.atol < 1):
-            raise CoupledConfigError(f"lumped integrator rtol and atol must be in (0, 1), got {self.rtol}, {self.atol}")
+            raise ParameterError(f"lumped integrator rtol and atol must be in (0, 1), got {self.rtol}, {self.atol}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -373,26 +373,26 @@ def build_lumped(coupled: CoupledModel, *, n_beads: int, linear_density: float |
     h = reference_length / (n_beads + 1.5)) unless ``segment_length`` (m, > 0) is given; linear density from
     the line config."""
     if not (isinstance(n_beads, (int, np.integer)) and 0 <= n_beads <= 1000):
-        raise CoupledConfigError(f"line.beads must be an integer in [0, 1000], got {n_beads!r}")
+        raise ParameterError(f"line.beads must be an integer in [0, 1000], got {n_beads!r}")
     rho = coupled.config.line.linear_density if linear_density is None else float(linear_density)
     if n_beads > 0 and not rho > 0:
-        raise CoupledConfigError("a lumped-mass line (line.beads > 0) needs line.linear_density > 0 kg/m")
+        raise ParameterError("a lumped-mass line (line.beads > 0) needs line.linear_density > 0 kg/m")
     if not coupled.config.spool.inertia > 0:
-        raise CoupledConfigError("the lumped-mass line needs a spool with inertia (spool.inertia > 0 kg m^2)")
+        raise ParameterError("the lumped-mass line needs a spool with inertia (spool.inertia > 0 kg m^2)")
     if n_beads == 0:
         h = 0.0
     elif segment_length:
         h = float(segment_length)
         if not (np.isfinite(h) and 0 < h <= coupled.config.spool.total_length):
-            raise CoupledConfigError(f"line.segment_length must be in (0, spool.total_length] m, got {segment_length!r}")
+            raise ParameterError(f"line.segment_length must be in (0, spool.total_length] m, got {segment_length!r}")
     else:
         if not (np.isfinite(reference_length) and reference_length > 0):
-            raise CoupledConfigError(f"reference_length must be > 0 m, got {reference_length!r}")
+            raise ParameterError(f"reference_length must be > 0 m, got {reference_length!r}")
         h = default_segment_length(int(n_beads), reference_length)
     lm = LumpedModel(coupled, int(n_beads), float(rho), float(coupled.config.separation.initial_length),
                      tuple(float(v) for v in uniform_field), h)
     if n_beads > 0 and lm.capacity * rho * h >= coupled.forward_mass:
-        raise CoupledConfigError("the wire on the spool outweighs the forward payload (line.linear_density)")
+        raise ParameterError("the wire on the spool outweighs the forward payload (line.linear_density)")
     return lm
 
 
@@ -404,7 +404,7 @@ def initial_lumped_state(model: LumpedModel, y0: NDArray[np.float64], mode0: NDA
     attachment-point velocities (unstrained chain if the coupled line is)."""
     c = model.coupled
     if abs(y0[OFF["ell"]] - model.ell0) > 1e-12 * max(1.0, model.ell0):
-        raise CoupledConfigError("initial_lumped_state: the state's deployed length differs from the model's ell0")
+        raise ParameterError("initial_lumped_state: the state's deployed length differs from the model's ell0")
     n = model.beads_for_length(model.ell0)
     ob = model.n_coupled + N_EXTRA
     ya = np.zeros(ob + 6 * n)
@@ -610,9 +610,9 @@ def simulate_lumped(model: LumpedModel, y0: NDArray[np.float64], mode0: NDArray[
     or active. Samples every ``sample_dt`` and at the end; the insertions are in ``events`` (kind
     'bead_insert'). ``wall_time`` / ``cpu_time`` (time.process_time) of the integration, s."""
     if not t_end > t0:
-        raise CoupledConfigError(f"t_end must be after t0 = {t0} s, got {t_end}")
+        raise ParameterError(f"t_end must be after t0 = {t0} s, got {t_end}")
     if not sample_dt > 0:
-        raise CoupledConfigError(f"sample_dt must be > 0 s, got {sample_dt}")
+        raise ParameterError(f"sample_dt must be > 0 s, got {sample_dt}")
     grid = t0 + sample_dt * np.arange(1, int(np.floor((t_end - t0) / sample_dt + 1e-9)) + 1)
     if grid.size == 0 or grid[-1] < t_end - 1e-9:
         grid = np.append(grid, t_end)

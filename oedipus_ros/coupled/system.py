@@ -26,23 +26,20 @@ is the stepper's model. Time t is seconds after separation.
 from __future__ import annotations
 
 import dataclasses
-import time as _time
 from dataclasses import dataclass, field
 from functools import cached_property
+import time as _time
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..dynamics.equations import rotation_matrix
 from ..dynamics.integrate import PayloadModel, PayloadState, Trajectory
-from ..stepping import COMPILED, METHODS, Event, Model, Stepper
-from .config import R_EARTH, CoupledConfig
-from .errors import CoupledConfigError, CoupledIntegrationError
-from .kernel import (BEADED, HEADER, MODE, N_PARAMS, OFF, SHUTOFF, W_HOLD, gravity_k, line_rows, line_state,
-                     massless_events, massless_rhs, work_size)
-
-__all__ = ["CoupledModel", "CoupledOptions", "CoupledSystem", "CoupledTrajectory", "CoupledStepper", "build_coupled",
-           "initial_coupled_state", "simulate_coupled", "Event", "COMPILED"]
+from ..errors import IntegrationError, ParameterError
+from ..stepping import COMPILED, Event, METHODS, Model, Stepper
+from .config import CoupledConfig, R_EARTH
+from .kernel import (BEADED, gravity_k, HEADER, line_rows, line_state, massless_events, massless_rhs, MODE,
+                     N_PARAMS, OFF, SHUTOFF, W_HOLD, work_size)
 
 _GRAVITY_MODE = {"none": 0.0, "arc": 1.0, "fixed": 2.0}
 
@@ -65,9 +62,9 @@ class CoupledOptions:
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
-            raise CoupledConfigError(f"coupled integrator method must be one of {', '.join(METHODS)}, got {self.method!r}")
+            raise ParameterError(f"coupled integrator method must be one of {', '.join(METHODS)}, got {self.method!r}")
         if not (0 < self.rtol < 1 and 0 < self.atol < 1):
-            raise CoupledConfigError(f"coupled integrator rtol and atol must be in (0, 1), got {self.rtol}, {self.atol}")
+            raise ParameterError(f"coupled integrator rtol and atol must be in (0, 1), got {self.rtol}, {self.atol}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,7 +108,7 @@ class CoupledModel:
         c = self.forward.coefficients
         I0 = c.I0 - s.inertia * np.outer(a, a)
         if np.linalg.eigvalsh(I0).min() <= 0:
-            raise CoupledConfigError("spool.inertia is larger than the forward payload's inertia about the spool axis")
+            raise ParameterError("spool.inertia is larger than the forward payload's inertia about the spool axis")
         return PayloadModel(self.forward.payload, dataclasses.replace(c, I0=I0), self.forward.tether_attachment)
 
     @cached_property
@@ -191,7 +188,7 @@ def build_coupled(aft: PayloadModel, forward: PayloadModel, config: CoupledConfi
     mf = float(forward.payload.mass if forward_mass is None else forward_mass)
     for name, m in (("aft", ma), ("forward", mf)):
         if not (np.isfinite(m) and m > 0):
-            raise CoupledConfigError(f"{name} payload mass must be > 0 kg, got {m}")
+            raise ParameterError(f"{name} payload mass must be > 0 kg, got {m}")
     model = CoupledModel(aft, forward, config, ma, mf)
     model.forward_body  # noqa: B018 - validate J_s against the forward inertia now
     return model
@@ -254,7 +251,7 @@ class CoupledTrajectory:
         for a, b, sol, mode in reversed(self.segments):
             if a <= t <= b:
                 return sol(t), mode
-        raise CoupledConfigError(f"no dense output at t = {t} s (run simulate_coupled with dense=True)")
+        raise ParameterError(f"no dense output at t = {t} s (run simulate_coupled with dense=True)")
 
     @cached_property
     def _line(self) -> NDArray[np.float64]:
@@ -423,7 +420,7 @@ class CoupledSystem(Model):
             H = self.holding(t, y)
             mode[2] = -np.sign(H) if H != 0 else 1.0
         elif kind == "spool_empty":
-            raise CoupledIntegrationError(
+            raise IntegrationError(
                 f"the spool ran out of wire ({m.config.spool.total_length:g} m) at t = {t:.6g} s after separation",
                 time=t)
 
@@ -432,7 +429,7 @@ class CoupledSystem(Model):
         return self.model.holding_torque(t, y, self.p[MODE: MODE + 4])
 
     def error(self, message: str, *, time: float, reason: str) -> Exception:
-        return CoupledIntegrationError(message, time=time)
+        return IntegrationError(message, time=time)
 
 
 def _samples(adv, t0: float, y0: NDArray[np.float64], mode0: NDArray[np.float64]):  # noqa: ANN001, ANN202
@@ -454,9 +451,9 @@ def simulate_coupled(model: CoupledModel, y0: NDArray[np.float64], mode0: NDArra
     output per mode segment (``CoupledTrajectory.dense(t)``; scipy's DOP853).
     """
     if not t_end > t0:
-        raise CoupledConfigError(f"t_end must be after t0 = {t0} s, got {t_end}")
+        raise ParameterError(f"t_end must be after t0 = {t0} s, got {t_end}")
     if not sample_dt > 0:
-        raise CoupledConfigError(f"sample_dt must be > 0 s, got {sample_dt}")
+        raise ParameterError(f"sample_dt must be > 0 s, got {sample_dt}")
     grid = t0 + sample_dt * np.arange(1, int(np.floor((t_end - t0) / sample_dt + 1e-9)) + 1)
     if grid.size == 0 or grid[-1] < t_end - 1e-9:
         grid = np.append(grid, t_end)
@@ -508,7 +505,7 @@ class CoupledStepper:
         """Integrate to ``t``; returns ``n_samples`` equally spaced samples in (t_now, t]."""
         t_now = self._stepper.t
         if not t > t_now:
-            raise CoupledConfigError(f"advance_to: t must be after the current time {t_now} s, got {t}")
+            raise ParameterError(f"advance_to: t must be after the current time {t_now} s, got {t}")
         grid = t_now + (t - t_now) * np.arange(1, n_samples + 1) / n_samples
         adv = self._stepper.advance_to(t, grid)
         return CoupledTrajectory(self.model, adv.t, adv.y, adv.modes, self.events)

@@ -9,26 +9,16 @@ right-hand side, with its external inputs and effectors) -> :mod:`.integrate`
 :mod:`.modal` (linearised frequencies and eigenvalues).
 """
 
-from .assembly import Coefficients, ModalLabel, assemble, zeta_from_loss
+from .assembly import assemble, Coefficients, ModalLabel, zeta_from_loss
 from .beam_modes import clamped_free_eigenvalues, clamped_free_shapes
-from .boom import Boom, BoomIntegrals, PointMass, boom_integrals
-from .errors import DynamicsError, IntegrationError, ModelError
-from .integrate import (
-    IntegratorOptions,
-    PayloadModel,
-    PayloadState,
-    Stepper,
-    Trajectory,
-    build_model,
-    initial_state,
-    simulate,
-)
-from .payload import Payload, axial_boom, oedipus_aft, oedipus_forward, radial_pair, three_orthogonal_pairs
+from .boom import Boom, boom_integrals, BoomIntegrals, PointMass
+from .integrate import (build_model, initial_state, IntegratorOptions, PayloadModel, PayloadState, simulate,
+                        Stepper, Trajectory)
+from .payload import axial_boom, oedipus_aft, oedipus_forward, Payload, radial_pair, three_orthogonal_pairs
 
 __all__ = [
-    "Boom", "BoomIntegrals", "Coefficients", "DynamicsError", "IntegrationError", "IntegratorOptions",
-    "ModalLabel", "ModelError", "Payload", "PayloadModel", "PayloadState", "PointMass", "Stepper",
-    "Trajectory", "assemble", "axial_boom", "boom_integrals", "build_model", "clamped_free_eigenvalues",
-    "clamped_free_shapes", "initial_state", "oedipus_aft", "oedipus_forward", "radial_pair", "simulate",
-    "three_orthogonal_pairs", "zeta_from_loss",
+    "Boom", "BoomIntegrals", "Coefficients", "IntegratorOptions", "ModalLabel", "Payload", "PayloadModel",
+    "PayloadState", "PointMass", "Stepper", "Trajectory", "assemble", "axial_boom", "boom_integrals",
+    "build_model", "clamped_free_eigenvalues", "clamped_free_shapes", "initial_state", "oedipus_aft",
+    "oedipus_forward", "radial_pair", "simulate", "three_orthogonal_pairs", "zeta_from_loss"
 ]

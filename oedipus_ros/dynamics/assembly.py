@@ -29,11 +29,9 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import ParameterError
 from .boom import Boom
-from .errors import ModelError
-from .payload import Payload, boom_undeformed_inertia
-
-__all__ = ["Coefficients", "ModalLabel", "assemble", "DampingConvention", "zeta_from_loss"]
+from .payload import boom_undeformed_inertia, Payload
 
 DampingConvention = Literal["energy_fraction", "paper_eta"]
 
@@ -131,7 +129,7 @@ def _block_damping(
         D = np.diag(c)
         zeta = c / (2.0 * np.diag(Mb) * np.where(omega > 0, omega, 1.0))
     else:
-        raise ModelError(
+        raise ParameterError(
             f"damping convention must be 'energy_fraction' or 'paper_eta', got {convention!r}"
         )
     return 0.5 * (D + D.T), omega, zeta

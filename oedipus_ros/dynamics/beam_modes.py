@@ -26,8 +26,6 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["clamped_free_eigenvalues", "clamped_free_shapes"]
-
 
 def _sech(x: float) -> float:
     e = math.exp(-x)

@@ -21,10 +21,8 @@ from functools import cached_property, lru_cache
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import ParameterError
 from .beam_modes import clamped_free_eigenvalues, clamped_free_shapes
-from .errors import ModelError
-
-__all__ = ["PointMass", "Boom", "BoomIntegrals", "boom_integrals"]
 
 Vector = tuple[float, float, float]
 
@@ -48,18 +46,18 @@ class PointMass:
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.mass) and self.mass >= 0.0):
-            raise ModelError(f"point mass: mass must be >= 0 kg, got {self.mass}")
+            raise ParameterError(f"point mass: mass must be >= 0 kg, got {self.mass}")
         if not (0.0 < self.xi <= 1.0):
-            raise ModelError(f"point mass: xi must be in (0, 1], got {self.xi}")
+            raise ParameterError(f"point mass: xi must be in (0, 1], got {self.xi}")
 
 
 def _unit(v: Vector, name: str) -> NDArray[np.float64]:
     a = np.asarray(v, dtype=float)
     if a.shape != (3,) or not np.all(np.isfinite(a)):
-        raise ModelError(f"boom {name}: must be a finite 3-vector, got {v!r}")
+        raise ParameterError(f"boom {name}: must be a finite 3-vector, got {v!r}")
     norm = np.linalg.norm(a)
     if abs(norm - 1.0) > 1e-9:
-        raise ModelError(f"boom {name}: must be a unit vector (|v| = 1), got |v| = {norm:.12g}")
+        raise ParameterError(f"boom {name}: must be a unit vector (|v| = 1), got |v| = {norm:.12g}")
     return a
 
 
@@ -100,25 +98,25 @@ class Boom:
         for key, lo in (("length", 0.0), ("density", 0.0), ("EI", 0.0)):
             val = getattr(self, key)
             if not (np.isfinite(val) and val > lo):
-                raise ModelError(f"boom {self.name}: {key} must be > 0, got {val}")
+                raise ParameterError(f"boom {self.name}: {key} must be > 0, got {val}")
         if not (np.isfinite(self.loss_per_cycle) and self.loss_per_cycle >= 0.0):
-            raise ModelError(
+            raise ParameterError(
                 f"boom {self.name}: loss_per_cycle must be >= 0, got {self.loss_per_cycle}"
             )
         if not (isinstance(self.n_modes, (int, np.integer)) and 0 <= self.n_modes <= 20):
-            raise ModelError(f"boom {self.name}: n_modes must be an integer in 0..20 (0 = rigid), got {self.n_modes}")
+            raise ParameterError(f"boom {self.name}: n_modes must be an integer in 0..20 (0 = rigid), got {self.n_modes}")
         root = np.asarray(self.root, dtype=float)
         if root.shape != (3,) or not np.all(np.isfinite(root)):
-            raise ModelError(f"boom {self.name}: root must be a finite 3-vector, got {self.root!r}")
+            raise ParameterError(f"boom {self.name}: root must be a finite 3-vector, got {self.root!r}")
         e = _unit(self.axis, f"{self.name} axis")
         t1 = _unit(self.t1, f"{self.name} t1")
         if abs(e @ t1) > 1e-9:
-            raise ModelError(f"boom {self.name}: t1 must be orthogonal to axis (axis.t1 = {e @ t1:.3g})")
+            raise ParameterError(f"boom {self.name}: t1 must be orthogonal to axis (axis.t1 = {e @ t1:.3g})")
         if self.t2 is None:
             object.__setattr__(self, "t2", tuple(np.cross(e, t1)))
         t2 = _unit(self.t2, f"{self.name} t2")  # type: ignore[arg-type]
         if abs(e @ t2) > 1e-9 or abs(t1 @ t2) > 1e-9:
-            raise ModelError(f"boom {self.name}: t2 must be orthogonal to axis and t1")
+            raise ParameterError(f"boom {self.name}: t2 must be orthogonal to axis and t1")
         object.__setattr__(self, "point_masses", tuple(self.point_masses))
 
     @property

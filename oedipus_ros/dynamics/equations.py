@@ -35,8 +35,6 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["rotation_matrix", "rhs_python"]
-
 
 def rotation_matrix(quat: NDArray[np.float64]) -> NDArray[np.float64]:
     """Rotation matrix body -> inertial of a (not necessarily normalised) quaternion [x, y, z, w]."""

@@ -16,44 +16,26 @@ frequency). ``LSODA`` (scipy's ODEPACK, Adams/BDF switching), ``DOP853``, ``RK45
 
 from __future__ import annotations
 
-import dataclasses
-import math
-import time as _time
 from collections.abc import Callable
+import dataclasses
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import TYPE_CHECKING, Literal
+import math
+import time as _time
+from typing import Literal, TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..coning.measures import coning_half_angle, deviation, momentum_offset
-from ..stepping import Model
-from ..stepping import Stepper as _Stepper
-from ..tether.profile import NO_TETHER, TetherProfile, held_force_params
+from ..errors import IntegrationError, ParameterError
+from ..stepping import Model, Stepper as _Stepper
+from ..tether.profile import held_force_params, NO_TETHER, TetherProfile
+from .assembly import assemble, Coefficients, DampingConvention
 from .kernel import pack, tethered_payload, work_size
-from .assembly import Coefficients, DampingConvention, assemble
-from .errors import IntegrationError, ModelError
 
 if TYPE_CHECKING:
     from .payload import Payload
-
-__all__ = [
-    "IntegratorOptions",
-    "PayloadModel",
-    "PayloadState",
-    "Trajectory",
-    "build_model",
-    "initial_state",
-    "simulate",
-    "Stepper",
-    "resolve_method",
-    "method_advice",
-    "STIFF_FREQUENCY",
-    "RTOL_RANGE",
-    "ATOL_RANGE",
-    "MAX_STEP_RANGE",
-]
 
 Method = Literal["auto", "DOP853C", "LSODA", "DOP853", "RK45", "Radau", "BDF"]
 _METHODS = ("auto", "DOP853C", "LSODA", "DOP853", "RK45", "Radau", "BDF")
@@ -90,13 +72,13 @@ class IntegratorOptions:
 
     def __post_init__(self) -> None:
         if self.method not in _METHODS:
-            raise ModelError(f"integrator.method must be one of {_METHODS}, got {self.method!r}")
+            raise ParameterError(f"integrator.method must be one of {_METHODS}, got {self.method!r}")
         if not (RTOL_RANGE[0] <= self.rtol <= RTOL_RANGE[1]):
-            raise ModelError(f"integrator.rtol must be in [{RTOL_RANGE[0]:g}, {RTOL_RANGE[1]:g}], got {self.rtol}")
+            raise ParameterError(f"integrator.rtol must be in [{RTOL_RANGE[0]:g}, {RTOL_RANGE[1]:g}], got {self.rtol}")
         if not (ATOL_RANGE[0] <= self.atol <= ATOL_RANGE[1]):
-            raise ModelError(f"integrator.atol must be in [{ATOL_RANGE[0]:g}, {ATOL_RANGE[1]:g}], got {self.atol}")
+            raise ParameterError(f"integrator.atol must be in [{ATOL_RANGE[0]:g}, {ATOL_RANGE[1]:g}], got {self.atol}")
         if not (np.isinf(self.max_step) or MAX_STEP_RANGE[0] <= self.max_step <= MAX_STEP_RANGE[1]):
-            raise ModelError(f"integrator.max_step must be inf (no limit) or in [{MAX_STEP_RANGE[0]:g}, "
+            raise ParameterError(f"integrator.max_step must be inf (no limit) or in [{MAX_STEP_RANGE[0]:g}, "
                              f"{MAX_STEP_RANGE[1]:g}] s, got {self.max_step}")
 
 
@@ -149,7 +131,7 @@ def build_model(
     if r_t.ndim == 0:
         r_t = np.array([0.0, 0.0, float(r_t)])
     if r_t.shape != (3,) or not np.all(np.isfinite(r_t)):
-        raise ModelError(f"tether attachment must be a scalar a_t or a 3-vector in m, got {tether_attachment!r}")
+        raise ParameterError(f"tether attachment must be a scalar a_t or a 3-vector in m, got {tether_attachment!r}")
     return PayloadModel(payload, assemble(payload, damping=damping), r_t)
 
 
@@ -238,9 +220,9 @@ def initial_state(
     B at separation (the SPEC default); ``'momentum_aligned'``: H along inertial Z.
     """
     if not (0.0 <= coning_half_angle < np.pi / 2):
-        raise ModelError(f"tip-off coning half-angle must be in [0, 90) deg, got {np.degrees(coning_half_angle)} deg")
+        raise ParameterError(f"tip-off coning half-angle must be in [0, 90) deg, got {np.degrees(coning_half_angle)} deg")
     if not (np.isfinite(spin_rate) and spin_rate > 0.0):
-        raise ModelError(f"spin rate must be > 0 rad/s, got {spin_rate}")
+        raise ParameterError(f"spin rate must be > 0 rad/s, got {spin_rate}")
     c = model.coefficients
     u = np.array([np.cos(nutation_phase), np.sin(nutation_phase), 0.0])
     q = np.zeros(c.n)
@@ -269,7 +251,7 @@ def initial_state(
         elif booms == "rest":
             q_new = np.zeros(c.n)
         else:
-            raise ModelError(f"initial.booms must be 'quasi_static', 'static' or 'rest', got {booms!r}")
+            raise ParameterError(f"initial.booms must be 'quasi_static', 'static' or 'rest', got {booms!r}")
         done = (np.allclose(w_new, w, rtol=0, atol=1e-15) and np.allclose(q_new, q, rtol=0, atol=1e-15)
                 and np.allclose(v_new, v, rtol=0, atol=1e-15))
         w, q, v = w_new, q_new, v_new
@@ -287,7 +269,7 @@ def initial_state(
         if s > 0:
             quat = np.concatenate([np.sin(ang / 2) * axis / s, [np.cos(ang / 2)]])
     elif attitude != "body_aligned":
-        raise ModelError(f"initial.attitude must be 'body_aligned' or 'momentum_aligned', got {attitude!r}")
+        raise ParameterError(f"initial.attitude must be 'body_aligned' or 'momentum_aligned', got {attitude!r}")
     return PayloadState(0.0, quat, w, q, v)
 
 
@@ -520,9 +502,9 @@ def simulate(
     so its result is the same; scipy's methods restart at each chunk).
     """
     if not (t_end > state0.t):
-        raise ModelError(f"t_end must be after the initial time {state0.t} s, got {t_end}")
+        raise ParameterError(f"t_end must be after the initial time {state0.t} s, got {t_end}")
     if not sample_dt > 0:
-        raise ModelError(f"sample_dt must be > 0 s, got {sample_dt}")
+        raise ParameterError(f"sample_dt must be > 0 s, got {sample_dt}")
     n_samples = int(np.floor((t_end - state0.t) / sample_dt + 1e-9))
     grid = state0.t + sample_dt * np.arange(n_samples + 1)
     if grid[-1] < t_end - 1e-9:
@@ -607,9 +589,9 @@ class Stepper:
         at t + dt, as a :class:`Trajectory`.
         """
         if not (np.isfinite(dt) and dt > 0):
-            raise ModelError(f"step dt must be > 0 s, got {dt}")
+            raise ParameterError(f"step dt must be > 0 s, got {dt}")
         if n_samples < 1:
-            raise ModelError(f"n_samples must be >= 1, got {n_samples}")
+            raise ParameterError(f"n_samples must be >= 1, got {n_samples}")
         params = held_force_params(force_inertial)
         times = self._t + dt * np.arange(n_samples + 1) / n_samples
         ys, calls, h = _integrate_segment(self.model, self._y, times, params, self.options, h0=self._h)

@@ -46,10 +46,6 @@ from numpy.typing import NDArray
 from ..stepping.jit import int_bits, njit
 from .assembly import Coefficients
 
-__all__ = ["pack", "work_size", "payload_rhs", "payload_energy", "boom_dissipation", "tethered_payload",
-           "rotation_into", "TETHER", "ATTACHMENT", "PAYLOAD", "IN_TORQUE", "IN_H_ROTOR", "IN_GG", "IN_E_B",
-           "SCRATCH_R", "SCRATCH_V"]
-
 _FM = {"contract"}
 
 # Work block of one payload (offsets from its start): the inputs first (fixed offsets), then the

@@ -29,8 +29,6 @@ from numpy.typing import NDArray
 from .equations import rhs_python
 from .integrate import PayloadModel, _static_deflection
 
-__all__ = ["ClampedHubModes", "FreeModes", "clamped_hub_modes", "free_modes"]
-
 
 @dataclass(frozen=True)
 class ClampedHubModes:

@@ -12,17 +12,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..errors import ParameterError
 from .boom import Boom, PointMass
-from .errors import ModelError
-
-__all__ = [
-    "Payload",
-    "boom_undeformed_inertia",
-    "radial_pair",
-    "oedipus_aft",
-    "oedipus_forward",
-    "three_orthogonal_pairs",
-]
 
 
 def _inertia_matrix(value: ArrayLike, what: str) -> NDArray[np.float64]:
@@ -30,9 +21,9 @@ def _inertia_matrix(value: ArrayLike, what: str) -> NDArray[np.float64]:
     if a.shape == (3,):
         a = np.diag(a)
     if a.shape != (3, 3) or not np.all(np.isfinite(a)):
-        raise ModelError(f"{what}: must be 3 principal values or a 3x3 matrix, got shape {a.shape}")
+        raise ParameterError(f"{what}: must be 3 principal values or a 3x3 matrix, got shape {a.shape}")
     if not np.allclose(a, a.T, rtol=0, atol=1e-12 * max(1.0, np.abs(a).max())):
-        raise ModelError(f"{what}: inertia matrix must be symmetric")
+        raise ParameterError(f"{what}: inertia matrix must be symmetric")
     return 0.5 * (a + a.T)
 
 
@@ -68,7 +59,7 @@ class Payload:
         hub = _inertia_matrix(self.hub_inertia, f"payload {self.name} hub_inertia")
         eig = np.linalg.eigvalsh(hub)
         if eig.min() <= 0.0:
-            raise ModelError(
+            raise ParameterError(
                 f"payload {self.name}: hub inertia (total minus booms) must be positive definite; "
                 f"principal values {np.round(eig, 6).tolist()} kg m^2. The booms are heavier "
                 f"than the total inertia allows."
@@ -77,7 +68,7 @@ class Payload:
         object.__setattr__(self, "booms", tuple(self.booms))
         names = [b.name for b in self.booms]
         if len(set(names)) != len(names):
-            raise ModelError(f"payload {self.name}: boom names must be unique, got {names}")
+            raise ParameterError(f"payload {self.name}: boom names must be unique, got {names}")
 
     @classmethod
     def from_total_inertia(
@@ -127,7 +118,7 @@ def radial_pair(
     """
     axes = {"x": np.array([1.0, 0.0, 0.0]), "y": np.array([0.0, 1.0, 0.0])}
     if along not in axes:
-        raise ModelError(f"radial_pair {prefix}: along must be 'x' or 'y', got {along!r}")
+        raise ParameterError(f"radial_pair {prefix}: along must be 'x' or 'y', got {along!r}")
     z = np.array([0.0, 0.0, 1.0])
     pms = (PointMass(tip_mass, 1.0),) if tip_mass > 0 else ()
     booms = []

@@ -10,20 +10,11 @@ and derives 1-sigma uncertainties from the Jacobian. The command is
 ``oedipus-fit`` (:mod:`oedipus_ros.cli.fit`).
 """
 
-from .calibrate import FitResult, calibrate, fit_bounds
-from .errors import FitError
-from .reference import (
-    LOADERS,
-    QUANTITIES,
-    Reference,
-    load_reference,
-    load_reference_csv,
-    model_history,
-    register_loader,
-    residual,
-)
+from .calibrate import calibrate, fit_bounds, FitResult
+from .reference import (load_reference, load_reference_csv, LOADERS, model_history, QUANTITIES, Reference,
+                        register_loader, residual)
 
 __all__ = [
-    "LOADERS", "QUANTITIES", "FitError", "FitResult", "Reference", "calibrate", "fit_bounds", "load_reference",
-    "load_reference_csv", "model_history", "register_loader", "residual",
+    "LOADERS", "QUANTITIES", "FitResult", "Reference", "calibrate", "fit_bounds", "load_reference",
+    "load_reference_csv", "model_history", "register_loader", "residual"
 ]

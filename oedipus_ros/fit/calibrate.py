@@ -34,12 +34,10 @@ from typing import Any
 import numpy as np
 from scipy.optimize import least_squares
 
+from ..errors import LocatedError
 from ..scenario import build, key_spec, load_scenario, Scenario, ScenarioError
 from ..scenario.coupled_build import build_coupled_simulation
-from .errors import FitError
 from .reference import GRIDS, model_history, Reference, residual
-
-__all__ = ["FitResult", "calibrate", "fit_bounds", "FITTABLE_KINDS"]
 
 FITTABLE_KINDS = ("float",)
 #: keys that change the sample grid or the solver, not the physics: not fittable.
@@ -100,19 +98,19 @@ def fit_bounds(key: str) -> tuple[float, float]:
 
 def _check_params(params: Sequence[str]) -> tuple[str, ...]:
     if not params:
-        raise FitError("no parameters to fit: name at least one scenario key, e.g. tether.tension", key="params")
+        raise LocatedError("no parameters to fit: name at least one scenario key, e.g. tether.tension", key="params")
     seen: list[str] = []
     for k in params:
         try:
             spec = key_spec(k)
         except ScenarioError as exc:
-            raise FitError(exc.reason, key=k) from None
+            raise LocatedError(exc.reason, key=k) from None
         if k in seen:
-            raise FitError("is listed twice", key=k)
+            raise LocatedError("is listed twice", key=k)
         if k.split(".")[0] in _NOT_FITTABLE_SECTIONS:
-            raise FitError(f"cannot be fitted: {k.split('.')[0]}.* keys set the run, not the physics", key=k)
+            raise LocatedError(f"cannot be fitted: {k.split('.')[0]}.* keys set the run, not the physics", key=k)
         if spec.kind not in FITTABLE_KINDS:
-            raise FitError(f"cannot be fitted: it is {spec.type_name} ({spec.range_text()}); only continuous "
+            raise LocatedError(f"cannot be fitted: it is {spec.type_name} ({spec.range_text()}); only continuous "
                            "(float) keys can; sweep it instead (oedipus-sweep)", key=k)
         seen.append(k)
     return tuple(seen)
@@ -142,19 +140,19 @@ def calibrate(
     1e-6 step sent the loss factor of a short aft run to a wrong minimum;
     1e-3 recovers it). max_evals: cap on residual
     evaluations by the optimiser. callback(n_eval, values, rms_deg) after each
-    model run. Raises :class:`FitError` (bad keys, no overlap), and lets
+    model run. Raises :class:`LocatedError` (bad keys, no overlap), and lets
     ``IntegrationError`` through (a model run failed).
     """
     keys = _check_params(params)
     if grid not in GRIDS:
-        raise FitError(f"unknown residual grid {grid!r}; expected one of {', '.join(GRIDS)}", key="grid")
+        raise LocatedError(f"unknown residual grid {grid!r}; expected one of {', '.join(GRIDS)}", key="grid")
     try:
         if isinstance(scenario, Scenario):
             base = scenario.replace(**dict(overrides)) if overrides else scenario
         else:
             base = load_scenario(scenario, overrides=dict(overrides or {}))
     except ScenarioError as exc:
-        raise FitError(str(exc)) from None
+        raise LocatedError(str(exc)) from None
     flat = base.to_flat()
     bounds = {k: fit_bounds(k) for k in keys}
     x0 = np.array([float(flat[k]) for k in keys])
@@ -163,13 +161,13 @@ def calibrate(
             try:
                 x0[i] = key_spec(k).coerce(start[k], k)
             except ScenarioError as exc:
-                raise FitError(exc.reason, key=k) from None
+                raise LocatedError(exc.reason, key=k) from None
         lo, hi = bounds[k]
         x0[i] = min(max(x0[i], lo), hi)
     if start:
         for k in start:
             if k not in keys:
-                raise FitError("has a start value but is not fitted", key=k)
+                raise LocatedError("has a start value but is not fitted", key=k)
     lb = np.array([bounds[k][0] for k in keys])
     ub = np.array([bounds[k][1] for k in keys])
 
@@ -182,7 +180,7 @@ def calibrate(
         try:
             scen = base.replace(**values)
         except ScenarioError as exc:
-            raise FitError(f"the optimiser reached an invalid scenario: {exc}", key=exc.key) from None
+            raise LocatedError(f"the optimiser reached an invalid scenario: {exc}", key=exc.key) from None
         if scen.coupled.enabled:  # coupled flight (issue 11): fit the aft payload's history
 
             sim = build_coupled_simulation(scen)
@@ -197,12 +195,12 @@ def calibrate(
             n_res.append(r.size)
             if r.size < len(keys) + 1:
                 rs, re = reference.span
-                raise FitError(
+                raise LocatedError(
                     f"reference and model overlap in only {r.size} sample(s) (reference T+{rs:g}..T+{re:g} s, model "
                     f"T+{t_model[0]:g}..T+{t_model[-1]:g} s); need more than the {len(keys)} fitted parameter(s)",
                     path=reference.source or None)
         elif r.size != n_res[0]:  # pragma: no cover - guarded by _NOT_FITTABLE_SECTIONS
-            raise FitError("the residual length changed between model runs", key=keys[0])
+            raise LocatedError("the residual length changed between model runs", key=keys[0])
         rd = np.degrees(r)
         if callback is not None:
             callback(n_eval, values, float(np.sqrt(np.mean(rd * rd))))

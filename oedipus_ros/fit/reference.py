@@ -24,7 +24,7 @@ Bags: :func:`load_reference` dispatches on the file suffix through
 :func:`register_loader` -- the bag layer registers one when it lands
 (``register_loader(".mcap", load_bag_reference)``; a loader takes
 ``(path, quantity)`` and returns a :class:`Reference`). Until then a bag
-reference is a clear :class:`FitError`.
+reference is a clear :class:`LocatedError`.
 """
 
 from __future__ import annotations
@@ -41,20 +41,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..analysis.bagdata import load_run
-from ..bag import BagError
-from .errors import FitError
-
-__all__ = [
-    "QUANTITIES",
-    "Quantity",
-    "Reference",
-    "LOADERS",
-    "register_loader",
-    "load_reference",
-    "load_reference_csv",
-    "model_history",
-    "residual",
-]
+from ..errors import BagError, LocatedError
 
 Quantity = Literal["deviation", "coning", "momentum_offset"]
 QUANTITIES: tuple[str, ...] = ("deviation", "coning", "momentum_offset")
@@ -88,16 +75,16 @@ class Reference:
         t = np.asarray(self.flight_time, dtype=float)
         v = np.asarray(self.values, dtype=float)
         if self.quantity not in QUANTITIES:
-            raise FitError(f"quantity {self.quantity!r} is not one of {', '.join(QUANTITIES)}", path=self.source or None)
+            raise LocatedError(f"quantity {self.quantity!r} is not one of {', '.join(QUANTITIES)}", path=self.source or None)
         if t.ndim != 1 or t.shape != v.shape:
-            raise FitError("flight_time and values must be 1-D arrays of the same length", path=self.source or None)
+            raise LocatedError("flight_time and values must be 1-D arrays of the same length", path=self.source or None)
         if t.size < 2:
-            raise FitError(f"needs at least 2 samples, got {t.size}", path=self.source or None)
+            raise LocatedError(f"needs at least 2 samples, got {t.size}", path=self.source or None)
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
-            raise FitError("times and values must be finite", path=self.source or None)
+            raise LocatedError("times and values must be finite", path=self.source or None)
         if np.any(np.diff(t) <= 0):
             i = int(np.argmax(np.diff(t) <= 0))
-            raise FitError(f"flight times must strictly increase (sample {i + 1}: {t[i]:g} then {t[i + 1]:g})",
+            raise LocatedError(f"flight times must strictly increase (sample {i + 1}: {t[i]:g} then {t[i + 1]:g})",
                            path=self.source or None)
         t.setflags(write=False)
         v.setflags(write=False)
@@ -127,50 +114,50 @@ def register_loader(suffix: str, loader: Loader) -> None:
 
 
 def load_reference(path: str | os.PathLike[str], quantity: str | None = None) -> Reference:
-    """Read a reference history; the loader is chosen by suffix (:data:`LOADERS`). Raises :class:`FitError`."""
+    """Read a reference history; the loader is chosen by suffix (:data:`LOADERS`). Raises :class:`LocatedError`."""
     p = Path(path).expanduser()
     if quantity is not None and quantity not in QUANTITIES:
-        raise FitError(f"unknown quantity {quantity!r}; expected one of {', '.join(QUANTITIES)}", key="quantity")
+        raise LocatedError(f"unknown quantity {quantity!r}; expected one of {', '.join(QUANTITIES)}", key="quantity")
     if not p.exists():
-        raise FitError("no such reference file", path=p)
+        raise LocatedError("no such reference file", path=p)
     suffix = "/" if p.is_dir() else p.suffix.lower()
     loader = LOADERS.get(suffix)
     if loader is None:
         if suffix in (".mcap", "/", ".db3"):
-            raise FitError(
+            raise LocatedError(
                 "bag references are not supported yet (no bag loader registered; export the history as CSV "
                 f"with columns {TIME_COLUMN} and deviation_deg or coning_deg)", path=p)
-        raise FitError(f"unsupported reference type {suffix or '(no suffix)'!r}; expected a CSV file "
+        raise LocatedError(f"unsupported reference type {suffix or '(no suffix)'!r}; expected a CSV file "
                        f"({', '.join(sorted(LOADERS))})", path=p)
     return loader(p, quantity)
 
 
 def load_reference_csv(path: str | os.PathLike[str], quantity: str | None = None) -> Reference:
-    """Read a CSV reference (see the module docstring). Raises :class:`FitError` naming file, line and column."""
+    """Read a CSV reference (see the module docstring). Raises :class:`LocatedError` naming file, line and column."""
     p = Path(path)
     try:
         fh = p.open(newline="")
     except OSError as exc:
-        raise FitError(f"cannot read: {exc.strerror or exc}", path=p) from None
+        raise LocatedError(f"cannot read: {exc.strerror or exc}", path=p) from None
     with fh:
         rows = [(i + 1, r) for i, r in enumerate(csv.reader(fh))]
     rows = [(ln, r) for ln, r in rows if r and any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
     if not rows:
-        raise FitError(f"is empty; expected a header row with {TIME_COLUMN} and a value column", path=p)
+        raise LocatedError(f"is empty; expected a header row with {TIME_COLUMN} and a value column", path=p)
     head_line, header = rows[0]
     header = [h.strip() for h in header]
     if TIME_COLUMN not in header:
-        raise FitError(f"has no {TIME_COLUMN!r} column (header: {', '.join(header)})", path=p, line=head_line)
+        raise LocatedError(f"has no {TIME_COLUMN!r} column (header: {', '.join(header)})", path=p, line=head_line)
     present = [c for c in header if c in _COLUMNS]
     if quantity is not None:
         present = [c for c in present if _COLUMNS[c][0] == quantity]
     quantities = sorted({_COLUMNS[c][0] for c in present})
     if not present:
         want = [c for c, (q, _) in _COLUMNS.items() if quantity is None or q == quantity]
-        raise FitError(f"has no value column{' for ' + quantity if quantity else ''}; expected one of "
+        raise LocatedError(f"has no value column{' for ' + quantity if quantity else ''}; expected one of "
                        f"{', '.join(want)} (header: {', '.join(header)})", path=p, line=head_line)
     if len(quantities) > 1:
-        raise FitError(f"holds several quantities ({', '.join(quantities)}); choose one with quantity / --quantity",
+        raise LocatedError(f"holds several quantities ({', '.join(quantities)}); choose one with quantity / --quantity",
                        path=p, line=head_line)
     col = next((c for c in present if c.endswith("_deg")), present[0])  # prefer degrees if both are there
     q, factor = _COLUMNS[col]
@@ -180,18 +167,18 @@ def load_reference_csv(path: str | os.PathLike[str], quantity: str | None = None
     for ln, r in rows[1:]:
         for idx, name, out in ((it, TIME_COLUMN, t), (iv, col, v)):
             if idx >= len(r):
-                raise FitError(f"row has {len(r)} fields, no value for {name!r}", path=p, line=ln)
+                raise LocatedError(f"row has {len(r)} fields, no value for {name!r}", path=p, line=ln)
             try:
                 x = float(r[idx])
             except ValueError:
-                raise FitError(f"{name}: {r[idx]!r} is not a number", path=p, line=ln) from None
+                raise LocatedError(f"{name}: {r[idx]!r} is not a number", path=p, line=ln) from None
             if not math.isfinite(x):
-                raise FitError(f"{name}: {r[idx]!r} is not finite", path=p, line=ln)
+                raise LocatedError(f"{name}: {r[idx]!r} is not finite", path=p, line=ln)
             out.append(x)
         if len(t) > 1 and t[-1] <= t[-2]:
-            raise FitError(f"{TIME_COLUMN} must strictly increase ({t[-2]:g} then {t[-1]:g})", path=p, line=ln)
+            raise LocatedError(f"{TIME_COLUMN} must strictly increase ({t[-2]:g} then {t[-1]:g})", path=p, line=ln)
     if len(t) < 2:
-        raise FitError(f"needs at least 2 data rows, got {len(t)}", path=p)
+        raise LocatedError(f"needs at least 2 data rows, got {len(t)}", path=p)
     return Reference(q, np.asarray(t), np.asarray(v) * factor, source=str(p), column=col)
 
 
@@ -207,7 +194,7 @@ def model_history(trajectory, quantity: str) -> NDArray[np.float64]:
         return np.asarray(trajectory.coning)
     if quantity == "momentum_offset":
         return np.asarray(trajectory.momentum_offset)
-    raise FitError(f"unknown quantity {quantity!r}; expected one of {', '.join(QUANTITIES)}", key="quantity")
+    raise LocatedError(f"unknown quantity {quantity!r}; expected one of {', '.join(QUANTITIES)}", key="quantity")
 
 
 GRIDS = ("reference", "model")
@@ -239,7 +226,7 @@ def residual(model_time: NDArray[np.float64], model_values: NDArray[np.float64],
         sel = (tm >= tr[0] - eps) & (tm <= tr[-1] + eps)
         t = tm[sel]
         return t, xm[sel] - np.interp(t, tr, xr)
-    raise FitError(f"unknown residual grid {grid!r}; expected one of {', '.join(GRIDS)}", key="residual_grid")
+    raise LocatedError(f"unknown residual grid {grid!r}; expected one of {', '.join(GRIDS)}", key="residual_grid")
 
 
 def load_bag_reference(path: str | os.PathLike[str], quantity: str | None = None) -> Reference:
@@ -253,10 +240,10 @@ def load_bag_reference(path: str | os.PathLike[str], quantity: str | None = None
     try:
         run = load_run(path, topics=["coning_measured", "coning_true"])
     except BagError as exc:
-        raise FitError(f"cannot read the bag: {exc}", path=Path(path)) from None
+        raise LocatedError(f"cannot read the bag: {exc}", path=Path(path)) from None
     series = run.coning_measured if q == "deviation" else run.coning_true
     if series is None or len(series.t) < 2:
-        raise FitError(f"has no {'coning/measured' if q == 'deviation' else 'coning/true'} samples", path=Path(path))
+        raise LocatedError(f"has no {'coning/measured' if q == 'deviation' else 'coning/true'} samples", path=Path(path))
     values = {"deviation": series.deviation, "coning": getattr(series, "coning", None),
               "momentum_offset": getattr(series, "momentum_offset", None)}[q]
     topic = "coning/measured x" if q == "deviation" else f"coning/true {q}"

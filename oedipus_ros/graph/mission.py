@@ -17,13 +17,12 @@ complete either way.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
+import time
 from typing import Any, Callable
 
 import rclpy
-from rclpy.clock import Clock as RclClock
-from rclpy.clock import ClockType
+from rclpy.clock import Clock as RclClock, ClockType
 from rclpy.context import Context
 from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.experimental.events_executor import EventsExecutor
@@ -32,6 +31,7 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
+from . import EXECUTORS
 from ..nodes.coning_node import ConingNode
 from ..nodes.coupled_tether_node import CoupledTetherNode
 from ..nodes.flight_sequence_node import DEFAULT_PARTICIPANTS, FlightSequenceNode
@@ -45,7 +45,6 @@ from ..ros.domain import acquire_domain
 from ..ros.stop import StopSignals, Terminated
 from ..ros_env import ensure_ros_environment
 from ..scenario import Scenario
-from . import EXECUTORS
 
 __all__ = ["EXECUTORS", "MissionResult", "Terminated", "coupled_nodes", "node_classes", "run_mission",
            "scenario_parameters"]
@@ -237,7 +236,7 @@ def _run(scenario: Scenario, *, executor: str, extra_nodes: Any, participants: l
             ex.spin_until_future_complete(wake, timeout_sec=0.1)
             stop.check()  # SIGINT / SIGTERM: leave through the teardown below
             if recorder is not None and recorder.write_error is not None:
-                raise recorder.write_error  # disk full while recording: end the run (BagWriteError)
+                raise recorder.write_error  # disk full while recording: end the run (BagError)
             if any(n.finished.done() and n.finished.result() is False for n in members):
                 break  # a node failed: the run ends now (its abort phase is already on its way)
         flight.destroy_timer(ticker)

@@ -6,11 +6,10 @@ counter-based noise, REP 145 covariance) and :mod:`.timing` (sample grid); :mod:
 """
 
 from .config import DEFAULT_FIELD_STRENGTH, MagnetometerConfig, noise_std_from_density
-from .errors import MagnetometerError
 from .model import Magnetometer, quantise, standard_normals
 from .timing import interpolate_attitude, sample_indices, sample_times
 
 __all__ = [
-    "DEFAULT_FIELD_STRENGTH", "Magnetometer", "MagnetometerConfig", "MagnetometerError", "interpolate_attitude",
-    "noise_std_from_density", "quantise", "sample_indices", "sample_times", "standard_normals",
+    "DEFAULT_FIELD_STRENGTH", "Magnetometer", "MagnetometerConfig", "interpolate_attitude",
+    "noise_std_from_density", "quantise", "sample_indices", "sample_times", "standard_normals"
 ]

@@ -23,9 +23,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import MagnetometerError
-
-__all__ = ["MagnetometerConfig", "DEFAULT_FIELD_STRENGTH", "noise_std_from_density"]
+from ..errors import ParameterError
 
 #: |B| near Andoya (69 N, auroral zone), about 53 microtesla.
 DEFAULT_FIELD_STRENGTH = 5.3e-5
@@ -45,9 +43,9 @@ def _vector3(value: ArrayLike, name: str, *, allow_scalar: bool) -> tuple[float,
         a = np.full(3, float(a))
     if a.shape != (3,):
         what = "a scalar or a 3-vector" if allow_scalar else "a 3-vector"
-        raise MagnetometerError(f"{name}: must be {what}, got shape {a.shape}")
+        raise ParameterError(f"{name}: must be {what}, got shape {a.shape}")
     if not np.all(np.isfinite(a)):
-        raise MagnetometerError(f"{name}: components must be finite, got {a.tolist()}")
+        raise ParameterError(f"{name}: components must be finite, got {a.tolist()}")
     return (float(a[0]), float(a[1]), float(a[2]))
 
 
@@ -55,9 +53,9 @@ def noise_std_from_density(density: float, sample_rate: float) -> float:
     """Per-sample 1-sigma white noise (T) of a one-sided noise density (T/sqrt(Hz))
     sampled at ``sample_rate`` (Hz) with a Nyquist-limited bandwidth: sigma = density sqrt(rate / 2)."""
     if not (np.isfinite(density) and density >= 0.0):
-        raise MagnetometerError(f"noise_density: must be >= 0 T/sqrt(Hz), got {density}")
+        raise ParameterError(f"noise_density: must be >= 0 T/sqrt(Hz), got {density}")
     if not (np.isfinite(sample_rate) and 0.0 < sample_rate <= MAX_SAMPLE_RATE):
-        raise MagnetometerError(f"sample_rate: must be in (0, {MAX_SAMPLE_RATE:g}] Hz, got {sample_rate}")
+        raise ParameterError(f"sample_rate: must be in (0, {MAX_SAMPLE_RATE:g}] Hz, got {sample_rate}")
     return float(density) * float(np.sqrt(sample_rate / 2.0))
 
 
@@ -114,20 +112,20 @@ class MagnetometerConfig:
         f = np.array(_vector3(self.field_inertial, "field_inertial", allow_scalar=False))
         nf = float(np.linalg.norm(f))
         if not nf > 0.0:
-            raise MagnetometerError("field_inertial: must be a non-zero 3-vector (a direction), got (0, 0, 0)")
+            raise ParameterError("field_inertial: must be a non-zero 3-vector (a direction), got (0, 0, 0)")
         set_("field_inertial", tuple(float(x) for x in f / nf))
 
         b = _finite_float(self.field_strength, "field_strength")
         if not (0.0 < b <= MAX_FIELD_STRENGTH):
-            raise MagnetometerError(f"field_strength: must be in (0, {MAX_FIELD_STRENGTH:g}] T, got {b}")
+            raise ParameterError(f"field_strength: must be in (0, {MAX_FIELD_STRENGTH:g}] T, got {b}")
         set_("field_strength", b)
 
         q = np.asarray(self.mount, dtype=float)
         if q.shape != (4,) or not np.all(np.isfinite(q)):
-            raise MagnetometerError(f"mount: must be a finite quaternion [x, y, z, w], got {self.mount!r}")
+            raise ParameterError(f"mount: must be a finite quaternion [x, y, z, w], got {self.mount!r}")
         nq = float(np.linalg.norm(q))
         if abs(nq - 1.0) > 1e-3:
-            raise MagnetometerError(f"mount: quaternion norm must be within 1e-3 of 1, got {nq:.6g}")
+            raise ParameterError(f"mount: quaternion norm must be within 1e-3 of 1, got {nq:.6g}")
         set_("mount", tuple(float(x) for x in q / nq))
 
         set_("bias", _vector3(self.bias, "bias", allow_scalar=True))
@@ -135,18 +133,18 @@ class MagnetometerConfig:
         s = _vector3(self.scale_factor, "scale_factor", allow_scalar=True)
         lo, hi = SCALE_FACTOR_RANGE
         if not all(lo <= x <= hi for x in s):
-            raise MagnetometerError(f"scale_factor: each component must be in [{lo:g}, {hi:g}] (1 = ideal), got {list(s)}")
+            raise ParameterError(f"scale_factor: each component must be in [{lo:g}, {hi:g}] (1 = ideal), got {list(s)}")
         set_("scale_factor", s)
 
         m = np.asarray(self.misalignment, dtype=float)
         if m.shape != (3, 3) or not np.all(np.isfinite(m)):
-            raise MagnetometerError(f"misalignment: must be a finite 3x3 matrix, got shape {m.shape}")
+            raise ParameterError(f"misalignment: must be a finite 3x3 matrix, got shape {m.shape}")
         if np.any(np.diag(m) != 0.0):
-            raise MagnetometerError(
+            raise ParameterError(
                 f"misalignment: diagonal must be 0 (per-axis gain belongs in scale_factor), got {np.diag(m).tolist()}"
             )
         if np.abs(m).max() > MAX_MISALIGNMENT:
-            raise MagnetometerError(
+            raise ParameterError(
                 f"misalignment: off-diagonal entries must be in [-{MAX_MISALIGNMENT:g}, {MAX_MISALIGNMENT:g}], "
                 f"got max |M_ij| = {np.abs(m).max():.4g}"
             )
@@ -154,28 +152,28 @@ class MagnetometerConfig:
 
         n = _vector3(self.noise_std, "noise_std", allow_scalar=True)
         if not all(x >= 0.0 for x in n):
-            raise MagnetometerError(f"noise_std: each component must be >= 0 T, got {list(n)}")
+            raise ParameterError(f"noise_std: each component must be >= 0 T, got {list(n)}")
         set_("noise_std", n)
 
         sat = float(self.saturation)
         if np.isnan(sat) or not sat > 0.0:
-            raise MagnetometerError(f"saturation: must be > 0 T (inf = no saturation), got {self.saturation}")
+            raise ParameterError(f"saturation: must be > 0 T (inf = no saturation), got {self.saturation}")
         set_("saturation", sat)
 
         lsb = _finite_float(self.lsb, "lsb")
         if lsb < 0.0:
-            raise MagnetometerError(f"lsb: must be >= 0 T (0 = no quantisation), got {lsb}")
+            raise ParameterError(f"lsb: must be >= 0 T (0 = no quantisation), got {lsb}")
         if lsb > sat:
-            raise MagnetometerError(f"lsb: must not exceed saturation ({sat:g} T), got {lsb:g} T")
+            raise ParameterError(f"lsb: must not exceed saturation ({sat:g} T), got {lsb:g} T")
         set_("lsb", lsb)
 
         rate = _finite_float(self.sample_rate, "sample_rate")
         if not (0.0 < rate <= MAX_SAMPLE_RATE):
-            raise MagnetometerError(f"sample_rate: must be in (0, {MAX_SAMPLE_RATE:g}] Hz, got {rate}")
+            raise ParameterError(f"sample_rate: must be in (0, {MAX_SAMPLE_RATE:g}] Hz, got {rate}")
         set_("sample_rate", rate)
 
         if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
-            raise MagnetometerError(f"seed: must be an integer >= 0, got {self.seed!r}")
+            raise ParameterError(f"seed: must be an integer >= 0, got {self.seed!r}")
         set_("seed", int(self.seed))
 
     # Array views (computed once; the dataclass is immutable).
@@ -201,7 +199,7 @@ def _finite_float(value: object, name: str) -> float:
     try:
         x = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
-        raise MagnetometerError(f"{name}: must be a number, got {value!r}") from None
+        raise ParameterError(f"{name}: must be a number, got {value!r}") from None
     if not np.isfinite(x):
-        raise MagnetometerError(f"{name}: must be finite, got {value!r}")
+        raise ParameterError(f"{name}: must be finite, got {value!r}")
     return x

@@ -33,11 +33,9 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.special import ndtri
 
 from . import quaternion
+from ..errors import ParameterError
 from .config import MagnetometerConfig
-from .errors import MagnetometerError
 from .timing import sample_indices, sample_times
-
-__all__ = ["Magnetometer", "quantise", "standard_normals"]
 
 _TWO_M53 = 2.0**-53
 
@@ -49,7 +47,7 @@ def quantise(x: ArrayLike, lsb: float, *, max_code: float = np.inf) -> NDArray[n
     if lsb == 0.0:
         return a.copy()
     if not (np.isfinite(lsb) and lsb > 0.0):
-        raise MagnetometerError(f"lsb: must be >= 0 T and finite, got {lsb}")
+        raise ParameterError(f"lsb: must be >= 0 T and finite, got {lsb}")
     codes = np.sign(a) * np.floor(np.abs(a) / lsb + 0.5)
     if np.isfinite(max_code):
         codes = np.clip(codes, -max_code, max_code)
@@ -84,9 +82,9 @@ def _as_index(index: ArrayLike) -> NDArray[np.int64]:
     if k.ndim == 0:
         k = k[None]
     if k.ndim != 1 or (k.size and not np.issubdtype(k.dtype, np.integer)):
-        raise MagnetometerError(f"index: must be integer sample counters of shape (N,), got dtype {k.dtype}, shape {k.shape}")
+        raise ParameterError(f"index: must be integer sample counters of shape (N,), got dtype {k.dtype}, shape {k.shape}")
     if k.size and k.min() < 0:
-        raise MagnetometerError(f"index: sample counters must be >= 0, got {int(k.min())}")
+        raise ParameterError(f"index: sample counters must be >= 0, got {int(k.min())}")
     return k.astype(np.int64)
 
 
@@ -95,12 +93,12 @@ def _as_quat(quat: ArrayLike) -> NDArray[np.float64]:
     if q.ndim == 1:
         q = q[None, :]
     if q.ndim != 2 or q.shape[1] != 4:
-        raise MagnetometerError(f"quat: must be quaternions [x, y, z, w] of shape (N, 4), got shape {q.shape}")
+        raise ParameterError(f"quat: must be quaternions [x, y, z, w] of shape (N, 4), got shape {q.shape}")
     if not np.all(np.isfinite(q)):
-        raise MagnetometerError("quat: quaternions must be finite")
+        raise ParameterError("quat: quaternions must be finite")
     n = np.linalg.norm(q, axis=1)
     if q.shape[0] and n.min() < 1e-9:
-        raise MagnetometerError("quat: zero quaternion (norm < 1e-9) is not an attitude")
+        raise ParameterError("quat: zero quaternion (norm < 1e-9) is not an attitude")
     return q
 
 
@@ -118,7 +116,7 @@ class Magnetometer:
 
     def __init__(self, config: MagnetometerConfig = MagnetometerConfig()) -> None:
         if not isinstance(config, MagnetometerConfig):
-            raise MagnetometerError(f"config: must be a MagnetometerConfig, got {type(config).__name__}")
+            raise ParameterError(f"config: must be a MagnetometerConfig, got {type(config).__name__}")
         self._config = config
         self._mount_quat = quaternion.normalized(np.asarray(config.mount, dtype=np.float64)[None, :])  # (1, 4)
         self._mount_inv_quat = quaternion.inverse(self._mount_quat)
@@ -175,7 +173,7 @@ class Magnetometer:
         else:
             k = _as_index(index)
             if k.size != b.shape[0]:
-                raise MagnetometerError(f"index: need one counter per attitude ({b.shape[0]}), got {k.size}")
+                raise ParameterError(f"index: need one counter per attitude ({b.shape[0]}), got {k.size}")
         g = b @ self._gain.T + np.asarray(c.bias)
         if any(s > 0.0 for s in c.noise_std):
             g = g + self.noise(k)
@@ -190,7 +188,7 @@ class Magnetometer:
         if m.ndim == 1:
             m = m[None, :]
         if m.ndim != 2 or m.shape[1] != 3:
-            raise MagnetometerError(f"measured: must have shape (N, 3), got {m.shape}")
+            raise ParameterError(f"measured: must have shape (N, 3), got {m.shape}")
         s = (m - np.asarray(self._config.bias)) @ self._gain_inv.T
         if not s.shape[0]:
             return s

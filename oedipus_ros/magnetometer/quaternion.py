@@ -24,8 +24,6 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["apply", "as_matrix", "as_rotvec", "compose", "from_rotvec", "inverse", "normalized", "slerp"]
-
 
 def _rows(a: ArrayLike, width: int) -> NDArray[np.float64]:
     """``a`` as a C-contiguous float64 (N, width) array (one kernel specialisation per function)."""

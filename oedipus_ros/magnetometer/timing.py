@@ -11,10 +11,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import MagnetometerError
+from ..errors import ParameterError
 from .quaternion import slerp
-
-__all__ = ["sample_indices", "sample_times", "interpolate_attitude"]
 
 _GRID_TOL = 1e-6  # in sample periods
 
@@ -28,11 +26,11 @@ def _grid(x: float, up: bool) -> int:
 
 def _check(t0: float, t1: float, rate: float) -> None:
     if not (np.isfinite(rate) and rate > 0.0):
-        raise MagnetometerError(f"sample_rate: must be > 0 Hz and finite, got {rate}")
+        raise ParameterError(f"sample_rate: must be > 0 Hz and finite, got {rate}")
     if not (np.isfinite(t0) and np.isfinite(t1)):
-        raise MagnetometerError(f"t0, t1: must be finite, got {t0}, {t1}")
+        raise ParameterError(f"t0, t1: must be finite, got {t0}, {t1}")
     if t1 < t0:
-        raise MagnetometerError(f"t1: must be >= t0 ({t0} s), got {t1} s")
+        raise ParameterError(f"t1: must be >= t0 ({t0} s), got {t1} s")
 
 
 def sample_indices(t0: float, t1: float, rate: float, *, include_start: bool = False) -> NDArray[np.int64]:
@@ -60,12 +58,12 @@ def interpolate_attitude(t: ArrayLike, quat: ArrayLike, t_new: ArrayLike) -> NDA
     q = np.asarray(quat, dtype=float)
     tn = np.asarray(t_new, dtype=float)
     if t.ndim != 1 or q.shape != (t.size, 4) or t.size < 2:
-        raise MagnetometerError(f"t, quat: need shapes (N,) and (N, 4) with N >= 2, got {t.shape} and {q.shape}")
+        raise ParameterError(f"t, quat: need shapes (N,) and (N, 4) with N >= 2, got {t.shape} and {q.shape}")
     if np.any(np.diff(t) <= 0):
-        raise MagnetometerError("t: sample times must be strictly increasing")
+        raise ParameterError("t: sample times must be strictly increasing")
     if tn.size and (tn.min() < t[0] or tn.max() > t[-1]):
-        raise MagnetometerError(f"t_new: must lie within [{t[0]}, {t[-1]}] s, got [{tn.min()}, {tn.max()}] s")
+        raise ParameterError(f"t_new: must lie within [{t[0]}, {t[-1]}] s, got [{tn.min()}, {tn.max()}] s")
     if np.any(np.linalg.norm(q, axis=1) == 0.0):
-        raise MagnetometerError("quat: zero quaternion (norm 0) is not an attitude")
+        raise ParameterError("quat: zero quaternion (norm 0) is not an attitude")
     out = slerp(t, q, np.atleast_1d(tn))
     return out[0] if tn.ndim == 0 else out

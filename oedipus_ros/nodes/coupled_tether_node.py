@@ -38,21 +38,20 @@ start). Why this exchange is stable and how accurate it is: docs/COUPLED.md and
 
 from __future__ import annotations
 
-import numpy as np
 from geometry_msgs.msg import PointStamped, QuaternionStamped, Vector3Stamped
+import numpy as np
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
-from ..coupled.errors import CoupledError
+from .. import cdr
 from ..coupled import energy_massless
 from ..coupled.exchange import LinePredictor
-from .. import cdr
+from ..errors import OedipusError, ParameterError
 from ..ros import qos, timebase, topics
 from ..ros.common import GraphMember
-from ..ros.errors import NodeConfigError
 from ..ros.lockstep import run_node
 from ..ros.params import check_ros_arguments, declare
 
@@ -66,7 +65,7 @@ class CoupledTetherNode(GraphMember, Node):
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
         if self.coupled is None:
-            raise NodeConfigError("coupled.enabled: coupled_tether_node runs a coupled scenario (coupled.enabled: "
+            raise ParameterError("coupled.enabled: coupled_tether_node runs a coupled scenario (coupled.enabled: "
                                   "true, e.g. coupled_flight); a single-payload scenario uses tether_node")
         rate = float(declare(self, "profile_rate_hz", PROFILE_RATE_HZ,
                              "force-profile samples per second handed to each payload", lo=1.0, hi=10000.0))
@@ -76,7 +75,7 @@ class CoupledTetherNode(GraphMember, Node):
         self.period_ns = timebase.to_ns(1.0 / sc.graph.telemetry_rate_hz)
         for what, dt in (("profile_rate_hz", self.profile_ns), ("graph.telemetry_rate_hz", self.period_ns)):
             if self.step_ns % dt:
-                raise NodeConfigError(f"{what}: graph.step = {sc.graph.step:g} s must be a whole number of its "
+                raise ParameterError(f"{what}: graph.step = {sc.graph.step:g} s must be a whole number of its "
                                       f"periods ({dt / 1e9:g} s)")
         cs = self.coupled
         setup = cs.factory(cs.config)
@@ -165,7 +164,7 @@ class CoupledTetherNode(GraphMember, Node):
             t1_ns = min(t0_ns + self.step_ns, self.end_ns)
             try:
                 self._step(t0_ns, t1_ns, states["aft"], states["forward"])
-            except CoupledError as exc:
+            except OedipusError as exc:
                 self.fail(f"line integration failed at flight time T+{t0_ns / 1e9:.3f} s: {exc}")
                 return
             for ns in topics.COUPLED_NAMESPACES:

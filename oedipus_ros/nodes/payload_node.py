@@ -31,13 +31,11 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from .. import cdr
-from ..coupled.errors import CoupledError
 from ..coupled.exchange import DrivenPayload, ForceProfile
-from ..dynamics.errors import IntegrationError
 from ..dynamics.integrate import Stepper, Trajectory
+from ..errors import IntegrationError, OedipusError, ParameterError
 from ..ros import qos, timebase, topics
 from ..ros.common import GraphMember
-from ..ros.errors import NodeConfigError
 from ..ros.lockstep import run_node
 from ..ros.params import check_ros_arguments
 
@@ -132,7 +130,7 @@ class PayloadNode(GraphMember, Node):
     # -- coupled mode ------------------------------------------------------------------------------
     def _setup_coupled(self) -> None:
         if self.ns not in topics.COUPLED_NAMESPACES:
-            raise NodeConfigError(f"coupled.enabled: a payload node of a coupled run runs under /aft or /forward, "
+            raise ParameterError(f"coupled.enabled: a payload node of a coupled run runs under /aft or /forward, "
                                   f"not /{self.ns} (-r __ns:=/aft)")
         sim = self.sim
         opts = self.coupled.options
@@ -194,7 +192,7 @@ class PayloadNode(GraphMember, Node):
             stamps = [self.t_ns + (k + 1) * self.period_ns for k in range(int(n))]
             try:
                 tr = self.driven.step(profile, (np.array(stamps, dtype=np.int64) - self.offset_ns) / 1e9)
-            except CoupledError as exc:
+            except OedipusError as exc:
                 self.fail(f"integration failed at flight time T+{self.t_ns / 1e9:.3f} s: {exc}")
                 return
             self._publish(tr, stamps)

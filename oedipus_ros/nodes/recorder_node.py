@@ -14,7 +14,7 @@ and a killed recorder leaves every complete chunk readable.
 
 Default file name: :func:`oedipus_ros.bag.names.default_bag_path` (sub-second UTC time and the
 process id: unique per run). ``record.overwrite`` replaces an existing file. A write error (disk
-full) stops the recording: the node keeps the BagWriteError (file, byte offset, OS error) in
+full) stops the recording: the node keeps the BagError (file, byte offset, OS error) in
 ``write_error`` and resolves ``finished`` with False; what was written stays readable. The
 in-process mission raises it (``oedipus-mission`` prints one line, exit 2); a recorder process's
 ``main`` returns 2 after the one line ``recorder_node: error: <file>: ... byte offset ...``. Nothing escapes a callback (rclpy would log a traceback).
@@ -29,19 +29,19 @@ nodes published while they were built (their first syncs) is taken from the subs
 
 from __future__ import annotations
 
+from pathlib import Path
 import struct
 import sys
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from ..bag import BagError, BagWriteError, BagWriter, QosProfileInfo, build_manifest
+from ..bag import BagWriter, build_manifest, QosProfileInfo
 from ..bag.names import default_bag_path
+from ..errors import BagError, ParameterError
 from ..ros import timebase, topics
 from ..ros.common import GraphMember
-from ..ros.errors import NodeConfigError
 from ..ros.lockstep import run_node
 from ..ros.params import check_ros_arguments
 from ..ros.tap import TapPublisher
@@ -65,8 +65,7 @@ def _qos_info(profile) -> QosProfileInfo:  # noqa: ANN001 - rclpy QoSProfile
                           history=profile.history.name.lower(), depth=int(profile.depth))
 
 
-__all__ = ["RecorderNode", "default_bag_path", "main"]
-_WRITE_ERRORS: list[BagWriteError] = []  # of this process's recorders, for main()
+_WRITE_ERRORS: list[BagError] = []  # of this process's recorders, for main()
 
 
 class RecorderNode(GraphMember, Node):
@@ -80,15 +79,15 @@ class RecorderNode(GraphMember, Node):
         wanted = [t.strip() for t in rec.topics.split(",") if t.strip()] or list(registry)
         unknown = [t for t in wanted if t not in registry]
         if unknown:
-            raise NodeConfigError(f"record.topics: unknown topic(s) {unknown}; known: {', '.join(registry)}")
+            raise ParameterError(f"record.topics: unknown topic(s) {unknown}; known: {', '.join(registry)}")
         self.path = Path(rec.path) if rec.path else default_bag_path(self.scenario.name, rec.layout)
-        self.write_error: BagWriteError | None = None
+        self.write_error: BagError | None = None
         manifest = build_manifest(self.scenario)
         try:
             self.writer = BagWriter(self.path, layout=rec.layout, manifest=manifest,
                                     chunk_size=rec.chunk_size_kib * 1024, overwrite=rec.overwrite)
         except Exception as exc:  # BagError names the file and the OS error
-            raise NodeConfigError(f"record.path: {exc}") from None
+            raise ParameterError(f"record.path: {exc}") from None
         names = topics.ns_topics(self.ns)
         if coupled:
             self.dense = [t for t in topics.coupled_dense_topics() if t in wanted]
@@ -224,8 +223,8 @@ class RecorderNode(GraphMember, Node):
     def _write_failed(self, exc: BagError) -> None:
         if self.write_error is not None:
             return
-        if not isinstance(exc, BagWriteError):
-            exc = BagWriteError(str(exc), path=self.path)
+        if not isinstance(exc, BagError):
+            exc = BagError(str(exc), path=self.path)
         self.write_error = exc  # disk full: stop recording, end this node's run as failed
         _WRITE_ERRORS.append(exc)
         self.fail(str(exc))  # the others stop too; run_node prints this one line (file, offset)

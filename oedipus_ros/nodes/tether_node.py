@@ -19,9 +19,9 @@ from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 
 from .. import cdr
+from ..errors import ParameterError
 from ..ros import qos, timebase, topics
 from ..ros.common import GraphMember
-from ..ros.errors import NodeConfigError
 from ..ros.lockstep import run_node
 from ..ros.params import check_ros_arguments
 
@@ -32,7 +32,7 @@ class TetherNode(GraphMember, Node):
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
         if self.coupled is not None:
-            raise NodeConfigError("coupled.enabled: a coupled scenario's tether node is coupled_tether_node "
+            raise ParameterError("coupled.enabled: a coupled scenario's tether node is coupled_tether_node "
                                   "(oedipus_ros.nodes.coupled_tether_node), which owns the line of both payloads")
         self.log_waiting({topics.CLOCK: "flight_sequence_node"})
         self.profile = self.sim.tether

@@ -27,20 +27,20 @@ from __future__ import annotations
 
 import struct
 
+from geometry_msgs.msg import PointStamped, QuaternionStamped, Vector3Stamped
 import numpy as np
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
-from geometry_msgs.msg import PointStamped, QuaternionStamped, Vector3Stamped
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
+from ..cdr import encode_marker_array
+from ..errors import ParameterError
 from ..ros import qos, timebase, topics
 from ..ros.common import GraphMember
-from ..ros.errors import NodeConfigError
 from ..ros.lockstep import run_node
-from ..viz import GeometryOptions, PayloadSampler, describe, payload_geometry
-from ..cdr import encode_marker_array
+from ..viz import describe, GeometryOptions, payload_geometry, PayloadSampler
 from ..viz.coupled import check_separation_scale, coupled_samplers, describe_payload, line_marker
 from ..viz.geometry import rotation_matrix
 
@@ -53,10 +53,10 @@ def _stamp_ns(data: bytes) -> int:
 
 
 def sample_period_ns(rate_hz: float, telemetry_rate_hz: float) -> int:
-    """Marker period in ns; must be a whole number of telemetry periods (raises NodeConfigError)."""
+    """Marker period in ns; must be a whole number of telemetry periods (raises ParameterError)."""
     ratio = telemetry_rate_hz / rate_hz
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-        raise NodeConfigError(
+        raise ParameterError(
             f"viz.rate_hz = {rate_hz:g} Hz must divide graph.telemetry_rate_hz = {telemetry_rate_hz:g} Hz "
             f"(markers are drawn at telemetry samples), e.g. 1, 2, 4, 5, 10, 20 Hz at 20 Hz")
     return int(round(ratio)) * timebase.to_ns(1.0 / telemetry_rate_hz)

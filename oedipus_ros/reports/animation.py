@@ -15,12 +15,12 @@ import math
 from pathlib import Path
 from typing import Iterable, Sequence
 
-import numpy as np
 from matplotlib.animation import FuncAnimation, PillowWriter
 from matplotlib.figure import Figure
+import numpy as np
 from tqdm import tqdm
 
-from ..viz.errors import VizError
+from ..errors import ParameterError
 from ..viz.from_bag import geometries, load_states
 from ..viz.geometry import PayloadGeometry, rotation_matrix
 from ..viz.markers import COLORS
@@ -46,14 +46,14 @@ def animate(frames: Sequence[PayloadGeometry] | Iterable[PayloadGeometry], out: 
     """
     out = Path(out)
     if out.suffix.lower() != ".gif":
-        raise VizError(f"{out}: the animation is written as GIF; the file name must end in .gif")
+        raise ParameterError(f"{out}: the animation is written as GIF; the file name must end in .gif")
     if not (0 < fps <= 50):
-        raise VizError(f"fps: must be in (0, 50], got {fps}")
+        raise ParameterError(f"fps: must be in (0, 50], got {fps}")
     if not (100 <= size_px <= 2000):
-        raise VizError(f"size_px: must be in [100, 2000], got {size_px}")
+        raise ParameterError(f"size_px: must be in [100, 2000], got {size_px}")
     frames = list(frames)
     if not frames:
-        raise VizError(f"{out}: no frames to draw")
+        raise ParameterError(f"{out}: no frames to draw")
     dpi = 100
     fig = Figure(figsize=(size_px / dpi, size_px / dpi), dpi=dpi)
     ax = fig.add_subplot(projection="3d")

@@ -31,9 +31,9 @@ from std_msgs.msg import Header, String
 
 from . import qos, topics
 from ..dynamics.integrate import PayloadState
+from ..errors import ParameterError
 from ..scenario import build, ScenarioError
 from ..scenario.coupled_build import build_coupled_simulation
-from .errors import NodeConfigError
 from .lockstep import aborted_phase, standalone, SyncPublisher, watch_end
 from .params import declare_scenario_parameters, scenario_from_node
 from .tap import TapPublisher
@@ -83,7 +83,7 @@ class GraphMember:
             else:
                 self.sim = build(self.scenario)  # e.g. an unreadable tether.history_csv
         except ScenarioError as exc:
-            raise NodeConfigError(str(exc)) from None
+            raise ParameterError(str(exc)) from None
         self.finished = Future()
         self.failure = None
         self.failed_here = False

@@ -16,19 +16,15 @@ explicit one refuses, a domain on which a hand-started graph is running.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import fcntl
 import os
-from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import NodeConfigError
+from ..errors import ParameterError
 
 DOMAIN_RANGE = (10, 99)
 LOCK_DIR = Path("/tmp")
-
-
-class DomainBusyError(NodeConfigError):
-    """The requested ROS domain is held by another oedipus_ros run (the message names it)."""
 
 
 @dataclass
@@ -109,7 +105,7 @@ def _scan_range() -> tuple[int, int]:
     except ValueError:
         lo = hi = -1
     if not (0 <= lo <= hi <= 101):
-        raise NodeConfigError(f"OEDIPUS_ROS_DOMAIN_RANGE={text!r}: expected LO-HI with 0 <= LO <= HI <= 101")
+        raise ParameterError(f"OEDIPUS_ROS_DOMAIN_RANGE={text!r}: expected LO-HI with 0 <= LO <= HI <= 101")
     return lo, hi
 
 
@@ -121,13 +117,13 @@ def acquire_domain(domain_id: int | None = None, *, from_env: bool = True) -> Do
         try:
             explicit = int(text)
         except ValueError:
-            raise NodeConfigError(f"ROS_DOMAIN_ID={text!r} is not an integer (allowed 0..101)") from None
+            raise ParameterError(f"ROS_DOMAIN_ID={text!r} is not an integer (allowed 0..101)") from None
     if explicit is not None:
         if not 0 <= explicit <= 101:
-            raise NodeConfigError(f"ROS domain id {explicit} is out of range; allowed 0..101")
+            raise ParameterError(f"ROS domain id {explicit} is out of range; allowed 0..101")
         lease = _try_lock(explicit)
         if lease is None:
-            raise DomainBusyError(
+            raise ParameterError(
                 f"ROS_DOMAIN_ID={explicit} is in use by another oedipus_ros run ({_holder(explicit)}, lock "
                 f"{lock_path(explicit)}); two graphs on one domain would hear each other: unset ROS_DOMAIN_ID "
                 f"(a free domain is chosen) or pick another")
@@ -137,5 +133,5 @@ def acquire_domain(domain_id: int | None = None, *, from_env: bool = True) -> Do
         lease = _try_lock(d)
         if lease is not None:
             return lease
-    raise DomainBusyError(f"every ROS domain id in {lo}..{hi} is in use by another oedipus_ros run "
+    raise ParameterError(f"every ROS domain id in {lo}..{hi} is in use by another oedipus_ros run "
                           f"(locks {LOCK_DIR}/oedipus_ros-domain-*.lock)")

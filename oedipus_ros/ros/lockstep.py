@@ -40,7 +40,7 @@ from .. import cdr
 from ..ros_env import ensure_ros_environment
 from . import qos, topics
 from .domain import share_domain
-from .errors import NodeConfigError
+from ..errors import ParameterError
 from .stop import StopSignals, Terminated  # noqa: F401 - re-exported
 
 if TYPE_CHECKING:
@@ -156,7 +156,7 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
         try:
             node = make_node()
             return _spin(node, stop)
-        except NodeConfigError as exc:
+        except ParameterError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
         except (KeyboardInterrupt, ExternalShutdownException):

@@ -17,8 +17,6 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from ..viz.markers import MarkerSpec
 
-__all__ = ["FRAME", "marker", "marker_array"]
-
 FRAME = "inertial"
 _NS = 1_000_000_000
 

@@ -20,17 +20,17 @@ one line on stderr and exit status 2, not an RCLError traceback.
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+import sys
+from typing import Any, TYPE_CHECKING
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.parameter import Parameter
 
-from ..scenario import ScenarioError, describe_keys, from_ros_parameters, scenario_from_ros_arguments
+from ..errors import ParameterError
+from ..scenario import describe_keys, from_ros_parameters, scenario_from_ros_arguments, ScenarioError
 from ..yamlload import load_scalar
-from .errors import NodeConfigError
 
 if TYPE_CHECKING:
     from rclpy.node import Node
@@ -78,7 +78,7 @@ def declare_scenario_parameters(node: "Node") -> list[str]:
                 default = list(info.default) if isinstance(info.default, tuple) else info.default
                 node.declare_parameter(info.key, default, desc)
         except Exception as exc:  # rclpy raises several types for bad overrides
-            raise NodeConfigError(f"parameter {info.key}: {exc}") from None
+            raise ParameterError(f"parameter {info.key}: {exc}") from None
         names.append(info.key)
     return names
 
@@ -101,7 +101,7 @@ def scenario_from_node(node: "Node", *, extra: dict[str, Any] | None = None) -> 
     try:
         return from_ros_parameters(values, source=f"node {node.get_fully_qualified_name()} parameters")
     except ScenarioError as exc:
-        raise NodeConfigError(str(exc)) from None
+        raise ParameterError(str(exc)) from None
 
 
 def declare(node: "Node", name: str, default: Any, description: str, *, lo: float | None = None,
@@ -118,10 +118,10 @@ def declare(node: "Node", name: str, default: Any, description: str, *, lo: floa
     try:
         value = node.declare_parameter(name, default, d).value
     except Exception as exc:
-        raise NodeConfigError(f"parameter {name}: {exc} (allowed: [{lo}, {hi}])") from None
+        raise ParameterError(f"parameter {name}: {exc} (allowed: [{lo}, {hi}])") from None
     if lo is not None and hi is not None and isinstance(value, (int, float)) and not isinstance(value, bool):
         if not (lo <= value <= hi):
-            raise NodeConfigError(f"parameter {name} = {value} is out of range; allowed [{lo}, {hi}]")
+            raise ParameterError(f"parameter {name} = {value} is out of range; allowed [{lo}, {hi}]")
     return value
 
 

@@ -21,8 +21,6 @@ from rclpy.serialization import serialize_message
 if TYPE_CHECKING:
     from collections.abc import Callable
 
-__all__ = ["TapPublisher"]
-
 
 class TapPublisher(Publisher):
     """rclpy's Publisher, plus :attr:`send` (CDR bytes out) and an optional in-process tap."""

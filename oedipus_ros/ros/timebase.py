@@ -12,8 +12,6 @@ from builtin_interfaces.msg import Time
 
 from ..graph_names import NS, to_ns
 
-__all__ = ["NS", "to_ns", "to_msg", "from_msg"]
-
 
 def to_msg(ns: int) -> Time:
     return Time(sec=ns // NS, nanosec=ns % NS)

@@ -14,10 +14,6 @@ from ..graph_names import (alive_topic, CLOCK, COUPLED_NAMESPACES, COUPLED_PARTI
                            energy_topic, FLIGHT_NS, frames, ns_topics, PHASE, position_topic, profile_topic,
                            RUN, split_participant, SYNC_NODES, sync_topic, TETHER_NS, tether_topics)
 
-__all__ = ["CLOCK", "PHASE", "RUN", "alive_topic", "DENSE_KEYS", "SYNC_NODES", "ns_topics", "sync_topic", "frames", "graph_topics",
-           "COUPLED_NAMESPACES", "COUPLED_PARTICIPANTS", "FLIGHT_NS", "TETHER_NS", "profile_topic", "position_topic", "split_participant",
-           "tether_topics", "energy_topic", "coupled_graph_topics", "coupled_dense_topics"]
-
 
 def graph_topics(ns: str) -> dict[str, tuple[str, "type", object]]:
     """Every topic the graph publishes: topic -> (type name, message class, QoS profile).

@@ -16,46 +16,18 @@ the look-up and documentation of every dotted key, :mod:`.aggregate` the
 :mod:`.build` the dynamics core's objects.
 """
 
-from .build import Simulation, build, build_magnetometer, build_options, build_payload, build_tether
-from .errors import ScenarioError
-from .loader import (
-    CONFIG_ENV,
-    IGNORED_ROS_KEYS,
-    config_dirs,
-    dumps,
-    from_ros_parameters,
-    scenario_from_ros_arguments,
-    load_scenario,
-    loads_scenario,
-    parse_override,
-    parse_set_args,
-    read_scenario_file,
-    ScenarioFile,
-    resolve_scenario_path,
-    scenario_names,
-)
+from ..errors import ScenarioError
 from .aggregate import Scenario
-from .catalogue import KeyInfo, all_keys, describe_keys, format_keys, is_key, key_spec, preset_defaults
+from .build import build, build_magnetometer, build_options, build_payload, build_tether, Simulation
+from .catalogue import all_keys, describe_keys, format_keys, is_key, key_spec, KeyInfo, preset_defaults
 from .keys import KeySpec, Section
+from .loader import (config_dirs, CONFIG_ENV, dumps, from_ros_parameters, IGNORED_ROS_KEYS, load_scenario,
+                     loads_scenario, parse_override, parse_set_args, read_scenario_file,
+                     resolve_scenario_path, scenario_from_ros_arguments, scenario_names, ScenarioFile)
 from .presets import PRESET_NAMES, PRESETS
-from .sections import (
-    SECTIONS,
-    BoomsConfig,
-    ConingSection,
-    DampingConfig,
-    FieldConfig,
-    FlightConfig,
-    GraphConfig,
-    InitialConfig,
-    IntegratorOptionsConfig,
-    MagnetometerSection,
-    OutputConfig,
-    PayloadConfig,
-    RecordSection,
-    ScenarioInfo,
-    SpinConfig,
-    TetherConfig,
-)
+from .sections import (BoomsConfig, ConingSection, DampingConfig, FieldConfig, FlightConfig, GraphConfig,
+                       InitialConfig, IntegratorOptionsConfig, MagnetometerSection, OutputConfig,
+                       PayloadConfig, RecordSection, ScenarioInfo, SECTIONS, SpinConfig, TetherConfig)
 
 __all__ = [
     "CONFIG_ENV", "IGNORED_ROS_KEYS", "PRESETS", "PRESET_NAMES", "SECTIONS",

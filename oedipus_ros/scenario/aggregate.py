@@ -23,8 +23,8 @@ from typing import Any, TYPE_CHECKING
 import numpy as np
 
 from ..dynamics.payload import boom_undeformed_inertia, radial_pair
+from ..errors import ScenarioError
 from .catalogue import is_key, key_default, key_spec, preset_defaults, unknown_key_error
-from .errors import ScenarioError
 from .keys import fmt_number
 from .sections import SECTIONS
 
@@ -34,8 +34,6 @@ if TYPE_CHECKING:  # the fields the registry gives the shipped sections (for rea
         IntegratorOptionsConfig, MagnetometerSection, OutputConfig, PayloadConfig, RecordSection, ScenarioInfo,
         SpinConfig, TetherConfig,
     )
-
-__all__ = ["Scenario", "flatten"]
 
 
 class _ScenarioMethods:

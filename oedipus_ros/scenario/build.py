@@ -7,34 +7,23 @@ T = t + ``flight_time_offset``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..dynamics.errors import ModelError
-from ..dynamics.integrate import (
-    IntegratorOptions,
-    PayloadModel,
-    PayloadState,
-    Trajectory,
-    build_model,
-    initial_state,
-    simulate,
-)
+from ..dynamics.integrate import (build_model, initial_state, IntegratorOptions, PayloadModel, PayloadState,
+                                  simulate, Trajectory)
 from ..dynamics.payload import Payload, radial_pair
-from ..tether.errors import TetherError
+from ..errors import ParameterError, ScenarioError
 from ..tether.history import load_tension_history
 from ..tether.profile import TetherProfile
-from .errors import ScenarioError
 from .aggregate import Scenario
 
 if TYPE_CHECKING:
     from ..magnetometer import MagnetometerConfig
-
-__all__ = ["Simulation", "build", "build_payload", "build_tether", "build_options", "build_magnetometer"]
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -90,7 +79,7 @@ def build_tether(scenario: Scenario) -> TetherProfile:
         try:
             history = load_tension_history(t.history_csv, separation_start=f.separation_start,
                                            hold_step=scenario.graph.step)
-        except TetherError as exc:
+        except ParameterError as exc:
             raise ScenarioError(str(exc), key="tether.history_csv") from None
     return TetherProfile(
         tension=t.tension if on else 0.0,
@@ -137,7 +126,7 @@ def build(scenario: Scenario) -> Simulation:
         )
         tether = build_tether(scenario)
         options = build_options(scenario)
-    except (ModelError, ValueError) as exc:
+    except (ParameterError, ValueError) as exc:
         if isinstance(exc, ScenarioError):
             raise
         raise ScenarioError(
@@ -166,7 +155,8 @@ def build_magnetometer(scenario: Scenario) -> "MagnetometerConfig":
     # (every command does), and only a run with the sensor needs them
     from scipy.spatial.transform import Rotation
 
-    from ..magnetometer import MagnetometerConfig, MagnetometerError
+    from ..magnetometer import MagnetometerConfig
+    from ..errors import ParameterError
 
     m = scenario.magnetometer
     xy, xz, yz = m.misalignment
@@ -184,5 +174,5 @@ def build_magnetometer(scenario: Scenario) -> "MagnetometerConfig":
             sample_rate=scenario.graph.magnetometer_rate_hz,
             seed=m.seed,
         )
-    except MagnetometerError as exc:
+    except ParameterError as exc:
         raise ScenarioError(str(exc), key="magnetometer") from None

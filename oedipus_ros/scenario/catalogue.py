@@ -9,19 +9,14 @@ what ``oedipus-sim keys`` and the ROS parameter declarations read.
 from __future__ import annotations
 
 import dataclasses
-import difflib
 from dataclasses import dataclass
+import difflib
 from typing import Any
 
-from .errors import ScenarioError
-from .keys import KeySpec, fmt_number
+from ..errors import ScenarioError
+from .keys import fmt_number, KeySpec
 from .presets import PRESET_NAMES, PRESETS
 from .sections import SECTIONS
-
-__all__ = [
-    "KeyInfo", "all_keys", "is_key", "key_spec", "key_default", "preset_defaults", "unknown_key_error",
-    "section_keys", "describe_keys", "format_keys",
-]
 
 
 def _specs() -> dict[str, tuple[KeySpec, Any]]:

@@ -16,22 +16,18 @@ from typing import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from ..coupled import (build_coupled, CoupledConfig, CoupledConfigError, CoupledOptions, GravityConfig,
-                       initial_coupled_state, LineConfig, SeparationConfig, SpoolConfig, ThrustConfig)
+from ..coupled import (build_coupled, CoupledConfig, CoupledOptions, GravityConfig, initial_coupled_state,
+                       LineConfig, SeparationConfig, SpoolConfig, ThrustConfig)
 from ..coupled.energy import energy_breakdown
 from ..coupled.flight import FlightSetup
 from ..coupled.lumped import (build_lumped, initial_lumped_state, LumpedOptions, simulate_lumped,
                               suggested_options)
 from ..coupled.system import CoupledTrajectory, simulate_coupled
-from ..dynamics.errors import ModelError
 from ..dynamics.integrate import build_model, initial_state
 from ..dynamics.payload import oedipus_forward
+from ..errors import ParameterError, ScenarioError
 from .aggregate import Scenario
 from .build import build_payload
-from .errors import ScenarioError
-
-__all__ = ["CoupledSimulation", "EnergyRun", "ENERGY_COLUMNS", "build_coupled_simulation", "coupled_config",
-           "energy_columns", "lumped_from_scenario", "run_energy"]
 
 
 def coupled_config(scenario: Scenario) -> CoupledConfig:
@@ -101,7 +97,7 @@ def build_coupled_simulation(scenario: Scenario) -> CoupledSimulation:
             return FlightSetup(model, y0, mode0)
 
         factory(config)  # validate now (spool inertia against the forward payload, ...)
-    except (ModelError, CoupledConfigError) as exc:
+    except ParameterError as exc:
         raise ScenarioError(f"the coupled core rejected this scenario: {exc}", path=scenario.source) from None
     d = np.asarray(scenario.field.direction, dtype=float)
     field = d / np.linalg.norm(d)
@@ -199,7 +195,7 @@ def run_energy(sim: CoupledSimulation, *, beads: int | None = None, beads_from: 
         opts = options(lm)
         y, m = initial_lumped_state(lm, c.y[-1], c.modes[-1])
         tr = simulate_lumped(lm, y, m, t0=t0, t_end=sim.t_end, sample_dt=sim.sample_dt, options=opts, field=sim.field)
-    except CoupledConfigError as exc:
+    except ParameterError as exc:
         raise ScenarioError(f"the lumped-line core rejected this scenario: {exc}", path=sim.scenario.source) from None
     nc = s.model.n_state
     hist = CoupledTrajectory(s.model, np.concatenate([c.t[:-1], tr.t]), np.concatenate([c.y[:-1], tr.y[:, :nc]]),

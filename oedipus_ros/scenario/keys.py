@@ -22,9 +22,7 @@ from typing import Any, ClassVar, Literal, Protocol
 
 import numpy as np
 
-from .errors import ScenarioError
-
-__all__ = ["Kind", "KeySpec", "Section", "key", "fmt_number", "NAME_PATTERN"]
+from ..errors import ScenarioError
 
 Kind = Literal["str", "name", "float", "int", "bool", "enum", "vec3"]
 

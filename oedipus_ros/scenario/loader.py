@@ -23,39 +23,22 @@ first) and then the repository's ``config/``.
 
 from __future__ import annotations
 
-import difflib
-import os
-import sys
 from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
+import difflib
+import os
 from pathlib import Path
+import sys
 from typing import Any
 
 import yaml
 
-from ..yamlload import YamlMap, load_scalar, load_yaml
-from .errors import ScenarioError
+from ..errors import ScenarioError
+from ..yamlload import load_scalar, load_yaml, YamlMap
 from .aggregate import Scenario
 from .catalogue import is_key, key_spec, unknown_key_error
 from .keys import NAME_PATTERN
 from .sections import SECTIONS
-
-__all__ = [
-    "load_scenario",
-    "loads_scenario",
-    "read_scenario_file",
-    "ScenarioFile",
-    "scenario_names",
-    "config_dirs",
-    "resolve_scenario_path",
-    "dumps",
-    "from_ros_parameters",
-    "scenario_from_ros_arguments",
-    "parse_override",
-    "parse_set_args",
-    "IGNORED_ROS_KEYS",
-    "CONFIG_ENV",
-]
 
 CONFIG_ENV = "OEDIPUS_CONFIG_DIR"
 #: ROS parameters every node has; ignored by the scenario layer.

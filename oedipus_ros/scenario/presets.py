@@ -11,8 +11,6 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["PRESET_NAMES", "PRESETS"]
-
 
 PRESET_NAMES = ("aft", "forward")
 

@@ -42,9 +42,6 @@ from numpy.typing import NDArray
 
 from .jit import RHS_TYPE, njit
 
-__all__ = ["integrate", "compiled", "INTEGRATE", "STATUS_OK", "STATUS_STEP_TOO_SMALL", "STATUS_MAX_STEPS", "STATUS_NON_FINITE",
-           "STATUS_EVENT", "STATUS_TEXT"]
-
 STATUS_OK = 0
 STATUS_STEP_TOO_SMALL = 1
 STATUS_MAX_STEPS = 2

@@ -24,8 +24,6 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["SCIPY_METHODS", "ScipyResult", "solve"]
-
 SCIPY_METHODS = ("DOP853", "RK45", "Radau", "BDF", "LSODA")
 _IMPLICIT = ("Radau", "BDF", "LSODA")
 

@@ -33,8 +33,6 @@ from pathlib import Path
 import numpy as np
 from numba import types
 
-__all__ = ["njit", "NUMBA_ENABLED", "RHS", "EVENTS", "RHS_TYPE", "first_class", "int_bits", "purge_stale_cache"]
-
 NUMBA_ENABLED = not os.environ.get("OEDIPUS_NO_NUMBA")
 
 if NUMBA_ENABLED:

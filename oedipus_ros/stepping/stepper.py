@@ -26,8 +26,6 @@ from .dop853 import STATUS_EVENT, STATUS_MAX_STEPS, STATUS_NON_FINITE, STATUS_OK
 from .ivp import SCIPY_METHODS, solve
 from .jit import first_class, njit
 
-__all__ = ["COMPILED", "METHODS", "Event", "Model", "Segment", "Advance", "Stepper", "no_events"]
-
 #: The compiled DOP853 loop; the other methods are scipy's.
 COMPILED = "DOP853C"
 METHODS = (COMPILED, *SCIPY_METHODS)

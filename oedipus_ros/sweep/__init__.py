@@ -11,13 +11,12 @@
 ``oedipus-sweep`` (:mod:`oedipus_ros.cli.sweep`).
 """
 
-from .cases import Case, build_cases, case_id
-from .errors import SweepError, SweepRunError
-from .run import ENGINES, CaseTask, History, Plan, SweepResult, columns, execute, prepare, run_sweep
-from .spec import SweepSpec, load_sweep, loads_sweep
+from .cases import build_cases, Case, case_id
+from .run import CaseTask, columns, ENGINES, execute, History, Plan, prepare, run_sweep, SweepResult
+from .spec import load_sweep, loads_sweep, SweepSpec
 from .table import read_table
 
 __all__ = [
-    "ENGINES", "Case", "CaseTask", "History", "Plan", "SweepError", "SweepResult", "SweepRunError", "SweepSpec",
-    "build_cases", "case_id", "columns", "execute", "load_sweep", "loads_sweep", "prepare", "read_table", "run_sweep",
+    "ENGINES", "Case", "CaseTask", "History", "Plan", "SweepResult", "SweepSpec", "build_cases", "case_id",
+    "columns", "execute", "load_sweep", "loads_sweep", "prepare", "read_table", "run_sweep"
 ]

@@ -20,18 +20,16 @@ computed under different inputs. Identical cases (random draws from a small
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import itertools
 import json
 import re
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ..scenario import Scenario, ScenarioError, ScenarioFile, preset_defaults, read_scenario_file
-from .spec import SweepSpec, fingerprint
-
-__all__ = ["Case", "case_id", "case_overrides", "build_cases", "base_scenario"]
+from ..scenario import preset_defaults, read_scenario_file, Scenario, ScenarioError, ScenarioFile
+from .spec import fingerprint, SweepSpec
 
 
 @dataclass(frozen=True, eq=False)
@@ -86,7 +84,7 @@ def base_scenario(spec: SweepSpec, source: ScenarioFile | None = None) -> Scenar
 
 
 def build_cases(spec: SweepSpec, salt: str = "") -> list[Case]:
-    """Every case's validated Scenario, built before anything runs; the first invalid case is a SweepError.
+    """Every case's validated Scenario, built before anything runs; the first invalid case is a LocatedError.
 
     The error names the sweep-file key (``grid.<key>`` / ``random.<key>`` for
     a swept key, ``set.<key>`` for a fixed one, else the scenario key a

@@ -3,7 +3,7 @@
 A file is described as a tree of value types (:class:`Record`, :class:`Text`,
 :class:`Choice`, :class:`Integer`, :class:`Numbers`, ...), each with a
 ``read(value, at)`` that returns the checked value or raises a
-:class:`~oedipus_ros.sweep.errors.SweepError` located at ``at`` (the file,
+:class:`~oedipus_ros.sweep.errors.LocatedError` located at ``at`` (the file,
 the dotted key and its line, from :class:`~oedipus_ros.yamlload.YamlMap`).
 :class:`Record` handles what every mapping needs: unknown keys (with "did
 you mean"), required keys, defaults, nulls. The sweep file itself is
@@ -12,17 +12,15 @@ declared in :mod:`oedipus_ros.sweep.spec`.
 
 from __future__ import annotations
 
-import difflib
-import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+import difflib
+import math
 from pathlib import Path
 from typing import Any
 
+from ..errors import LocatedError
 from ..yamlload import YamlMap
-from .errors import SweepError
-
-__all__ = ["At", "ValueType", "Field", "Record", "Text", "Choice", "Integer", "Numbers", "Check"]
 
 
 @dataclass(frozen=True)
@@ -47,11 +45,11 @@ class At:
             self.lines.setdefault(key, line)
         return At(self.path, key, line, self.lines)
 
-    def error(self, reason: str, key: str | None = None) -> SweepError:
-        """A SweepError here (or at the dotted ``key`` of this file, at its line when known)."""
+    def error(self, reason: str, key: str | None = None) -> LocatedError:
+        """A LocatedError here (or at the dotted ``key`` of this file, at its line when known)."""
         if key is None:
-            return SweepError(reason, key=self.key, path=self.path, line=self.line)
-        return SweepError(reason, key=key, path=self.path, line=self.lines.get(key))
+            return LocatedError(reason, key=self.key, path=self.path, line=self.line)
+        return LocatedError(reason, key=key, path=self.path, line=self.lines.get(key))
 
 
 class ValueType:

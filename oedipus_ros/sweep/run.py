@@ -44,19 +44,13 @@ from tqdm import tqdm
 
 from .. import __version__
 from ..analysis.metrics import coning_metrics
-from ..dynamics.errors import IntegrationError, ModelError
-from ..fit.errors import FitError
+from ..errors import IntegrationError, LocatedError, ParameterError, RunError
 from ..fit.reference import load_reference, Reference, residual
 from ..scenario import build, key_spec, Scenario, ScenarioError
 from ..scenario.coupled_build import ENERGY_COLUMNS
-from ..tether.errors import TetherError
 from .cases import base_scenario, build_cases, Case
-from .errors import SweepError, SweepRunError
 from .spec import fingerprint, RUNNERS, SweepSpec
 from .table import Column, open_table
-
-__all__ = ["CaseTask", "History", "Plan", "SweepResult", "ENGINES", "prepare", "columns", "execute", "run_core",
-           "metrics_row", "run_sweep", "register_runner"]
 
 
 def register_runner(name: str, target: str) -> None:
@@ -284,7 +278,7 @@ def execute(task: CaseTask, reference: ReferenceData | None = None) -> dict[str,
         row["error"] = ""
     except IntegrationError as exc:
         row.update(status="failed", error=_one_line(f"integration failed ({exc.reason}, t = {exc.time:g} s): {exc}"))
-    except (ScenarioError, ModelError, TetherError) as exc:
+    except (ScenarioError, ParameterError) as exc:
         row.update(status="failed", error=_one_line(f"rejected by the core: {exc}"))
     except Exception as exc:  # a bug in one case must not take the sweep down; keep the evidence
         tb = traceback.extract_tb(exc.__traceback__)[-1:]
@@ -343,7 +337,7 @@ class _ProcessEngine:
                 for f in finished:
                     yield f.result()
         except BrokenProcessPool as exc:
-            raise SweepRunError(f"a worker process died ({exc}); finished cases are kept, rerun to continue") from None
+            raise RunError(f"a worker process died ({exc}); finished cases are kept, rerun to continue") from None
 
     def close(self, cancel: bool) -> None:
         if self.pool is None:
@@ -372,13 +366,13 @@ class _DaskEngine:
         try:
             from distributed import Client, LocalCluster, as_completed  # optional extra: oedipus_ros[dask]
         except ImportError:
-            raise SweepError("--engine dask needs the 'distributed' package (pip install distributed)",
+            raise LocatedError("--engine dask needs the 'distributed' package (pip install distributed)",
                              key="--engine") from None
         if self.scheduler:
             try:
                 self.client = Client(self.scheduler, timeout=DASK_CONNECT_TIMEOUT)
             except (OSError, TimeoutError) as exc:
-                raise SweepError(f"cannot connect to the Dask scheduler {self.scheduler!r}: {exc}",
+                raise LocatedError(f"cannot connect to the Dask scheduler {self.scheduler!r}: {exc}",
                                  key="--scheduler") from None
         else:
             self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
@@ -397,10 +391,10 @@ class _DaskEngine:
                 self.futures.discard(f)
                 f.release()  # the row is in the table now; let the cluster forget it
                 yield row
-        except (KeyboardInterrupt, SweepError):
+        except (KeyboardInterrupt, LocatedError):
             raise
         except Exception as exc:  # KilledWorker, CommClosedError, ...: infrastructure, not a case failure
-            raise SweepRunError(f"Dask: {type(exc).__name__}: {_one_line(exc)}; finished cases are kept, rerun to "
+            raise RunError(f"Dask: {type(exc).__name__}: {_one_line(exc)}; finished cases are kept, rerun to "
                                 "continue") from None
 
     def close(self, cancel: bool) -> None:
@@ -425,7 +419,7 @@ def prepare(spec: SweepSpec) -> Plan:
     if spec.reference is not None:
         try:
             ref = load_reference(spec.reference.path, spec.reference.quantity)
-        except FitError as exc:
+        except LocatedError as exc:
             raise spec.error(str(exc), "reference") from None
         reference = ReferenceData(ref.quantity, spec.reference.grid, tuple(map(float, ref.flight_time)),
                                   tuple(map(float, ref.values)))
@@ -462,11 +456,11 @@ def run_sweep(plan: Plan | SweepSpec, *, engine: str = "process", workers: int |
     if not isinstance(plan, Plan):
         plan = prepare(plan)
     if engine not in ENGINES:
-        raise SweepError(f"unknown engine {engine!r}; expected one of {', '.join(ENGINES)}", key="--engine")
+        raise LocatedError(f"unknown engine {engine!r}; expected one of {', '.join(ENGINES)}", key="--engine")
     if scheduler and engine != "dask":
-        raise SweepError("--scheduler needs --engine dask", key="--scheduler")
+        raise LocatedError("--scheduler needs --engine dask", key="--scheduler")
     if workers is not None and workers < 1:
-        raise SweepError(f"must be >= 1, got {workers}", key="--workers")
+        raise LocatedError(f"must be >= 1, got {workers}", key="--workers")
     spec = plan.spec
     meta = {"oedipus_ros.sweep": json.dumps({
         "version": __version__, "sweep_file": str(spec.path) if spec.path else None,

@@ -32,7 +32,7 @@ field types of :mod:`.fields`); :func:`load_sweep` reads the YAML with
 :func:`oedipus_ros.yamlload.load_yaml` and checks it against that
 declaration; :func:`oedipus_ros.sweep.cases.build_cases` then builds every
 case's validated Scenario before anything runs. Every problem is a
-:class:`SweepError` naming the file, line and key.
+:class:`LocatedError` naming the file, line and key.
 """
 
 from __future__ import annotations
@@ -48,14 +48,11 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import LocatedError
 from ..fit.reference import GRIDS, QUANTITIES
 from ..scenario import all_keys, is_key, key_spec, resolve_scenario_path, ScenarioError
 from ..yamlload import load_yaml, YamlMap
-from .errors import SweepError
 from .fields import At, Check, Choice, Field, Integer, Numbers, Record, Text, ValueType
-
-__all__ = ["SweepSpec", "Distribution", "ReferenceSpec", "load_sweep", "loads_sweep", "SWEEP_FILE", "TOP_KEYS",
-           "RUNNERS", "OUTPUT_FORMATS", "MAX_CASES", "fingerprint"]
 
 #: runner name -> "module:function" that turns a CaseTask into a History (imported in the worker, so a
 #: runner added here works in every engine). The core runner never imports rclpy. Shell-side runners
@@ -137,9 +134,9 @@ class SweepSpec:
     def output_format(self) -> str:
         return OUTPUT_FORMATS[self.output.suffix.lower()]
 
-    def error(self, reason: str, key: str | None = None) -> SweepError:
-        """A SweepError located in this file (at ``key``'s line when known)."""
-        return SweepError(reason, key=key, path=self.path, line=self.lines.get(key or ""))
+    def error(self, reason: str, key: str | None = None) -> LocatedError:
+        """A LocatedError located in this file (at ``key``'s line when known)."""
+        return LocatedError(reason, key=key, path=self.path, line=self.lines.get(key or ""))
 
     def with_output(self, output: str | os.PathLike[str]) -> "SweepSpec":
         out = _output_path(str(output), At(None, "--output"))
@@ -155,7 +152,7 @@ def _plain(value: Any) -> Any:
 
 
 def _coerce(key: str, value: Any, at: At) -> Any:
-    """One value checked against the scenario key's type and range, plain again (raises SweepError at ``at``)."""
+    """One value checked against the scenario key's type and range, plain again (raises LocatedError at ``at``)."""
     try:
         return _plain(key_spec(key).coerce(value, key))
     except ScenarioError as exc:
@@ -300,7 +297,7 @@ def _output_path(raw: Any, at: At) -> Path:
     if out.suffix.lower() not in OUTPUT_FORMATS:
         raise at.error(f"{raw!r} must end in {', '.join(OUTPUT_FORMATS)} (CSV or Parquet)")
     if out.is_dir():
-        raise SweepError(f"{raw!r} is a directory", key=at.key)
+        raise LocatedError(f"{raw!r} is a directory", key=at.key)
     return out
 
 
@@ -445,11 +442,11 @@ def loads_sweep(text: str, *, path: str | os.PathLike[str] | None = None,
                 output: str | os.PathLike[str] | None = None) -> SweepSpec:
     """Parse and check a sweep file's text (``path`` locates messages and relative paths)."""
     p = Path(path) if path is not None else None
-    root, line = load_yaml(text, path=p, error=SweepError)
+    root, line = load_yaml(text, path=p, error=LocatedError)
     if root is None and line is None:
-        raise SweepError("file is empty; a sweep file needs 'scenario:' and 'grid:' or 'random:'", path=p)
+        raise LocatedError("file is empty; a sweep file needs 'scenario:' and 'grid:' or 'random:'", path=p)
     if not isinstance(root, YamlMap):
-        raise SweepError("top level must be a mapping (scenario:, grid: / random:, ...)", path=p, line=line)
+        raise LocatedError("top level must be a mapping (scenario:, grid: / random:, ...)", path=p, line=line)
     if output is not None and "output" in root:  # --output replaces the file's output: key unread
         kept = YamlMap({k: x for k, x in root.items() if k != "output"}, line=root.line)
         kept.key_lines = {k: ln for k, ln in root.key_lines.items() if k != "output"}
@@ -475,18 +472,18 @@ def loads_sweep(text: str, *, path: str | os.PathLike[str] | None = None,
 
 
 def load_sweep(path: str | os.PathLike[str], *, output: str | os.PathLike[str] | None = None) -> SweepSpec:
-    """Read and check a sweep file (raises :class:`SweepError` naming the file, line and key)."""
+    """Read and check a sweep file (raises :class:`LocatedError` naming the file, line and key)."""
     p = Path(path).expanduser()
     try:
         text = p.read_text()
     except FileNotFoundError:
-        raise SweepError("no such sweep file", path=p) from None
+        raise LocatedError("no such sweep file", path=p) from None
     except IsADirectoryError:
-        raise SweepError("is a directory, not a sweep file", path=p) from None
+        raise LocatedError("is a directory, not a sweep file", path=p) from None
     except OSError as exc:
-        raise SweepError(f"cannot read: {exc.strerror or exc}", path=p) from None
+        raise LocatedError(f"cannot read: {exc.strerror or exc}", path=p) from None
     except UnicodeDecodeError:
-        raise SweepError("is not a text (UTF-8) file", path=p) from None
+        raise LocatedError("is not a text (UTF-8) file", path=p) from None
     return loads_sweep(text, path=p, output=output)
 
 

@@ -37,17 +37,15 @@ again (the kernel drops flocks with the process).
 from __future__ import annotations
 
 import csv
+from dataclasses import dataclass
 import fcntl
 import json
 import math
 import os
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .errors import SweepError
-
-__all__ = ["Column", "ResultTable", "CsvTable", "ParquetTable", "TableLock", "open_table", "read_table"]
+from ..errors import LocatedError
 
 
 @dataclass(frozen=True)
@@ -135,12 +133,12 @@ class TableLock:
         self._fd: int | None = None
 
     def acquire(self) -> None:
-        """Take the lock now or raise :class:`SweepError` naming the table and the process that has it."""
+        """Take the lock now or raise :class:`LocatedError` naming the table and the process that has it."""
         while True:
             try:
                 fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
             except OSError as exc:
-                raise SweepError(f"cannot create the lock file {self.path}: {exc.strerror or exc}", key="output",
+                raise LocatedError(f"cannot create the lock file {self.path}: {exc.strerror or exc}", key="output",
                                  path=self.table) from None
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -148,7 +146,7 @@ class TableLock:
                 owner = os.pread(fd, 64, 0).decode(errors="replace").strip()
                 os.close(fd)
                 who = f"pid {owner}" if owner.isdigit() else "another process"
-                raise SweepError(
+                raise LocatedError(
                     f"is being written by another sweep ({who}, lock {self.path}); wait for it to finish, or use "
                     "another --output", key="output", path=self.table) from None
             try:  # the holder before us may have removed the file after we opened it: lock the file on disk
@@ -192,7 +190,7 @@ class ResultTable:
     def _check_foreign(self, where: Path) -> None:
         foreign = [cid for cid in self.rows if cid not in self.valid_ids]
         if foreign:
-            raise SweepError(
+            raise LocatedError(
                 f"already holds {len(foreign)} case(s) that are not in this sweep (e.g. {foreign[0]}): it was written "
                 "by a different sweep, or the sweep file, base scenario or reference changed since; use another "
                 "--output or delete the file", key="output", path=where)
@@ -200,7 +198,7 @@ class ResultTable:
     def _take(self, row: dict[str, Any], where: Path, line: int) -> None:
         cid = row.get("case_id")
         if not cid:
-            raise SweepError("row without a case_id", key="output", path=where, line=line)
+            raise LocatedError("row without a case_id", key="output", path=where, line=line)
         if cid not in self.rows:
             self.rows[cid] = row
 
@@ -230,19 +228,19 @@ class CsvTable(ResultTable):
                 if header is None:
                     fresh = True
                 elif header != self.names:
-                    raise SweepError(
+                    raise LocatedError(
                         "exists with different columns (another sweep's table?); use another --output or delete it "
                         f"(expected {len(self.names)} columns starting {', '.join(self.names[:4])}, ...)",
                         key="output", path=path)
                 else:
                     for line, rec in enumerate(reader, start=2):
                         if len(rec) != len(self.names):
-                            raise SweepError(f"malformed row ({len(rec)} fields, expected {len(self.names)})",
+                            raise LocatedError(f"malformed row ({len(rec)} fields, expected {len(self.names)})",
                                              key="output", path=path, line=line)
                         try:
                             row = {n: _from_csv(v, types[n]) for n, v in zip(self.names, rec)}
                         except ValueError as exc:
-                            raise SweepError(f"malformed row: {exc}", key="output", path=path, line=line) from None
+                            raise LocatedError(f"malformed row: {exc}", key="output", path=path, line=line) from None
                         self._take(row, path, line)
             self._check_foreign(path)
             if drop_failed and any(r.get("status") != "ok" for r in self.rows.values()):
@@ -295,7 +293,7 @@ class ParquetTable(ResultTable):
         try:
             import pyarrow  # noqa: F401
         except ImportError:
-            raise SweepError("Parquet output needs pyarrow (pip install pyarrow), or use a .csv output",
+            raise LocatedError("Parquet output needs pyarrow (pip install pyarrow), or use a .csv output",
                              key="output") from None
         path.parent.mkdir(parents=True, exist_ok=True)
         self.journal = path.with_name(path.name + ".partial.jsonl")
@@ -306,10 +304,10 @@ class ParquetTable(ResultTable):
             try:
                 names = pq.read_schema(path).names
             except Exception as exc:  # pyarrow raises several types for a damaged file
-                raise SweepError(f"cannot read the Parquet table: {exc}; use another --output or delete it",
+                raise LocatedError(f"cannot read the Parquet table: {exc}; use another --output or delete it",
                                  key="output", path=path) from None
             if names != self.names:
-                raise SweepError("exists with different columns (another sweep's table?); use another --output or "
+                raise LocatedError("exists with different columns (another sweep's table?); use another --output or "
                                  "delete it", key="output", path=path)
             for i, row in enumerate(read_table(path)):
                 self._take(row, path, i + 1)
@@ -322,7 +320,7 @@ class ParquetTable(ResultTable):
                     try:
                         row = json.loads(text)
                     except json.JSONDecodeError as exc:
-                        raise SweepError(f"malformed journal line: {exc}", key="output", path=self.journal,
+                        raise LocatedError(f"malformed journal line: {exc}", key="output", path=self.journal,
                                          line=line) from None
                     self._take(row, self.journal, line)
         self._check_foreign(path)
@@ -376,12 +374,12 @@ def open_table(path: Path, columns: list[Column], valid_ids: set[str], *, drop_f
                metadata: dict[str, str] | None = None) -> ResultTable:
     """The table for ``path`` (format by suffix), locked for this process, with the rows already done loaded.
 
-    Raises :class:`SweepError` at once if another process has the table open (see the module docstring).
+    Raises :class:`LocatedError` at once if another process has the table open (see the module docstring).
     """
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise SweepError(f"cannot create the directory {path.parent}: {exc.strerror or exc}", key="output",
+        raise LocatedError(f"cannot create the directory {path.parent}: {exc.strerror or exc}", key="output",
                          path=path) from None
     lock = TableLock(path)
     lock.acquire()
@@ -408,4 +406,4 @@ def read_table(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
     try:
         return pq.read_table(p).to_pylist()
     except Exception as exc:  # pyarrow raises several types for a damaged file
-        raise SweepError(f"cannot read the Parquet table: {exc}", key="output", path=p) from None
+        raise LocatedError(f"cannot read the Parquet table: {exc}", key="output", path=p) from None

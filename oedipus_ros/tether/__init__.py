@@ -1,8 +1,9 @@
 """Tether-tension profile (inertial frame), no ROS."""
 
-from .errors import TetherError
-from .history import TensionHistory, load_tension_history
-from .profile import NO_TETHER, TetherProfile, TetherSegment, held_force_params
+from .history import load_tension_history, TensionHistory
+from .profile import held_force_params, NO_TETHER, TetherProfile, TetherSegment
 
-__all__ = ["NO_TETHER", "TensionHistory", "TetherError", "TetherProfile", "TetherSegment", "held_force_params",
-           "load_tension_history"]
+__all__ = [
+    "NO_TETHER", "TensionHistory", "TetherProfile", "TetherSegment", "held_force_params",
+    "load_tension_history"
+]

@@ -20,9 +20,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import TetherError
-
-__all__ = ["TensionHistory", "load_tension_history", "COLUMNS"]
+from ..errors import ParameterError
 
 #: Required CSV columns.
 COLUMNS = ("flight_time_s", "tension_N")
@@ -43,15 +41,15 @@ class TensionHistory:
         t, f = np.asarray(self.t, dtype=float), np.asarray(self.tension, dtype=float)
         where = f"{self.source}: " if self.source else ""
         if t.ndim != 1 or t.shape != f.shape or t.size < 2:
-            raise TetherError(f"{where}a tension history needs at least 2 (time, tension) rows")
+            raise ParameterError(f"{where}a tension history needs at least 2 (time, tension) rows")
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(f))):
-            raise TetherError(f"{where}a tension history needs at least 2 rows of finite numbers")
+            raise ParameterError(f"{where}a tension history needs at least 2 rows of finite numbers")
         if np.any(np.diff(t) <= 0):
-            raise TetherError(f"{where}flight_time_s must increase strictly")
+            raise ParameterError(f"{where}flight_time_s must increase strictly")
         if np.any(f < 0):
-            raise TetherError(f"{where}tension_N must be >= 0 N")
+            raise ParameterError(f"{where}tension_N must be >= 0 N")
         if not (np.isfinite(self.hold_step) and self.hold_step > 0):
-            raise TetherError(f"{where}hold step must be finite and > 0 s, got {self.hold_step}")
+            raise ParameterError(f"{where}hold step must be finite and > 0 s, got {self.hold_step}")
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "tension", f)
 
@@ -82,19 +80,19 @@ class TensionHistory:
 def load_tension_history(path: str | Path, *, separation_start: float, hold_step: float) -> TensionHistory:
     """Read a tension-history CSV (columns :data:`COLUMNS`); flight times -> t after separation.
 
-    Raises :class:`TetherError` naming the file: unreadable, not CSV, missing columns, fewer than
+    Raises :class:`ParameterError` naming the file: unreadable, not CSV, missing columns, fewer than
     2 rows, non-finite values, times not strictly increasing, negative tension.
     """
     p = Path(path)
     try:
         data = np.genfromtxt(p, delimiter=",", names=True)
     except OSError as exc:
-        raise TetherError(f"cannot read {p}: {exc}") from None
+        raise ParameterError(f"cannot read {p}: {exc}") from None
     except ValueError as exc:
-        raise TetherError(f"{p} is not a valid CSV: {exc}") from None
+        raise ParameterError(f"{p} is not a valid CSV: {exc}") from None
     names = data.dtype.names or ()
     if not set(COLUMNS) <= set(names):
-        raise TetherError(f"{p} needs the columns {', '.join(COLUMNS)}; has {list(names)}")
+        raise ParameterError(f"{p} needs the columns {', '.join(COLUMNS)}; has {list(names)}")
     t = np.atleast_1d(data["flight_time_s"]).astype(float)
     f = np.atleast_1d(data["tension_N"]).astype(float)
     return TensionHistory(t - separation_start, f, hold_step, source=str(p))

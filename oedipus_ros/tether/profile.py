@@ -16,10 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import TetherError
+from ..errors import ParameterError
 from .history import TensionHistory
-
-__all__ = ["TetherProfile", "TetherSegment", "NO_TETHER", "held_force_params"]
 
 
 @dataclass(frozen=True)
@@ -62,10 +60,10 @@ class TetherProfile:
         for key in ("tension", "residual_tension", "separation_duration"):
             v = getattr(self, key)
             if not (np.isfinite(v) and v >= 0.0):
-                raise TetherError(f"TetherProfile.{key} must be finite and >= 0, got {v}")
+                raise ParameterError(f"TetherProfile.{key} must be finite and >= 0, got {v}")
         for key, unit in (("theta", "rad"), ("phi0", "rad"), ("phi_rate", "rad/s")):
             if not np.isfinite(getattr(self, key)):
-                raise TetherError(f"TetherProfile.{key} ({unit}) must be finite, got {getattr(self, key)}")
+                raise ParameterError(f"TetherProfile.{key} ({unit}) must be finite, got {getattr(self, key)}")
 
     def magnitude(self, t: ArrayLike) -> NDArray[np.float64]:
         """Tension magnitude (N) at times ``t`` after separation (s)."""
@@ -108,7 +106,7 @@ def held_force_params(force_inertial: ArrayLike) -> NDArray[np.float64]:
     """RHS tether parameters for a constant inertial force vector (N)."""
     f = np.asarray(force_inertial, dtype=float)
     if f.shape != (3,) or not np.all(np.isfinite(f)):
-        raise TetherError(f"tether force must be a finite 3-vector in N (inertial frame), got {force_inertial!r}")
+        raise ParameterError(f"tether force must be a finite 3-vector in N (inertial frame), got {force_inertial!r}")
     F = float(np.linalg.norm(f))
     if F == 0.0:
         return np.zeros(4)

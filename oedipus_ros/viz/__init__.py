@@ -5,14 +5,11 @@ added to a bag afterwards (:mod:`.export`). The message-object conversion is in 
 :mod:`oedipus_ros.ros.markers`; the GIF drawn from the geometry is :mod:`oedipus_ros.reports.animation`.
 """
 
-from .errors import VizError
-from .geometry import (
-    DEFAULT_MAGNIFICATION, BoomShape, GeometryOptions, PayloadGeometry, PayloadSampler, payload_geometry,
-    rotation_matrix, tether_line,
-)
-from .markers import MarkerSpec, describe, describe_tether
+from .geometry import (BoomShape, DEFAULT_MAGNIFICATION, GeometryOptions, payload_geometry, PayloadGeometry,
+                       PayloadSampler, rotation_matrix, tether_line)
+from .markers import describe, describe_tether, MarkerSpec
 
 __all__ = [
-    "DEFAULT_MAGNIFICATION", "BoomShape", "GeometryOptions", "MarkerSpec", "PayloadGeometry", "PayloadSampler",
-    "VizError", "describe", "describe_tether", "payload_geometry", "rotation_matrix", "tether_line",
+    "DEFAULT_MAGNIFICATION", "BoomShape", "GeometryOptions", "MarkerSpec", "PayloadGeometry",
+    "PayloadSampler", "describe", "describe_tether", "payload_geometry", "rotation_matrix", "tether_line"
 ]

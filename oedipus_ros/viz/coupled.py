@@ -32,12 +32,9 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .errors import VizError
-from .geometry import GeometryOptions, PayloadGeometry, PayloadSampler, payload_geometry, tether_line
-from .markers import COLORS, LINE_STRIP, TEXT, MarkerSpec, describe, describe_tether
-
-__all__ = ["DEFAULT_SEPARATION_SCALE", "CoupledScene", "centres_from_state", "coupled_samplers", "describe_payload", "line_marker", "check_separation_scale", "coupled_scene",
-           "describe_coupled"]
+from ..errors import ParameterError
+from .geometry import GeometryOptions, payload_geometry, PayloadGeometry, PayloadSampler, tether_line
+from .markers import COLORS, describe, describe_tether, LINE_STRIP, MarkerSpec, TEXT
 
 _LINE = MarkerSpec(ns="tether", id=0, kind=LINE_STRIP, t=0.0, scale=(0.01, 0.0, 0.0), color=COLORS["tether"])
 
@@ -46,10 +43,10 @@ DEFAULT_SEPARATION_SCALE = 0.01
 
 
 def check_separation_scale(s: float) -> float:
-    """``s`` as a float if it is in (0, 1], else VizError naming the key and the range."""
+    """``s`` as a float if it is in (0, 1], else ParameterError naming the key and the range."""
     v = float(s)
     if not (math.isfinite(v) and 0.0 < v <= 1.0):
-        raise VizError(f"viz.separation_scale: must be in (0, 1], got {s}")
+        raise ParameterError(f"viz.separation_scale: must be in (0, 1], got {s}")
     return v
 
 
@@ -92,7 +89,7 @@ def coupled_scene(samplers: tuple[PayloadSampler, PayloadSampler], states: tuple
     for sampler, st in zip(samplers, states):
         c = np.asarray(st["centre"], dtype=float)
         if c.shape != (3,) or not np.isfinite(c).all():
-            raise VizError(f"centre: the {sampler.name} mass centre must be a finite 3-vector, got {st['centre']!r}")
+            raise ParameterError(f"centre: the {sampler.name} mass centre must be a finite 3-vector, got {st['centre']!r}")
         geoms.append(payload_geometry(sampler, t=t, quat=st["quat"], q=st["q"], momentum=st["momentum"],
                                       tether_force=st.get("tether_force", (0.0, 0.0, 0.0)), origin=s * c,
                                       magnification=magnification))

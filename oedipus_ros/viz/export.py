@@ -18,13 +18,11 @@ import yaml
 from ..bag import BagReader, BagWriter
 from ..bag.qos import QosProfileInfo
 from ..cdr import encode_marker_array
+from ..errors import ParameterError
 from ..graph_names import ns_topics
-from .errors import VizError
 from .from_bag import geometries, load_states
 from .geometry import GeometryOptions
 from .markers import describe
-
-__all__ = ["write_marker_bag"]
 
 _NS = 1_000_000_000
 
@@ -61,7 +59,7 @@ def write_marker_bag(src: str | Path, dst: str | Path, *, rate_hz: float | None 
     """
     src, dst = Path(src), Path(dst)
     if dst.exists():
-        raise VizError(f"{dst}: exists; choose a new output file")
+        raise ParameterError(f"{dst}: exists; choose a new output file")
     opts = None if magnification is None else GeometryOptions(magnification=magnification)
     states = load_states(src, options=opts)
     params = {}
@@ -72,7 +70,7 @@ def write_marker_bag(src: str | Path, dst: str | Path, *, rate_hz: float | None 
         marker_topic = ns_topics(states.namespace)["markers"]
         infos = r.topics()
         if marker_topic in infos and infos[marker_topic].message_count:
-            raise VizError(f"{src}: already has {infos[marker_topic].message_count} messages on {marker_topic}")
+            raise ParameterError(f"{src}: already has {infos[marker_topic].message_count} messages on {marker_topic}")
         frames = list(geometries(states, rate))
         with BagWriter(dst, manifest=manifest) as w:
             for name, info in infos.items():

@@ -20,11 +20,9 @@ import numpy as np
 
 from ..analysis.bagdata import load_run
 from ..bag import BagReader
+from ..errors import ParameterError
 from ..scenario import build, describe_keys, from_ros_parameters, ScenarioError
-from .errors import VizError
 from .geometry import GeometryOptions, payload_geometry, PayloadGeometry, PayloadSampler
-
-__all__ = ["BagStates", "load_states", "geometries"]
 
 _NS = 1_000_000_000
 
@@ -59,12 +57,12 @@ class BagStates:
     def sample_indices(self, rate_hz: float) -> np.ndarray:
         """Indices of the samples on the grid separation_start + k / rate_hz."""
         if not (np.isfinite(rate_hz) and rate_hz > 0):
-            raise VizError(f"rate_hz: must be > 0, got {rate_hz}")
+            raise ParameterError(f"rate_hz: must be > 0, got {rate_hz}")
         period = int(round(_NS / rate_hz))
         rel = self.t_ns - self.separation_start_ns
         idx = np.nonzero((rel >= 0) & (rel % period == 0))[0]
         if idx.size == 0:
-            raise VizError(f"{self.path}: no telemetry sample on the {rate_hz:g} Hz grid from separation on")
+            raise ParameterError(f"{self.path}: no telemetry sample on the {rate_hz:g} Hz grid from separation on")
         return idx
 
 
@@ -73,7 +71,7 @@ def _scenario(run) -> tuple[object, list[str]]:  # noqa: ANN001
     m = run.manifest or {}
     params = m.get("parameters") if isinstance(m.get("parameters"), dict) else None
     if not params:
-        raise VizError(f"{run.path}: the bag has no run manifest with the scenario parameters "
+        raise ParameterError(f"{run.path}: the bag has no run manifest with the scenario parameters "
                        "(needed for the boom layout)")
     known = {k.key for k in describe_keys()}
     warnings = [f"{run.path}: manifest key {k} is unknown to this version; ignored" for k in params if k not in known]
@@ -82,16 +80,16 @@ def _scenario(run) -> tuple[object, list[str]]:  # noqa: ANN001
         sc = from_ros_parameters(flat, source=f"{run.path} manifest")
         return build(sc), warnings
     except ScenarioError as exc:
-        raise VizError(f"{run.path}: manifest scenario: {exc}") from None
+        raise ParameterError(f"{run.path}: manifest scenario: {exc}") from None
 
 
 def load_states(path: str | Path, *, options: GeometryOptions | None = None) -> BagStates:
-    """Load everything needed to draw the run in ``path`` (raises :class:`VizError` naming what is missing)."""
+    """Load everything needed to draw the run in ``path`` (raises :class:`ParameterError` naming what is missing)."""
     keys = ("attitude", "boom_modes", "angular_momentum", "tether_force")
     run = load_run(path, topics=list(keys))
     missing = [k for k in ("attitude", "angular_momentum") if k not in run]
     if missing:
-        raise VizError(f"{path}: the bag lacks the topic(s) {', '.join(run.resolve(k) for k in missing)}")
+        raise ParameterError(f"{path}: the bag lacks the topic(s) {', '.join(run.resolve(k) for k in missing)}")
     sim, warnings = _scenario(run)
     warnings = list(run.warnings) + warnings
     model = sim.model
@@ -108,14 +106,14 @@ def load_states(path: str | Path, *, options: GeometryOptions | None = None) -> 
     n = len(labels)
     if n:
         if "boom_modes" not in run:
-            raise VizError(f"{path}: the bag lacks {run.resolve('boom_modes')} (the model has {n} modal coordinates)")
+            raise ParameterError(f"{path}: the bag lacks {run.resolve('boom_modes')} (the model has {n} modal coordinates)")
         bm = run["boom_modes"]
         names = list(getattr(bm, "names", []) or [])
         want = [lab.joint_name for lab in labels]
         if names and names != want:
             pos = {nm: i for i, nm in enumerate(names)}
             if any(w not in pos for w in want):
-                raise VizError(f"{path}: boom_modes joints {names} do not match the model's {want}")
+                raise ParameterError(f"{path}: boom_modes joints {names} do not match the model's {want}")
             cols = [pos[w] for w in want]
         else:
             cols = list(range(n))

@@ -54,20 +54,15 @@ MarkerArray in the frame ``inertial``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..dynamics.beam_modes import clamped_free_shapes
 from ..dynamics.boom import Boom
-from .errors import VizError
-
-__all__ = [
-    "DEFAULT_MAGNIFICATION", "GeometryOptions", "BoomSampler", "BoomShape", "PayloadGeometry", "PayloadSampler",
-    "payload_geometry", "rotation_matrix", "tether_line",
-]
+from ..errors import ParameterError
 
 #: Default deflection magnification. Over the aft_tether_damped flight the aft
 #: booms' tip deflection (first mode dominant) is out of the spin plane 3.5 cm at
@@ -99,20 +94,20 @@ class GeometryOptions:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.magnification) and 1.0 <= self.magnification <= 1e4):
-            raise VizError(f"magnification: must be in [1, 1e4], got {self.magnification}")
+            raise ParameterError(f"magnification: must be in [1, 1e4], got {self.magnification}")
         if not (isinstance(self.n_points, (int, np.integer)) and 2 <= self.n_points <= 500):
-            raise VizError(f"n_points: must be an integer in [2, 500], got {self.n_points}")
+            raise ParameterError(f"n_points: must be an integer in [2, 500], got {self.n_points}")
         for key in ("momentum_scale", "force_scale", "spin_axis_length", "field_length"):
             v = getattr(self, key)
             if not (math.isfinite(v) and v > 0.0):
-                raise VizError(f"{key}: must be a finite number > 0, got {v}")
+                raise ParameterError(f"{key}: must be a finite number > 0, got {v}")
 
 
 def rotation_matrix(quat: ArrayLike) -> NDArray[np.float64]:
     """Body -> inertial rotation matrix of the quaternion ``[x, y, z, w]`` (normalised here)."""
     q = np.asarray(quat, dtype=float)
     if q.shape != (4,):
-        raise VizError(f"quat: must be a finite non-zero [x, y, z, w], got {quat!r}")
+        raise ParameterError(f"quat: must be a finite non-zero [x, y, z, w], got {quat!r}")
     return _rotation_fast(q)[0]
 
 
@@ -264,13 +259,13 @@ class PayloadSampler:
                 idx = np.array([[pos[(boom.name, m + 1, a + 1)] for m in range(boom.n_modes)] for a in range(2)],
                                dtype=int).reshape(2, boom.n_modes)
             except KeyError as exc:
-                raise VizError(f"labels: no modal coordinate {exc} for boom {boom.name}") from None
+                raise ParameterError(f"labels: no modal coordinate {exc} for boom {boom.name}") from None
             self.samplers.append((s, [s.index(x) for x in xi_line], [s.index(x) for x in pm_xi]))
             self.q_index.append(idx)
         self.r_t = np.asarray(tether_attachment, dtype=float)
         f = np.asarray(field, dtype=float)
         if f.shape != (3,) or not np.isfinite(f).all() or np.linalg.norm(f) == 0:
-            raise VizError(f"field: must be a finite non-zero 3-vector, got {field!r}")
+            raise ParameterError(f"field: must be a finite non-zero 3-vector, got {field!r}")
         self.field = f / np.linalg.norm(f)
         self.hub_radius, self.hub_height = _hub_size(float(payload.mass), np.asarray(payload.undeformed_inertia))
 
@@ -278,7 +273,7 @@ class PayloadSampler:
         """Body-frame sample positions per boom (polyline points and point masses)."""
         qq = np.asarray(q, dtype=float)
         if qq.shape != (self.n_dof,) or not np.isfinite(qq).all():
-            raise VizError(f"q: must be {self.n_dof} finite modal coordinates, got shape {qq.shape}")
+            raise ParameterError(f"q: must be {self.n_dof} finite modal coordinates, got shape {qq.shape}")
         return [s.positions(qq[idx], magnification) for (s, _, _), idx in zip(self.samplers, self.q_index)]
 
 
@@ -288,7 +283,7 @@ def _rotation_fast(quat: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.flo
     x, y, z, w = (float(c) for c in quat)
     n = math.sqrt(x * x + y * y + z * z + w * w)
     if not (math.isfinite(n) and n > 1e-12):
-        raise VizError(f"quat: must be a finite non-zero [x, y, z, w], got {quat!r}")
+        raise ParameterError(f"quat: must be a finite non-zero [x, y, z, w], got {quat!r}")
     x, y, z, w = x / n, y / n, z / n, w / n
     R = np.array([
         [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
@@ -309,7 +304,7 @@ def _angle(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
 def _vec3(v: ArrayLike, name: str) -> NDArray[np.float64]:
     a = np.array(v, dtype=float)
     if a.shape != (3,) or not np.isfinite(a).all():
-        raise VizError(f"{name}: must be a finite 3-vector, got {v!r}")
+        raise ParameterError(f"{name}: must be a finite 3-vector, got {v!r}")
     return a
 
 
@@ -325,7 +320,7 @@ def payload_geometry(sampler: PayloadSampler, *, t: float, quat: ArrayLike, q: A
     """
     mag = sampler.options.magnification if magnification is None else float(magnification)
     if not (math.isfinite(mag) and mag >= 1.0):
-        raise VizError(f"magnification: must be >= 1, got {magnification}")
+        raise ParameterError(f"magnification: must be >= 1, got {magnification}")
     R, qn = _rotation_fast(quat)
     o = _vec3(origin, "origin")
     H = _vec3(momentum, "momentum")

@@ -23,8 +23,6 @@ import numpy as np
 
 from .geometry import PayloadGeometry
 
-__all__ = ["ARROW", "SPHERE", "CYLINDER", "LINE_STRIP", "TEXT", "MarkerSpec", "describe", "describe_tether"]
-
 ARROW, SPHERE, CYLINDER, LINE_STRIP, TEXT = 0, 2, 3, 4, 9
 
 Vec = tuple[float, float, float]

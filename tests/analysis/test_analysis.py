@@ -26,7 +26,8 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 from oedipus_ros.analysis import bagdata  # noqa: E402
 from oedipus_ros.bag import MANIFEST_KEY, MANIFEST_RECORD  # noqa: E402
-from oedipus_ros.analysis.bagdata import BagDataError, decode_topic, load_run  # noqa: E402
+from oedipus_ros.analysis.bagdata import decode_topic, load_run
+from oedipus_ros.errors import BagError  # noqa: E402
 from oedipus_ros.cdr import parse_msgdefs  # noqa: E402
 from oedipus_ros.analysis.summary import (  # noqa: E402
     dominant_period,
@@ -373,11 +374,11 @@ def test_bag_directory_and_errors(tmp_path: Path, run_bag: Path) -> None:
     d.mkdir()
     (d / "bagdir_0.mcap").write_bytes(run_bag.read_bytes())
     assert len(load_run(d, topics=["coning_true"]).coning_true.t) == 3396
-    with pytest.raises(BagDataError, match="nope.mcap"):
+    with pytest.raises(BagError, match="nope.mcap"):
         load_run(tmp_path / "nope.mcap")
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(b"this is not an mcap file at all")
-    with pytest.raises(BagDataError, match="bad.mcap") as ei:
+    with pytest.raises(BagError, match="bad.mcap") as ei:
         load_run(bad)
     assert ei.value.path is not None and "bad.mcap" in str(ei.value.path)
 

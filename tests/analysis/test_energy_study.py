@@ -185,9 +185,9 @@ def test_splice_replaces_only_its_section() -> None:
 def test_bad_tables_are_input_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     bad = tmp_path / "energy_offset.csv"
     bad.write_text("case_id,case_index,tether.tension,status,coning_T800_deg\nx,0,1.0,ok,3.0\n")
-    with pytest.raises(es.StudyError, match="energy columns"):
+    with pytest.raises(es.ParameterError, match="energy columns"):
         es.load_table(bad)
-    with pytest.raises(es.StudyError, match="no energy_"):
+    with pytest.raises(es.ParameterError, match="no energy_"):
         es.load_tables(tmp_path / "none")
     assert reproduce_main(["--energy-only", "--tables", str(tmp_path / "none"), "--out", str(tmp_path)]) == 2
     assert "no energy_*.csv" in capsys.readouterr().err

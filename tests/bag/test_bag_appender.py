@@ -9,7 +9,8 @@ import struct
 import pytest
 from mcap.reader import make_reader
 
-from oedipus_ros.bag import BagError, BagReader, BagWriteError, BagWriter
+from oedipus_ros.bag import BagReader, BagWriter
+from oedipus_ros.errors import BagError
 
 TOPICS = [("/aft/angular_velocity", "geometry_msgs/msg/Vector3Stamped"), ("/clock", "rosgraph_msgs/msg/Clock"),
           ("/flight/phase", "std_msgs/msg/String")]
@@ -74,5 +75,5 @@ def test_appender_refuses_a_time_out_of_range_and_keeps_the_rest(tmp_path) -> No
     with BagReader(tmp_path / "bad.mcap") as r:
         logs = [m.log_time_ns for m in r.messages()]
     assert -5 not in logs and len(logs) == good + 100 and logs == sorted(logs)
-    with pytest.raises(BagWriteError, match="closed"):
+    with pytest.raises(BagError, match="closed"):
         append(b"\x00\x01\x00\x00" + bytes(8), 1)  # the first message after close

@@ -22,7 +22,8 @@ from geometry_msgs.msg import Vector3Stamped
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 
-from oedipus_ros.bag import BagError, BagReader, BagWriter, QosProfileInfo, build_manifest
+from oedipus_ros.bag import BagReader, BagWriter, QosProfileInfo, build_manifest
+from oedipus_ros.errors import BagError
 
 TRIAL_LIMIT_S = 5.0
 N_MESSAGES = 600

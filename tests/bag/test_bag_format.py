@@ -14,8 +14,8 @@ import yaml
 from mcap.reader import make_reader
 from rclpy.serialization import serialize_message
 
-from oedipus_ros.bag import (BagError, BagFormatError, BagReader, BagWriteError, BagWriter, QosProfileInfo,
-                             build_manifest, message_definition, type_hash)
+from oedipus_ros.bag import BagReader, BagWriter, QosProfileInfo, build_manifest, message_definition, type_hash
+from oedipus_ros.errors import BagError
 
 SHARE = Path(sys.prefix) / "share"
 REPO = Path(__file__).resolve().parents[2]
@@ -363,7 +363,7 @@ def test_directory_layout(tmp_path) -> None:
         assert sum(1 for _ in r.messages()) == sum(counts.values())
     with BagReader(bagdir) as r:  # the directory opens as well
         assert r.path == w.path and r.complete
-    with pytest.raises(BagWriteError, match="not empty"):
+    with pytest.raises(BagError, match="not empty"):
         BagWriter(bagdir, layout="directory")
 
 
@@ -413,14 +413,14 @@ def test_writer_errors(tmp_path) -> None:
         w.write("/s", b"", log_time_ns=-1)
     w.close()
     w.close()  # idempotent
-    with pytest.raises(BagWriteError, match="closed"):
+    with pytest.raises(BagError, match="closed"):
         w.write("/s", b"\x00\x01\x00\x00", log_time_ns=0)
-    with pytest.raises(BagWriteError, match="already exists"):
+    with pytest.raises(BagError, match="already exists"):
         BagWriter(path)
     BagWriter(path, overwrite=True).close()
     blocker = tmp_path / "afile"
     blocker.write_text("x")
-    with pytest.raises(BagWriteError, match=str(blocker)):
+    with pytest.raises(BagError, match=str(blocker)):
         BagWriter(blocker / "sub" / "x.mcap")
     with pytest.raises(ValueError, match="compression"):
         BagWriter(tmp_path / "c.mcap", compression="gzip")
@@ -428,7 +428,7 @@ def test_writer_errors(tmp_path) -> None:
 
 @pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
 def test_disk_full_is_reported() -> None:
-    with pytest.raises(BagWriteError, match=r"/dev/full: writing the file header failed.*No space left") as exc:
+    with pytest.raises(BagError, match=r"/dev/full: writing the file header failed.*No space left") as exc:
         BagWriter("/dev/full", overwrite=True)
     assert exc.value.path == Path("/dev/full")
 
@@ -452,10 +452,10 @@ def test_disk_full_mid_run_is_reported(tmp_path, monkeypatch) -> None:
 
     monkeypatch.setattr(writer_mod.os, "write", failing)
     payload = serialize_message(_cls("std_msgs/msg/String")(data="y" * 300))
-    with pytest.raises(BagWriteError, match=rf"{path}: writing a chunk of 1 messages failed at byte offset \d+: "
+    with pytest.raises(BagError, match=rf"{path}: writing a chunk of 1 messages failed at byte offset \d+: "
                                             r"No space left on device"):
         w.write("/s", payload, log_time_ns=1)
-    with pytest.raises(BagWriteError, match="earlier write error"):
+    with pytest.raises(BagError, match="earlier write error"):
         w.write("/s", payload, log_time_ns=2)
     monkeypatch.setattr(writer_mod.os, "write", real)
     w.close()  # releases the file, does not pretend to have finished it
@@ -473,10 +473,10 @@ def test_reader_errors(tmp_path) -> None:
         BagReader(tmp_path / "empty")
     junk = tmp_path / "junk.mcap"
     junk.write_bytes(b"not an mcap file at all")
-    with pytest.raises(BagFormatError, match=rf"{junk}: not an MCAP file \(bad magic at byte offset 0\)"):
+    with pytest.raises(BagError, match=rf"{junk}: not an MCAP file \(bad magic at byte offset 0\)"):
         BagReader(junk)
     (tmp_path / "zero.mcap").write_bytes(b"")
-    with pytest.raises(BagFormatError, match="empty file"):
+    with pytest.raises(BagError, match="empty file"):
         BagReader(tmp_path / "zero.mcap")
     path = tmp_path / "ok.mcap"
     BagWriter(path).close()

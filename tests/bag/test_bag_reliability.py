@@ -19,7 +19,8 @@ from pathlib import Path
 
 import pytest
 
-from oedipus_ros.bag import BagReader, BagWriteError, BagWriter
+from oedipus_ros.bag import BagReader, BagWriter
+from oedipus_ros.errors import BagError
 from oedipus_ros.bag.names import default_bag_path
 
 REPO = Path(__file__).resolve().parents[2]
@@ -83,7 +84,7 @@ def test_existing_file_is_refused_unless_overwrite(tmp_path) -> None:
     with BagWriter(path) as w:
         w.add_topic("/clock", CLOCK)
         w.write("/clock", _clock(1), log_time_ns=1)
-    with pytest.raises(BagWriteError, match=r"already exists.*--overwrite"):
+    with pytest.raises(BagError, match=r"already exists.*--overwrite"):
         BagWriter(path)
     with BagReader(path) as r:  # untouched by the refused open
         assert r.complete and r.message_count() == 1
@@ -155,13 +156,13 @@ def test_full_disk_at_open_leaves_no_file(tmp_path, enospc_after) -> None:
     for budget in (0, 20, 200):  # nothing, part of the header, part of the manifest
         enospc_after(budget)
         path = tmp_path / f"open{budget}.mcap"
-        with pytest.raises(BagWriteError, match=rf"{path}: writing the (file header|metadata record .*) failed at "
+        with pytest.raises(BagError, match=rf"{path}: writing the (file header|metadata record .*) failed at "
                                                 r"byte offset \d+: No space left on device"):
             BagWriter(path, manifest={"format": "test", "pad": "x" * 500})
         assert not path.exists()
     enospc_after(0)
     bagdir = tmp_path / "dir_layout"
-    with pytest.raises(BagWriteError, match="No space left"):
+    with pytest.raises(BagError, match="No space left"):
         BagWriter(bagdir, layout="directory")
     assert not bagdir.exists()  # the directory it created is gone too
 
@@ -171,7 +172,7 @@ def test_full_disk_mid_run_keeps_what_was_written(tmp_path, enospc_after) -> Non
     w = BagWriter(path, chunk_size=1024)
     w.add_topic("/clock", CLOCK)
     enospc_after(6000)
-    with pytest.raises(BagWriteError) as exc:
+    with pytest.raises(BagError) as exc:
         for i in range(100_000):
             w.write("/clock", _clock(i), log_time_ns=1000 + i)
     msg = str(exc.value)
@@ -179,7 +180,7 @@ def test_full_disk_mid_run_keeps_what_was_written(tmp_path, enospc_after) -> Non
     assert f"byte offset {exc.value.offset}" in msg and exc.value.offset == path.stat().st_size
     assert "\n" not in msg
     flushed = w.flushed_message_count
-    with pytest.raises(BagWriteError, match="earlier write error"):
+    with pytest.raises(BagError, match="earlier write error"):
         w.write("/clock", _clock(0), log_time_ns=1)
     enospc_after(None)
     w.close()
@@ -214,14 +215,14 @@ def test_writer_on_a_full_filesystem(tiny_fs) -> None:
     path = tiny_fs / "fill.mcap"
     w = BagWriter(path, chunk_size=4096)
     w.add_topic("/clock", CLOCK)
-    with pytest.raises(BagWriteError, match=rf"{path}: writing .* failed at byte offset \d+: No space left"):
+    with pytest.raises(BagError, match=rf"{path}: writing .* failed at byte offset \d+: No space left"):
         for i in range(1_000_000):
             w.write("/clock", _clock(i) + os.urandom(64), log_time_ns=i)
     flushed = w.flushed_message_count
     w.close()
     with BagReader(path) as r:
         assert r.message_count() >= flushed > 0
-    with pytest.raises(BagWriteError, match="No space left"):  # the disk is full at open
+    with pytest.raises(BagError, match="No space left"):  # the disk is full at open
         BagWriter(tiny_fs / "second.mcap", manifest={"format": "test"})
     assert sorted(p.name for p in tiny_fs.iterdir()) == ["fill.mcap"]
 

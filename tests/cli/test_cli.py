@@ -55,7 +55,7 @@ def test_bad_input_exits_2_with_message_not_traceback(argv, fragment, capsys):
 def test_integration_failure_exits_3(monkeypatch, capsys):
     """The CLI maps the core's IntegrationError to exit 3 with its message (the core's
     detection itself is tested in test_stepping_and_errors.py)."""
-    from oedipus_ros.dynamics import IntegrationError
+    from oedipus_ros.errors import IntegrationError
     from oedipus_ros.scenario import Simulation
 
     def boom(self):

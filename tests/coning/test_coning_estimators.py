@@ -27,20 +27,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from oedipus_ros.coning import (
-    ConeFitStream,
-    ConingError,
-    SpinPrior,
-    WindowConfig,
-    coning_half_angle,
-    deviation,
-    deviation_envelope,
-    field_deviation,
-    fit_cone,
-    momentum_offset,
-    windowed_cone_fit,
-    windowed_truth,
-)
+from oedipus_ros.coning import ConeFitStream, SpinPrior, WindowConfig, coning_half_angle, deviation, deviation_envelope, field_deviation, fit_cone, momentum_offset, windowed_cone_fit, windowed_truth
+from oedipus_ros.errors import ParameterError
 from oedipus_ros.magnetometer import Magnetometer, MagnetometerConfig
 
 SPIN = 2 * np.pi * 0.71
@@ -260,26 +248,26 @@ def test_windows_sit_on_an_absolute_grid_and_truth_is_the_window_mean():
      ({"min_samples": 3}, "min_samples")],
 )
 def test_window_config_errors_name_the_field(kwargs, field):
-    with pytest.raises(ConingError, match=field):
+    with pytest.raises(ParameterError, match=field):
         WindowConfig(**kwargs)
 
 
 def test_input_errors_name_the_argument():
     t = np.arange(0.0, 10.0, 0.1)
     b = np.tile([0.1, 0.0, 1.0], (t.size, 1))
-    with pytest.raises(ConingError, match="field"):
+    with pytest.raises(ParameterError, match="field"):
         field_deviation(np.zeros((4, 2)))
-    with pytest.raises(ConingError, match="field"):
+    with pytest.raises(ParameterError, match="field"):
         field_deviation(np.zeros((4, 3)))
-    with pytest.raises(ConingError, match="mount"):
+    with pytest.raises(ParameterError, match="mount"):
         field_deviation(b, mount=(0, 0, 0, 3.0))
-    with pytest.raises(ConingError, match="t"):
+    with pytest.raises(ParameterError, match="t"):
         fit_cone(t[::-1], b)
-    with pytest.raises(ConingError, match="field"):
+    with pytest.raises(ParameterError, match="field"):
         fit_cone(t[:5], b[:5])
-    with pytest.raises(ConingError, match="inertia_ratio"):
+    with pytest.raises(ParameterError, match="inertia_ratio"):
         SpinPrior(spin_rate=SPIN, inertia_ratio=1.0)
     stream = ConeFitStream()
     stream.push(t[50:], b[50:])
-    with pytest.raises(ConingError, match="time order"):
+    with pytest.raises(ParameterError, match="time order"):
         stream.push(t[:50], b[:50])

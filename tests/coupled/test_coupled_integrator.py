@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 
 from coupled_helpers import relative_state, separation, two_point_masses
-from oedipus_ros.coupled import (CoupledConfig, CoupledIntegrationError, CoupledOptions, SeparationConfig,
-                                 SpoolConfig, ThrustConfig, simulate_coupled)
+from oedipus_ros.coupled import CoupledConfig, CoupledOptions, SeparationConfig, SpoolConfig, ThrustConfig, simulate_coupled
+from oedipus_ros.errors import IntegrationError
 from oedipus_ros.coupled import system as _system
 from oedipus_ros.coupled.flight import oedipus_flight
 from oedipus_ros.coupled.kernel import massless_events, massless_rhs
@@ -174,5 +174,5 @@ def test_compiled_loop_takes_as_many_evaluations_as_scipys_dop853(flight):
 def test_a_diverging_state_is_reported_with_its_time(flight):
     y0 = flight.y0.copy()
     y0[3] = np.nan
-    with pytest.raises(CoupledIntegrationError, match="DOP853C.*non-finite"):
+    with pytest.raises(IntegrationError, match="DOP853C.*non-finite"):
         simulate_coupled(flight.model, y0, flight.mode0, t_end=1.0, sample_dt=0.5)

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from coupled_helpers import fit_frequency, point_body, relative_state, separation, two_point_masses
-from oedipus_ros.coupled import (CoupledConfig, CoupledConfigError, CoupledOptions, GravityConfig, LineConfig,
-                                 SeparationConfig, SpoolConfig, ThrustConfig, build_coupled, simulate_coupled)
+from oedipus_ros.coupled import CoupledConfig, CoupledOptions, GravityConfig, LineConfig, SeparationConfig, SpoolConfig, ThrustConfig, build_coupled, simulate_coupled
+from oedipus_ros.errors import ParameterError
 from oedipus_ros.coupled.kernel import gravity_k
 from oedipus_ros.dynamics import kernel
 from oedipus_ros.dynamics.equations import rhs_python, rotation_matrix

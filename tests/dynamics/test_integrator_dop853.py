@@ -12,23 +12,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from oedipus_ros.dynamics import (
-    IntegrationError,
-    IntegratorOptions,
-    ModelError,
-    Payload,
-    Stepper,
-    build_model,
-    initial_state,
-    oedipus_aft,
-    simulate,
-    three_orthogonal_pairs,
-)
+from oedipus_ros.dynamics import IntegratorOptions, Payload, Stepper, build_model, initial_state, oedipus_aft, simulate, three_orthogonal_pairs
+from oedipus_ros.errors import IntegrationError, ParameterError
 from oedipus_ros.dynamics import kernel
 from oedipus_ros.dynamics.equations import rhs_python
 from oedipus_ros.dynamics.integrate import STIFF_FREQUENCY, method_advice, resolve_method
 from oedipus_ros.scenario import build, load_scenario, loads_scenario
-from oedipus_ros.scenario.errors import ScenarioError
+from oedipus_ros.errors import ScenarioError
 from oedipus_ros.tether.profile import TetherProfile
 
 A, C, SPIN = 36.59, 5.88, 2 * np.pi * 0.71
@@ -180,7 +170,7 @@ def test_schema_accepts_only_tolerances_the_integrators_honour(text, key, words)
 
 def test_core_options_use_the_same_ranges():
     for kw in ({"atol": 1e-300}, {"rtol": 1e-14}, {"max_step": 1e-6}):
-        with pytest.raises(ModelError, match=next(iter(kw))):
+        with pytest.raises(ParameterError, match=next(iter(kw))):
             IntegratorOptions(**kw)  # type: ignore[arg-type]
     # the bounds themselves are honoured: the tightest accepted setting integrates the rigid body
     model, s0 = _axisymmetric()

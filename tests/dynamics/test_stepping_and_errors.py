@@ -11,17 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from oedipus_ros.dynamics import (
-    IntegrationError,
-    IntegratorOptions,
-    ModelError,
-    PayloadState,
-    Stepper,
-    build_model,
-    initial_state,
-    oedipus_aft,
-    simulate,
-)
+from oedipus_ros.dynamics import IntegratorOptions, PayloadState, Stepper, build_model, initial_state, oedipus_aft, simulate
+from oedipus_ros.errors import IntegrationError, ParameterError
 from oedipus_ros.tether import TetherProfile
 
 SPIN = 2 * np.pi * 0.71
@@ -90,11 +81,11 @@ def test_divergence_beyond_small_deflections_is_reported(aft):
 
 def test_bad_arguments_name_the_field(aft):
     model, s0 = aft
-    with pytest.raises(ModelError, match="rtol"):
+    with pytest.raises(ParameterError, match="rtol"):
         IntegratorOptions(rtol=2.0)
-    with pytest.raises(ModelError, match="method"):
+    with pytest.raises(ParameterError, match="method"):
         IntegratorOptions(method="Euler")  # type: ignore[arg-type]
-    with pytest.raises(ModelError, match="dt"):
+    with pytest.raises(ParameterError, match="dt"):
         Stepper(model, s0).step(-1.0)
-    with pytest.raises(ModelError, match="coning"):
+    with pytest.raises(ParameterError, match="coning"):
         initial_state(model, spin_rate=SPIN, coning_half_angle=np.radians(95))

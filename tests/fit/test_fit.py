@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from oedipus_ros.cli.fit import main
-from oedipus_ros.fit import FitError, Reference, calibrate, fit_bounds, load_reference, register_loader, residual
+from oedipus_ros.fit import Reference, calibrate, fit_bounds, load_reference, register_loader, residual
+from oedipus_ros.errors import LocatedError
 from oedipus_ros.fit.reference import LOADERS
 from oedipus_ros.scenario import build, load_scenario
 
@@ -83,7 +84,7 @@ def test_residual_grids():
     assert t.tolist() == [122.0, 125.0] and np.allclose(np.degrees(r), [0.0, 0.1])
     t, r = residual(tm, xm, ref, "model")
     assert t[0] == 121.0 and t[-1] == 131.0 and t.size == 101
-    with pytest.raises(FitError, match="grid"):
+    with pytest.raises(LocatedError, match="grid"):
         residual(tm, xm, ref, "nope")
 
 
@@ -105,13 +106,13 @@ def test_bounds_come_from_the_schema():
     ],
 )
 def test_bad_parameters_are_named(synthetic, params, fragment):
-    with pytest.raises(FitError, match=fragment):
+    with pytest.raises(LocatedError, match=fragment):
         calibrate("aft_tether", synthetic, params, overrides=SHORT)
 
 
 def test_no_overlap_is_an_error():
     ref = Reference("deviation", np.array([500.0, 600.0, 700.0]), np.zeros(3), source="late.csv")
-    with pytest.raises(FitError, match="overlap in only 0"):
+    with pytest.raises(LocatedError, match="overlap in only 0"):
         calibrate("aft_tether", ref, ["tether.tension"], overrides=SHORT)
 
 
@@ -130,7 +131,7 @@ def test_csv_reference_degrees_radians_and_sim_output(tmp_path):
     out = tmp_path / "run.csv"
     assert sim_main(["run", "aft_tether", "--set", "flight.end=125", "--set", "booms.n_modes=1", "--csv", str(out),
                      "--json"]) == 0
-    with pytest.raises(FitError, match="several quantities"):
+    with pytest.raises(LocatedError, match="several quantities"):
         load_reference(out)
     c = load_reference(out, "coning")
     assert c.quantity == "coning" and abs(c.degrees[0] - 3.5) < 1e-9 and len(c) == 41
@@ -152,7 +153,7 @@ def test_csv_reference_degrees_radians_and_sim_output(tmp_path):
 def test_bad_reference_csv_names_file_and_line(tmp_path, text, fragment, line):
     p = tmp_path / "ref.csv"
     p.write_text(text)
-    with pytest.raises(FitError) as ei:
+    with pytest.raises(LocatedError) as ei:
         load_reference(p)
     assert fragment in str(ei.value) and str(p) in str(ei.value) and ei.value.line == line
 
@@ -163,7 +164,7 @@ def test_bag_reference_hook(tmp_path):
     saved = dict(LOADERS)
     try:
         LOADERS.pop(".mcap", None)
-        with pytest.raises(FitError, match="bag references are not supported yet"):
+        with pytest.raises(LocatedError, match="bag references are not supported yet"):
             load_reference(bag)
         register_loader(".mcap", lambda p, q: Reference(q or "coning", np.array([121.0, 122.0]), np.zeros(2),
                                                          source=str(p)))
@@ -171,10 +172,10 @@ def test_bag_reference_hook(tmp_path):
     finally:
         LOADERS.clear()
         LOADERS.update(saved)
-    with pytest.raises(FitError, match="unsupported reference type"):
+    with pytest.raises(LocatedError, match="unsupported reference type"):
         (tmp_path / "x.json").write_text("{}")
         load_reference(tmp_path / "x.json")
-    with pytest.raises(FitError, match="no such reference file"):
+    with pytest.raises(LocatedError, match="no such reference file"):
         load_reference(tmp_path / "missing.csv")
 
 

@@ -88,16 +88,16 @@ def test_single_payload_nodes_refuse_the_coupled_scenario_and_back():
 
     from oedipus_ros.nodes.coupled_tether_node import CoupledTetherNode
     from oedipus_ros.nodes.tether_node import TetherNode
-    from oedipus_ros.ros.errors import NodeConfigError
+    from oedipus_ros.errors import ParameterError
     from oedipus_ros.graph.mission import scenario_parameters
 
     ctx = Context()
     rclpy.init(context=ctx)
     try:
-        with pytest.raises(NodeConfigError, match="coupled_tether_node"):
+        with pytest.raises(ParameterError, match="coupled_tether_node"):
             TetherNode(context=ctx, namespace="/aft",
                        parameter_overrides=scenario_parameters(load_scenario("coupled_flight")))
-        with pytest.raises(NodeConfigError, match="coupled.enabled"):
+        with pytest.raises(ParameterError, match="coupled.enabled"):
             CoupledTetherNode(context=ctx, namespace="/tether",
                               parameter_overrides=scenario_parameters(load_scenario("aft_tether")))
     finally:
@@ -108,7 +108,7 @@ def test_a_failing_coupled_tether_node_ends_the_run_naming_it(monkeypatch):
     """Reliability rules hold for the coupled tether node: its failure is announced as an aborted
     phase, every node stops, the run fails naming the node and the step."""
     from oedipus_ros.coupled import exchange
-    from oedipus_ros.coupled.errors import CoupledIntegrationError
+    from oedipus_ros.errors import IntegrationError
 
     calls = []
     orig = exchange.LinePredictor.advance
@@ -116,7 +116,7 @@ def test_a_failing_coupled_tether_node_ends_the_run_naming_it(monkeypatch):
     def failing(self, t1, *a, **k):  # noqa: ANN001
         calls.append(t1)
         if len(calls) == 4:  # the 4th step, T+122.5 .. 123 s
-            raise CoupledIntegrationError("step size underflow (injected)", time=1.5)
+            raise IntegrationError("step size underflow (injected)", time=1.5)
         return orig(self, t1, *a, **k)
 
     monkeypatch.setattr(exchange.LinePredictor, "advance", failing)

@@ -85,14 +85,14 @@ def test_node_refuses_out_of_range_parameter():
     from rclpy.parameter import Parameter
 
     from oedipus_ros.nodes.payload_node import PayloadNode
-    from oedipus_ros.ros.errors import NodeConfigError
+    from oedipus_ros.errors import ParameterError
 
     ctx = Context()
     rclpy.init(context=ctx)
     try:
-        with pytest.raises(NodeConfigError, match="booms.n_modes"):
+        with pytest.raises(ParameterError, match="booms.n_modes"):
             PayloadNode(context=ctx, parameter_overrides=[Parameter("booms.n_modes", value=99)])
-        with pytest.raises(NodeConfigError, match="graph.telemetry_rate_hz"):
+        with pytest.raises(ParameterError, match="graph.telemetry_rate_hz"):
             PayloadNode(context=ctx, parameter_overrides=[Parameter("graph.telemetry_rate_hz", value=3.0)])
     finally:
         rclpy.shutdown(context=ctx)

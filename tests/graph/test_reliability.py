@@ -42,7 +42,7 @@ def alarm():
 
 def test_in_process_integration_failure_ends_run_and_closes_bag(tmp_path, monkeypatch, alarm):
     from oedipus_ros.dynamics import integrate
-    from oedipus_ros.dynamics.errors import IntegrationError
+    from oedipus_ros.errors import IntegrationError
     from oedipus_ros.graph.mission import run_mission
 
     real_step = integrate.Stepper.step
@@ -369,26 +369,28 @@ def test_sigterm_to_mission_finishes_the_bag(tmp_path, when):
 # -- item 8: isolation ----------------------------------------------------------------------------
 
 def test_domain_leases_are_exclusive(monkeypatch):
-    from oedipus_ros.ros.domain import DomainBusyError, acquire_domain
+    from oedipus_ros.ros.domain import acquire_domain
+    from oedipus_ros.errors import ParameterError
 
     monkeypatch.setenv("OEDIPUS_ROS_DOMAIN_RANGE", "80-85")
     with acquire_domain(from_env=False) as a, acquire_domain(from_env=False) as b:
         assert a.domain_id != b.domain_id and 80 <= a.domain_id <= 85 and 80 <= b.domain_id <= 85
-        with pytest.raises(DomainBusyError, match=f"ROS_DOMAIN_ID={a.domain_id} is in use .*process {os.getpid()}"):
+        with pytest.raises(ParameterError, match=f"ROS_DOMAIN_ID={a.domain_id} is in use .*process {os.getpid()}"):
             acquire_domain(a.domain_id)
     with acquire_domain(a.domain_id) as again:  # released on exit
         assert again.domain_id == a.domain_id
 
 
 def test_domain_of_hand_started_nodes_is_avoided(monkeypatch):
-    from oedipus_ros.ros.domain import DomainBusyError, acquire_domain, share_domain
+    from oedipus_ros.ros.domain import acquire_domain, share_domain
+    from oedipus_ros.errors import ParameterError
 
     monkeypatch.setenv("ROS_DOMAIN_ID", "85")
     monkeypatch.setenv("OEDIPUS_ROS_DOMAIN_RANGE", "84-85")
     nodes = share_domain()  # what every node process does in run_node
     try:
         assert nodes is not None
-        with pytest.raises(DomainBusyError, match="ROS_DOMAIN_ID=85 is in use"):
+        with pytest.raises(ParameterError, match="ROS_DOMAIN_ID=85 is in use"):
             acquire_domain()
         with acquire_domain(from_env=False) as free:
             assert free.domain_id == 84

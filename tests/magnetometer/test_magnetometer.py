@@ -14,17 +14,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from oedipus_ros.magnetometer import (
-    Magnetometer,
-    MagnetometerConfig,
-    MagnetometerError,
-    interpolate_attitude,
-    noise_std_from_density,
-    quantise,
-    sample_indices,
-    sample_times,
-    standard_normals,
-)
+from oedipus_ros.magnetometer import Magnetometer, MagnetometerConfig, interpolate_attitude, noise_std_from_density, quantise, sample_indices, sample_times, standard_normals
+from oedipus_ros.errors import ParameterError
 
 B = 5.3e-5
 ROT_X90 = Rotation.from_euler("x", 90, degrees=True).as_quat()  # body -> inertial
@@ -200,7 +191,7 @@ def test_interpolated_attitude_of_a_uniform_spin_is_exact():
     qi = interpolate_attitude(t, q, tn)
     ang = (Rotation.from_quat(qi).inv() * Rotation.from_euler("z", (w * tn)[:, None])).magnitude()
     assert ang.max() < 1e-12
-    with pytest.raises(MagnetometerError, match="t_new"):
+    with pytest.raises(ParameterError, match="t_new"):
         interpolate_attitude(t, q, [6.0])
 
 
@@ -227,19 +218,19 @@ def test_interpolated_attitude_of_a_uniform_spin_is_exact():
     ],
 )
 def test_config_errors_name_the_field(kwargs, field):
-    with pytest.raises(MagnetometerError, match=field):
+    with pytest.raises(ParameterError, match=field):
         MagnetometerConfig(**kwargs)
 
 
 def test_input_errors_name_the_argument():
     mag = Magnetometer()
-    with pytest.raises(MagnetometerError, match="quat"):
+    with pytest.raises(ParameterError, match="quat"):
         mag.measure(np.zeros((3, 3)))
-    with pytest.raises(MagnetometerError, match="index"):
+    with pytest.raises(ParameterError, match="index"):
         mag.measure(random_quats(3), index=[0, 1])
-    with pytest.raises(MagnetometerError, match="index"):
+    with pytest.raises(ParameterError, match="index"):
         mag.measure(random_quats(2), index=[-1, 0])
-    with pytest.raises(MagnetometerError, match="t1"):
+    with pytest.raises(ParameterError, match="t1"):
         sample_indices(1.0, 0.0, 10.0)
 
 

@@ -68,7 +68,7 @@ def test_replay_republishes_bytes_with_original_timing(bag):
 
 
 def test_replay_rejects_unknown_topic_and_bad_file(bag, tmp_path):
-    from oedipus_ros.bag import BagError
+    from oedipus_ros.errors import BagError
     from oedipus_ros.cli.replay import main
 
     assert main([str(bag), "--topics", "/nope"]) == 2

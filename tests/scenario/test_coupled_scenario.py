@@ -70,9 +70,10 @@ def test_coupled_needs_the_aft_preset(capsys):
 
 
 def test_spool_inertia_larger_than_forward_payload_is_refused():
-    from oedipus_ros.coupled import CoupledConfig, CoupledConfigError, SpoolConfig, build_coupled
+    from oedipus_ros.coupled import CoupledConfig, SpoolConfig, build_coupled
+    from oedipus_ros.errors import ParameterError
 
-    with pytest.raises(CoupledConfigError, match="spool.inertia"):
+    with pytest.raises(ParameterError, match="spool.inertia"):
         build_coupled(point_body("a", 131.0), point_body("f", 84.0, inertia=0.005),
                       CoupledConfig(spool=SpoolConfig(inertia=0.01)))
 

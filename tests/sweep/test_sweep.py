@@ -23,7 +23,8 @@ import pytest
 from child_signals import default_sigint
 from oedipus_ros.cli.sweep import main
 from oedipus_ros.scenario import build, load_scenario
-from oedipus_ros.sweep import SweepError, load_sweep, loads_sweep, prepare, read_table, run_sweep
+from oedipus_ros.sweep import load_sweep, loads_sweep, prepare, read_table, run_sweep
+from oedipus_ros.errors import LocatedError
 from oedipus_ros.sweep import spec as spec_mod
 from oedipus_ros.sweep.cases import case_id, case_overrides
 from oedipus_ros.sweep.table import Column, CsvTable, ParquetTable
@@ -83,7 +84,7 @@ def test_bad_sweep_files_fail_before_any_case_runs(tmp_path, capsys, body, fragm
 
 def test_error_names_the_line(tmp_path):
     p = write_sweep(tmp_path, "grid:\n  tether.tension: [1.0]\n  tether.theta_degs: [5, 7]\n")
-    with pytest.raises(SweepError) as ei:
+    with pytest.raises(LocatedError) as ei:
         load_sweep(p)
     e = ei.value
     assert e.key == "grid.tether.theta_degs" and e.line == 7 and "did you mean 'tether.theta_deg'" in str(e)
@@ -211,7 +212,7 @@ def test_reference_rms_and_parquet_output(tmp_path):
 
 def flaky_runner(task):
     """Test runner (imported by the workers): the tension 1.5 case fails to integrate."""
-    from oedipus_ros.dynamics.errors import IntegrationError
+    from oedipus_ros.errors import IntegrationError
     from oedipus_ros.sweep.run import run_core
 
     if task.params.get("tether.tension") == 1.5:
@@ -257,9 +258,9 @@ def test_torn_last_line_is_cut_and_foreign_tables_are_refused(tmp_path):
     t2.append({"case_id": "c", "case_index": 2, "x": 3.0, "status": "ok", "error": ""})
     t2.close()
     assert [r["case_id"] for r in csv_rows(path)] == ["a", "b", "c"]
-    with pytest.raises(SweepError, match="not in this sweep"):
+    with pytest.raises(LocatedError, match="not in this sweep"):
         CsvTable(path, cols, {"a", "b"})
-    with pytest.raises(SweepError, match="different columns"):
+    with pytest.raises(LocatedError, match="different columns"):
         CsvTable(path, cols[:3] + cols[4:], {"a", "b", "c"})
 
 
@@ -283,7 +284,7 @@ def test_parquet_journal_left_by_a_crash_is_merged_by_the_next_run(tmp_path):
     t3 = ParquetTable(path, cols, {"a", "b", "c"}, drop_failed=True)  # --retry-failed
     assert t3.done == {"b"}
     t3.close()
-    with pytest.raises(SweepError, match="different columns"):
+    with pytest.raises(LocatedError, match="different columns"):
         ParquetTable(path, cols[:2] + cols[3:], {"a", "b", "c"})
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from oedipus_ros.sweep import SweepError
+from oedipus_ros.errors import LocatedError
 from oedipus_ros.sweep.table import Column, TableLock, open_table
 
 SHORT = "set:\n  booms.n_modes: 1\n  flight.end: 125\n"
@@ -129,11 +129,11 @@ def test_the_lock_follows_symlinks_and_is_released_on_errors(tmp_path):
     link = tmp_path / "link.csv"
     link.symlink_to(real)
     t = open_table(real, cols, {"a"})
-    with pytest.raises(SweepError, match=r"link\.csv: output: is being written by another sweep \(pid \d+"):
+    with pytest.raises(LocatedError, match=r"link\.csv: output: is being written by another sweep \(pid \d+"):
         open_table(link, cols, {"a"})
     assert TableLock(link).path == TableLock(real).path == tmp_path / "real.csv.lock"
     t.close()
     assert not (tmp_path / "real.csv.lock").exists()
-    with pytest.raises(SweepError, match="different columns"):
+    with pytest.raises(LocatedError, match="different columns"):
         open_table(real, cols[:2], {"a"})
     open_table(real, cols, {"a"}).close()  # the failed open above released its lock

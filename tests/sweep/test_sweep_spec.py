@@ -10,15 +10,16 @@ from pathlib import Path
 
 import pytest
 
-from oedipus_ros.sweep import SweepError, loads_sweep
+from oedipus_ros.sweep import loads_sweep
+from oedipus_ros.errors import LocatedError
 from oedipus_ros.sweep.spec import MAX_CASES, SWEEP_FILE, TOP_KEYS
 from oedipus_ros.yamlload import YamlMap, load_yaml
 
 HEAD = "scenario: aft_tether\n"
 
 
-def _error(tmp_path: Path, text: str) -> SweepError:
-    with pytest.raises(SweepError) as info:
+def _error(tmp_path: Path, text: str) -> LocatedError:
+    with pytest.raises(LocatedError) as info:
         loads_sweep(text, path=tmp_path / "s.yaml")
     return info.value
 
@@ -67,11 +68,11 @@ def test_yaml_errors_are_the_scenario_loaders_and_located(tmp_path):
 
 
 def test_load_yaml_keeps_lines_and_ros_floats():
-    root, line = load_yaml("a:\n  b: 1e-8\n  c: [1, {d: 2}]\n", error=SweepError)
+    root, line = load_yaml("a:\n  b: 1e-8\n  c: [1, {d: 2}]\n", error=LocatedError)
     assert line == 1 and isinstance(root, YamlMap) and root == {"a": {"b": 1e-8, "c": [1, {"d": 2}]}}
     assert root["a"].line_of("b") == 2 and root["a"].line_of("c") == 3 and root["a"]["c"].line == 3
-    with pytest.raises(SweepError, match="recursive"):
-        load_yaml("a: &x [*x]\n", error=SweepError)
+    with pytest.raises(LocatedError, match="recursive"):
+        load_yaml("a: &x [*x]\n", error=LocatedError)
 
 
 # --------------------------------------------------------------------------- issue 8 item 13: grid sizes capped

@@ -10,7 +10,8 @@ from rclpy.serialization import deserialize_message
 from graph_probe import TYPES, probe_factory
 from oedipus_ros.graph.mission import run_mission
 from oedipus_ros.scenario import ScenarioError, build, load_scenario
-from oedipus_ros.tether import TensionHistory, TetherError
+from oedipus_ros.tether import TensionHistory
+from oedipus_ros.errors import ParameterError
 
 ROWS = "flight_time_s,tension_N\n121,0.5\n126,2.0\n128.2,1.5\n200,1.5\n"
 
@@ -75,5 +76,5 @@ def test_held_segments_cover_the_span_on_the_step_grid():
     np.testing.assert_allclose([s[2] for s in segs], 0.25 + 0.5 * np.arange(7))  # F = t at the midpoints
     flat = TensionHistory(np.array([0.0, 100.0]), np.array([1.0, 1.0]), hold_step=0.5)
     assert len(flat.held_segments(1.0, 50.0)) == 1  # equal neighbours merged
-    with pytest.raises(TetherError):
+    with pytest.raises(ParameterError):
         TensionHistory(np.array([0.0]), np.array([1.0]), hold_step=0.5)

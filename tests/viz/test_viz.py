@@ -21,7 +21,8 @@ from scipy.integrate import quad
 from oedipus_ros.dynamics import build_model, three_orthogonal_pairs
 from oedipus_ros.dynamics.beam_modes import clamped_free_shapes
 from oedipus_ros.scenario import build, load_scenario
-from oedipus_ros.viz import GeometryOptions, PayloadSampler, VizError, describe, payload_geometry
+from oedipus_ros.viz import GeometryOptions, PayloadSampler, describe, payload_geometry
+from oedipus_ros.errors import ParameterError
 from oedipus_ros.viz.markers import ARROW, CYLINDER, LINE_STRIP, SPHERE, TEXT
 
 SCHEMA = Path(__file__).resolve().parents[2] / "msgs_json" / "topics" / "markers.json"
@@ -159,14 +160,14 @@ def test_arrows_quaternions_and_hub(aft):
 
 def test_bad_options_and_inputs_name_the_field(aft):
     m = aft.model
-    with pytest.raises(VizError, match="magnification"):
+    with pytest.raises(ParameterError, match="magnification"):
         GeometryOptions(magnification=0.5)
-    with pytest.raises(VizError, match="n_points"):
+    with pytest.raises(ParameterError, match="n_points"):
         GeometryOptions(n_points=1)
     s = PayloadSampler(m.payload, m.coefficients.labels, tether_attachment=m.tether_attachment, field=(0, 0, 1))
-    with pytest.raises(VizError, match="q: must be 12"):
+    with pytest.raises(ParameterError, match="q: must be 12"):
         payload_geometry(s, t=0, quat=(0, 0, 0, 1), q=np.zeros(3), momentum=(0, 0, 1))
-    with pytest.raises(VizError, match="quat"):
+    with pytest.raises(ParameterError, match="quat"):
         payload_geometry(s, t=0, quat=(0, 0, 0, 0), q=np.zeros(12), momentum=(0, 0, 1))
 
 
@@ -298,11 +299,11 @@ def _to_dict(msg) -> object:
 
 def test_rate_must_divide_the_telemetry_rate():
     from oedipus_ros.nodes.visualization_node import sample_period_ns
-    from oedipus_ros.ros.errors import NodeConfigError
+    from oedipus_ros.errors import ParameterError
 
     assert sample_period_ns(2.0, 20.0) == 500_000_000
     assert sample_period_ns(20.0, 20.0) == 50_000_000
-    with pytest.raises(NodeConfigError, match="viz.rate_hz = 3 Hz must divide graph.telemetry_rate_hz = 20 Hz"):
+    with pytest.raises(ParameterError, match="viz.rate_hz = 3 Hz must divide graph.telemetry_rate_hz = 20 Hz"):
         sample_period_ns(3.0, 20.0)
 
 

@@ -15,7 +15,7 @@ import pytest
 
 from oedipus_ros.scenario import load_scenario
 from oedipus_ros.scenario.coupled_build import build_coupled_simulation
-from oedipus_ros.viz import VizError
+from oedipus_ros.errors import ParameterError
 from oedipus_ros.cdr import encode_marker_array
 from oedipus_ros.viz.coupled import centres_from_state, coupled_samplers, coupled_scene, describe_coupled
 from oedipus_ros.viz.markers import TEXT
@@ -100,7 +100,7 @@ def test_coupled_markers_validate_and_state_the_scale(coupled):
 def test_separation_scale_out_of_range_is_refused(coupled):
     m, setup, samplers = coupled
     for bad in (0.0, -1.0, 1.5, float("nan")):
-        with pytest.raises(VizError, match="viz.separation_scale"):
+        with pytest.raises(ParameterError, match="viz.separation_scale"):
             coupled_scene(samplers, _states(m, setup.y0), t=121.0, separation_scale=bad)
 
 

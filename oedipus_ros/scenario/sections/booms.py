@@ -8,8 +8,6 @@ from typing import ClassVar
 from ..keys import Section, key
 from ..presets import PRESETS
 
-__all__ = ["BoomsConfig"]
-
 
 @dataclass(frozen=True, kw_only=True)
 class BoomsConfig(Section):

@@ -5,10 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from ..errors import ScenarioError
-from ..keys import Section, key
-
-__all__ = ["ConingSection"]
+from ...errors import ScenarioError
+from ..keys import key, Section
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -5,10 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar, Literal
 
-from ..errors import ScenarioError
+from ...errors import ScenarioError
 from ..keys import key, Section
-
-__all__ = ["CoupledSection"]
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -5,10 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from ..errors import ScenarioError
-from ..keys import Section, key, fmt_number
-
-__all__ = ["GraphConfig"]
+from ...errors import ScenarioError
+from ..keys import fmt_number, key, Section
 
 
 @dataclass(frozen=True, kw_only=True)

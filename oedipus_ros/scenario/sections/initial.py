@@ -8,8 +8,6 @@ from typing import ClassVar, Literal
 from ..keys import Section, key
 from ..presets import PRESETS
 
-__all__ = ["InitialConfig"]
-
 
 @dataclass(frozen=True, kw_only=True)
 class InitialConfig(Section):

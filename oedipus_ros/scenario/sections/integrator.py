@@ -5,10 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar, Literal
 
-from ..errors import ScenarioError
-from ..keys import Section, fmt_number, key
-
-__all__ = ["IntegratorOptionsConfig"]
+from ...errors import ScenarioError
+from ..keys import fmt_number, key, Section
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -7,8 +7,6 @@ from typing import ClassVar, Literal
 
 from ..keys import Section, key
 
-__all__ = ["LineSection"]
-
 
 @dataclass(frozen=True, kw_only=True)
 class LineSection(Section):

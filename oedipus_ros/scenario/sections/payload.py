@@ -5,11 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar, Literal
 
-from ..errors import ScenarioError
-from ..keys import Section, key
-from ..presets import PRESETS, PRESET_NAMES
-
-__all__ = ["PayloadConfig"]
+from ...errors import ScenarioError
+from ..keys import key, Section
+from ..presets import PRESET_NAMES, PRESETS
 
 
 @dataclass(frozen=True, kw_only=True)

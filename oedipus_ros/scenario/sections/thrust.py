@@ -7,8 +7,6 @@ from typing import ClassVar
 
 from ..keys import Section, key
 
-__all__ = ["ThrustSection"]
-
 
 @dataclass(frozen=True, kw_only=True)
 class ThrustSection(Section):

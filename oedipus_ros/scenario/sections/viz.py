@@ -5,10 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from ..errors import ScenarioError
-from ..keys import Section, SectionsView, fmt_number, key
-
-__all__ = ["VizSection"]
+from ...errors import ScenarioError
+from ..keys import fmt_number, key, Section, SectionsView
 
 
 @dataclass(frozen=True, kw_only=True)
