@@ -1,4 +1,4 @@
-# coupled_flight -- both OEDIPUS-A payloads joined by a computed tether (issue 11, SPEC section 7).
+# coupled_flight -- both OEDIPUS-A payloads joined by a computed tether (SPEC section 7, docs/COUPLED.md).
 #
 # Beyond the paper: instead of its prescribed force (Eq. 11), the aft and forward payloads fly
 # together with the translation of both mass centres (non-rotating frame falling with the system
@@ -31,7 +31,7 @@
   ros__parameters:
     scenario:
       name: coupled_flight
-      description: "Issue 11: both payloads (aft flexible 10 % loss, tip-off 3.5 deg; forward rigid, 7 deg) on a computed tether from the spool, thrust and hysteresis brake, gravity gradient; brake torque and shut-off rate calibrated to 958 m at T+448 s."
+      description: "The coupled flight: both payloads (aft flexible 10 % loss, tip-off 3.5 deg; forward rigid, 7 deg) on a computed tether from the spool, thrust and hysteresis brake, gravity gradient; brake torque and shut-off rate calibrated to 958 m at T+448 s."
     payload:
       preset: aft
     booms:

@@ -1,4 +1,4 @@
-# energy_beads -- issue 12's study: the number of beads of the lumped-mass line x the attachments, in the
+# energy_beads -- the energy-transfer study (docs/COUPLED.md): the number of beads of the lumped-mass line x the attachments, in the
 # spool-stop protocol (line.beads_from: spool_stop): the massless line through separation (T+121 to the
 # spool stop at ~T+448 s), then N beads on the straight line between the attachments (velocities
 # interpolated, the deployed wire's mass added to the line) to T+800 s, the brake holding from the stop on

@@ -1,4 +1,4 @@
-# energy_damping -- issue 12's study: the tether's Kelvin-Voigt damping (line.damping_time, T = EA (eps +
+# energy_damping -- the energy-transfer study (docs/COUPLED.md): the tether's Kelvin-Voigt damping (line.damping_time, T = EA (eps +
 # tau eps_rate)) x the attachments on / off the axis (coupled_flight, massless line, 10 % aft boom loss).
 #
 #   oedipus-sweep config/sweeps/energy_damping.yaml --workers 1    # then: oedipus-reproduce --energy-only

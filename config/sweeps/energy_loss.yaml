@@ -1,4 +1,4 @@
-# energy_loss -- issue 12's study, for scale: the aft boom loss per cycle (energy-fraction convention,
+# energy_loss -- the energy-transfer study (docs/COUPLED.md), for scale: the aft boom loss per cycle (energy-fraction convention,
 # damping.convention: energy_fraction) at the measured 10 % and the paper's 160 % (its Fig. 8) on the
 # coupled flight, with the reference attachments (both at the mass centres), the default ones (on the
 # spin axis) and the largest plausible radial offset at the aft end (Table 1's boom base radial offset

@@ -1,4 +1,4 @@
-# energy_offset -- issue 12's study: the tether's energy exchange with each payload's attitude vs the
+# energy_offset -- the energy-transfer study (docs/COUPLED.md): the tether's energy exchange with each payload's attitude vs the
 # attachment points' radial offsets from the spin axis (coupled_flight, massless line, 10 % aft boom loss).
 #
 #   oedipus-sweep config/sweeps/energy_offset.yaml --workers 1     # then: oedipus-reproduce --energy-only

@@ -1,4 +1,4 @@
-# energy_phase -- issue 12's study: the aft tip-off's nutation phase, an initial condition the flight
+# energy_phase -- the energy-transfer study (docs/COUPLED.md): the aft tip-off's nutation phase, an initial condition the flight
 # does not give (the paper gives the 3.5 deg half-angle only), as a small physical ensemble. With the
 # tether's end off the aft spin axis the outcome of a single flight is sensitive (energy_tolerance: a
 # change of the integration error alone moves it by degrees), so a single run is one sample; this

@@ -1,4 +1,4 @@
-# energy_tolerance -- issue 12's study: how much of a row of the other tables is the physics and how much
+# energy_tolerance -- the energy-transfer study (docs/COUPLED.md): how much of a row of the other tables is the physics and how much
 # the integration. The same flights at three relative tolerances of the coupled integrator (the
 # default 1e-9 and two tighter; atol stays at its default 1e-11), for the reference ends, the
 # off-axis aft end that carries the study's answer, and the forward exit at its mass centre or on its

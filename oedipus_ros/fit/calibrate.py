@@ -181,7 +181,7 @@ def calibrate(
             scen = base.replace(**values)
         except ScenarioError as exc:
             raise LocatedError(f"the optimiser reached an invalid scenario: {exc}", key=exc.key) from None
-        if scen.coupled.enabled:  # coupled flight (issue 11): fit the aft payload's history
+        if scen.coupled.enabled:  # coupled flight (both payloads on the computed line): fit the aft payload's history
 
             sim = build_coupled_simulation(scen)
             tr = sim.run().aft

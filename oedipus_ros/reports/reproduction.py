@@ -228,7 +228,7 @@ def coupled_section(cmp: CoupledComparison, figs: dict[str, str], *, bag: Path, 
     lines = [
         COUPLED_BEGIN,
         "",
-        "## The coupled two-body flight (issue 11): the flight's tether facts against a computed tether",
+        "## The coupled two-body flight: the flight's tether facts against a computed tether",
         "",
         f"`coupled_flight` recorded through the coupled node graph ({simulated_s:.0f} s of flight in "
         f"{wall_s:.0f} s; bag `{bag}`): both payloads (aft flexible, 3 modes per direction, 10 % loss, "

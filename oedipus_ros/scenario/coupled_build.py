@@ -160,7 +160,7 @@ def run_energy(sim: CoupledSimulation, *, beads: int | None = None, beads_from: 
     """Integrate ``sim`` with the lumped-line kernel: ``beads`` (default ``line.beads``) point masses from
     ``beads_from`` (default ``line.beads_from``): ``separation`` or ``spool_stop`` (the massless line
     through separation, :func:`~oedipus_ros.coupled.system.simulate_coupled` up to the first spool stop,
-    then the beads on the straight line between the attachments, as oedipus_ros.coupled.lumped_study did, with
+    then the beads on the straight line between the attachments, with
     the brake holding from the stop on: :data:`HOLD_BRAKE_TORQUE`)."""
     ln = sim.scenario.line
     n = int(ln.beads if beads is None else beads)

@@ -230,7 +230,7 @@ def run_core(task: CaseTask) -> History:
     """The fast path: Scenario -> :func:`oedipus_ros.scenario.build` -> ``Simulation.run()``."""
     scenario = Scenario.from_flat(task.flat, source=task.source)
     if scenario.coupled.enabled:
-        # coupled flight (issues 11, 12): both payloads and the energy bookkeeping, through the lumped-line
+        # coupled flight: both payloads and the energy bookkeeping, through the lumped-line
         # kernel (line.beads; 0 = the massless line, which this kernel integrates exactly, with the
         # attachment power integrals as states)
         from ..scenario.coupled_build import build_coupled_simulation, energy_columns, run_energy
@@ -429,7 +429,7 @@ def prepare(spec: SweepSpec) -> Plan:
         }
     coupled = spec.runner == "core" and _is_coupled(spec)
     if coupled:
-        salt_parts["coupled_rows"] = 2  # the row layout of coupled cases (issue 12): a new table, not a mixed one
+        salt_parts["coupled_rows"] = 2  # the row layout of coupled cases (both payloads, energy columns): a new table, not a mixed one
     salt = json.dumps(salt_parts, sort_keys=True)
     cases = build_cases(spec, salt)
     return Plan(spec, cases, reference, columns(spec, reference, coupled=coupled), salt)

@@ -141,7 +141,7 @@ def test_bad_options_exit_2(capsys: pytest.CaptureFixture[str], bags: dict[str, 
     assert "Traceback" not in capsys.readouterr().err
 
 
-# ----------------------------------------------------------- nothing loadable: say why, exit 2 (issue 8, item 11)
+# ----------------------------------------------------------- nothing loadable: say why, exit 2
 
 
 def _foreign_mcap(path: Path) -> Path:

@@ -1,4 +1,4 @@
-"""Bag names that never collide, ``--overwrite``, and a full disk (issue 8, items 6 and 7).
+"""Bag names that never collide, ``--overwrite``, and a full disk.
 
 Real processes where the item is about them: two writer processes opening default-named bags in
 the same second in one directory; ``oedipus-mission`` recording onto a 64 KiB tmpfs (mounted

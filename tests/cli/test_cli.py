@@ -71,7 +71,7 @@ def test_integration_failure_exits_3(monkeypatch, capsys):
 
 
 def test_mission_short_flight_with_an_empty_coning_window_topic(tmp_path, capfd):
-    """Issue 8 item 12: a flight that ends before the first coning window records that topic with
+    """A flight that ends before the first coning window records that topic with
     no messages; the mission summary and oedipus-analyze must not crash on it (was KeyError 'x')."""
     from oedipus_ros.bag import BagReader
     from oedipus_ros.cli import analyze, mission
@@ -89,7 +89,7 @@ def test_mission_short_flight_with_an_empty_coning_window_topic(tmp_path, capfd)
 
 
 def test_mission_ctrl_c_is_one_line_and_exit_130(tmp_path):
-    """Issue 8 item 14: SIGINT mid-flight -> `oedipus-mission: interrupted`, exit 130, no traceback
+    """SIGINT mid-flight -> `oedipus-mission: interrupted`, exit 130, no traceback
     and no node-callback error log. A real process and signal; SIGINT reset in the child."""
     import os
     import signal

@@ -1,5 +1,5 @@
 """``oedipus-sim run`` around the integrator, as real processes: progress bar, start-up advice for
-stiff booms, and the one-line errors for tolerances the integrators cannot honour (issue 8 item 3)."""
+stiff booms, and the one-line errors for tolerances the integrators cannot honour."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Coupled model: conservation laws and the energy balance (issue 11's verification list)."""
+"""Coupled model: conservation laws and the energy balance (docs/COUPLED.md's verification list)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """Decoupling: each payload alone, driven by the coupled run's line force (and, forward, the spool's momentum
-history), reproduces its coupled attitude: the payloads couple only through those (issue 11)."""
+history), reproduces its coupled attitude: the payloads couple only through those."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Energy-bookkept coupled runs (issue 12): ``run_energy``, ``oedipus-sim run --energy / line.beads``, and
+"""Energy-bookkept coupled runs: ``run_energy``, ``oedipus-sim run --energy / line.beads``, and
 the coupled rows of the core sweep. Short flights only (seconds after separation).
 
 Physics checks (independent of the code's earlier output): each payload's energy balance (attachment

@@ -1,4 +1,4 @@
-"""Coupled two-body model against independent results (issue 11's verification list).
+"""Coupled two-body model against independent results (docs/COUPLED.md's verification list).
 
 Every reference here is analytic (textbook two-body / tidal results) or a
 conservation law; none compares with the code's own earlier output.

@@ -1,4 +1,4 @@
-"""Lumped-mass tether (issue 12): verification against analytic results and conservation laws.
+"""Lumped-mass tether: verification against analytic results and conservation laws.
 
 References: Lagrange's beaded string and the continuous string's modes f_n = n c / (2 L),
 c = sqrt(T / rho); Irvine's elastic catenary; the massless-line coupled model (N = 0 and
@@ -272,7 +272,7 @@ def test_deploying_chain_momentum_and_energy_to_the_level_of_the_scheme():
 
 @pytest.mark.parametrize("damping", [0.0, 0.01])
 def test_an_insertion_conserves_what_the_scheme_says(damping):
-    """One insertion (lumped_kernel.insert_bead) on a deformed, moving chain at s = 2h: mass and linear momentum
+    """One insertion (lumped.insert_bead) on a deformed, moving chain at s = 2h: mass and linear momentum
     exactly conserved; elastic energy and every tension unchanged (the new bead at the material point, with the wire's
     material velocity) except the spool segment's Kelvin-Voigt part, which changes by exactly c e.(-dv_f) / h from the
     forward payload's recoil dv_f; kinetic energy up by (1/2) m_b |w - v_f|^2 m_f / (m_f - m_b) = the recorded
@@ -403,7 +403,7 @@ def test_energy_balance_per_body_with_gravity():
 
 
 def test_a_removal_conserves_mass_and_momentum_and_records_its_loss():
-    """Retrieval merge (lumped_kernel.remove_bead): bead 1 back into the forward payload, perfectly inelastic --
+    """Retrieval merge (lumped.remove_bead): bead 1 back into the forward payload, perfectly inelastic --
     mass and linear momentum exactly conserved, the kinetic energy lost (1/2) m_b |V_1 - v_f|^2 m_f / (m_f + m_b)
     recorded (E_insert falls by it), the angular momentum change recorded in H_insert."""
     lm, y, mode = _system(3, brake=0.0, reference_length=15.0)

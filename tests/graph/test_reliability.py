@@ -484,7 +484,7 @@ def test_lone_payload_node_says_what_it_waits_for(tmp_path):
         p.kill()
 
 
-# -- issue 9 item 1 (part): the sweep package stays out of the ROS shell -------------------------
+# -- the sweep package stays out of the ROS shell -------------------------
 
 def test_sweep_package_imports_nothing_from_the_shell():
     import ast

@@ -1,4 +1,4 @@
-"""Issue 8 item 9: nodes accept and refuse parameters exactly as the commands do (real node processes).
+"""Nodes accept and refuse parameters exactly as the commands do (real node processes).
 
 A refused argument must end the process at once with one line and exit 2 (on main some were silently
 ignored, so the node would wait for /clock for ever: every start here is bounded by a timeout). An

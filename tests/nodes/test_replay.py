@@ -78,7 +78,7 @@ def test_replay_rejects_unknown_topic_and_bad_file(bag, tmp_path):
         replay(missing)
 
 
-# ------------------------------------------------- bad arguments: one line, exit 2 (issue 8, item 10)
+# ------------------------------------------------- bad arguments: one line, exit 2
 
 
 @pytest.mark.parametrize(("argv", "fragment"), [

@@ -141,7 +141,7 @@ def test_single_payload_build_refuses_a_coupled_scenario():
 
 def test_sweep_core_runner_runs_the_coupled_flight():
     """A sweep case of the coupled scenario runs the coupled model and reports the aft payload's history (and,
-    since issue 12, the forward's and the energy bookkeeping: the case runs on the lumped-line kernel with
+    with the energy bookkeeping, the forward's and the energy bookkeeping: the case runs on the lumped-line kernel with
     N = 0, the massless line with its taut/slack switch inside the right-hand side instead of an event, so
     the histories agree to the integrator's tolerance, not to the last digit)."""
     from oedipus_ros.sweep.run import CaseTask, run_core

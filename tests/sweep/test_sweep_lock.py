@@ -1,4 +1,4 @@
-"""Issue 8 item 5: one sweep at a time per results table (real processes; a case blocks until the test lets it go)."""
+"""One sweep at a time per results table (real processes; a case blocks until the test lets it go)."""
 
 from __future__ import annotations
 

@@ -75,7 +75,7 @@ def test_load_yaml_keeps_lines_and_ros_floats():
         load_yaml("a: &x [*x]\n", error=LocatedError)
 
 
-# --------------------------------------------------------------------------- issue 8 item 13: grid sizes capped
+# --------------------------------------------------------------------------- grid sizes capped
 
 
 def _limit_memory() -> None:  # 1.5 GB of address space: a grid that tries to grow past it fails instead of swapping

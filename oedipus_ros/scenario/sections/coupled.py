@@ -11,7 +11,7 @@ from ..keys import key, Section
 
 @dataclass(frozen=True, kw_only=True)
 class CoupledSection(Section):
-    """``coupled.*``: the coupled two-body flight (issue 11; :mod:`oedipus_ros.coupled`).
+    """``coupled.*``: the coupled two-body flight (:mod:`oedipus_ros.coupled`, docs/COUPLED.md).
 
     With ``enabled`` the core flies both payloads joined by the line of the
     ``line``/``spool``/``thrust``/``separation``/``gravity`` sections: the aft
@@ -36,7 +36,7 @@ class CoupledSection(Section):
 
     SECTION: ClassVar[str] = "coupled"
     ORDER: ClassVar[int] = 160
-    enabled: bool = key(False, "bool", "fly both payloads on the computed line (issue 11)")
+    enabled: bool = key(False, "bool", "fly both payloads on the computed line")
     forward_n_modes: int = key(0, "int", "forward boom modes per direction (0 = rigid)", lo=0, hi=10)
     forward_loss_per_cycle: float = key(0.0, "float", "forward boom energy loss per cycle", lo=0.0, hi=5.0)
     forward_coning_deg: float = key(7.0, "float", "forward tip-off coning half-angle", unit="deg", lo=0.0,
