@@ -19,6 +19,7 @@ from ..analysis import load_run, summarize
 from ..analysis.coupled_facts import PrescribedTether, compare_coupled, coupled_facts
 from ..analysis.reproduction import CoreMetrics, GraphRun, Sensitivity, core_metrics, reproduction_results
 from ..dynamics.payload import oedipus_aft, oedipus_forward
+from ..errors import RunError
 from ..reports import reproduction as report
 from ..graph.mission import run_mission
 from ..scenario import build, load_scenario
@@ -42,7 +43,7 @@ def _record(out: Path) -> dict[str, GraphRun]:
         sc = load_scenario(name, overrides={**over, "record.path": str(bag), "scenario.name": label})
         res = run_mission(sc, record=True)
         if not res.ok:
-            raise RuntimeError(f"graph run {label} failed")
+            raise RunError(f"graph run {label} failed: {res.failure}")
         run = load_run(bag, topics=analysis_topic_names(bag))  # all but the marker arrays
         runs[label] = GraphRun(label, bag, run, summarize(run), res.wall_time_s)
         print(f"  {label}: {res.simulated_s:.0f} s of flight in {res.wall_time_s:.1f} s, {bag}", file=sys.stderr)
@@ -85,7 +86,7 @@ def coupled_section(bags: Path, out: Path) -> str:
     sc = load_scenario("coupled_flight", overrides={"record.path": str(bag)})
     res = run_mission(sc, record=True)
     if not res.ok:
-        raise RuntimeError(f"graph run coupled_flight failed: {res.failure}")
+        raise RunError(f"graph run coupled_flight failed: {res.failure}")
     print(f"  coupled_flight: {res.simulated_s:.0f} s of flight in {res.wall_time_s:.1f} s, {bag}", file=sys.stderr)
     run = load_run(bag, namespace="aft")
     field = np.asarray(sc.field.direction, dtype=float)

@@ -22,7 +22,8 @@
    ``--energy-only`` regenerates just that section.
 
 Every number in the report comes from these runs; nothing is typed in (the flight facts
-quoted are the paper's statements).
+quoted are the paper's statements). A graph run that fails ends the command with one line naming
+the run, the node and why (exit 3); a bad option or scenario exits 2.
 """
 
 from __future__ import annotations

@@ -143,3 +143,23 @@ def test_keys_markdown_is_generated_from_the_schema(capsys):
     keys = [r[0].strip().strip("`") for r in rows]
     assert keys == [k.key for k in describe_keys()] and len(set(keys)) == len(keys)
     assert "tether.history_csv" in keys and "graph.step" in keys
+
+
+# ------------------------------------------------------------------------------- oedipus-reproduce
+
+def test_reproduce_a_failed_graph_run_is_one_line_and_exit_3(tmp_path, monkeypatch, capsys):
+    """A graph run that fails (a node's integration failure) ends oedipus-reproduce with exit 3 and
+    one line naming the run and the node's reason, not a traceback."""
+    from types import SimpleNamespace
+
+    from oedipus_ros.cli import _reproduction_runs as runs
+    from oedipus_ros.cli.reproduce import main as reproduce
+
+    failed = SimpleNamespace(ok=False, failure="payload_node: integration failed at flight time 125.0 s")
+    monkeypatch.setattr(runs, "run_mission", lambda scenario, **kw: failed)
+    code = reproduce(["--out", str(tmp_path / "docs"), "--bags", str(tmp_path / "bags"), "--coupled-only"])
+    err = capsys.readouterr().err
+    assert code == 3, err
+    assert "Traceback" not in err
+    assert err.strip().splitlines()[-1] == ("oedipus-reproduce: error: graph run coupled_flight failed: "
+                                            "payload_node: integration failed at flight time 125.0 s"), err
