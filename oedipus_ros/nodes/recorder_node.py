@@ -165,15 +165,14 @@ class RecorderNode(GraphMember, Node):
         TimeSource calls it through the instance) keeps the value in a Python int as it is set,
         so a message costs an int read instead of an rclpy call (~0.6 us each, ~117 k per
         flight). The value is the one ``get_now`` returns while sim time is active (the node
-        forces use_sim_time); without the method (another rclpy), the handle is read per message.
+        forces use_sim_time); without the method (another rclpy), ``Clock.now()`` is read per message.
         """
         clock = self.get_clock()
         setter = getattr(clock, "set_ros_time_override", None)
-        now = self._clock_cell = [clock.handle.get_now().nanoseconds]
+        now = self._clock_cell = [clock.now().nanoseconds]
         from_tap = self._clock_from_tap
         if setter is None:
-            get_now = clock.handle.get_now
-            return lambda _=0: now[0] if from_tap[0] else get_now().nanoseconds
+            return lambda _=0: now[0] if from_tap[0] else clock.now().nanoseconds
 
         def set_ros_time_override(time) -> None:  # noqa: ANN001 - rclpy Time
             setter(time)

@@ -1,8 +1,10 @@
 """Publishers whose serialized messages an in-process recorder can take directly.
 
 Every graph node publishes through :class:`TapPublisher` (``GraphMember.create_publisher``). On its
-own it is rclpy's Publisher with one addition, :attr:`TapPublisher.send`: the handle's
-``publish_raw`` for CDR bytes, without ``Publisher.publish``'s type checks and lock per message.
+own it is rclpy's Publisher with one addition, :attr:`TapPublisher.send`: rclpy's public
+``Publisher.publish`` of CDR bytes (its type check and handle lock cost ~1.5 us per message over
+the handle's own ``publish_raw``, 11.1 against 9.6 us measured with the in-process graph's
+messages; the handle's methods are rclpy's private binding, so the public call is the one used).
 A recorder in the same process (``oedipus-mission``) attaches a tap with :meth:`TapPublisher.attach`:
 from then on every message still goes out over DDS unchanged and its bytes are handed to the tap
 as well, in the publishing call. The recorder then drops its own subscription to that topic:
@@ -27,7 +29,7 @@ class TapPublisher(Publisher):
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
-        self._raw = self.handle.publish_raw
+        self._raw = super().publish  # rclpy's Publisher.publish: bytes go out as CDR unchanged
         self._tap: Callable[[bytes], None] | None = None
         #: ``send(data)``: publish CDR bytes (as ``publish(data)``), and hand them to the tap if any
         self.send: Callable[[bytes], None] = self._raw

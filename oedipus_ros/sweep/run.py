@@ -315,8 +315,12 @@ class _ProcessEngine:
     def __init__(self, workers: int) -> None:
         self.workers = workers
         self.pool = None
+        self._children_before: set[Any] = set()
 
     def results(self, tasks: list[CaseTask], reference: ReferenceData | None) -> Iterator[dict[str, Any]]:
+        # The pool's workers are the children started after this point (multiprocessing's public
+        # active_children(); the executor starts them on submit): close(cancel=True) terminates them.
+        self._children_before = set(multiprocessing.active_children())
         self.pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=_mp_context(),
                                         initializer=_init_process_worker, initargs=(reference,))
 
@@ -342,7 +346,7 @@ class _ProcessEngine:
     def close(self, cancel: bool) -> None:
         if self.pool is None:
             return
-        procs = list((getattr(self.pool, "_processes", None) or {}).values())
+        procs = [p for p in multiprocessing.active_children() if p not in self._children_before]
         self.pool.shutdown(wait=not cancel, cancel_futures=True)
         if cancel:
             for p in procs:

@@ -64,6 +64,7 @@ def ctx():
 
 def test_tap_publisher_hands_over_the_bytes_rclpy_would_send(ctx):
     from rclpy.node import Node
+    from rclpy.publisher import Publisher
     from std_msgs.msg import String
 
     from oedipus_ros.ros.tap import TapPublisher
@@ -71,7 +72,8 @@ def test_tap_publisher_hands_over_the_bytes_rclpy_would_send(ctx):
     node = Node("tap_unit", context=ctx)
     try:
         pub = node.create_publisher(String, "/tap_unit", 10, publisher_class=TapPublisher)
-        assert not pub.tapped and pub.send == pub.handle.publish_raw  # untapped: the handle itself
+        # untapped: rclpy's public Publisher.publish itself (bytes out as they are)
+        assert not pub.tapped and pub.send == Publisher.publish.__get__(pub)
         pub.publish(String(data="before"))  # no tap yet: nothing handed over
         got: list[bytes] = []
         pub.attach(got.append)
