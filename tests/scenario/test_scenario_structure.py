@@ -49,7 +49,7 @@ def test_a_new_section_is_one_file(tmp_path):
         from dataclasses import dataclass
         from typing import ClassVar
 
-        from ..errors import ScenarioError
+        from ...errors import ScenarioError
         from ..keys import Section, key
 
 
