@@ -2,11 +2,15 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <!--
   ament_python manifest: `colcon build` installs the executables to lib/oedipus_ros/ so that
-  `ros2 run oedipus_ros payload_node` (with a parameter file from config/) works.
+  `ros2 run oedipus_ros payload_node` (with a parameter file from share/oedipus_ros/config/) works,
+  and the launch files to share/oedipus_ros/launch/ (`ros2 launch oedipus_ros oedipus.launch.py`).
   Keep <version> equal to [project].version in pyproject.toml (tests/test_packaging.py checks it).
-  numba 0.68.1 and mcap 1.6.0 (pinned in pyproject.toml) have no rosdep key for Ubuntu noble, the
-  platform of ROS 2 Jazzy, so they are not listed here: `pip install .` from this directory
-  installs them (and every other pin) into the environment that runs the nodes.
+  Every runtime dependency of pyproject.toml that has a rosdep key is declared (keys of
+  ros/rosdistro rosdep/python.yaml: python3-*, and the pip key mcap-ros2-support, which brings
+  mcap); tests/test_launch_files.py holds the table. Without a key: zstandard and lz4 (the
+  recorder's chunk codecs) and the ros-jazzy-* wheels' own packaging, so `rosdep install` is not
+  the whole story: `pip install .` from this directory installs every pin of pyproject.toml
+  (Debian's python3-numba is older than the pinned numba 0.68, pip replaces it in a venv).
 -->
 <package format="3">
   <name>oedipus_ros</name>
@@ -26,10 +30,17 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>mcap-ros2-support</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -100,6 +100,8 @@ def _check_ament_prefix(prefix: Path) -> None:
     assert manifest.read_bytes() == (REPO / "package.xml").read_bytes()
     for yaml in (REPO / "config").glob("*.yaml"):
         assert (prefix / "share" / PKG / "config" / yaml.name).is_file(), yaml.name
+    for launch_file in (REPO / "launch").glob("*.launch.py"):  # `ros2 launch oedipus_ros <file>`
+        assert (prefix / "share" / PKG / "launch" / launch_file.name).is_file(), launch_file.name
     for schema in (REPO / "msgs_json").rglob("*.json"):  # a new subfolder needs a data-files entry
         rel = schema.relative_to(REPO)
         assert (prefix / "share" / PKG / rel).is_file(), f"{rel} not installed (pyproject.toml data-files)"
