@@ -18,7 +18,7 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from oedipus_ros.launch_layout import PACKAGE, coupled_graph, parse_flag, scenario_file
+from oedipus_ros.graph.launch_layout import PACKAGE, coupled_graph, parse_flag, scenario_file
 
 ARGUMENTS = {
     "scenario": ("coupled_flight", "coupled scenario name (share/oedipus_ros/config) or a parameter file path"),
@@ -29,6 +29,13 @@ ARGUMENTS = {
 }
 
 
+#: s a node may take to stop after Ctrl-C before launch escalates to SIGTERM (launch's default: 5).
+#: From SIGINT mid-flight to exit 0, the six processes of record:=true took 3.4 - 4.8 s on a
+#: loaded 2-core machine (their teardown: rclpy and DDS entities, the bag closed), too close to
+#: 5 s; a SIGTERM during a teardown kills the process (its handler is gone by then).
+STOP_TIMEOUT_S = "20"
+
+
 def _graph(context):
     value = {name: LaunchConfiguration(name).perform(context) for name in ARGUMENTS}
     config = Path(get_package_share_directory(PACKAGE)) / "config"
@@ -36,7 +43,8 @@ def _graph(context):
                           record=parse_flag("record", value["record"]), viz=parse_flag("viz", value["viz"]),
                           bag=value["bag"])
     return [Node(package=PACKAGE, executable=s.executable, name=s.name, namespace=s.namespace,
-                 parameters=list(s.parameters), output="screen") for s in specs]
+                 parameters=list(s.parameters), output="screen",
+                 sigterm_timeout=STOP_TIMEOUT_S) for s in specs]
 
 
 def generate_launch_description():

@@ -7,7 +7,7 @@ file), ``flight_end`` (flight time T at which the run ends, s; empty: the scenar
 ``namespace`` (the payload's namespace; empty: its preset, ``aft`` or ``forward``), ``record``
 (add the MCAP recorder; ``bag`` names its file, else ``bags/<scenario>_<UTC>.mcap``) and ``viz``
 (add the visualization node's markers). Every node exits by itself when the flight ends; Ctrl-C
-ends every node cleanly (the recorder closes its bag). The layout: oedipus_ros.launch_layout.
+ends every node cleanly (the recorder closes its bag). The layout: oedipus_ros.graph.launch_layout.
 """
 
 from pathlib import Path
@@ -18,7 +18,7 @@ from launch.actions import DeclareLaunchArgument, GroupAction, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node, PushRosNamespace
 
-from oedipus_ros.launch_layout import PACKAGE, parse_flag, scenario_file, single_graph
+from oedipus_ros.graph.launch_layout import PACKAGE, parse_flag, scenario_file, single_graph
 
 ARGUMENTS = {
     "scenario": ("aft_tether", "scenario name (share/oedipus_ros/config/<name>.yaml) or a parameter file path"),
@@ -30,6 +30,13 @@ ARGUMENTS = {
 }
 
 
+#: s a node may take to stop after Ctrl-C before launch escalates to SIGTERM (launch's default: 5).
+#: From SIGINT mid-flight to exit 0, the six processes of record:=true took 3.4 - 4.8 s on a
+#: loaded 2-core machine (their teardown: rclpy and DDS entities, the bag closed), too close to
+#: 5 s; a SIGTERM during a teardown kills the process (its handler is gone by then).
+STOP_TIMEOUT_S = "20"
+
+
 def _graph(context):
     value = {name: LaunchConfiguration(name).perform(context) for name in ARGUMENTS}
     config = Path(get_package_share_directory(PACKAGE)) / "config"
@@ -38,7 +45,7 @@ def _graph(context):
                          viz=parse_flag("viz", value["viz"]), bag=value["bag"])
     # The namespace is pushed (not given per node), so this graph composes under an outer one.
     nodes = [Node(package=PACKAGE, executable=s.executable, name=s.name, parameters=list(s.parameters),
-                  output="screen") for s in specs]
+                  output="screen", sigterm_timeout=STOP_TIMEOUT_S) for s in specs]
     return [GroupAction([PushRosNamespace(specs[0].namespace), *nodes])]
 
 
