@@ -15,7 +15,7 @@ from __future__ import annotations
 __all__ = [
     "CLOCK", "PHASE", "RUN", "ns_topics", "sync_topic", "alive_topic", "frames", "SYNC_NODES", "DENSE_KEYS",
     "NS", "to_ns", "COUPLED_NAMESPACES", "TETHER_NS", "FLIGHT_NS", "COUPLED_PARTICIPANTS", "profile_topic", "position_topic",
-    "tether_topics", "energy_topic", "split_participant",
+    "tether_topics", "energy_topic", "split_participant", "is_internal_topic",
     "EXIT_OK", "EXIT_INPUT", "EXIT_FAILED", "EXIT_NOT_CONVERGED", "EXIT_INTERRUPTED",
 ]
 
@@ -101,6 +101,14 @@ def sync_topic(ns: str, node: str) -> str:
 def alive_topic(ns: str, node: str) -> str:
     """Liveliness of ``node`` (std_msgs/Header, frame_id = node name; QoS ``ros.qos.alive``). Not recorded."""
     return f"/{ns.strip('/')}/alive/{node}"
+
+
+def is_internal_topic(topic: str) -> bool:
+    """True for the graph's own coordination traffic, not data: everything under ``/flight/`` (the
+    phase, the run's liveliness), and each node's ``<ns>/sync/<node>`` and ``<ns>/alive/<node>``.
+    A replay leaves these out by default: re-injected into a live domain they would steer its graph."""
+    parts = topic.strip("/").split("/")
+    return parts[0] == FLIGHT_NS or "sync" in parts[:-1] or "alive" in parts[:-1]
 
 
 def frames(ns: str) -> dict[str, str]:

@@ -119,3 +119,49 @@ def qos_yaml(qos: QosProfileInfo | Iterable[QosProfileInfo]) -> str:
     """The ``offered_qos_profiles`` channel metadata text: the list of profiles as a YAML block
     sequence (``[]`` when empty), without a final newline as yaml-cpp's ``Dump`` writes it."""
     return dump_yaml([profile_dict(p) for p in as_list(qos)]).rstrip("\n")
+
+
+#: rosbag2 before Iron wrote the policies as rmw enum integers: value -> name
+_ENUM_NAMES = {
+    "reliability": {0: "system_default", 1: "reliable", 2: "best_effort", 3: "unknown", 4: "best_available"},
+    "durability": {0: "system_default", 1: "transient_local", 2: "volatile", 3: "unknown", 4: "best_available"},
+    "history": {0: "system_default", 1: "keep_last", 2: "keep_all", 3: "unknown"},
+    "liveliness": {0: "system_default", 1: "automatic", 3: "manual_by_topic", 4: "unknown", 5: "best_available"},
+}
+
+
+def _duration_ns(value: Any, key: str) -> int | None:
+    if value is None:
+        return None
+    if not isinstance(value, dict) or not {"sec", "nsec"} <= set(value):
+        raise ValueError(f"{key}: expected {{sec, nsec}}, got {value!r}")
+    ns = int(value["sec"]) * 1_000_000_000 + int(value["nsec"])
+    return None if ns >= INFINITE_NS else ns
+
+
+def parse_qos_yaml(text: str) -> list[QosProfileInfo]:
+    """The profiles of an ``offered_qos_profiles`` text (what :func:`qos_yaml` writes, and rosbag2's
+    own: policy names, or the rmw enum integers of older rosbag2). Raises ValueError naming the field."""
+    if not text or not text.strip():
+        return []
+    data = yaml.safe_load(text)  # a list of flat mappings: a few hundred bytes per publisher
+    if not isinstance(data, list):
+        raise ValueError(f"offered_qos_profiles: expected a list of profiles, got {type(data).__name__}")
+    out = []
+    for i, item in enumerate(data):
+        if not isinstance(item, dict):
+            raise ValueError(f"offered_qos_profiles[{i}]: expected a mapping, got {item!r}")
+        fields: dict[str, Any] = {}
+        for key, names in _ENUM_NAMES.items():
+            if key in item:
+                v = item[key]
+                fields[key] = names.get(v, "unknown") if isinstance(v, int) else str(v).lower()
+        if "depth" in item:
+            fields["depth"] = int(item["depth"])
+        for key in ("deadline", "lifespan", "liveliness_lease_duration"):
+            if key in item:
+                fields[f"{key}_ns"] = _duration_ns(item[key], f"offered_qos_profiles[{i}].{key}")
+        if "avoid_ros_namespace_conventions" in item:
+            fields["avoid_ros_namespace_conventions"] = bool(item["avoid_ros_namespace_conventions"])
+        out.append(QosProfileInfo(**fields))
+    return out

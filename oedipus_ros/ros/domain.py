@@ -139,3 +139,29 @@ def acquire_domain(domain_id: int | None = None, *, from_env: bool = True) -> Do
             return lease
     raise DomainBusyError(f"every ROS domain id in {lo}..{hi} is in use by another oedipus_ros run "
                           f"(locks {LOCK_DIR}/oedipus_ros-domain-*.lock)")
+
+
+def join_domain(domain_id: int | None = None) -> DomainLease:
+    """Shared lock on ``domain_id`` (default ``$ROS_DOMAIN_ID``, else 0) for a process that feeds a
+    domain from outside a run, as a replay does; :class:`DomainBusyError` naming the holder if a
+    run holds the domain exclusively (an in-process mission: the replay would steer its graph).
+    Hand-started nodes hold shared locks too, so a replay may feed them."""
+    if domain_id is None:
+        text = os.environ.get("ROS_DOMAIN_ID", "").strip() or "0"
+        try:
+            domain_id = int(text)
+        except ValueError:
+            raise NodeConfigError(f"ROS_DOMAIN_ID={text!r} is not an integer (allowed 0..101)") from None
+    if not 0 <= domain_id <= 101:
+        raise NodeConfigError(f"ROS domain id {domain_id} is out of range; allowed 0..101")
+    path = lock_path(domain_id)
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise DomainBusyError(
+            f"ROS_DOMAIN_ID={domain_id} is held by an oedipus_ros run ({_holder(domain_id)}, lock {path}): "
+            f"replaying into it would feed that run's graph; wait for it to end or pick another "
+            f"ROS_DOMAIN_ID") from None
+    return DomainLease(domain_id, path, fd, exclusive=False)

@@ -41,7 +41,9 @@ def test_replayed_magnetometer_into_fresh_coning_node_reproduces_recorded_coning
         probes.append(probe)
         return [coning, probe]
 
-    node = replay(bag, rate=200.0, topics_filter=["/aft/magnetometer"], extra_nodes=extra)
+    expected = {k: len(_recorded(bag, f"/aft/coning/{k}")) for k in ("measured", "window")}
+    node = replay(bag, rate=200.0, topics_filter=["/aft/magnetometer"], extra_nodes=extra,
+                  drain_until=lambda: all(len(probes[0].raw[f"coning_{k}"]) >= n for k, n in expected.items()))
     assert node.published == 401 and not node.warnings
     raw = probes[0].raw
     assert raw["coning_measured"] == _recorded(bag, "/aft/coning/measured")
