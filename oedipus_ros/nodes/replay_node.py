@@ -18,6 +18,9 @@ wall time from the start point: ``start`` (a flight time, s), else the bag's fir
 * Live control: the parameter ``rate`` (sim s per wall s, (0, 1e6]) takes effect at once
   (``ros2 param set /replay_node rate 10``); the ``std_srvs/SetBool`` service ``~/pause``
   pauses (``data: true``) and resumes (``data: false``); the clock keeps its value while paused.
+* A ROS domain in use is refused: one an in-process mission holds (its lease, before any node is
+  made), and one where another node publishes /clock (a graph started by hand, which holds no
+  exclusive lease; looked at on every /clock tick), so a replay never feeds a live flight.
 * The graph's internal topics (:func:`oedipus_ros.graph_names.is_internal_topic`: ``/flight/*``,
   ``<ns>/sync/*``, ``<ns>/alive/*``) are left out unless named in ``topics_filter`` or
   ``include_internal`` is set: re-injected into a live domain they would steer its graph.
@@ -144,6 +147,8 @@ class ReplayNode(Node):
         self.loops_left = math.inf if loop is True else (int(loop) if loop else 0)
         self.wait_for_subscribers = int(wait_for_subscribers)
         self.published = 0
+        #: why the replay stopped before its end (another flight clock on the domain), else None
+        self.refusal: str | None = None
         self.finished = Future()
         self.paused = False
         self._it = self._messages()
@@ -192,7 +197,23 @@ class ReplayNode(Node):
             self.clock_pub.publish(Clock(clock=timebase.to_msg(t_ns)))
             self._last_clock = t_ns
 
+    def _foreign_clock(self) -> str | None:
+        """The node (``/ns/name``) of another /clock publisher on the domain: a graph runs there."""
+        me = (self.get_name(), self.get_namespace())
+        for info in self.get_publishers_info_by_topic(topics.CLOCK):
+            if (info.node_name, info.node_namespace) != me:
+                return f"{info.node_namespace.rstrip('/')}/{info.node_name}"
+        return None
+
     def _clock_tick(self) -> None:
+        other = None if self.finished.done() else self._foreign_clock()
+        if other is not None:  # a graph started by hand holds no lease: its flight clock tells
+            self.refusal = (f"another /clock publisher ({other}) runs on this ROS domain: a flight graph "
+                            f"is live there, and replayed messages would steer it; replay on another "
+                            f"ROS_DOMAIN_ID")
+            self.reader.close()
+            self.finished.set_result(False)
+            return
         self._pump()
         now = self.sim_now_ns()
         if now is not None and not self.finished.done():
@@ -287,7 +308,7 @@ def replay(bag: "str | Path", *, rate: float = 1.0, start: float | None = None, 
     from rclpy.experimental.events_executor import EventsExecutor
     from rclpy.signals import SignalHandlerOptions
 
-    from ..ros.domain import join_domain
+    from ..ros.domain import DomainBusyError, join_domain
     from ..ros.stop import StopSignals
     from ..ros_env import ensure_ros_environment
 
@@ -320,6 +341,8 @@ def replay(bag: "str | Path", *, rate: float = 1.0, start: float | None = None, 
             while not node.finished.done():
                 ex.spin_until_future_complete(wake, timeout_sec=0.1)
                 stop.check()
+            if node.refusal is not None:
+                raise DomainBusyError(node.refusal)
             # Drain: what is still in flight to the extra nodes; ``drain_until()`` says when they have
             # it all (an event, not a wall-clock guess), else a short fixed drain.
             drain = time.monotonic() + (DRAIN_TIMEOUT_S if drain_until is not None else 0.3)

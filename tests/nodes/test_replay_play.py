@@ -254,3 +254,23 @@ def test_replay_refuses_a_domain_a_mission_holds(bag, monkeypatch, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and f"ROS_DOMAIN_ID={mission_lease.domain_id} is held by an oedipus_ros run" in err
     assert f"process {os.getpid()}" in err
+
+
+def test_replay_stops_when_a_flight_clock_runs_on_its_domain(bag):
+    """A graph started by hand holds no exclusive lease; its /clock publisher tells the replay."""
+    from rosgraph_msgs.msg import Clock
+
+    from oedipus_ros.nodes.replay_node import replay
+    from oedipus_ros.ros.domain import DomainBusyError
+
+    with acquire_domain(from_env=False) as lease:
+        ctx = Context()
+        rclpy.init(context=ctx, domain_id=lease.domain_id)
+        try:
+            flight = rclpy.create_node("flight_sequence_node", namespace="/aft", context=ctx)
+            flight.create_publisher(Clock, "/clock", 10)
+            with pytest.raises(DomainBusyError, match=r"another /clock publisher \(/aft/flight_sequence_node\)"):
+                replay(bag, rate=1.0, topics_filter=[ATTITUDE], context=ctx, wait_for_subscribers=1)
+            flight.destroy_node()
+        finally:
+            rclpy.shutdown(context=ctx)
