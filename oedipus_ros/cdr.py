@@ -400,6 +400,26 @@ def encode_marker_array(specs: Iterable[Any], *, frame: str = "inertial") -> byt
     return bytes(w.buf)
 
 
+_TRANSFORM = struct.Struct("<7d")  # translation x y z, rotation x y z w
+
+
+def encode_tf_message(transforms: Iterable[tuple[int, str, str, Sequence[float], Sequence[float]]]) -> bytes:
+    """CDR bytes of a tf2_msgs/TFMessage: ``(stamp ns, parent frame, child frame, translation (m),
+    rotation [x, y, z, w])`` per transform (geometry_msgs/TransformStamped: the child's pose in the parent)."""
+    items = list(transforms)
+    w = _Writer()
+    w.u32(len(items))
+    for t_ns, parent, child, translation, rotation in items:
+        w.align(4)
+        w.buf += _STAMP.pack(t_ns // _NS, t_ns % _NS)
+        w.string(parent)
+        w.string(child)
+        w.align(8)
+        w.buf += _TRANSFORM.pack(*translation, *rotation)
+    w.align(4)  # as Fast DDS pads a payload (see encode_marker_array)
+    return bytes(w.buf)
+
+
 # =========================================================================== a topic: decode in bulk
 
 #: ROS primitive -> (numpy dtype code, size in bytes)

@@ -2,7 +2,8 @@
 
     oedipus-analyze BAG [BAG ...] [--plot OUT.png] [--json] [--topics TOPIC ...]
                     [--growth-span T0 T1] [--period-span T0 T1] [--min-period S] [--stop-ratio R]
-                    [--markers OUT.mcap] [--animate OUT.gif] [--viz-rate HZ] [--magnification M]
+                    [--markers OUT.mcap] [--tf OUT.mcap] [--animate OUT.gif] [--viz-rate HZ]
+                    [--magnification M]
 
 BAG is an .mcap file or a rosbag2 bag directory. For each run: tip-off coning, the deviation
 from the field, coning half-angle and momentum offset at T+450 / T+800 s and their maxima (true
@@ -13,7 +14,9 @@ Angles in degrees, times in s of flight time T. ``--json`` output follows msgs_j
 
 With one BAG: ``--markers OUT.mcap`` writes a copy of the bag with the 3-D markers
 (<ns>/markers, as the visualization node draws them) added, so older bags open in Foxglove
-with the scene; ``--animate OUT.gif`` draws the payload over the flight as a GIF (progress bar
+with the scene; ``--tf OUT.mcap`` writes a copy with /tf and /tf_static (tf2_msgs/TFMessage:
+inertial -> <ns>/body at every attitude sample, <ns>/body -> <ns>/magnetometer and the boom
+roots; oedipus_ros.viz.tf), so RViz, Foxglove and tf2 place the frames; ``--animate OUT.gif`` draws the payload over the flight as a GIF (progress bar
 on stderr). ``--viz-rate`` (Hz of flight time; default: the run's viz.rate_hz for markers,
 0.25 for the animation) and ``--magnification`` (default: the run's viz.magnification) apply
 to both. See docs/VISUALIZATION.md.
@@ -71,6 +74,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--stop-ratio", type=_span, default=0.05, metavar="R",
                    help="H 'stops' after separation if its path rate falls below R x the rate during (default 0.05)")
     p.add_argument("--markers", metavar="OUT.mcap", help="write a copy of the (one) bag with <ns>/markers added")
+    p.add_argument("--tf", metavar="OUT.mcap", help="write a copy of the (one) bag with /tf and /tf_static added")
     p.add_argument("--animate", metavar="OUT.gif", help="write a GIF of the payload over the flight")
     p.add_argument("--viz-rate", type=_span, metavar="HZ",
                    help="frames / marker arrays per second of flight time (default: run's viz.rate_hz; GIF 0.25)")
@@ -88,8 +92,8 @@ def _check(p: argparse.ArgumentParser, args: argparse.Namespace) -> None:
         p.error("--min-period: must be >= 0")
     if not args.stop_ratio > 0:
         p.error("--stop-ratio: must be > 0")
-    if (args.markers or args.animate) and len(args.bags) != 1:
-        p.error("--markers / --animate take exactly one BAG")
+    if (args.markers or args.animate or args.tf) and len(args.bags) != 1:
+        p.error("--markers / --tf / --animate take exactly one BAG")
     if args.viz_rate is not None and not 0 < args.viz_rate <= 1000:
         p.error("--viz-rate: must be in (0, 1000] Hz")
     if args.magnification is not None and not 1 <= args.magnification <= 10000:
@@ -183,7 +187,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                                    min_period_s=args.min_period or None, stop_ratio=args.stop_ratio))
 
     doc = {"tool": PROG, "version": __version__, "runs": [s.to_dict() for s in summaries]}
-    if args.markers or args.animate:
+    if args.markers or args.animate or args.tf:
         rc = _visualize(args)
         if rc:
             return rc
@@ -212,7 +216,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _visualize(args: argparse.Namespace) -> int:
-    """--markers and --animate (oedipus_ros.viz); messages on stderr, 2 on bad input."""
+    """--markers, --tf and --animate (oedipus_ros.viz); messages on stderr, 2 on bad input."""
     from ..bag.errors import BagError
     from ..graph_names import EXIT_INPUT
     from ..viz import GeometryOptions, VizError
@@ -226,6 +230,13 @@ def _visualize(args: argparse.Namespace) -> int:
             for w in warns:
                 print(f"{PROG}: warning: {w}", file=sys.stderr)
             print(f"markers: {out} ({n} marker arrays)", file=sys.stderr)
+        if args.tf:
+            from ..viz.tf import write_tf_bag  # deferred like write_marker_bag: only with --tf
+
+            out, n, warns = write_tf_bag(args.bags[0], args.tf)
+            for w in warns:
+                print(f"{PROG}: warning: {w}", file=sys.stderr)
+            print(f"tf: {out} ({n} /tf messages, /tf_static)", file=sys.stderr)
         if args.animate:
             from ..reports.animation import animate  # deferred for start-up, as reports.figures above
             from ..viz.from_bag import geometries, load_states
