@@ -7,7 +7,7 @@
   Keep <version> equal to [project].version in pyproject.toml (tests/test_packaging.py checks it).
   Every runtime dependency of pyproject.toml that has a rosdep key is declared (keys of
   ros/rosdistro rosdep/python.yaml: python3-*, and the pip key mcap-ros2-support, which brings
-  mcap); tests/test_launch_files.py holds the table. Without a key: zstandard and lz4 (the
+  mcap); tests/graph/test_launch_files.py holds the table. Without a key: zstandard and lz4 (the
   recorder's chunk codecs) and the ros-jazzy-* wheels' own packaging, so `rosdep install` is not
   the whole story: `pip install .` from this directory installs every pin of pyproject.toml
   (Debian's python3-numba is older than the pinned numba 0.68, pip replaces it in a venv).

@@ -23,8 +23,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-REPO = Path(__file__).resolve().parents[1]
-STANDIN = Path(__file__).resolve().parent / "launch_standin"
+REPO = Path(__file__).resolve().parents[2]
+STANDIN = REPO / "tests" / "launch_standin"
 SCRIPTS = tomllib.loads((REPO / "pyproject.toml").read_text(encoding="utf-8"))["project"]["scripts"]
 
 
