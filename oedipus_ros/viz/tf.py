@@ -13,8 +13,11 @@ not ENU); ``<ns>/body`` is the payload's body frame (its ``base_link``), at the 
   has no sensor position), and ``<ns>/body -> <ns>/<boom>_root`` with translation = the boom's
   root in the body frame (m) and rotation identity.
 
-tf2_msgs is on no package registry, so no node publishes it: the bag carries the type through
-its definition (``oedipus_ros/bag/interfaces``), and RViz, Foxglove and tf2 read it from there.
+No package registry has a tf2_msgs wheel, and the project's setup does not build the message
+package (it builds with the registry's rosidl and ament_cmake wheels, CMake and a C compiler), so
+no node publishes it live: the bag carries the type through its definition
+(``oedipus_ros/bag/interfaces``), and RViz, Foxglove and tf2 read it from there. The bytes are
+those rclpy serializes for the same message, up to the padding bytes (zero here).
 ``inertial -> <ns>/magnetometer`` composes to attitude * mount (tested to 1e-12, decoded with the
 bag's own schema).
 """
