@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from ..graph_names import COUPLED_NAMESPACES, COUPLED_PARTICIPANTS, FLIGHT_NS, SYNC_NODES, TETHER_NS
+from ..scenario import load_scenario
 
 __all__ = ["NodeSpec", "PACKAGE", "coupled_graph", "parse_flag", "scenario_file", "single_graph"]
 
@@ -80,8 +81,6 @@ def _overrides(flight_end: str, bag: str, viz: bool) -> dict[str, Any]:
 
 def _check(params_file: Path, overrides: dict[str, Any]) -> Any:
     """The scenario the nodes will read, validated now: a bad value is one line before any node starts."""
-    from ..scenario import load_scenario
-
     return load_scenario(str(params_file), overrides={k: str(v).lower() if isinstance(v, bool) else str(v)
                                                       for k, v in overrides.items()})
 

@@ -20,7 +20,8 @@ wall time from the start point: ``start`` (a flight time, s), else the bag's fir
   pauses (``data: true``) and resumes (``data: false``); the clock keeps its value while paused.
 * A ROS domain in use is refused: one an in-process mission holds (its lease, before any node is
   made), and one where another node publishes /clock (a graph started by hand, which holds no
-  exclusive lease; looked at on every /clock tick), so a replay never feeds a live flight.
+  exclusive lease; looked for every 50 ms of wall time: the replay stops as soon as discovery
+  shows one).
 * The graph's internal topics (:func:`oedipus_ros.graph_names.is_internal_topic`: ``/flight/*``,
   ``<ns>/sync/*``, ``<ns>/alive/*``) are left out unless named in ``topics_filter`` or
   ``include_internal`` is set: re-injected into a live domain they would steer its graph.
@@ -63,6 +64,8 @@ CLOCK_HZ = 40.0
 ACK_TIMEOUT_S = 5.0
 #: Upper bound of the drain after the last message when the caller says when it is done (s).
 DRAIN_TIMEOUT_S = 60.0
+#: Wall period of the look for another /clock publisher on the domain (s).
+_WATCH_S = 0.05
 #: Wall period of the message pump (s): messages due are published at most this late.
 _PUMP_S = 0.002
 
@@ -164,6 +167,7 @@ class ReplayNode(Node):
         self.create_service(SetBool, "~/pause", self._on_pause)
         steady = RclClock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(_PUMP_S, self._pump, clock=steady)
+        self.create_timer(_WATCH_S, self._watch_domain, clock=steady)
         if clock_hz > 0:
             self.create_timer(1.0 / clock_hz, self._clock_tick, clock=steady)
 
@@ -205,7 +209,7 @@ class ReplayNode(Node):
                 return f"{info.node_namespace.rstrip('/')}/{info.node_name}"
         return None
 
-    def _clock_tick(self) -> None:
+    def _watch_domain(self) -> None:
         other = None if self.finished.done() else self._foreign_clock()
         if other is not None:  # a graph started by hand holds no lease: its flight clock tells
             self.refusal = (f"another /clock publisher ({other}) runs on this ROS domain: a flight graph "
@@ -213,7 +217,8 @@ class ReplayNode(Node):
                             f"ROS_DOMAIN_ID")
             self.reader.close()
             self.finished.set_result(False)
-            return
+
+    def _clock_tick(self) -> None:
         self._pump()
         now = self.sim_now_ns()
         if now is not None and not self.finished.done():
@@ -282,9 +287,11 @@ class ReplayNode(Node):
                 self._finish()
 
     def _finish(self) -> None:
+        deadline = time.monotonic() + ACK_TIMEOUT_S  # one bound for all the topics together
         for pub, profile in ((self.pubs[t], self.profiles[t]) for t in self.pubs):
-            if profile.reliability == ReliabilityPolicy.RELIABLE:
-                pub.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))
+            left = deadline - time.monotonic()
+            if profile.reliability == ReliabilityPolicy.RELIABLE and left > 0:
+                pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))
         self.reader.close()
         self.finished.set_result(True)
 
