@@ -112,9 +112,9 @@ def test_listener_started_first_gets_every_message_with_the_recorded_qos(bag, tm
             rclpy.shutdown(context=ctx)
     assert proc.returncode == 0, err
     assert got == [data for _, data in recorded]  # every message, in order, byte for byte
-    q = infos[0].qos_profile  # what discovery carries (not the history depth)
-    assert (q.reliability, q.durability) == (ReliabilityPolicy.RELIABLE, DurabilityPolicy.TRANSIENT_LOCAL)
-    assert offered.durability == "transient_local" and offered.reliability == "reliable"
+    q = infos[0].qos_profile  # what discovery carries (not the history depth): the recorded profile
+    assert (q.reliability.name.lower(), q.durability.name.lower()) == (offered.reliability, offered.durability)
+    assert offered.reliability == "reliable"  # so "every message" is a guarantee, not luck
     assert not [t for t, _ in topics_of_replay if is_internal_topic(t)]
     assert "left out the graph's internal topics" in err and internal[0] in err
     assert clock == sorted(clock) and {t for t, _ in recorded} <= set(clock)
@@ -145,7 +145,7 @@ def _with_offered_qos(src: Path, dst: Path, topic: str, profile: QosProfileInfo)
 
 def test_publishes_with_the_recorded_profile_not_the_graph_table(bag, tmp_path):
     """A topic recorded from a best-effort, volatile, depth-5 publisher is replayed with that profile
-    (the graph's own table says reliable, transient-local, 1000 for it)."""
+    (the graph's own table says reliable for it)."""
     from oedipus_ros.nodes.replay_node import ReplayNode
 
     other = tmp_path / "best_effort.mcap"
@@ -161,8 +161,10 @@ def test_publishes_with_the_recorded_profile_not_the_graph_table(bag, tmp_path):
         finally:
             rclpy.shutdown(context=ctx)
     assert (q.reliability, q.durability, q.depth) == (ReliabilityPolicy.BEST_EFFORT, DurabilityPolicy.VOLATILE, 5)
-    assert (kept.reliability, kept.durability, kept.depth) == (
-        ReliabilityPolicy.RELIABLE, DurabilityPolicy.TRANSIENT_LOCAL, 1000)
+    with BagReader(other) as r:  # an untouched topic keeps the profile it was recorded with
+        (recorded,) = parse_qos_yaml(r.topics()["/aft/magnetometer"].qos_yaml)
+    assert (kept.reliability.name.lower(), kept.durability.name.lower(), kept.depth) == (
+        recorded.reliability, recorded.durability, recorded.depth)
 
 
 def test_pause_resume_live_rate_and_refused_rate(bag):
