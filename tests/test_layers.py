@@ -421,6 +421,7 @@ def test_the_readme_layout_names_every_floor_and_console_script():
 #: The modules users import (README, "Public modules"): each subpackage's __init__ and these. Only
 #: they declare ``__all__``; every other module is an implementation detail of its subpackage.
 PUBLIC_MODULES = {"oedipus_ros.errors", "oedipus_ros.graph_names", "oedipus_ros.graph.mission",
+                  "oedipus_ros.graph.launch_layout",
                   "oedipus_ros.coupled.lumped", "oedipus_ros.coupled.energy"}
 
 
