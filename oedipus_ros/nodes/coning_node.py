@@ -31,10 +31,12 @@ from ..coning.estimators import ConeFitStream, SpinPrior, WindowConfig, field_de
 from ..coning.measures import coning_half_angle, deviation, momentum_offset
 from ..magnetometer import Magnetometer, quaternion
 from ..ros import qos, timebase, topics
-from ..ros.common import GraphMember
+from ..ros.common import build_part, GraphMember
 from ..ros.lockstep import run_node
 from ..ros.params import check_ros_arguments
 from ..scenario import build_magnetometer
+from ..scenario.build import build_field, build_payload_model
+from ..scenario.coupled_build import build_coupled_payload
 
 
 class ConingNode(GraphMember, Node):
@@ -47,13 +49,15 @@ class ConingNode(GraphMember, Node):
                           t["angular_momentum"]: "payload_node"})
         sc = self.scenario
         self.sensor = Magnetometer(build_magnetometer(sc))  # the calibration it was delivered with
-        I0 = self.sim.model.coefficients.I0
+        model = (build_part(build_coupled_payload, sc, self.ns) if sc.coupled.enabled
+                 else build_part(build_payload_model, sc))  # the payload's coefficients only
+        I0 = model.coefficients.I0
         prior = SpinPrior(spin_rate=2 * math.pi * sc.spin.rate_rev_s,
                           inertia_ratio=float(I0[2, 2] / (0.5 * (I0[0, 0] + I0[1, 1]))))
         windows = WindowConfig(window=sc.coning.window_s, step=sc.coning.window_step_s or None,
                                origin=sc.flight.separation_start)
         self.stream = ConeFitStream(windows, prior=prior)
-        self.field = np.asarray(self.sim.field)
+        self.field = np.asarray(build_field(sc))
         self.latest = (math.nan, math.nan)
         self.origin_ns = timebase.to_ns(sc.flight.separation_start)
         self.step_ns = timebase.to_ns(sc.graph.step)

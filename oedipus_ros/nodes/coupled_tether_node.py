@@ -51,9 +51,10 @@ from ..coupled import energy_massless
 from ..coupled.exchange import LinePredictor
 from ..errors import OedipusError, ParameterError
 from ..ros import qos, timebase, topics
-from ..ros.common import GraphMember
+from ..ros.common import build_part, GraphMember
 from ..ros.lockstep import run_node
 from ..ros.params import check_ros_arguments, declare
+from ..scenario.coupled_build import build_coupled_simulation
 
 PROFILE_RATE_HZ = 200.0
 OWN_PARAMETERS = ("profile_rate_hz",)
@@ -64,7 +65,7 @@ class CoupledTetherNode(GraphMember, Node):
         super().__init__("tether_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
-        if self.coupled is None:
+        if not self.scenario.coupled.enabled:
             raise ParameterError("coupled.enabled: coupled_tether_node runs a coupled scenario (coupled.enabled: "
                                   "true, e.g. coupled_flight); a single-payload scenario uses tether_node")
         rate = float(declare(self, "profile_rate_hz", PROFILE_RATE_HZ,
@@ -77,7 +78,7 @@ class CoupledTetherNode(GraphMember, Node):
             if self.step_ns % dt:
                 raise ParameterError(f"{what}: graph.step = {sc.graph.step:g} s must be a whole number of its "
                                       f"periods ({dt / 1e9:g} s)")
-        cs = self.coupled
+        cs = build_part(build_coupled_simulation, sc)
         setup = cs.factory(cs.config)
         self.model = setup.model
         self.predictor = LinePredictor(setup.model, setup.y0, setup.mode0, options=cs.options, energy=True)

@@ -50,7 +50,7 @@ class FlightSequenceNode(GraphMember, Node):
         self.participants = list(declare(self, "participants", DEFAULT_PARTICIPANTS,
                                          "node names (under the payload namespace, or '<ns>/<node>') the clock "
                                          "waits for"))
-        if self.coupled is not None and self.participants == DEFAULT_PARTICIPANTS:
+        if self.scenario.coupled.enabled and self.participants == DEFAULT_PARTICIPANTS:
             self.participants = list(topics.COUPLED_PARTICIPANTS)  # both payload namespaces and /tether
         if standalone():
             self.get_logger().info(f"waiting for the participants {', '.join(self.participants)} under /{self.ns} "

@@ -35,9 +35,10 @@ from ..coupled.exchange import DrivenPayload, ForceProfile
 from ..dynamics.integrate import Stepper, Trajectory
 from ..errors import IntegrationError, OedipusError, ParameterError
 from ..ros import qos, timebase, topics
-from ..ros.common import GraphMember
+from ..ros.common import build_part, coupled_member, GraphMember
 from ..ros.lockstep import run_node
 from ..ros.params import check_ros_arguments
+from ..scenario.build import build_payload_part
 
 
 class PayloadNode(GraphMember, Node):
@@ -45,11 +46,12 @@ class PayloadNode(GraphMember, Node):
         super().__init__("payload_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
-        if self.coupled is not None:
+        if self.scenario.coupled.enabled:
             self._setup_coupled()
             return
         self.log_waiting({topics.CLOCK: "flight_sequence_node",
                           topics.ns_topics(self.ns)["tether_force"]: "tether_node"})
+        self.sim = build_part(build_payload_part, self.scenario)  # the payload only: no tether profile, no field
         sim = self.sim
         self.stepper = Stepper(sim.model, sim.state0, options=sim.options)
         self.offset_ns = timebase.to_ns(sim.flight_time_offset)
@@ -132,6 +134,7 @@ class PayloadNode(GraphMember, Node):
         if self.ns not in topics.COUPLED_NAMESPACES:
             raise ParameterError(f"coupled.enabled: a payload node of a coupled run runs under /aft or /forward, "
                                   f"not /{self.ns} (-r __ns:=/aft)")
+        self.coupled, self.sim = build_part(coupled_member, self.scenario, self.ns)
         sim = self.sim
         opts = self.coupled.options
         self.driven = DrivenPayload(sim.setup.model, self.ns, sim.state0.vector, rtol=opts.rtol, atol=opts.atol,

@@ -21,9 +21,10 @@ from rosgraph_msgs.msg import Clock
 from .. import cdr
 from ..errors import ParameterError
 from ..ros import qos, timebase, topics
-from ..ros.common import GraphMember
+from ..ros.common import build_part, GraphMember
 from ..ros.lockstep import run_node
 from ..ros.params import check_ros_arguments
+from ..scenario import build_tether
 
 
 class TetherNode(GraphMember, Node):
@@ -31,12 +32,12 @@ class TetherNode(GraphMember, Node):
         super().__init__("tether_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
-        if self.coupled is not None:
+        if self.scenario.coupled.enabled:
             raise ParameterError("coupled.enabled: a coupled scenario's tether node is coupled_tether_node "
                                   "(oedipus_ros.nodes.coupled_tether_node), which owns the line of both payloads")
         self.log_waiting({topics.CLOCK: "flight_sequence_node"})
-        self.profile = self.sim.tether
-        self.offset = self.sim.flight_time_offset
+        self.profile = build_part(build_tether, self.scenario)  # the line only, no payload model
+        self.offset = self.scenario.flight.separation_start
         self.step_ns = timebase.to_ns(self.scenario.graph.step)
         self.end_ns = timebase.to_ns(self.scenario.flight.end)
         self.enabled = self.scenario.tether.enabled

@@ -38,8 +38,9 @@ from visualization_msgs.msg import MarkerArray
 from ..cdr import encode_marker_array
 from ..errors import ParameterError
 from ..ros import qos, timebase, topics
-from ..ros.common import GraphMember
+from ..ros.common import build_part, coupled_member, GraphMember
 from ..ros.lockstep import run_node
+from ..scenario.build import build_field, build_payload_model
 from ..viz import describe, GeometryOptions, payload_geometry, PayloadSampler
 from ..viz.coupled import check_separation_scale, coupled_samplers, describe_payload, line_marker
 from ..viz.geometry import rotation_matrix
@@ -67,13 +68,18 @@ class VisualizationNode(GraphMember, Node):
         super().__init__("visualization_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
-        sc, sim = self.scenario, self.sim
+        sc = self.scenario
+        self.coupled = None
+        if sc.coupled.enabled:  # the coupled model (both payloads' samplers)
+            self.coupled, sim = build_part(coupled_member, sc, self.ns)
+            model = sim.model
+        else:  # the payload model and the field only
+            model = build_part(build_payload_model, sc)
         v = sc.viz
         self.period_ns = sample_period_ns(v.rate_hz, sc.graph.telemetry_rate_hz)
         self.origin_ns = timebase.to_ns(sc.flight.separation_start)
         self.end_ns = timebase.to_ns(sc.flight.end)
         self.step_ns = timebase.to_ns(sc.graph.step)
-        model = sim.model
         self.labels = [lab.joint_name for lab in model.coefficients.labels]
         options = GeometryOptions(magnification=v.magnification)
         t = topics.ns_topics(self.ns)
@@ -81,7 +87,7 @@ class VisualizationNode(GraphMember, Node):
         inputs = {key: (t[key], cls[key]) for key in _IN}
         if self.coupled is None:
             self.sampler = PayloadSampler(model.payload, model.coefficients.labels,
-                                          tether_attachment=model.tether_attachment, field=sim.field, options=options)
+                                          tether_attachment=model.tether_attachment, field=build_field(sc), options=options)
         else:  # coupled flight: drawn at viz.separation_scale x <ns>/position (module docstring)
             self.scale = check_separation_scale(v.separation_scale)
             pair = coupled_samplers(sim.setup.model, field=sim.field, options=options)

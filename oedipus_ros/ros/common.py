@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import time
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeVar
 
 from rclpy.clock import Clock as RclClock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
@@ -32,21 +32,23 @@ from std_msgs.msg import Header, String
 from . import qos, topics
 from ..dynamics.integrate import PayloadState
 from ..errors import ParameterError
-from ..scenario import build, ScenarioError
+from ..scenario import ScenarioError
 from ..scenario.coupled_build import build_coupled_simulation
 from .lockstep import aborted_phase, standalone, SyncPublisher, watch_end
 from .params import declare_scenario_parameters, scenario_from_node
 from .tap import TapPublisher
 
 if TYPE_CHECKING:
-    from collections.abc import Iterable
+    from collections.abc import Callable, Iterable
 
     from rclpy.node import Node
 
     from ..coupled.flight import FlightSetup
     from ..dynamics.integrate import PayloadModel
-    from ..scenario import Scenario, Simulation
+    from ..scenario import Scenario
     from ..scenario.coupled_build import CoupledSimulation
+
+T = TypeVar("T")
 
 FLIGHT_NODE = "flight_sequence_node"
 #: how long a node waits, after the flight-sequence node's liveliness topic went away, for the
@@ -63,7 +65,6 @@ class GraphMember:
     """
 
     scenario: "Scenario"
-    sim: "Simulation"
     ns: str
     finished: Future
     sync: SyncPublisher
@@ -76,14 +77,6 @@ class GraphMember:
         self.scenario = scenario_from_node(self)
         ns = self.get_namespace().strip("/")
         self.ns = ns or self.scenario.payload.preset
-        self.coupled = None
-        try:
-            if self.scenario.coupled.enabled:  # both payloads at once (coupled_flight)
-                self.coupled, self.sim = coupled_member(self.scenario, self.ns)
-            else:
-                self.sim = build(self.scenario)  # e.g. an unreadable tether.history_csv
-        except ScenarioError as exc:
-            raise ParameterError(str(exc)) from None
         self.finished = Future()
         self.failure = None
         self.failed_here = False
@@ -187,9 +180,20 @@ class CoupledPayloadSim:
     which: str
 
 
+def build_part(builder: "Callable[..., T]", *args: object) -> "T":
+    """``builder(*args)``: a node's part of its scenario (a builder of :mod:`oedipus_ros.scenario`,
+    e.g. ``build_tether``); a :class:`ScenarioError` (e.g. an unreadable tether.history_csv)
+    becomes the node's one-line :class:`ParameterError`."""
+    try:
+        return builder(*args)
+    except ScenarioError as exc:
+        raise ParameterError(str(exc)) from None
+
+
 def coupled_member(scenario: "Scenario", ns: str) -> "tuple[CoupledSimulation, object]":
     """(the coupled simulation, the node's ``sim``) of a coupled run for a node under ``/<ns>``:
-    a :class:`CoupledPayloadSim` under /aft or /forward, else the coupled simulation itself."""
+    a :class:`CoupledPayloadSim` under /aft or /forward, else the coupled simulation itself
+    (use it through :func:`build_part`)."""
     cs = build_coupled_simulation(scenario)
     if ns not in topics.COUPLED_NAMESPACES:
         return cs, cs

@@ -7,6 +7,7 @@ T = t + ``flight_time_offset``.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 import math
 from typing import TYPE_CHECKING
@@ -23,6 +24,8 @@ from ..tether.profile import TetherProfile
 from .aggregate import Scenario
 
 if TYPE_CHECKING:
+    from collections.abc import Iterator
+
     from ..magnetometer import MagnetometerConfig
 
 
@@ -99,6 +102,66 @@ def build_options(scenario: Scenario) -> IntegratorOptions:
     )
 
 
+def build_payload_model(scenario: Scenario) -> PayloadModel:
+    """The single payload's model (:func:`build_payload` with tether.attachment and the damping
+    convention): what a node that needs only the payload's coefficients builds."""
+    with _core_checks(scenario):
+        return build_model(build_payload(scenario), tether_attachment=scenario.tether.attachment,
+                           damping=scenario.damping.convention)
+
+
+def build_initial_state(scenario: Scenario, model: PayloadModel) -> PayloadState:
+    """The state of ``model`` at separation (t = 0) from the ``initial`` and ``spin`` sections."""
+    ini = scenario.initial
+    with _core_checks(scenario):
+        return initial_state(
+            model,
+            spin_rate=2.0 * math.pi * scenario.spin.rate_rev_s,
+            coning_half_angle=math.radians(ini.coning_deg),
+            nutation_phase=math.radians(ini.nutation_phase_deg),
+            booms=ini.booms,
+            attitude=ini.attitude,
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class PayloadPart:
+    """What the payload node integrates: the model, its state at separation (t = 0), the integrator
+    options, and flight_time_offset (s, flight time T = t + offset)."""
+
+    model: PayloadModel
+    state0: PayloadState
+    options: IntegratorOptions
+    flight_time_offset: float
+
+
+def build_payload_part(scenario: Scenario) -> PayloadPart:
+    """The payload node's part of ``scenario``: no tether profile, no field."""
+    with _core_checks(scenario):
+        model = build_payload_model(scenario)
+        return PayloadPart(model, build_initial_state(scenario, model), build_options(scenario),
+                           scenario.flight.separation_start)
+
+
+def build_field(scenario: Scenario) -> NDArray[np.float64]:
+    """The inertial unit vector of field.direction (read-only)."""
+    d = np.asarray(scenario.field.direction, dtype=float)
+    field = d / np.linalg.norm(d)
+    field.setflags(write=False)
+    return field
+
+
+@contextmanager
+def _core_checks(scenario: Scenario) -> Iterator[None]:
+    """A value the dynamics core rejects, as the scenario's :class:`ScenarioError` (one line)."""
+    try:
+        yield
+    except ScenarioError:
+        raise
+    except (ParameterError, ValueError) as exc:
+        raise ScenarioError(f"the dynamics core rejected this scenario: {exc}", path=scenario.source) from None
+
+
 def build(scenario: Scenario) -> Simulation:
     """Assemble the model, initial state, tether profile and options of ``scenario``.
 
@@ -112,39 +175,19 @@ def build(scenario: Scenario) -> Simulation:
             "this is a coupled two-payload scenario; the single-payload model cannot run it "
             "(oedipus-sim run and the coupled graph handle it: coupled_tether_node, payload nodes under /aft and "
             "/forward)", key="coupled.enabled", path=scenario.source)
-    try:
-        payload = build_payload(scenario)
-        model = build_model(payload, tether_attachment=scenario.tether.attachment, damping=scenario.damping.convention)
-        ini = scenario.initial
-        state0 = initial_state(
-            model,
-            spin_rate=2.0 * math.pi * scenario.spin.rate_rev_s,
-            coning_half_angle=math.radians(ini.coning_deg),
-            nutation_phase=math.radians(ini.nutation_phase_deg),
-            booms=ini.booms,
-            attitude=ini.attitude,
-        )
+    with _core_checks(scenario):
+        payload = build_payload_part(scenario)
         tether = build_tether(scenario)
-        options = build_options(scenario)
-    except (ParameterError, ValueError) as exc:
-        if isinstance(exc, ScenarioError):
-            raise
-        raise ScenarioError(
-            f"the dynamics core rejected this scenario: {exc}", path=scenario.source
-        ) from None
-    d = np.asarray(scenario.field.direction, dtype=float)
-    field = d / np.linalg.norm(d)
-    field.setflags(write=False)
     return Simulation(
         scenario=scenario,
-        model=model,
-        state0=state0,
+        model=payload.model,
+        state0=payload.state0,
         tether=tether,
-        options=options,
+        options=payload.options,
         t_end=scenario.duration,
         sample_dt=scenario.output.sample_dt,
-        field=field,
-        flight_time_offset=scenario.flight.separation_start,
+        field=build_field(scenario),
+        flight_time_offset=payload.flight_time_offset,
     )
 
 

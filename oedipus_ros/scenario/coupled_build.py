@@ -23,11 +23,11 @@ from ..coupled.flight import FlightSetup
 from ..coupled.lumped import (build_lumped, initial_lumped_state, LumpedOptions, simulate_lumped,
                               suggested_options)
 from ..coupled.system import CoupledTrajectory, simulate_coupled
-from ..dynamics.integrate import build_model, initial_state
+from ..dynamics.integrate import build_model, initial_state, PayloadModel
 from ..dynamics.payload import oedipus_forward
 from ..errors import ParameterError, ScenarioError
 from .aggregate import Scenario
-from .build import build_payload
+from .build import build_field, build_payload
 
 
 def coupled_config(scenario: Scenario) -> CoupledConfig:
@@ -80,9 +80,7 @@ def build_coupled_simulation(scenario: Scenario) -> CoupledSimulation:
     c, ini = scenario.coupled, scenario.initial
     spin = 2.0 * math.pi * scenario.spin.rate_rev_s
     try:
-        aft = build_model(build_payload(scenario), damping=scenario.damping.convention)
-        fwd = build_model(oedipus_forward(n_modes=c.forward_n_modes, loss_per_cycle=c.forward_loss_per_cycle),
-                          damping=scenario.damping.convention)
+        aft, fwd = build_coupled_payload(scenario, "aft"), build_coupled_payload(scenario, "forward")
         a0 = initial_state(aft, spin_rate=spin, coning_half_angle=math.radians(ini.coning_deg),
                            nutation_phase=math.radians(ini.nutation_phase_deg), booms=ini.booms, attitude=ini.attitude)
         f0 = initial_state(fwd, spin_rate=spin, coning_half_angle=math.radians(c.forward_coning_deg),
@@ -99,12 +97,26 @@ def build_coupled_simulation(scenario: Scenario) -> CoupledSimulation:
         factory(config)  # validate now (spool inertia against the forward payload, ...)
     except ParameterError as exc:
         raise ScenarioError(f"the coupled core rejected this scenario: {exc}", path=scenario.source) from None
-    d = np.asarray(scenario.field.direction, dtype=float)
-    field = d / np.linalg.norm(d)
-    field.setflags(write=False)
     return CoupledSimulation(scenario=scenario, factory=factory, config=config, options=options,
-                             t_end=scenario.duration, sample_dt=scenario.output.sample_dt, field=field,
-                             flight_time_offset=scenario.flight.separation_start)
+                             t_end=scenario.duration, sample_dt=scenario.output.sample_dt,
+                             field=build_field(scenario), flight_time_offset=scenario.flight.separation_start)
+
+
+def build_coupled_payload(scenario: Scenario, which: str) -> PayloadModel:
+    """The ``which`` ("aft" or "forward") payload's model of a coupled scenario, without the line: the
+    forward one keeps the spool's inertia (:attr:`oedipus_ros.coupled.system.CoupledModel.forward`)."""
+    if which not in ("aft", "forward"):
+        raise ScenarioError(f"a coupled run's payloads are 'aft' and 'forward', not {which!r}",
+                            key="coupled.enabled", path=scenario.source)
+    c = scenario.coupled
+    try:
+        if which == "aft":  # the payload/booms sections
+            payload = build_payload(scenario)
+        else:  # Table 1's forward payload with the coupled.forward_* keys
+            payload = oedipus_forward(n_modes=c.forward_n_modes, loss_per_cycle=c.forward_loss_per_cycle)
+        return build_model(payload, damping=scenario.damping.convention)
+    except ParameterError as exc:
+        raise ScenarioError(f"the coupled core rejected this scenario: {exc}", path=scenario.source) from None
 
 
 def lumped_from_scenario(scenario: Scenario, *, n_beads: int | None = None, segment_length: float | None = None):  # noqa: ANN201
