@@ -10,6 +10,11 @@
 #
 # This is a ROS 2 parameter file (--ros-args --params-file config/aft_tether.yaml). Only the keys
 # that define the scenario are set; the rest take their defaults. Angles in degrees, else SI.
+#
+# Start of separation: T+121 s, the time the paper's own model used (its prescribed force acts from
+# T+121 s). This paper-replay scenario keeps the paper's model and that time; the coupled flight
+# (coupled_flight.yaml) treats the start as uncertain, T+121..T+225 s (docs/COUPLED.md, 'The start
+# of separation').
 /**:
   ros__parameters:
     scenario:

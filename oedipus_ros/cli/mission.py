@@ -97,6 +97,11 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_FAILED
     print(f"{res.scenario}: {res.simulated_s:.0f} s of flight in {res.wall_time_s:.2f} s wall "
           f"({res.real_time_factor:.0f}x real time), {res.steps} clock steps, {'ok' if res.ok else 'FAILED'}")
+    if coupled_ns:
+        from ..coupled.summary import flight_line, flight_timeline
+        from ..scenario.coupled_build import coupled_config
+
+        print(flight_line(flight_timeline(coupled_config(scenario), scenario.flight.separation_start)))
     for k, col in enumerate(collectors):
         if coupled_ns:
             print(f"/{coupled_ns[k]}:")

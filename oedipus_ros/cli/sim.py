@@ -170,7 +170,7 @@ def _print_payloads(summary: dict) -> None:
 
 def cmd_run_coupled(args: argparse.Namespace, scenario: Any) -> int:
     """``run`` of a coupled scenario (coupled.enabled): both payloads and the computed line."""
-    from ..coupled.summary import coupled_columns, coupled_summary
+    from ..coupled.summary import coupled_columns, coupled_summary, flight_line
     from ..scenario.coupled_build import build_coupled_simulation
 
     sim = build_coupled_simulation(scenario)
@@ -190,6 +190,7 @@ def cmd_run_coupled(args: argparse.Namespace, scenario: Any) -> int:
     if _write_summary(args, summary):
         return 0
     print(f"scenario {summary['scenario']} (coupled: both payloads, computed tether)")
+    print(flight_line(summary["flight"]))
     _print_payloads(summary)
     ln = summary["tether"]
     fmt = lambda v, f: "-" if v is None else format(v, f)  # noqa: E731
@@ -225,13 +226,14 @@ def energy_run_summary(run: Any) -> dict[str, Any]:
     """Summary of an energy-bookkept coupled run (:func:`~oedipus_ros.scenario.coupled_build.run_energy`):
     both payloads' metrics, the line (spool-end and aft-end segment tensions of the bookkept part), the
     energy bookkeeping (J) and the performance."""
+    from ..coupled.summary import flight_timeline
     from ..scenario.coupled_build import energy_columns
 
     sim, hist, tr = run.sim, run.history, run.lumped
     off = sim.flight_time_offset
     T = hist.t + off
     out: dict[str, Any] = {"scenario": sim.scenario.name, "version": __version__,
-                           "parameters": sim.scenario.to_flat()}
+                           "parameters": sim.scenario.to_flat(), "flight": flight_timeline(sim.config, off)}
     for name, p in (("aft", hist.aft), ("forward", hist.forward)):
         out[name] = coning_metrics(T, p.deviation, p.coning, p.momentum_offset).to_dict()
     ev = hist.events
@@ -277,6 +279,7 @@ def _energy_csv(path: Path, run: Any) -> None:
 
 
 def _run_coupled_energy(args: argparse.Namespace, sim: Any) -> int:
+    from ..coupled.summary import flight_line
     from ..scenario.coupled_build import run_energy
 
     run = run_energy(sim)
@@ -290,6 +293,7 @@ def _run_coupled_energy(args: argparse.Namespace, sim: Any) -> int:
     print(f"scenario {summary['scenario']} (coupled, lumped-line kernel: {line}"
           + ("" if run.protocol == "separation" else ", beads from the spool stop, brake held from there; massless before")
           + ")")
+    print(flight_line(summary["flight"]))
     _print_payloads(summary)
     fmt = lambda v, f: "-" if v is None else format(v, f)  # noqa: E731
     print(f"tether: thrust off T+{fmt(ln['thrust_off_flight_time_s'], '.2f')} s, spool stop "

@@ -181,7 +181,10 @@ class GravityConfig:
     reported apogee (James & Whalen 1991, the paper's ref. 1; not in Tyc & Han).
     With it the arc falls back to ~0 km at T+800 s, consistent with the paper's
     re-entry "at approximately T+800 s".
-    apogee_time: s after separation; default 327 s (apogee at T+448 s, the paper).
+    apogee_time: s after separation; default 327 s (apogee at T+448 s, the paper, with separation at
+    T+121 s). The scenario layer sets it from the apogee's *flight* time,
+    ``gravity.apogee_flight_time - flight.separation_start``, so a later start of separation
+    does not move the apogee (it stays at T+448 s).
     vertical_from_field: angle of the local vertical from the field (inertial Z),
     rad. Default 12 deg: the geomagnetic dip at Andoya (69.3 N) is ~78 deg, so
     the field line (which the spin axes follow within 1 deg) is ~12 deg from the
@@ -203,6 +206,17 @@ class GravityConfig:
         _check("gravity.vertical_from_field (rad)", self.vertical_from_field, 0.0, math.pi)
         _check("gravity.vertical_azimuth (rad)", self.vertical_azimuth, -2 * math.pi, 2 * math.pi)
         _check("gravity.mu (m^3/s^2)", self.mu, 0.0, 1e16, lo_open=True)
+
+    def altitude(self, t: float) -> float | None:
+        """Height above the mean Earth radius (m) at ``t`` s after separation, as the kernel's R(t) has it
+        (``arc``: apogee_height - g_apo (t - apogee_time)^2 / 2, g_apo = mu / R_apo^2; ``fixed``: the apogee
+        height); None with gravity off."""
+        if self.mode == "none":
+            return None
+        if self.mode == "fixed":
+            return float(self.apogee_height)
+        r_apo = R_EARTH + self.apogee_height
+        return float(self.apogee_height - 0.5 * self.mu / r_apo**2 * (t - self.apogee_time) ** 2)
 
     @property
     def vertical(self) -> tuple[float, float, float]:

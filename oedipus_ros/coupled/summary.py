@@ -17,15 +17,16 @@ import numpy as np
 
 from ..analysis.coupled_facts import direction_steps_deg, fft_period, force_angles, recoil_speed, time_mean
 from ..analysis.metrics import coning_metrics
+from .config import CoupledConfig
 from .system import CoupledTrajectory
 
-__all__ = ["coupled_summary", "coupled_columns"]
+__all__ = ["coupled_summary", "coupled_columns", "flight_timeline", "flight_line"]
 
 
 def coupled_summary(tr: CoupledTrajectory, *, flight_time_offset: float = 121.0) -> dict[str, Any]:
     """Machine-readable summary of a coupled run."""
     T = tr.t + flight_time_offset
-    out: dict[str, Any] = {}
+    out: dict[str, Any] = {"flight": flight_timeline(tr.model.config, flight_time_offset)}
     for name, p in (("aft", tr.aft), ("forward", tr.forward)):
         out[name] = coning_metrics(T, p.deviation, p.coning, p.momentum_offset).to_dict()
     ev = tr.events
@@ -83,6 +84,27 @@ def coupled_summary(tr: CoupledTrajectory, *, flight_time_offset: float = 121.0)
                           "sim_s_per_wall_s": sim_s / tr.wall_time if tr.wall_time > 0 else None,
                           "rhs_evaluations": tr.n_rhs, "aft_modal_dof": tr.model.na, "forward_modal_dof": tr.model.nf}
     return out
+
+
+def flight_timeline(config: CoupledConfig, flight_time_offset: float) -> dict[str, Any]:
+    """The start of separation (flight time, s), the altitude there (m above the mean Earth radius, None with
+    gravity off) and the apogee's flight time (s; None unless the gravity arc is on)."""
+    gr = config.gravity
+    alt = gr.altitude(0.0)
+    return {"separation_start_flight_time_s": float(flight_time_offset),
+            "altitude_at_separation_start_m": alt,
+            "apogee_flight_time_s": float(gr.apogee_time + flight_time_offset) if gr.mode == "arc" else None}
+
+
+def flight_line(timeline: dict[str, Any]) -> str:
+    """One line for a run's printout: where and when separation starts."""
+    alt, apo = timeline["altitude_at_separation_start_m"], timeline["apogee_flight_time_s"]
+    text = f"separation starts at T+{timeline['separation_start_flight_time_s']:.1f} s"
+    if alt is not None:
+        text += f", altitude {alt / 1e3:.1f} km"
+    if apo is not None:
+        text += f" (ballistic arc, apogee at T+{apo:.1f} s)"
+    return text
 
 
 def coupled_columns(tr: CoupledTrajectory, *, flight_time_offset: float = 121.0) -> dict[str, np.ndarray]:
