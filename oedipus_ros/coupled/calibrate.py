@@ -27,7 +27,7 @@ from .errors import CoupledIntegrationError
 from .flight import TARGET_LENGTH, TARGET_STOP_TIME, FlightSetup
 from .system import CoupledOptions, simulate_coupled
 
-__all__ = ["Calibration", "calibrate", "deployment_end"]
+__all__ = ["Calibration", "calibrate", "deployment_end", "solve_brake_and_shutoff", "with_brake_and_shutoff"]
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,8 @@ class Calibration:
         return dataclasses.asdict(self)
 
 
-def _with(config: CoupledConfig, brake: float, rate: float) -> CoupledConfig:
+def with_brake_and_shutoff(config: CoupledConfig, brake: float, rate: float) -> CoupledConfig:
+    """``config`` with ``spool.brake_torque`` = brake (N m) and ``thrust.shutoff_rate`` = rate (rad/s)."""
     return dataclasses.replace(config, spool=dataclasses.replace(config.spool, brake_torque=float(brake)),
                                thrust=dataclasses.replace(config.thrust, shutoff_rate=float(rate)))
 
@@ -66,13 +67,15 @@ def deployment_end(setup: FlightSetup, options: CoupledOptions, t_max: float = 3
     return float(stops[0].t), float(tr.length[-1]), tr
 
 
-def calibrate(factory: Callable[[CoupledConfig], FlightSetup], config: CoupledConfig, *,
-              options: CoupledOptions = CoupledOptions(rtol=1e-9, atol=1e-11),
-              target_time: float = TARGET_STOP_TIME, target_length: float = TARGET_LENGTH,
-              guess: tuple[float, float] | None = None, xtol: float = 1e-9) -> Calibration:
-    """Solve stop time = target_time, stop length = target_length for (brake torque, shut-off rate)."""
+def solve_brake_and_shutoff(ends: Callable[[CoupledConfig], tuple[float, float]], config: CoupledConfig, *,
+                            target_time: float, target_length: float, guess: tuple[float, float] | None = None,
+                            xtol: float = 1e-9):  # noqa: ANN201 - (brake, rate, evaluations, scipy's result)
+    """The 2 x 2 root problem of the calibration: stop time = ``target_time`` (s after separation) and stop
+    length = ``target_length`` (m) for (``spool.brake_torque``, ``thrust.shutoff_rate``); ``ends(config)``
+    runs a deployment to its first spool stop and returns (stop time, deployed length), or raises
+    :class:`CoupledIntegrationError` when the spool runs out of wire (too weak a brake). scipy's
+    ``root`` (MINPACK hybrd) from ``guess`` (default: the config's values)."""
     n = [0]
-    start = time.perf_counter()
 
     def residual(x: np.ndarray) -> np.ndarray:
         n[0] += 1
@@ -80,15 +83,26 @@ def calibrate(factory: Callable[[CoupledConfig], FlightSetup], config: CoupledCo
         if brake <= 0 or rate <= 0:
             return np.array([10.0 + abs(brake), 10.0 + abs(rate)])
         try:
-            t_stop, ell, _ = deployment_end(factory(_with(config, brake, rate)), options)
+            t_stop, ell = ends(with_brake_and_shutoff(config, brake, rate))
         except CoupledIntegrationError as exc:  # the spool ran out of wire: too weak a brake
             return np.array([(exc.time - target_time) / target_time, (config.spool.total_length - target_length) / target_length])
         return np.array([(t_stop - target_time) / target_time, (ell - target_length) / target_length])
 
     x0 = np.array(guess if guess is not None else (config.spool.brake_torque, config.thrust.shutoff_rate), dtype=float)
     sol = root(residual, x0, method="hybr", options={"xtol": xtol, "factor": 0.1})
-    brake, rate = float(sol.x[0]), float(sol.x[1])
-    t_stop, ell, tr = deployment_end(factory(_with(config, brake, rate)), options)
+    return float(sol.x[0]), float(sol.x[1]), n[0], sol
+
+
+def calibrate(factory: Callable[[CoupledConfig], FlightSetup], config: CoupledConfig, *,
+              options: CoupledOptions = CoupledOptions(rtol=1e-9, atol=1e-11),
+              target_time: float = TARGET_STOP_TIME, target_length: float = TARGET_LENGTH,
+              guess: tuple[float, float] | None = None, xtol: float = 1e-9) -> Calibration:
+    """Solve stop time = target_time, stop length = target_length for (brake torque, shut-off rate)."""
+    start = time.perf_counter()
+    brake, rate, n, sol = solve_brake_and_shutoff(lambda cfg: deployment_end(factory(cfg), options)[:2], config,
+                                                  target_time=target_time, target_length=target_length, guess=guess,
+                                                  xtol=xtol)
+    t_stop, ell, tr = deployment_end(factory(with_brake_and_shutoff(config, brake, rate)), options)
     off = [e.t for e in tr.events if e.kind == "thrust_off"]
     t_off = off[0] if off else 0.0
     k = tr.t > t_off + 1.0
@@ -98,5 +112,5 @@ def calibrate(factory: Callable[[CoupledConfig], FlightSetup], config: CoupledCo
         mean_tension=float(np.trapezoid(T[k], tr.t[k]) / (tr.t[k][-1] - tr.t[k][0])) if k.sum() > 1 else float("nan"),
         tension_at_thrust_off=float(np.interp(t_off + 1.0, tr.t, T)),
         tension_before_stop=float(np.interp(t_stop - 1.0, tr.t, T)),
-        evaluations=n[0] + 1, wall_time=time.perf_counter() - start, success=bool(sol.success), message=str(sol.message),
+        evaluations=n + 1, wall_time=time.perf_counter() - start, success=bool(sol.success), message=str(sol.message),
     )

@@ -58,7 +58,7 @@ purge_stale_cache(__file__, ("oedipus_ros.dynamics.kernel", "oedipus_ros.coupled
 __all__ = ["P", "N_PARAMS", "MODE", "SHUTOFF", "BEADED", "OFF", "W_GATE", "W_HOLD", "W_LINE", "EVENT_KINDS",
            "N_EXTRA", "EX", "beaded_rhs", "beaded_events", "beaded_work_size", "attachment_points",
            "gravity_k", "gravity_kdot", "work_size", "massless_rhs", "massless_events", "line_state", "line_rows", "bodies",
-           "attached_force"]
+           "attached_force", "translation", "point_mass_rhs"]
 
 #: Offsets into the parameter vector ``p``: the constants.
 P = dict(m_a=0, m_f=1, rho_a=2, rho_f=5, EA=8, c=9, J=10, axis=11, r_core=14, width=15, d_wire=16,
@@ -201,17 +201,11 @@ def _spool_rotor(y, of, p, opf, work, owf, wdyf, dy, pull) -> float:  # noqa: AN
 
 
 @njit(cache=True)
-def bodies(t, y, p, work, dy, mf, rc, oa, of, elld, r, Ts) -> float:  # noqa: ANN001
-    """Everything but the line: both mass centres (thrust, tidal acceleration about ``rc`` (work
-    offset of the system mass centre), the line forces work[_W_FA:], work[_W_FF:]), the deployed
-    length (dy[12] = elld), both payloads (the line forces at their attachments, gravity gradient,
-    the spool rotor) and the integrals dy[14:18]. mf: the forward payload's translational mass (kg);
-    r: the spool radius (m); Ts: the line's pull on the spool (N). Returns the holding torque H."""
-    opa, opf = int(p[_BLOCK_AFT]), int(p[_BLOCK_FWD])
-    na, nf = int(p[opa]), int(p[opf])
-    owa = _W_FIXED + 7 + 2 * nf
-    owf = owa + payload_work_size(na)
-    k = gravity_k(t, p)
+def translation(y, p, work, dy, mf, rc, k) -> None:  # noqa: ANN001
+    """Both mass centres: dy[0:12] from the line forces work[_W_FA:], work[_W_FF:] (N, inertial), the
+    thrust along the forward body's direction (rotation work[_W_RF:]; written to work[_W_FTH:]) and
+    the tidal acceleration -k (r - 3 (r.e) e) about the system mass centre work[rc:] (written to
+    work[_W_TA:], work[_W_TF:]); mf: the forward payload's translational mass (kg), k = mu / R^3."""
     ma = p[0]
     for i in range(3):
         work[_W_FTH + i] = 0.0
@@ -229,6 +223,21 @@ def bodies(t, y, p, work, dy, mf, rc, oa, of, elld, r, Ts) -> float:  # noqa: AN
         dy[3 + i] = work[_W_FA + i] / ma + work[_W_TA + i]
         dy[6 + i] = y[9 + i]
         dy[9 + i] = (work[_W_FF + i] + work[_W_FTH + i]) / mf + work[_W_TF + i]
+
+
+@njit(cache=True)
+def bodies(t, y, p, work, dy, mf, rc, oa, of, elld, r, Ts) -> float:  # noqa: ANN001
+    """Everything but the line: both mass centres (thrust, tidal acceleration about ``rc`` (work
+    offset of the system mass centre), the line forces work[_W_FA:], work[_W_FF:]), the deployed
+    length (dy[12] = elld), both payloads (the line forces at their attachments, gravity gradient,
+    the spool rotor) and the integrals dy[14:18]. mf: the forward payload's translational mass (kg);
+    r: the spool radius (m); Ts: the line's pull on the spool (N). Returns the holding torque H."""
+    opa, opf = int(p[_BLOCK_AFT]), int(p[_BLOCK_FWD])
+    na, nf = int(p[opa]), int(p[opf])
+    owa = _W_FIXED + 7 + 2 * nf
+    owf = owa + payload_work_size(na)
+    k = gravity_k(t, p)
+    translation(y, p, work, dy, mf, rc, k)
     dy[12] = elld
     attached_force(work, _W_RA, p, 2, work, _W_FA, k, work, owa)
     payload_rhs(y, oa, p, opa, work, owa, dy, oa)
@@ -421,3 +430,55 @@ def line_rows(y, modes, p, work, out) -> None:  # noqa: ANN001
         for i in range(4):
             q[MODE + i] = modes[r, i]
         line_state(y[r], q, work, out[r])
+
+
+@njit(cache=True)
+def point_mass_rhs(t, y, p, work, dy) -> None:  # noqa: ANN001
+    """dy/dt of translation + massless line + spool alone, the payloads as point masses (no attitude
+    dynamics), in the mode p[MODE:]: the state is the coupled one, its payload blocks held (dy = 0;
+    their rates must be 0), both rotations the identity, so each attachment sits at its body-frame
+    offset in N (the lever arms of the line). The spool turns on a body that does not rotate:
+    J sigma_dot = r T_s - brake while slipping; stuck, the brake holds -r T_s (returned in
+    work[W_HOLD] for the events). Thrust along its body direction in N, tidal force, line damping
+    and brake work as in :func:`massless_rhs`; no boom dissipation. The calibration's cheap model
+    (:mod:`.point_mass`)."""
+    for i in range(9):
+        one = 1.0 if i % 4 == 0 else 0.0
+        work[_W_RA + i] = one
+        work[_W_RF + i] = one
+    na = int(p[int(p[_BLOCK_AFT])])
+    oa, of = 19, 26 + 2 * na
+    taut = p[MODE] != 0.0
+    massless_line(y, p, taut, p[MODE + 2] != 0.0, p[MODE + 3] != 0.0, work, _W_RA, _W_RF, oa, of, work, W_LINE)
+    T = work[W_LINE + 4]
+    for i in range(3):
+        work[_W_FA + i] = -T * work[W_LINE + 8 + i]
+        work[_W_FF + i] = T * work[W_LINE + 8 + i]
+    M = p[0] + p[1]
+    for i in range(3):
+        work[_W_RC + i] = (p[0] * y[i] + p[1] * y[6 + i]) / M
+    translation(y, p, work, dy, p[1], _W_RC, gravity_k(t, p))
+    elld = work[W_LINE + 6]
+    dy[12] = elld
+    for i in range(19, y.shape[0]):
+        dy[i] = 0.0
+    pull = work[W_LINE + 7] * work[W_LINE + 5]
+    spool = p[MODE + 2]
+    braking = p[MODE + 3] != 0.0 and spool != 0.0
+    H = 0.0
+    dy[13] = 0.0
+    if p[10] > 0.0:
+        if spool != 0.0:
+            dy[13] = (pull - (spool * p[18] if braking else 0.0)) / p[10]
+        else:
+            H = -pull
+    dy[14] = work[_W_FTH] * y[9] + work[_W_FTH + 1] * y[10] + work[_W_FTH + 2] * y[11]
+    if braking:
+        dy[15] = p[18] * abs(y[13]) if p[10] > 0.0 else p[18] * abs(elld) / work[W_LINE + 7]
+    else:
+        dy[15] = 0.0
+    dy[16] = 0.0
+    dy[17] = 0.0
+    dy[18] = p[9] * y[12] * work[W_LINE + 3] * work[W_LINE + 3] if taut else 0.0
+    work[W_GATE] = work[W_LINE + 17]
+    work[W_HOLD] = H

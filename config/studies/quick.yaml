@@ -1,0 +1,104 @@
+# A quick reconstruction (oedipus-reconstruct --quick: its first 2 cases and 1 converged re-run on a
+# 3-bead line): the machinery's check, not a study. The full study's inputs
+# (config/studies/reconstruction.yaml), less the ones that need keys of the converged line (the
+# damping law's choice, the transverse damping): the Kelvin-Voigt line throughout. Two ranges are
+# narrowed so that a case is cheap and calibrates at the first attempt: a late start (T+200..225 s, a
+# shorter run) and an aft attachment near the spin axis (<= 0.02 m: far off the axis the line goes
+# slack at the spin rate and the spool's stop needs corrections; see
+# oedipus_ros/reconstruct/calibration.py).
+#
+# Each input's range and its reasoning (the "why:" of each input, quoted in docs/RECONSTRUCTION.md)
+# follow research note 18 (table 3.1). Distributions: uniform for a length or angle with physical
+# bounds, log-uniform for a quantity spanning more than a decade. The paper is Tyc & Han.
+# Each case's brake torque and thrust shut-off rate are calibrated (958 m at T+448 s), not sampled.
+description: "Quick flight reconstruction (a handful of cases; tests)"
+scenario: coupled_flight
+cases: 2
+seed: 18
+design: sobol
+set:
+  output.sample_dt: 0.1          # s: the facts' estimators and the energy split read 0.1 s samples
+output: build/reconstruction_quick/screening.csv
+converged:
+  best: 1
+  set: {line.beads: 3, line.beads_from: separation}   # a coarse line: the re-run's path, not its resolution
+  output: build/reconstruction_quick/converged.csv
+inputs:
+  flight.separation_start:
+    low: 200.0
+    high: 225.0
+    why: "(quick: narrowed to the late end, a shorter run) The paper never states it. The ACS manoeuvre was initiated at T+121 s and the release followed the alignment (so S > 121 s); 'the first 225 s following payload separation ... coincides with the separation phase', which ended at T+448 s, puts it near T+223 s; the issue's range."
+  line_EA_N:
+    low: 8.0e3
+    high: 5.0e4
+    log: true
+    why: "Copper area of AWG 26-22 builds under ~1 mm OD with thin PTFE walls, 0.13-0.38 mm^2, times E_Cu 110-130 GPa and a lay factor 0.90-0.95; constructional softness at 5-10 MPa can lower it further (unquantified: the low end 8e3 N). The line's density follows (2.0-3.6 g/m)."
+  line_loss_factor:
+    low: 1.0e-3
+    high: 0.3
+    log: true
+    why: "Axial loss factor at the spin frequency. Copper internal friction ~1e-4-2e-3, PTFE carries ~1 % of EA; the expected band is <~3e-2. The top keeps the earlier default (tau = 0.05 s: 0.22 at the spin) and the paper's 160 % boom equivalent (0.25) in play, so the study shows whether the flight needs an implausible value. Kelvin-Voigt: tau = eta / Omega (2.2e-4..0.067 s)."
+  aft_attachment_radius_m:
+    low: 0.0
+    high: 0.02
+    why: "(quick: narrowed to near the axis, a first-attempt calibration) The free end was 'attached to an instrument on the aft payload'; within the hub, whose radius is taken as Table 1's boom base offset, 0.18 m (the payload diameter was not found)."
+  aft_attachment_azimuth_deg:
+    low: 0.0
+    high: 360.0
+    why: "Unknown: any azimuth about the aft spin axis."
+  aft_attachment_axial_m:
+    low: 0.2
+    high: 1.0
+    why: "The aft end's lever arm from the aft mass centre toward the forward payload: the paper's a_t = 0.5 m is a value its model chose (inferred from the forward period), not a drawing; 0.2-1.0 m of a payload ~1-2 m long."
+  forward_exit_radius_m:
+    low: 0.0
+    high: 0.146
+    why: "The spool exit within the forward hub (Table 1's forward boom base offset, 0.146 m). F5 rules out most off-axis exits; kept in range so the study shows it."
+  forward_exit_azimuth_deg:
+    low: 0.0
+    high: 360.0
+    why: "Unknown: any azimuth about the forward spin axis."
+  forward_exit_axial_m:
+    low: -1.0
+    high: -0.2
+    why: "The forward exit's lever arm (toward the aft payload) sets the forward period 2 pi H_f / (a_f T): a 100 s period at 1.3-1.5 N needs a_f ~0.35-0.4 m; 0.2-1.0 m brackets it."
+  spool.core_radius:
+    low: 0.010
+    high: 0.040
+    why: "Lower: a hub around a brake shaft; upper: a full spool sqrt(r_c^2 + L d^2/(pi w)) <= ~0.14 m. The 2x tension rise (F1) needs pi w r_c^2 / d^2 <~ 60-100 m of wire-equivalent."
+  spool.winding_width:
+    low: 0.02
+    high: 0.10
+    why: "Same bounds; it also absorbs the packing factor (the model packs squares, d^2 per turn; hexagonal packing is 0.87 d^2), so the wire diameter stays 0.95 mm."
+  spool.total_length:
+    low: 1150.0
+    high: 1250.0
+    why: "'Approximately 1200 m' of wire: with 958 m out, the wire left (192-292 m) sets the largest possible radius ratio (2.39 to 2.02) and so the tension's rise."
+  spool.inertia:
+    low: 0.003
+    high: 0.013
+    why: "Drum ~0.002 plus the wound wire: 0.013 kg m^2 full, 0.003 at 958 m out. The model holds J constant; the late J sets the late tension (T = (tau_b + J sigma_dot)/r: -3 % at 0.003 to -13 % at 0.008 with a small core), so the whole band is sampled."
+  thrust.force:
+    low: 15.0
+    high: 55.0
+    why: "The shut-off rate is calibrated, so the thrust level sets the duration: F0's 12-18 s at the 5.1-7.8 m/s needed (S = 121-223 s) takes 84 dv/t ~19-48 N; an impulse of 350-570 N s of argon is within what cold-gas systems deliver."
+  booms.loss_per_cycle:
+    low: 0.05
+    high: 0.20
+    why: "Table 1's experimentally determined 10 % per cycle (energy fraction), with no uncertainty given: a factor of 2 either way."
+  initial.nutation_phase_deg:
+    low: 0.0
+    high: 360.0
+    why: "The aft tip-off's phase is an unknown initial condition (the energy study: 17-26 J of extra aft energy out spread over it)."
+  coupled.forward_nutation_phase_deg:
+    low: 0.0
+    high: 360.0
+    why: "The forward tip-off's phase, unknown likewise."
+  coupled.forward_coning_deg:
+    low: 6.0
+    high: 8.0
+    why: "Measured, not evidence: 'a coning angle of approximately 7 deg' (7 +- 1 deg)."
+  initial.coning_deg:
+    low: 3.0
+    high: 4.0
+    why: "Measured, not evidence: 'approximately 3.5 deg' (3.5 +- 0.5 deg)."

@@ -1,0 +1,226 @@
+"""The study's results as data (no plotting): from the screening and converged tables to the report's facts.
+
+Everything the report says is computed here (:func:`analyse`) from the two tables (committed under
+docs/reconstruction/, so ``oedipus-reconstruct --report-only`` rebuilds the report without running):
+
+- each fact's pass fraction over the cases whose calibration was accepted (and per sub-fact);
+- the cases that meet every fact, or, when none does, the best cases by score, and which facts
+  conflict: for each pair of fact groups the cases passing each and both (a pair that is each met by
+  some cases but never together conflicts);
+- the surviving range of each input (over the cases meeting every fact, or the best
+  :data:`BEST_FRACTION` by score when none does, said so);
+- global sensitivity from the cases already run (SALib's moment-independent delta and its first-order
+  Sobol' estimate S1, ``SALib.analyze.delta``, on the design's unit-cube coordinates) of the aft coning
+  at T+800 and the aft energy terms;
+- the converged re-runs: each verdict next to its screening verdict;
+- the energy flow at each attachment of the converged cases (and the answer's numbers).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..sweep.table import Column
+from .facts import FACT_GROUPS, FACTS
+from .study import Study, design
+
+__all__ = ["read_rows", "analyse", "Results", "SENSITIVITY_OUTPUTS", "BEST_FRACTION", "ENERGY_TERMS"]
+
+BEST_FRACTION = 0.1
+#: The outputs whose sensitivity is reported: column -> what it is.
+SENSITIVITY_OUTPUTS = {
+    "F6_aft_coning_T800_deg": "aft coning half-angle at T+800 (deg)",
+    "F6_aft_envelope_T800_deg": "aft deviation envelope T+750..800 (deg)",
+    "aft_attitude_work_J": "the line's work on the aft attitude (J)",
+    "aft_spin_work_J": "its spin part (J)",
+    "aft_cone_work_J": "its coning part (J)",
+    "aft_boom_dissipation_J": "aft boom dissipation (J)",
+    "tether_damping_J": "line dissipation (J)",
+}
+#: The energy terms of the converged cases' table (J over the whole run): column -> label.
+ENERGY_TERMS = {
+    "aft_attach_work_J": "aft: line's work at the attachment",
+    "aft_attitude_work_J": "aft: of it, on the attitude (omega . dH)",
+    "aft_spin_work_J": "aft: its spin part (omega . H_hat) d|H|",
+    "aft_cone_work_J": "aft: the rest (can change the coning)",
+    "aft_boom_dissipation_J": "aft: boom dissipation",
+    "aft_translational_change_J": "aft: translational energy change",
+    "forward_attach_work_J": "forward: line's work at the exit",
+    "forward_attitude_work_J": "forward: of it, on the attitude",
+    "forward_spin_work_J": "forward: its spin part",
+    "forward_cone_work_J": "forward: the rest",
+    "forward_boom_dissipation_J": "forward: boom dissipation",
+    "forward_translational_change_J": "forward: translational energy change",
+    "tether_damping_J": "line's own dissipation",
+    "brake_work_J": "brake's work",
+    "spool_pull_work_J": "line's work on the spool",
+    "thrust_work_J": "thrust's work",
+}
+
+
+def _typed(text: str, ctype: str) -> Any:
+    if ctype == "str":
+        return text
+    if text == "":
+        return None
+    if ctype == "int":
+        return int(text)
+    if ctype == "float":
+        return float(text)
+    if ctype == "bool":
+        return text == "true"
+    return text
+
+
+def read_rows(path: Path, columns: list[Column]) -> list[dict[str, Any]]:
+    """The rows of a study table (CSV) typed by ``columns``; [] if the file does not exist."""
+    if not path.exists():
+        return []
+    types = {c.name: c.type for c in columns}
+    with path.open(newline="") as fh:
+        return [{k: _typed(v, types.get(k, "str")) for k, v in r.items()} for r in csv.DictReader(fh)]
+
+
+@dataclass
+class Results:
+    """What the report shows (see the module docstring); plain data, rendered by reports/reconstruction.py."""
+
+    study: Study
+    n_cases: int
+    n_ran: int
+    n_failed: int
+    n_accepted: int
+    failures: list[str]
+    pass_fraction: dict[str, float]
+    subfact_pass_fraction: dict[str, float]
+    pass_all: list[dict[str, Any]]
+    best: list[dict[str, Any]]
+    joint: dict[tuple[str, str], int]
+    group_counts: dict[str, int]
+    conflicts: list[tuple[str, str]]
+    survivors_label: str
+    survivors: list[dict[str, Any]]
+    ranges: dict[str, tuple[float, float, float, float]]
+    sensitivity: dict[str, dict[str, dict[str, float]]]
+    sensitivity_n: int
+    converged: list[dict[str, Any]]
+    verdicts: list[dict[str, Any]]
+    accepted_rows: list[dict[str, Any]] = field(repr=False, default_factory=list)
+    answer: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def inputs(self):  # noqa: ANN201
+        return self.study.inputs
+
+
+def _finite(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _unit(study: Study, rows: list[dict[str, Any]]) -> np.ndarray:
+    """The design's unit-cube coordinates of ``rows`` (by case index)."""
+    pts = design(study.with_cases(max(study.cases, 1 + max(r["case_index"] for r in rows))))
+    return pts[[r["case_index"] for r in rows]]
+
+
+def _sensitivity(study: Study, rows: list[dict[str, Any]]) -> tuple[dict[str, dict[str, dict[str, float]]], int]:
+    from SALib.analyze import delta
+
+    if len(rows) < 16:
+        return {}, len(rows)
+    X = _unit(study, rows)
+    problem = {"num_vars": len(study.inputs), "names": [i.name for i in study.inputs],
+               "bounds": [[0.0, 1.0]] * len(study.inputs)}
+    out: dict[str, dict[str, dict[str, float]]] = {}
+    for col in SENSITIVITY_OUTPUTS:
+        y = np.array([r.get(col) if _finite(r.get(col)) else np.nan for r in rows], dtype=float)
+        k = np.isfinite(y)
+        if k.sum() < 16 or np.ptp(y[k]) == 0:
+            continue
+        res = delta.analyze(problem, X[k], y[k], num_resamples=100, conf_level=0.95, print_to_console=False, seed=1)
+        out[col] = {n: {"delta": float(res["delta"][j]), "delta_conf": float(res["delta_conf"][j]),
+                        "S1": float(res["S1"][j]), "S1_conf": float(res["S1_conf"][j])}
+                    for j, n in enumerate(problem["names"])}
+    return out, len(rows)
+
+
+def _verdict(r: dict[str, Any]) -> str:
+    return "".join("P" if r.get(f"pass_{g}") else "-" for g in FACT_GROUPS)
+
+
+def analyse(study: Study, screening: list[dict[str, Any]], converged: list[dict[str, Any]]) -> Results:
+    """The report's data from the two tables' rows (typed, :func:`read_rows`)."""
+    ok = [r for r in screening if r.get("status") == "ok"]
+    failed = [r for r in screening if r.get("status") != "ok"]
+    acc = [r for r in ok if r.get("calibration_accepted")]
+    n = max(len(acc), 1)
+    pf = {g: sum(bool(r.get(f"pass_{g}")) for r in acc) / n for g in FACT_GROUPS}
+    spf = {f.column: sum(_finite(r.get(f"r_{f.column}")) and abs(r[f"r_{f.column}"]) <= 1 for r in acc) / n
+           for f in FACTS}
+    pass_all = sorted([r for r in acc if r.get("pass_all")], key=lambda r: r["score"])
+    ranked = sorted([r for r in acc if _finite(r.get("score"))], key=lambda r: r["score"])
+    counts = {g: sum(bool(r.get(f"pass_{g}")) for r in acc) for g in FACT_GROUPS}
+    joint, conflicts = {}, []
+    for i, a in enumerate(FACT_GROUPS):
+        for b in FACT_GROUPS[i + 1:]:
+            joint[(a, b)] = sum(bool(r.get(f"pass_{a}")) and bool(r.get(f"pass_{b}")) for r in acc)
+            if counts[a] and counts[b] and not joint[(a, b)]:
+                conflicts.append((a, b))
+    if pass_all:
+        surv, label = pass_all, f"the {len(pass_all)} case(s) that meet every fact"
+    else:
+        k = max(1, int(math.ceil(BEST_FRACTION * len(ranked))))
+        surv, label = ranked[:k], (f"no case meets every fact: the best {k} by score ({BEST_FRACTION:.0%} of the "
+                                   f"{len(ranked)} accepted cases)")
+    ranges = {}
+    for inp in study.inputs:
+        if inp.choices:
+            continue
+        vals = [r[inp.name] for r in surv if _finite(r.get(inp.name))]
+        if vals:
+            ranges[inp.name] = (float(min(vals)), float(np.median(vals)), float(max(vals)), float(np.mean(vals)))
+    sens, sens_n = _sensitivity(study, acc)
+    by_inputs = {tuple(str(r.get(i.name)) for i in study.inputs): r for r in screening}
+    verdicts = []
+    for c in converged:
+        s = by_inputs.get(tuple(str(c.get(i.name)) for i in study.inputs))
+        verdicts.append({"case": c, "screening": s,
+                         "screening_verdict": _verdict(s) if s else "?", "converged_verdict": _verdict(c),
+                         "changed": (s is None) or any(bool(s.get(f"pass_{g}")) != bool(c.get(f"pass_{g}"))
+                                                       for g in FACT_GROUPS)
+                         if c.get("status") == "ok" else None})
+    res = Results(study=study, n_cases=study.cases, n_ran=len(screening), n_failed=len(failed), n_accepted=len(acc),
+                  failures=[f"case {r['case_index']}: {r.get('error', '')}" for r in failed], pass_fraction=pf,
+                  subfact_pass_fraction=spf, pass_all=pass_all, best=ranked[:10], joint=joint, group_counts=counts,
+                  conflicts=conflicts, survivors_label=label, survivors=surv, ranges=ranges, sensitivity=sens,
+                  sensitivity_n=sens_n, converged=converged, verdicts=verdicts, accepted_rows=acc)
+    res.answer = _answer(res)
+    return res
+
+
+def _stats(rows: list[dict[str, Any]], col: str) -> tuple[float, float, float] | None:
+    v = [r[col] for r in rows if _finite(r.get(col))]
+    if not v:
+        return None
+    return float(np.min(v)), float(np.median(v)), float(np.max(v))
+
+
+def _answer(res: Results) -> dict[str, Any]:
+    """The numbers of the answer: the energy terms (min, median, max) over the converged cases that were
+    accepted, or over the screening survivors when no converged case ran, and the separation start's
+    posterior median (over the survivors)."""
+    conv_ok = [v["case"] for v in res.verdicts if v["case"].get("status") == "ok" and v["case"].get("calibration_accepted")]
+    conv_pass = [r for r in conv_ok if r.get("pass_all")]
+    basis_rows, basis = (conv_pass, "the converged re-runs that meet every fact") if conv_pass else (
+        (conv_ok, "the converged re-runs (none meets every fact)") if conv_ok else (res.survivors, res.survivors_label))
+    out: dict[str, Any] = {"basis": basis, "n": len(basis_rows), "any_pass": bool(res.pass_all) or bool(conv_pass)}
+    out["terms"] = {k: _stats(basis_rows, k) for k in ENERGY_TERMS}
+    out["separation_start"] = _stats(res.survivors, "flight.separation_start")
+    out["survivor_terms"] = {k: _stats(res.survivors, k) for k in ENERGY_TERMS}
+    return out
