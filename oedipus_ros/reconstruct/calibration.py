@@ -49,7 +49,7 @@ TARGET_LENGTH_M, TARGET_STOP_T_S = 958.0, 448.0
 #: Acceptance of a calibration on the full run: |ell_stop - 958| <= 1 m and |T_stop - 448| <= 1 s.
 LENGTH_TOLERANCE_M, TIME_TOLERANCE_S = 1.0, 1.0
 #: Defect corrections after the first full deployment.
-MAX_CORRECTIONS = 4
+MAX_CORRECTIONS = 3
 #: The settled stop: the spool pays out less than this (m) after it, to the end of the run.
 SETTLE_M = LENGTH_TOLERANCE_M
 #: The calibration's deployment runs of the full model end here (flight time, s): 52 s past the target.

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from ..coupled.calibrate import with_brake_and_shutoff
+from ..coupled.errors import CoupledIntegrationError
 from ..coupled.kernel import gravity_k
 from ..scenario import Scenario
 from ..sweep.run import CaseTask, History
@@ -88,8 +89,8 @@ def _ends(run, offset: float) -> tuple[float | None, float | None, float | None]
 
 
 def run_case(scenario: Scenario) -> tuple[History, dict[str, Any]]:
-    """Calibrate ``scenario`` (the cheap model, checked on the full model's deployment to
-    T+:data:`~.calibration.CHECK_UNTIL_T_S`, defect-corrected at most :data:`~.calibration.MAX_CORRECTIONS`
+    """Calibrate ``scenario`` (the cheap model, checked on the full model's flight; each correction checked on
+    its deployment to T+:data:`~.calibration.CHECK_UNTIL_T_S`, defect-corrected at most :data:`~.calibration.MAX_CORRECTIONS`
     times), fly the best attempt to the end, accept it on that run and measure it: (the aft payload's
     history for the sweep's own columns, every column of the study's table)."""
     from ..scenario.coupled_build import build_coupled_simulation, run_energy
@@ -104,23 +105,30 @@ def run_case(scenario: Scenario) -> tuple[History, dict[str, Any]]:
         cheap = calibrate_cheap(sim.factory, sim.config, target_time=target_t, target_length=target_l, guess=guess)
         cheap_evals += cheap.evaluations
         config = with_brake_and_shutoff(sim.config, cheap.brake_torque, cheap.shutoff_rate)
-        dep = run_energy(dataclasses.replace(check, config=config))
-        wall += dep.wall_time
-        rhs += dep.n_rhs
-        _, stop, ell = _ends(dep, S)
+        # the first attempt flies the whole flight (most cases need no correction: it is the case's run);
+        # the corrections fly the deployment only
+        try:
+            dep = run_energy(dataclasses.replace(check if corrections else sim, config=config))
+        except CoupledIntegrationError as exc:  # the spool ran out of wire: the full model deploys further
+            dep, stop, ell = None, exc.time + S, sim.config.spool.total_length
+        else:
+            wall += dep.wall_time
+            rhs += dep.n_rhs
+            _, stop, ell = _ends(dep, S)
         m = miss(stop, ell)
         if best is None or m < best[0]:
-            best = (m, cheap, config)
+            best = (m, cheap, config, None if corrections else dep)
         if m <= 1.0 or stop is None or not cheap.success:
             break
         # defect correction: the cheap model aims off by the full model's defect at the same brake and shut-off
         target_t = (TARGET_STOP_T_S - S) - ((stop - S) - cheap.stop_time)
         target_l = TARGET_LENGTH_M - (ell - cheap.stop_length)
         guess = (cheap.brake_torque, cheap.shutoff_rate)
-    _, cheap, config = best
-    run = run_energy(dataclasses.replace(sim, config=config))
-    wall += run.wall_time
-    rhs += run.n_rhs
+    _, cheap, config, run = best
+    if run is None:
+        run = run_energy(dataclasses.replace(sim, config=config))
+        wall += run.wall_time
+        rhs += run.n_rhs
     off, stop, ell = _ends(run, S)
     ok = accepted(stop, ell)
     hist, lumped = run.history, run.lumped

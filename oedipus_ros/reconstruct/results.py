@@ -33,6 +33,12 @@ from .study import Study, design
 __all__ = ["read_rows", "analyse", "Results", "SENSITIVITY_OUTPUTS", "BEST_FRACTION", "ENERGY_TERMS"]
 
 BEST_FRACTION = 0.1
+#: The inputs over whose bins the calibration's acceptance is reported, and the number of bins.
+ACCEPTANCE_BY = ("aft_attachment_radius_m", "forward_exit_radius_m", "flight.separation_start")
+ACCEPTANCE_BINS = 4
+#: Fewer accepted calibrations than this: the analysis also takes the near-calibrated cases, whose settled
+#: stop is within NEAR_S s and NEAR_M m of the target (the facts F1, F4..F7 change little over such a miss).
+MIN_ACCEPTED, NEAR_S, NEAR_M = 30, 10.0, 10.0
 #: The outputs whose sensitivity is reported: column -> what it is.
 SENSITIVITY_OUTPUTS = {
     "F6_aft_coning_T800_deg": "aft coning half-angle at T+800 (deg)",
@@ -113,6 +119,15 @@ class Results:
     verdicts: list[dict[str, Any]]
     accepted_rows: list[dict[str, Any]] = field(repr=False, default_factory=list)
     answer: dict[str, Any] = field(default_factory=dict)
+    #: the cases not accepted whose settled stop is within NEAR_S and NEAR_M, and what the analysis is over
+    n_near: int = 0
+    basis_label: str = ""
+    #: each fact group's pass fraction over every case that ran, its calibration accepted or not
+    pass_fraction_any: dict[str, float] = field(default_factory=dict)
+    #: input -> [(lo, hi, cases, accepted)]: the calibration's acceptance over bins of the input
+    acceptance_by: dict[str, list[tuple[float, float, int, int]]] = field(default_factory=dict)
+    #: |stop miss| quantiles (50, 90 %) of the cases not accepted: (time s, length m)
+    miss_quantiles: tuple[float, float, float, float] | None = None
 
     @property
     def inputs(self):  # noqa: ANN201
@@ -134,9 +149,10 @@ def _sensitivity(study: Study, rows: list[dict[str, Any]]) -> tuple[dict[str, di
 
     if len(rows) < 16:
         return {}, len(rows)
-    X = _unit(study, rows)
-    problem = {"num_vars": len(study.inputs), "names": [i.name for i in study.inputs],
-               "bounds": [[0.0, 1.0]] * len(study.inputs)}
+    varied = [j for j, i in enumerate(study.inputs) if not (i.choices and len(i.choices) < 2)]
+    X = _unit(study, rows)[:, varied]
+    names = [study.inputs[j].name for j in varied]
+    problem = {"num_vars": len(names), "names": names, "bounds": [[0.0, 1.0]] * len(names)}
     out: dict[str, dict[str, dict[str, float]]] = {}
     for col in SENSITIVITY_OUTPUTS:
         y = np.array([r.get(col) if _finite(r.get(col)) else np.nan for r in rows], dtype=float)
@@ -150,6 +166,21 @@ def _sensitivity(study: Study, rows: list[dict[str, Any]]) -> tuple[dict[str, di
     return out, len(rows)
 
 
+def _near(r: dict[str, Any]) -> bool:
+    t, m = r.get("stop_time_miss_s"), r.get("stop_length_miss_m")
+    return _finite(t) and _finite(m) and abs(t) <= NEAR_S and abs(m) <= NEAR_M
+
+
+def _rescored(r: dict[str, Any]) -> dict[str, Any]:
+    """A row not accepted, with its score and pass_all from its own residuals (the table sets them to inf
+    and false for a calibration not accepted)."""
+    rs = [r.get(f"r_{f.column}") for f in FACTS]
+    out = dict(r)
+    out["score"] = max(abs(x) for x in rs) if all(_finite(x) for x in rs) else math.inf
+    out["pass_all"] = all(bool(r.get(f"pass_{g}")) for g in FACT_GROUPS)
+    return out
+
+
 def _verdict(r: dict[str, Any]) -> str:
     return "".join("P" if r.get(f"pass_{g}") else "-" for g in FACT_GROUPS)
 
@@ -158,7 +189,15 @@ def analyse(study: Study, screening: list[dict[str, Any]], converged: list[dict[
     """The report's data from the two tables' rows (typed, :func:`read_rows`)."""
     ok = [r for r in screening if r.get("status") == "ok"]
     failed = [r for r in screening if r.get("status") != "ok"]
-    acc = [r for r in ok if r.get("calibration_accepted")]
+    accepted = [r for r in ok if r.get("calibration_accepted")]
+    near = [_rescored(r) for r in ok if not r.get("calibration_accepted") and _near(r)]
+    if len(accepted) >= MIN_ACCEPTED:
+        acc, basis_label = accepted, f"the {len(accepted)} cases whose calibration was accepted (1 m, 1 s)"
+    else:
+        acc = accepted + near
+        basis_label = (f"the {len(accepted)} cases whose calibration was accepted (1 m, 1 s) and the {len(near)} "
+                       f"near-calibrated ones (settled stop within {NEAR_S:g} s and {NEAR_M:g} m of T+448 s and 958 m), "
+                       f"because fewer than {MIN_ACCEPTED} were accepted")
     n = max(len(acc), 1)
     pf = {g: sum(bool(r.get(f"pass_{g}")) for r in acc) / n for g in FACT_GROUPS}
     spf = {f.column: sum(_finite(r.get(f"r_{f.column}")) and abs(r[f"r_{f.column}"]) <= 1 for r in acc) / n
@@ -177,7 +216,7 @@ def analyse(study: Study, screening: list[dict[str, Any]], converged: list[dict[
     else:
         k = max(1, int(math.ceil(BEST_FRACTION * len(ranked))))
         surv, label = ranked[:k], (f"no case meets every fact: the best {k} by score ({BEST_FRACTION:.0%} of the "
-                                   f"{len(ranked)} accepted cases)")
+                                   f"{len(ranked)} analysed cases)")
     ranges = {}
     for inp in study.inputs:
         if inp.choices:
@@ -195,11 +234,30 @@ def analyse(study: Study, screening: list[dict[str, Any]], converged: list[dict[
                          "changed": (s is None) or any(bool(s.get(f"pass_{g}")) != bool(c.get(f"pass_{g}"))
                                                        for g in FACT_GROUPS)
                          if c.get("status") == "ok" else None})
-    res = Results(study=study, n_cases=study.cases, n_ran=len(screening), n_failed=len(failed), n_accepted=len(acc),
+    res = Results(study=study, n_cases=study.cases, n_ran=len(screening), n_failed=len(failed), n_accepted=len(accepted),
                   failures=[f"case {r['case_index']}: {r.get('error', '')}" for r in failed], pass_fraction=pf,
                   subfact_pass_fraction=spf, pass_all=pass_all, best=ranked[:10], joint=joint, group_counts=counts,
                   conflicts=conflicts, survivors_label=label, survivors=surv, ranges=ranges, sensitivity=sens,
                   sensitivity_n=sens_n, converged=converged, verdicts=verdicts, accepted_rows=acc)
+    res.n_near, res.basis_label = len(near), basis_label
+    res.pass_fraction_any = {g: sum(bool(r.get(f"pass_{g}")) for r in ok) / max(len(ok), 1) for g in FACT_GROUPS}
+    for name in ACCEPTANCE_BY:
+        inp = next((i for i in study.inputs if i.name == name), None)
+        if inp is None or inp.choices:
+            continue
+        edges = np.linspace(inp.low, inp.high, ACCEPTANCE_BINS + 1)
+        bins = []
+        for lo, hi in zip(edges[:-1], edges[1:]):
+            inside = [r for r in ok if _finite(r.get(name)) and lo <= r[name] < hi + (1e-12 if hi == edges[-1] else 0.0)]
+            bins.append((float(lo), float(hi), len(inside), sum(bool(r.get("calibration_accepted")) for r in inside)))
+        res.acceptance_by[name] = bins
+    rej = [r for r in ok if not r.get("calibration_accepted") and _finite(r.get("stop_time_miss_s"))
+           and _finite(r.get("stop_length_miss_m"))]
+    if rej:
+        ts = np.abs([r["stop_time_miss_s"] for r in rej])
+        ls = np.abs([r["stop_length_miss_m"] for r in rej])
+        res.miss_quantiles = (float(np.median(ts)), float(np.quantile(ts, 0.9)), float(np.median(ls)),
+                              float(np.quantile(ls, 0.9)))
     res.answer = _answer(res)
     return res
 

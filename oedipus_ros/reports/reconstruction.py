@@ -56,10 +56,11 @@ def _facts_table(res: Results) -> list[str]:
         out.append(f"| {f.group} | `{f.column}` | {f.lo:g} .. {f.hi:g} | {f.whose} | {_text(f.text)} | "
                    f"{res.subfact_pass_fraction[f.column]:.1%} |")
     out.append("")
-    out.append("| fact group | what | pass fraction | cases |")
-    out.append("|---|---|---|---|")
+    out.append("| fact group | what | pass fraction (analysed cases) | cases | pass fraction (every case run) |")
+    out.append("|---|---|---|---|---|")
     for g in FACT_GROUPS:
-        out.append(f"| {g} | {_GROUP_TEXT[g]} | **{res.pass_fraction[g]:.1%}** | {res.group_counts[g]} |")
+        out.append(f"| {g} | {_GROUP_TEXT[g]} | **{res.pass_fraction[g]:.1%}** | {res.group_counts[g]} | "
+                   f"{res.pass_fraction_any.get(g, math.nan):.1%} |")
     return out
 
 
@@ -106,10 +107,27 @@ def _sensitivity_table(res: Results) -> list[str]:
     cols = list(res.sensitivity)
     out = ["| input | " + " | ".join(f"{SENSITIVITY_OUTPUTS[c]}: delta (S1)" for c in cols) + " |",
            "|---|" + "---|" * len(cols)]
-    for i in res.inputs:
+    for i in _sensitivity_inputs(res):
         out.append(f"| `{i.name}` | " + " | ".join(
             f"{res.sensitivity[c][i.name]['delta']:.2f} ± {res.sensitivity[c][i.name]['delta_conf']:.2f} "
             f"({res.sensitivity[c][i.name]['S1']:.2f})" for c in cols) + " |")
+    return out
+
+
+def _sensitivity_inputs(res: Results) -> list[Any]:
+    """The inputs the sensitivity covers (a one-choice input is constant: left out)."""
+    names = next(iter(res.sensitivity.values()), {})
+    return [i for i in res.inputs if i.name in names]
+
+
+def _acceptance_table(res: Results) -> list[str]:
+    out = []
+    for name, bins in res.acceptance_by.items():
+        out.append(f"| `{name}` bin | cases | accepted | fraction |")
+        out.append("|---|---|---|---|")
+        for lo, hi, n, a in bins:
+            out.append(f"| {lo:.4g} .. {hi:.4g} | {n} | {a} | {a / n:.0%} |" if n else f"| {lo:.4g} .. {hi:.4g} | 0 | 0 | – |")
+        out.append("")
     return out
 
 
@@ -180,7 +198,9 @@ def markdown(res: Results, *, command: str, figures: dict[str, str]) -> str:
              f"**Design**: {st.cases} cases, {'scrambled Sobol' + chr(39) if st.design == 'sobol' else 'Latin hypercube'} "
              f"(scipy.stats.qmc, seed {st.seed}) over {len(st.inputs)} inputs jointly; base scenario "
              f"`{st.scenario_source.name}` with {', '.join(f'`{k}` = {v}' for k, v in st.fixed.items()) or 'nothing'} fixed. "
-             f"Ran: {res.n_ran}; failed: {res.n_failed}; calibration accepted: {res.n_accepted}.", "",
+             f"**Ran: {res.n_ran} of the {st.cases} designed cases** (the design's first {res.n_ran}: a Sobol' prefix, "
+             "so a resumed run extends it); failed: "
+             f"{res.n_failed}; calibration accepted: {res.n_accepted}.", "",
              "## Inputs", "", *_inputs_table(res), "",
              "## Calibration", "",
              "Each case's brake torque and thrust shut-off rate are fitted on the cheap point-mass deployment "
@@ -192,8 +212,21 @@ def markdown(res: Results, *, command: str, figures: dict[str, str]) -> str:
              "most twice).", "",
              f"Accepted: {res.n_accepted} of {res.n_ran - res.n_failed} cases that ran; corrections needed: "
              + ", ".join(f"{k}: {sum(r.get('calibration_corrections') == k for r in res.accepted_rows)}"
-                         for k in range(3)) + ".", "",
+                         for k in range(4)) + ".", "",
+             "Why calibrations fail: an attachment off the spin axis changes the line's length at the spin rate by more "
+             "than its stretch (~4 cm at 1 N over 900 m), so the massless line goes slack and taut many times and, near "
+             "the end, the slow spool sticks and slips again (a hysteresis brake holds up to its torque). The end of "
+             "the separation is the *settled* stop (the first spool stop after which less than 1 m is paid out to the "
+             "end of the run), and in that regime it jumps with small changes of the brake and shut-off (one case: "
+             "965, 973, 981, 976, 963, 966 m, then 790 m, over six corrections): 1 m and 1 s are then finer than the "
+             "case's own reproducibility. The acceptance over bins of the inputs that set it:", "",
+             *_acceptance_table(res),
+             (f"The cases not accepted miss by a median of {res.miss_quantiles[0]:.2g} s and {res.miss_quantiles[2]:.2g} m "
+              f"(90 %: {res.miss_quantiles[1]:.2g} s, {res.miss_quantiles[3]:.2g} m). Their facts are in the table and in "
+              "the last column of the pass fractions below, and the near-calibrated ones join the analysis when fewer than 30 are accepted (said below)."
+              if res.miss_quantiles else ""), "",
              "## The flight facts and their pass fractions", "",
+             f"**The analysis below is over {res.basis_label}.**", "",
              "Residual = (value - band centre) / half-width; a fact passes at |residual| <= 1; a case's score is its "
              "largest |residual| (F2 and F3 are reported, not scored). Estimators: `oedipus_ros/reconstruct/facts.py` "
              "(its docstring says what each measures and why). Whose tolerance: *paper* where the paper gives the "
@@ -214,7 +247,7 @@ def markdown(res: Results, *, command: str, figures: dict[str, str]) -> str:
               "## Global sensitivity", "",
               f"SALib's moment-independent delta (with its 95 % confidence half-width) and the first-order Sobol' index "
               f"S1 estimated from the same given sample (`SALib.analyze.delta`; no extra design), over the "
-              f"{res.sensitivity_n} accepted screening cases, on the design's unit-cube coordinates (a categorical input "
+              f"{res.sensitivity_n} analysed screening cases, on the design's unit-cube coordinates (a categorical input "
               "by its coordinate).", "", *_sensitivity_table(res), "",
               f"![sensitivity]({figures['sensitivity']})", "",
               "## Converged re-runs", "",
@@ -239,7 +272,7 @@ def _pass_figure(res: Results, path: Path) -> None:
     ax.set_xticks(range(len(FACTS)), names)
     ax.set_ylabel("pass fraction (%)")
     ax.set_ylim(0, 100)
-    ax.set_title(f"flight facts met ({res.n_accepted} accepted cases)")
+    ax.set_title(f"flight facts met ({len(res.accepted_rows)} analysed cases)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
@@ -254,7 +287,7 @@ def _marginal_figure(res: Results, path: Path) -> None:
         allv = [r[inp.name] for r in res.accepted_rows if isinstance(r.get(inp.name), float)]
         sv = [r[inp.name] for r in res.survivors if isinstance(r.get(inp.name), float)]
         bins = np.geomspace(inp.low, inp.high, 13) if inp.log else np.linspace(inp.low, inp.high, 13)
-        ax.hist(allv, bins=bins, color="0.8", label="accepted")
+        ax.hist(allv, bins=bins, color="0.8", label="analysed")
         ax.hist(sv, bins=bins, color="tab:red", label="surviving")
         if inp.log:
             ax.set_xscale("log")
@@ -269,14 +302,15 @@ def _marginal_figure(res: Results, path: Path) -> None:
 
 
 def _sensitivity_figure(res: Results, path: Path) -> None:
-    fig = Figure(figsize=(8, 0.3 * len(res.inputs) + 1.5))
+    inputs = _sensitivity_inputs(res)
+    fig = Figure(figsize=(8, 0.3 * len(inputs) + 1.5))
     ax = fig.subplots()
     cols = list(res.sensitivity)[:3]
-    y = np.arange(len(res.inputs))
+    y = np.arange(len(inputs))
     for j, c in enumerate(cols):
-        ax.barh(y + 0.25 * j, [res.sensitivity[c][i.name]["delta"] for i in res.inputs], height=0.25,
+        ax.barh(y + 0.25 * j, [res.sensitivity[c][i.name]["delta"] for i in inputs], height=0.25,
                 label=SENSITIVITY_OUTPUTS[c])
-    ax.set_yticks(y + 0.25, [i.name for i in res.inputs], fontsize=7)
+    ax.set_yticks(y + 0.25, [i.name for i in inputs], fontsize=7)
     ax.set_xlabel("delta (moment-independent)")
     if cols:
         ax.legend(fontsize=7)
