@@ -122,7 +122,9 @@ def test_the_coupled_section_renders_its_rows(tmp_path):
         "ends at T+450 s) | agrees by construction: these are the **calibration targets** (brake torque and shut-off "
         "rate, `oedipus-sim calibrate-coupled`) |")
     assert rows["| tension during separation starts just below 1 N and rises to nearly 2 N"].endswith(
-        "| 1 N constant | **contradicts** the rise to ~2 N: the tension stays below 1.02 N (see the arithmetic below) |")
+        "| 1 N constant | **contradicts** the rise to ~2 N: the tension stays below 1.02 N (see the arithmetic below) at "
+        "this run's T+121 s start and default spool; the joint reconstruction re-tests it with the start and the spool "
+        "uncertain (its verdict: the last section of this page) |")
     assert rows["| ~0.13 N after separation"] == (
         "| ~0.13 N after separation | mean 0.110 N from 50 s after the stop (slack 40 % of the time) | 0 N | agrees "
         "(a mean of a bouncing line, not a steady tension) |")

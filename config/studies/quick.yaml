@@ -17,7 +17,7 @@ cases: 2
 seed: 18
 design: sobol
 set:
-  output.sample_dt: 0.1          # s: the facts' estimators and the energy split read 0.1 s samples
+  output.sample_dt: 0.5          # s: coarser than the full study's 0.1 s (cheaper; the aft nutation's ~9 s period is still resolved)
 output: build/reconstruction_quick/screening.csv
 converged:
   best: 1

@@ -93,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     from ..reconstruct.results import analyse, read_rows
     from ..reconstruct.study import converged_plan, table_columns, load_study, screening_plan
-    from ..reports.reconstruction import write_report
+    from ..reports.reconstruction import update_reproduction, write_report
 
     if args.workers is not None and args.workers < 1:
         raise OptionError(f"must be >= 1, got {args.workers}", key="--workers")
@@ -141,6 +141,8 @@ def main(argv: list[str] | None = None) -> int:
     results = analyse(study, rows, read_rows(study.converged_output, cols))
     doc.parent.mkdir(parents=True, exist_ok=True)
     write_report(results, doc, command=f"{PROG} {path}" + (" --quick" if args.quick else ""))
+    if out_dir is None and args.doc is None:  # the repository's own report: its verdicts in REPRODUCTION.md too
+        update_reproduction(doc.parent / "REPRODUCTION.md", results)
     print(f"{doc}: {results.n_ran} screening case(s) ({results.n_accepted} calibrations accepted, {results.n_failed} "
           f"failed), {len(results.pass_all)} meet every fact; {len(results.verdicts)} converged re-run(s)")
     return EXIT_OK

@@ -126,6 +126,11 @@ class Results:
     pass_fraction_any: dict[str, float] = field(default_factory=dict)
     #: input -> [(lo, hi, cases, accepted)]: the calibration's acceptance over bins of the input
     acceptance_by: dict[str, list[tuple[float, float, int, int]]] = field(default_factory=dict)
+    #: fact group -> input -> (min, median, max) over the analysed cases that meet that group (and their count)
+    fact_ranges: dict[str, dict[str, tuple[float, float, float]]] = field(default_factory=dict)
+    fact_counts: dict[str, int] = field(default_factory=dict)
+    #: column -> (min, median, max) of the analysed cases
+    basis_stats: dict[str, tuple[float, float, float]] = field(default_factory=dict)
     #: |stop miss| quantiles (50, 90 %) of the cases not accepted: (time s, length m)
     miss_quantiles: tuple[float, float, float, float] | None = None
 
@@ -258,6 +263,16 @@ def analyse(study: Study, screening: list[dict[str, Any]], converged: list[dict[
         ls = np.abs([r["stop_length_miss_m"] for r in rej])
         res.miss_quantiles = (float(np.median(ts)), float(np.quantile(ts, 0.9)), float(np.median(ls)),
                               float(np.quantile(ls, 0.9)))
+    for g in FACT_GROUPS:
+        passing = [r for r in acc if r.get(f"pass_{g}")]
+        res.fact_counts[g] = len(passing)
+        res.fact_ranges[g] = {i.name: st for i in study.inputs if not i.choices
+                              and (st := _stats(passing, i.name)) is not None}
+    for col in ("F0_thrust_s", "F1a_tension_after_spike_N", "F1b_tension_before_end_N", "F4_line_angle_deg",
+                "F5a_forward_period_s", "F5b_forward_mean_deg", "F6_aft_envelope_T800_deg", "F6_aft_coning_T800_deg",
+                "F7_aft_H_motion_deg", "F3_tension_mean_after_N", *ENERGY_TERMS):
+        if (st := _stats(acc, col)) is not None:
+            res.basis_stats[col] = st
     res.answer = _answer(res)
     return res
 

@@ -313,6 +313,9 @@ def _answer_lines(st: EnergyStudy) -> list[str]:
                  "the flight's." + (f" ({dline}.)" if dline else "") + " What the model leaves out and could still "
                  "carry energy: the wire's bending stiffness and the "
                  "attachment fitting, tether-boom contact, and dissipation in the aft payload other than its booms.")
+    L.append("- This answer varies one hypothesis at a time; the joint reconstruction (every uncertain input at once, "
+             "scored against all the flight facts: docs/RECONSTRUCTION.md) gives its verdict in the last section of "
+             "this page.")
     return L
 
 

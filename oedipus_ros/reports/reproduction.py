@@ -251,7 +251,8 @@ def coupled_section(cmp: CoupledComparison, figs: dict[str, str], *, bag: Path, 
         f"{te.tension_N:g} N constant | "
         + ("agrees" if cmp.tension_rises_to_2N else
            f"**contradicts** the rise to ~2 N: the tension stays below {f.tension_max_braking_N:.2f} N (see the "
-           "arithmetic below)") + " |",
+           "arithmetic below) at this run's T+121 s start and default spool; the joint reconstruction re-tests it with "
+           "the start and the spool uncertain (its verdict: the last section of this page)") + " |",
         f"| recoil at the end of separation | line goes slack at T+{_num(f.first_slack_after_end_T_s, '.1f')} s, "
         f"approach speed up to {_num(f.recoil_speed_max_m_s, '.3f')} m/s | none (force switched off) | "
         + ("agrees in kind (the stopped spool and the stretched line recoil the payloads)" if cmp.recoils

@@ -192,3 +192,17 @@ def test_overrides_of_the_loss_factor_follow_the_damping_law():
     base = screening_plan(study.with_cases(1)).cases[0].scenario
     ov = overrides_of(study, {"line_loss_factor": 0.1}, base)
     assert ov == {"line.damping_time": pytest.approx(0.1 / (2 * math.pi * 0.71))}
+
+
+def test_the_reproduction_verdicts_block_is_replaced_not_repeated(tmp_path):
+    from oedipus_ros.reconstruct.results import analyse
+    from oedipus_ros.reports.reconstruction import REPRODUCTION_BEGIN, REPRODUCTION_END, update_reproduction
+
+    res = analyse(load_study(QUICK), [], [])
+    doc = tmp_path / "REPRODUCTION.md"
+    assert not update_reproduction(doc, res)  # no page, nothing written
+    doc.write_text("# Reproduction\n\nbody\n")
+    assert update_reproduction(doc, res) and update_reproduction(doc, res)
+    text = doc.read_text()
+    assert text.startswith("# Reproduction\n\nbody\n") and text.count(REPRODUCTION_BEGIN) == 1
+    assert text.rstrip().endswith(REPRODUCTION_END) and "Tension rise (F1)" in text and "spin-rate history" in text
