@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import NullFormatter
 
 from ..reconstruct.facts import FACT_GROUPS, FACTS
 from ..reconstruct.results import ENERGY_TERMS, SENSITIVITY_OUTPUTS, Results
@@ -223,7 +224,14 @@ def markdown(res: Results, *, command: str, figures: dict[str, str]) -> str:
              "the separation is the *settled* stop (the first spool stop after which less than 1 m is paid out to the "
              "end of the run), and in that regime it jumps with small changes of the brake and shut-off (one case: "
              "965, 973, 981, 976, 963, 966 m, then 790 m, over six corrections): 1 m and 1 s are then finer than the "
-             "case's own reproducibility. The acceptance over bins of the inputs that set it:", "",
+             "case's own reproducibility. A second cause is in the cheap model as much as the full one: the spool's rate "
+             "rings after the spin-up at separation (a lightly damped spool-line mode; the spool starts at rest while the "
+             "springs pay out 1 m/s), and the thrust stops at the first crossing of the shut-off rate, so the speed at "
+             "shut-off jumps with that rate (one case, case 9 of the design: 80 and 94 rad/s both stop the thrust after "
+             "19.0-19.2 s at 5.58-5.60 m/s, 98 rad/s after 23.1 s at 6.57 m/s; at 96 rad/s the crossing was missed by "
+             "the event detection and the thrust ran until the wire ran out). Where the target falls into such a gap "
+             "no brake and shut-off pair meets it (the rows with `calibration_cheap_ok` false). The acceptance over "
+             "bins of the inputs that set it:", "",
              *_acceptance_table(res),
              (f"The cases not accepted miss by a median of {res.miss_quantiles[0]:.2g} s and {res.miss_quantiles[2]:.2g} m "
               f"(90 %: {res.miss_quantiles[1]:.2g} s, {res.miss_quantiles[3]:.2g} m). Their facts are in the table and in "
@@ -296,6 +304,7 @@ def _marginal_figure(res: Results, path: Path) -> None:
         ax.hist(sv, bins=bins, color="tab:red", label="surviving")
         if inp.log:
             ax.set_xscale("log")
+            ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_title(inp.name, fontsize=8)
         ax.tick_params(labelsize=7)
     for ax in axes[len(cont):]:
