@@ -265,9 +265,17 @@ def markdown(res: Results, *, command: str, figures: dict[str, str]) -> str:
               "## Converged re-runs", "",
               f"The best {st.best} cases by screening score, re-run on the converged line (`converged.set` of the study "
               "file; `oedipus_ros/reconstruct/case.py` CONVERGED_LINE), each calibrated again on its own run. Verdict: "
-              "one letter per fact group, P = pass.", "", *_verdict_table(res), "",
+              "one letter per fact group, P = pass.", "",
+              *(_verdict_table(res) if res.verdicts else [
+                  "**Pending: not run.** The converged line (resolved at the spin frequency down to the lowest tension, "
+                  "~1000 beads or more) is not in this build's scenario schema, and the study file's `converged.set` is "
+                  "the coarse 40-bead stand-in. Once the converged line's keys are in the schema, set them there and run "
+                  f"`oedipus-reconstruct {st.path}` without `--screening-only`: the screening table is kept and only "
+                  "the re-runs run."]), "",
               "## Energy flow at the attachments", "",
-              "For each converged case (J over the whole run). The attachment work splits into the translation's "
+              ("For each converged case" if res.verdicts else
+               "The converged re-runs are pending, so these are the best screening cases on the massless line (whose "
+               "line carries no waves: the flux is the line's work on each payload)") + " (J over the whole run). The attachment work splits into the translation's "
               "share and the attitude's (omega . dH); the attitude's into the spin part (omega . H_hat) d|H| (changes "
               "|H| at a fixed coning: what a wave radiated at the spin rate takes) and the rest (at fixed |H|: only it "
               "can raise the coning); `oedipus_ros/reconstruct/energy_split.py`. The flux and the dissipation are given, "
