@@ -170,7 +170,7 @@ def _print_payloads(summary: dict) -> None:
 
 def cmd_run_coupled(args: argparse.Namespace, scenario: Any) -> int:
     """``run`` of a coupled scenario (coupled.enabled): both payloads and the computed line."""
-    from ..coupled.summary import coupled_columns, coupled_summary, flight_line
+    from ..analysis.coupled_summary import coupled_columns, coupled_summary, flight_line
     from ..scenario.coupled_build import build_coupled_simulation
 
     sim = build_coupled_simulation(scenario)
@@ -226,7 +226,7 @@ def energy_run_summary(run: Any) -> dict[str, Any]:
     """Summary of an energy-bookkept coupled run (:func:`~oedipus_ros.scenario.coupled_build.run_energy`):
     both payloads' metrics, the line (spool-end and aft-end segment tensions of the bookkept part), the
     energy bookkeeping (J) and the performance."""
-    from ..coupled.summary import flight_timeline
+    from ..analysis.coupled_summary import flight_timeline
     from ..scenario.coupled_build import energy_columns
 
     sim, hist, tr = run.sim, run.history, run.lumped
@@ -279,7 +279,7 @@ def _energy_csv(path: Path, run: Any) -> None:
 
 
 def _run_coupled_energy(args: argparse.Namespace, sim: Any) -> int:
-    from ..coupled.summary import flight_line
+    from ..analysis.coupled_summary import flight_line
     from ..scenario.coupled_build import run_energy
 
     run = run_energy(sim)
