@@ -59,6 +59,7 @@ FLOORS: tuple[tuple[str, ...], ...] = (
     ("oedipus_ros.viz",),
     ("oedipus_ros.fit",),
     ("oedipus_ros.sweep",),
+    ("oedipus_ros.reconstruct",),  # the joint flight study, run through the sweep package
     ("oedipus_ros.ros",),
     ("oedipus_ros.nodes",),
     ("oedipus_ros.graph",),  # the graph runners, composing node classes

@@ -162,8 +162,12 @@ def test_quick_study_interrupted_by_sigint_resumes_without_losing_a_case_and_reb
     assert "## The flight facts and their pass fractions" in report and "F6" in report
     assert (out / "figures" / "reconstruction_marginals.png").stat().st_size > 0
     (out / "RECONSTRUCTION.md").unlink()
-    again = subprocess.run([*cmd, "--report-only"], cwd=REPO, env=env, capture_output=True, text=True, timeout=120)
-    assert again.returncode == 0, again.stderr
+    cwd = os.getcwd()
+    os.chdir(REPO)  # the quick study file's default location, as the command above ran
+    try:
+        assert main(["--quick", "--screening-only", "--output-dir", str(out), "--no-progress", "--report-only"]) == 0
+    finally:
+        os.chdir(cwd)
     assert (out / "RECONSTRUCTION.md").read_text() == report
 
 
