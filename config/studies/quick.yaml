@@ -1,10 +1,11 @@
 # A quick reconstruction (oedipus-reconstruct --quick: its first 2 cases and 1 converged re-run on a
 # 3-bead line): the machinery's check, not a study. The full study's inputs
 # (config/studies/reconstruction.yaml), less the ones that need keys of the converged line (the
-# damping law's choice, the transverse damping): the Kelvin-Voigt line throughout. Two ranges are
-# narrowed so that a case is cheap and calibrates at the first attempt: a late start (T+200..225 s, a
-# shorter run) and an aft attachment near the spin axis (<= 0.02 m: far off the axis the line goes
-# slack at the spin rate and the spool's stop needs corrections; see
+# damping law's choice, the transverse damping): the Kelvin-Voigt line throughout. To keep a case
+# cheap the flight ends at T+470 s, 22 s after the target stop (so F6 and F7, measured up to T+800 s,
+# are not measured: their residuals are NaN and the score is inf), and two ranges are narrowed: a
+# late start (T+215..225 s, a short run) and an aft attachment near the spin axis (<= 0.02 m: far off
+# the axis the line goes slack at the spin rate and the spool's stop needs corrections; see
 # oedipus_ros/reconstruct/calibration.py).
 #
 # Each input's range and its reasoning (the "why:" of each input, quoted in docs/RECONSTRUCTION.md)
@@ -17,6 +18,7 @@ cases: 2
 seed: 18
 design: sobol
 set:
+  flight.end: 470.0              # s (T+): the quick check's short flight (see above)
   output.sample_dt: 0.5          # s: coarser than the full study's 0.1 s (cheaper; the aft nutation's ~9 s period is still resolved)
 output: build/reconstruction_quick/screening.csv
 converged:
@@ -25,7 +27,7 @@ converged:
   output: build/reconstruction_quick/converged.csv
 inputs:
   flight.separation_start:
-    low: 200.0
+    low: 215.0
     high: 225.0
     why: "(quick: narrowed to the late end, a shorter run) The paper never states it. The ACS manoeuvre was initiated at T+121 s and the release followed the alignment (so S > 121 s); 'the first 225 s following payload separation ... coincides with the separation phase', which ended at T+448 s, puts it near T+223 s; the issue's range."
   line_EA_N:

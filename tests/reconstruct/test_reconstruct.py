@@ -157,7 +157,8 @@ def test_quick_study_interrupted_by_sigint_resumes_without_losing_a_case_and_reb
     for r in accepted:  # the calibration's acceptance, checked on the full run's own stop
         assert abs(float(r["F2_stop_length_m"]) - 958.0) <= LENGTH_TOLERANCE_M
         assert abs(float(r["F2_stop_T_s"]) - 448.0) <= TIME_TOLERANCE_S
-        assert math.isfinite(float(r["score"]))
+        assert math.isfinite(float(r["r_F1b_tension_before_end_N"]))
+        assert math.isnan(float(r["F6_aft_envelope_T800_deg"]))  # the quick flight ends at T+470 s
     report = (out / "RECONSTRUCTION.md").read_text()
     assert "## The flight facts and their pass fractions" in report and "F6" in report
     assert (out / "figures" / "reconstruction_marginals.png").stat().st_size > 0
