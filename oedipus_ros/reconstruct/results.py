@@ -9,9 +9,9 @@ docs/reconstruction/, so ``oedipus-reconstruct --report-only`` rebuilds the repo
   some cases but never together conflicts);
 - the surviving range of each input (over the cases meeting every fact, or the best
   :data:`BEST_FRACTION` by score when none does, said so);
-- global sensitivity from the cases already run (SALib's moment-independent delta and its first-order
-  Sobol' estimate S1, ``SALib.analyze.delta``, on the design's unit-cube coordinates) of the aft coning
-  at T+800 and the aft energy terms;
+- global sensitivity from the cases already run (SALib's moment-independent delta, the raw estimator, and
+  its first-order Sobol' estimate S1, ``SALib.analyze.delta``, and Spearman's rank correlation, on the
+  design's unit-cube coordinates) of the aft coning at T+800 and the aft energy terms;
 - the converged re-runs: each verdict next to its screening verdict;
 - the energy flow at each attachment of the converged cases (and the answer's numbers).
 """
@@ -30,7 +30,7 @@ from ..sweep.table import Column
 from .facts import FACT_GROUPS, FACTS
 from .study import Study, design
 
-__all__ = ["read_rows", "analyse", "Results", "SENSITIVITY_OUTPUTS", "BEST_FRACTION", "ENERGY_TERMS"]
+__all__ = ["read_rows", "analyse", "Results", "SENSITIVITY_OUTPUTS", "BEST_FRACTION", "ENERGY_TERMS", "REPORTED"]
 
 BEST_FRACTION = 0.1
 #: The inputs over whose bins the calibration's acceptance is reported, and the number of bins.
@@ -48,6 +48,20 @@ SENSITIVITY_OUTPUTS = {
     "aft_cone_work_J": "its coning part (J)",
     "aft_boom_dissipation_J": "aft boom dissipation (J)",
     "tether_damping_J": "line dissipation (J)",
+}
+#: The facts reported, not scored (F2: the calibration's targets; F3: the paper's own model): column -> what it is.
+REPORTED = {
+    "F2_stop_T_s": "F2: settled spool stop (flight time, s)",
+    "F2_stop_length_m": "F2: deployed length there (m)",
+    "F2_stop_mass_centre_distance_m": "F2: mass-centre distance there (m; the paper's 'separation distance')",
+    "F3_first_slack_T_s": "F3: first slack after the stop (flight time, s)",
+    "F3_recoil_speed_m_s": "F3: largest closing speed of the attachments after the stop (m/s)",
+    "F3_tension_mean_after_N": "F3: mean pull from 50 s after the stop (N; the paper: ~0.13 N)",
+    "F3_slack_fraction_after": "F3: fraction of that time slack",
+    "F3_length_paid_after_stop_m": "F3: length paid out after the stop (m)",
+    "F7_aft_H_sweep_before_deg": "F7 (before): the aft momentum's largest swing up to T+450 s (deg)",
+    "F5a_period_first_s": "F5: first slow-cycle period of the forward deviation (s)",
+    "F5a_period_last_s": "F5: last slow-cycle period up to T+450 s (s)",
 }
 #: The energy terms of the converged cases' table (J over the whole run): column -> label.
 ENERGY_TERMS = {
@@ -150,7 +164,11 @@ def _unit(study: Study, rows: list[dict[str, Any]]) -> np.ndarray:
 
 
 def _sensitivity(study: Study, rows: list[dict[str, Any]]) -> tuple[dict[str, dict[str, dict[str, float]]], int]:
+    import contextlib
+    import io
+
     from SALib.analyze import delta
+    from scipy.stats import spearmanr
 
     if len(rows) < 16:
         return {}, len(rows)
@@ -164,9 +182,12 @@ def _sensitivity(study: Study, rows: list[dict[str, Any]]) -> tuple[dict[str, di
         k = np.isfinite(y)
         if k.sum() < 16 or np.ptp(y[k]) == 0:
             continue
-        res = delta.analyze(problem, X[k], y[k], num_resamples=100, conf_level=0.95, print_to_console=False, seed=1)
-        out[col] = {n: {"delta": float(res["delta"][j]), "delta_conf": float(res["delta_conf"][j]),
-                        "S1": float(res["S1"][j]), "S1_conf": float(res["S1_conf"][j])}
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):  # its bin notices
+            res = delta.analyze(problem, X[k], y[k], num_resamples=100, conf_level=0.95, print_to_console=False,
+                                seed=1, method="all")
+        out[col] = {n: {"delta": float(res["delta_raw"][j]), "delta_conf": float(res["delta_raw_conf"][j]),
+                        "S1": float(res["S1"][j]), "S1_conf": float(res["S1_conf"][j]),
+                        "rho": float(spearmanr(X[k][:, j], y[k]).statistic)}
                     for j, n in enumerate(problem["names"])}
     return out, len(rows)
 
@@ -270,7 +291,7 @@ def analyse(study: Study, screening: list[dict[str, Any]], converged: list[dict[
                               and (st := _stats(passing, i.name)) is not None}
     for col in ("F0_thrust_s", "F1a_tension_after_spike_N", "F1b_tension_before_end_N", "F4_line_angle_deg",
                 "F5a_forward_period_s", "F5b_forward_mean_deg", "F6_aft_envelope_T800_deg", "F6_aft_coning_T800_deg",
-                "F7_aft_H_motion_deg", "F3_tension_mean_after_N", *ENERGY_TERMS):
+                "F7_aft_H_motion_deg", *REPORTED, *ENERGY_TERMS):
         if (st := _stats(acc, col)) is not None:
             res.basis_stats[col] = st
     res.answer = _answer(res)

@@ -15,7 +15,7 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import NullFormatter
 
 from ..reconstruct.facts import FACT_GROUPS, FACTS
-from ..reconstruct.results import ENERGY_TERMS, SENSITIVITY_OUTPUTS, Results
+from ..reconstruct.results import ENERGY_TERMS, REPORTED, SENSITIVITY_OUTPUTS, Results
 
 __all__ = ["write_report", "markdown", "reproduction_block", "update_reproduction", "REPRODUCTION_BEGIN",
            "REPRODUCTION_END"]
@@ -110,12 +110,12 @@ def _sensitivity_table(res: Results) -> list[str]:
     if not res.sensitivity:
         return [f"(too few cases for the estimate: {res.sensitivity_n})"]
     cols = list(res.sensitivity)
-    out = ["| input | " + " | ".join(f"{SENSITIVITY_OUTPUTS[c]}: delta (S1)" for c in cols) + " |",
+    out = ["| input | " + " | ".join(f"{SENSITIVITY_OUTPUTS[c]}: delta (S1; rho)" for c in cols) + " |",
            "|---|" + "---|" * len(cols)]
     for i in _sensitivity_inputs(res):
         out.append(f"| `{i.name}` | " + " | ".join(
             f"{res.sensitivity[c][i.name]['delta']:.2f} ± {res.sensitivity[c][i.name]['delta_conf']:.2f} "
-            f"({res.sensitivity[c][i.name]['S1']:.2f})" for c in cols) + " |")
+            f"({res.sensitivity[c][i.name]['S1']:.2f}; {res.sensitivity[c][i.name]['rho']:+.2f})" for c in cols) + " |")
     return out
 
 
@@ -244,7 +244,12 @@ def markdown(res: Results, *, command: str, figures: dict[str, str]) -> str:
              "(its docstring says what each measures and why). Whose tolerance: *paper* where the paper gives the "
              "band (F4: 7-8 +- 2 deg), *interpretation* where it is a reading of its words (research note 18, "
              "section 1.2).", "", *_facts_table(res), "",
-             f"![pass fractions]({figures['pass']})", ""]
+             f"![pass fractions]({figures['pass']})", "",
+             "Reported, not scored (F2 holds by the calibration; F3's recoil and ~0.13 N are the paper's own modelling, "
+             "not data), over the analysed cases:", "",
+             "| quantity | median | range |", "|---|---|---|",
+             *(f"| {label} | {_f(res.basis_stats[c][1], '.4g')} | {_f(res.basis_stats[c][0], '.4g')} .. "
+               f"{_f(res.basis_stats[c][2], '.4g')} |" for c, label in REPORTED.items() if c in res.basis_stats), ""]
     if res.pass_all:
         lines += ["## Cases that meet every fact", "", *_cases_table(res, res.pass_all[:20]), ""]
     else:
@@ -257,8 +262,9 @@ def markdown(res: Results, *, command: str, figures: dict[str, str]) -> str:
     lines += ["## Surviving ranges", "", f"Over {res.survivors_label}.", "", *_ranges_table(res), "",
               f"![marginals]({figures['marginals']})", "",
               "## Global sensitivity", "",
-              f"SALib's moment-independent delta (with its 95 % confidence half-width) and the first-order Sobol' index "
-              f"S1 estimated from the same given sample (`SALib.analyze.delta`; no extra design), over the "
+              f"SALib's moment-independent delta (the raw estimator, with its 95 % bootstrap half-width), the first-order "
+              f"Sobol' index S1 estimated from the same given sample (`SALib.analyze.delta`; no extra design) and "
+              f"Spearman's rank correlation rho (its sign says which way the output moves), over the "
               f"{res.sensitivity_n} analysed screening cases, on the design's unit-cube coordinates (a categorical input "
               "by its coordinate).", "", *_sensitivity_table(res), "",
               f"![sensitivity]({figures['sensitivity']})", "",
