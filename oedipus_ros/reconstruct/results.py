@@ -9,9 +9,11 @@ docs/reconstruction/, so ``oedipus-reconstruct --report-only`` rebuilds the repo
   some cases but never together conflicts);
 - the surviving range of each input (over the cases meeting every fact, or the best
   :data:`BEST_FRACTION` by score when none does, said so);
-- global sensitivity from the cases already run (SALib's moment-independent delta, the raw estimator, and
-  its first-order Sobol' estimate S1, ``SALib.analyze.delta``, and Spearman's rank correlation, on the
-  design's unit-cube coordinates) of the aft coning at T+800 and the aft energy terms;
+- global sensitivity from the cases already run: first-order indices S1 by RBD-FAST on the given sample
+  (``SALib.analyze.rbd_fast``: the output reordered along each input, its Fourier spectrum's first
+  :data:`RBD_HARMONICS` harmonics; ~1 s for 200 cases and 19 inputs, where SALib's delta took ~15-30 s per
+  output at 50 cases) and Spearman's rank correlation, on the design's unit-cube coordinates, of the aft
+  coning at T+800 and the aft energy terms;
 - the converged re-runs: each verdict next to its screening verdict;
 - the energy flow at each attachment of the converged cases (and the answer's numbers).
 """
@@ -33,6 +35,8 @@ from .study import Study, design
 __all__ = ["read_rows", "analyse", "Results", "SENSITIVITY_OUTPUTS", "BEST_FRACTION", "ENERGY_TERMS", "REPORTED"]
 
 BEST_FRACTION = 0.1
+#: RBD-FAST's harmonics (SALib's default M = 10)
+RBD_HARMONICS = 10
 #: The inputs over whose bins the calibration's acceptance is reported, and the number of bins.
 ACCEPTANCE_BY = ("aft_attachment_radius_m", "forward_exit_radius_m", "flight.separation_start")
 ACCEPTANCE_BINS = 4
@@ -164,10 +168,7 @@ def _unit(study: Study, rows: list[dict[str, Any]]) -> np.ndarray:
 
 
 def _sensitivity(study: Study, rows: list[dict[str, Any]]) -> tuple[dict[str, dict[str, dict[str, float]]], int]:
-    import contextlib
-    import io
-
-    from SALib.analyze import delta
+    from SALib.analyze import rbd_fast
     from scipy.stats import spearmanr
 
     if len(rows) < 16:
@@ -182,11 +183,9 @@ def _sensitivity(study: Study, rows: list[dict[str, Any]]) -> tuple[dict[str, di
         k = np.isfinite(y)
         if k.sum() < 16 or np.ptp(y[k]) == 0:
             continue
-        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):  # its bin notices
-            res = delta.analyze(problem, X[k], y[k], num_resamples=100, conf_level=0.95, print_to_console=False,
-                                seed=1, method="all")
-        out[col] = {n: {"delta": float(res["delta_raw"][j]), "delta_conf": float(res["delta_raw_conf"][j]),
-                        "S1": float(res["S1"][j]), "S1_conf": float(res["S1_conf"][j]),
+        res = rbd_fast.analyze(problem, X[k], y[k], M=RBD_HARMONICS, num_resamples=100, conf_level=0.95,
+                               print_to_console=False, seed=1)
+        out[col] = {n: {"S1": float(res["S1"][j]), "S1_conf": float(res["S1_conf"][j]),
                         "rho": float(spearmanr(X[k][:, j], y[k]).statistic)}
                     for j, n in enumerate(problem["names"])}
     return out, len(rows)
@@ -250,7 +249,7 @@ def analyse(study: Study, screening: list[dict[str, Any]], converged: list[dict[
         vals = [r[inp.name] for r in surv if _finite(r.get(inp.name))]
         if vals:
             ranges[inp.name] = (float(min(vals)), float(np.median(vals)), float(max(vals)), float(np.mean(vals)))
-    sens, sens_n = _sensitivity(study, acc)
+    sens, sens_n = _sensitivity(study, ok)  # the model's response: every case that ran (see the report)
     by_inputs = {tuple(str(r.get(i.name)) for i in study.inputs): r for r in screening}
     verdicts = []
     for c in converged:

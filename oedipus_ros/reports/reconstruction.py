@@ -110,13 +110,20 @@ def _sensitivity_table(res: Results) -> list[str]:
     if not res.sensitivity:
         return [f"(too few cases for the estimate: {res.sensitivity_n})"]
     cols = list(res.sensitivity)
-    out = ["| input | " + " | ".join(f"{SENSITIVITY_OUTPUTS[c]}: delta (S1; rho)" for c in cols) + " |",
+    out = ["| input | " + " | ".join(f"{SENSITIVITY_OUTPUTS[c]}: rho (S1)" for c in cols) + " |",
            "|---|" + "---|" * len(cols)]
     for i in _sensitivity_inputs(res):
         out.append(f"| `{i.name}` | " + " | ".join(
-            f"{res.sensitivity[c][i.name]['delta']:.2f} ± {res.sensitivity[c][i.name]['delta_conf']:.2f} "
-            f"({res.sensitivity[c][i.name]['S1']:.2f}; {res.sensitivity[c][i.name]['rho']:+.2f})" for c in cols) + " |")
+            _rho(res, res.sensitivity[c][i.name]) for c in cols) + " |")
     return out
+
+
+def _rho(res: Results, cell: dict[str, float]) -> str:
+    """rho, bold where |rho| > 2 / sqrt(N), and S1 in brackets."""
+    r = f"{cell['rho']:+.2f}"
+    if abs(cell["rho"]) > 2.0 / math.sqrt(max(res.sensitivity_n, 1)):
+        r = f"**{r}**"
+    return f"{r} ({cell['S1']:.2f})"
 
 
 def _sensitivity_inputs(res: Results) -> list[Any]:
@@ -262,11 +269,15 @@ def markdown(res: Results, *, command: str, figures: dict[str, str]) -> str:
     lines += ["## Surviving ranges", "", f"Over {res.survivors_label}.", "", *_ranges_table(res), "",
               f"![marginals]({figures['marginals']})", "",
               "## Global sensitivity", "",
-              f"SALib's moment-independent delta (the raw estimator, with its 95 % bootstrap half-width), the first-order "
-              f"Sobol' index S1 estimated from the same given sample (`SALib.analyze.delta`; no extra design) and "
-              f"Spearman's rank correlation rho (its sign says which way the output moves), over the "
-              f"{res.sensitivity_n} analysed screening cases, on the design's unit-cube coordinates (a categorical input "
-              "by its coordinate).", "", *_sensitivity_table(res), "",
+              f"Spearman's rank correlation rho of each output with each input (its sign says which way the output "
+              f"moves; |rho| > {2.0 / math.sqrt(max(res.sensitivity_n, 1)):.2f} = 2/sqrt(N) is resolved from 0) and "
+              "first-order indices S1 by RBD-FAST (`SALib.analyze.rbd_fast`: the output reordered along each input, "
+              "the power of its first 10 harmonics), both estimated from the cases already run (no extra design), on "
+              f"the design's unit-cube coordinates, over the {res.sensitivity_n} screening cases that ran (the model's "
+              "response to its inputs: a calibration not accepted adds its miss of the stop to the scatter, it does "
+              "not bias the response). S1 needs many cases: on a synthetic sample of 200 points and 19 inputs the "
+              "inputs without influence got S1 of -0.06..+0.05, so smaller |S1| are noise; SALib's moment-independent "
+              "delta was not used (15-30 s per output at 50 cases here, and NaN below ~30).", "", *_sensitivity_table(res), "",
               f"![sensitivity]({figures['sensitivity']})", "",
               "## Converged re-runs", "",
               f"The best {st.best} cases by screening score, re-run on the converged line (`converged.set` of the study "
@@ -336,10 +347,11 @@ def _sensitivity_figure(res: Results, path: Path) -> None:
     cols = list(res.sensitivity)[:3]
     y = np.arange(len(inputs))
     for j, c in enumerate(cols):
-        ax.barh(y + 0.25 * j, [res.sensitivity[c][i.name]["delta"] for i in inputs], height=0.25,
+        ax.barh(y + 0.25 * j, [res.sensitivity[c][i.name]["rho"] for i in inputs], height=0.25,
                 label=SENSITIVITY_OUTPUTS[c])
     ax.set_yticks(y + 0.25, [i.name for i in inputs], fontsize=7)
-    ax.set_xlabel("delta (moment-independent)")
+    ax.axvline(0.0, color="0.5", lw=0.5)
+    ax.set_xlabel("Spearman rank correlation with the input (the study's cases)")
     if cols:
         ax.legend(fontsize=7)
     fig.tight_layout()
