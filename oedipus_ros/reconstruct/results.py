@@ -139,6 +139,8 @@ class Results:
     answer: dict[str, Any] = field(default_factory=dict)
     #: the cases not accepted whose settled stop is within NEAR_S and NEAR_M, and what the analysis is over
     n_near: int = 0
+    #: the cases' integration wall time (median s, total s), every attempt of the calibration included
+    cost: tuple[float, float] | None = None
     basis_label: str = ""
     #: each fact group's pass fraction over every case that ran, its calibration accepted or not
     pass_fraction_any: dict[str, float] = field(default_factory=dict)
@@ -265,6 +267,9 @@ def analyse(study: Study, screening: list[dict[str, Any]], converged: list[dict[
                   conflicts=conflicts, survivors_label=label, survivors=surv, ranges=ranges, sensitivity=sens,
                   sensitivity_n=sens_n, converged=converged, verdicts=verdicts, accepted_rows=acc)
     res.n_near, res.basis_label = len(near), basis_label
+    walls = [r["wall_time_s"] for r in screening if _finite(r.get("wall_time_s"))]
+    if walls:
+        res.cost = (float(np.median(walls)), float(np.sum(walls)))
     res.pass_fraction_any = {g: sum(bool(r.get(f"pass_{g}")) for r in ok) / max(len(ok), 1) for g in FACT_GROUPS}
     for name in ACCEPTANCE_BY:
         inp = next((i for i in study.inputs if i.name == name), None)

@@ -212,7 +212,9 @@ def markdown(res: Results, *, command: str, figures: dict[str, str]) -> str:
              f"`{st.scenario_source.name}` with {', '.join(f'`{k}` = {v}' for k, v in st.fixed.items()) or 'nothing'} fixed. "
              f"**Ran: {res.n_ran} of the {st.cases} designed cases** (the design's first {res.n_ran}: a Sobol' prefix, "
              "so a resumed run extends it); failed: "
-             f"{res.n_failed}; calibration accepted: {res.n_accepted}.", "",
+             f"{res.n_failed}; calibration accepted: {res.n_accepted}."
+             + (f" Integration time per case (all its calibration attempts): median {res.cost[0]:.1f} s, "
+                f"{res.cost[1] / 3600:.2f} h in all (one worker, on a shared 2-core machine)." if res.cost else ""), "",
              "## Inputs", "", *_inputs_table(res), "",
              "## Calibration", "",
              "Each case's brake torque and thrust shut-off rate are fitted on the cheap point-mass deployment "
