@@ -149,6 +149,8 @@ class Results:
     #: fact group -> input -> (min, median, max) over the analysed cases that meet that group (and their count)
     fact_ranges: dict[str, dict[str, tuple[float, float, float]]] = field(default_factory=dict)
     fact_counts: dict[str, int] = field(default_factory=dict)
+    #: fact group -> energy term -> (min, median, max) over the analysed cases that meet that group
+    fact_terms: dict[str, dict[str, tuple[float, float, float]]] = field(default_factory=dict)
     #: column -> (min, median, max) of the analysed cases
     basis_stats: dict[str, tuple[float, float, float]] = field(default_factory=dict)
     #: |stop miss| quantiles (50, 90 %) of the cases not accepted: (time s, length m)
@@ -291,6 +293,7 @@ def analyse(study: Study, screening: list[dict[str, Any]], converged: list[dict[
     for g in FACT_GROUPS:
         passing = [r for r in acc if r.get(f"pass_{g}")]
         res.fact_counts[g] = len(passing)
+        res.fact_terms[g] = {k: st for k in ENERGY_TERMS if (st := _stats(passing, k)) is not None}
         res.fact_ranges[g] = {i.name: st for i in study.inputs if not i.choices
                               and (st := _stats(passing, i.name)) is not None}
     for col in ("F0_thrust_s", "F1a_tension_after_spike_N", "F1b_tension_before_end_N", "F4_line_angle_deg",

@@ -402,11 +402,49 @@ def _f1_line(res: Results) -> str:
     return head
 
 
-def _answer_line(res: Results) -> str:
+def _f6_sentence(res: Results) -> str:
+    """What the cases that reproduce the aft growth (F6) have, and where their aft energy went."""
+    k = res.fact_counts.get("F6", 0)
+    if not k:
+        return "No analysed case reproduces the aft growth (F6). "
+    fr, ft = res.fact_ranges["F6"], res.fact_terms["F6"]
+    return (f"The {k} analysed case(s) that reproduce the aft growth (F6: 30-45 deg at the end) have the aft end "
+            f"{_rng(fr.get('aft_attachment_radius_m'), '.3f', 'm')} off the spin axis and a line loss factor "
+            f"{_rng(fr.get('line_loss_factor'), '.3g')}; in them the line's work on the aft attitude is "
+            f"{_rng(ft.get('aft_attitude_work_J'), '.3g', 'J')}, of which the spin part (omega . H_hat) d|H| is "
+            f"{_rng(ft.get('aft_spin_work_J'), '.3g', 'J')} and the part at fixed |H| (the coning's) "
+            f"{_rng(ft.get('aft_cone_work_J'), '.3g', 'J')}; the line's own dissipation is "
+            f"{_rng(ft.get('tether_damping_J'), '.3g', 'J')} and the aft booms' {_rng(ft.get('aft_boom_dissipation_J'), '.3g', 'J')}; "
+            f"the forward attitude's exchange {_rng(ft.get('forward_attitude_work_J'), '.3g', 'J')}. "
+            + _f6_reading(fr, ft))
+
+
+#: The loss factor above which a value needs a mechanism nothing found supports (research note 18, section 2.5).
+PLAUSIBLE_LOSS_FACTOR = 0.03
+
+
+def _f6_reading(fr: dict[str, tuple[float, float, float]], ft: dict[str, tuple[float, float, float]]) -> str:
+    """What the F6 cases' numbers say, each clause only where the numbers say it."""
+    out = []
+    spin, cone, damp = ft.get("aft_spin_work_J"), ft.get("aft_cone_work_J"), ft.get("tether_damping_J")
+    if spin and cone and abs(cone[1]) > 3.0 * abs(spin[1]):
+        out.append("the energy leaves the aft attitude mostly at fixed |H| (coning it), not as spin")
+    if cone and damp and damp[1] >= 0.5 * abs(cone[1]):
+        out.append("on this massless line it ends in the line's own damping")
+    eta = fr.get("line_loss_factor")
+    if eta and eta[0] > PLAUSIBLE_LOSS_FACTOR:
+        out.append(f"and every one of these cases needs a loss factor above {PLAUSIBLE_LOSS_FACTOR:g}, beyond the band "
+                   "expected for this wire (<~0.03; research note 18, section 2.5), so the growth rests on an "
+                   "implausibly lossy line")
+    return ("In them " + ", ".join(out) + ". ") if out else ""
+
+
+def _answer_line(res: Results, *, on_reproduction_page: bool = False) -> str:
     a, b = res.answer, res.basis_stats
+    where = "below" if on_reproduction_page else "in docs/REPRODUCTION.md"
     out = ("**Answer (where did the aft payload's extra energy go, and why not the forward's?).** The energy study's "
-           "answer below (\"into the tether, through an off-axis attachment\") varied one hypothesis at a time. In the "
-           f"joint study, ")
+           f"answer {where} (\"into the tether, through an off-axis attachment\") varied one hypothesis at a time. In "
+           f"the joint study, ")
     if a["any_pass"]:
         out += (f"{len(res.pass_all)} case(s) meet every scored fact; over them the line's work on the aft attitude is "
                 f"{_rng((a['terms'] or {}).get('aft_attitude_work_J'), '.3g', 'J')}, its spin part "
@@ -420,19 +458,21 @@ def _answer_line(res: Results) -> str:
                 f"cases the aft deviation envelope at the end is {_rng(b.get('F6_aft_envelope_T800_deg'), '.3g', 'deg')} "
                 f"and the line's work on the aft attitude {_rng(b.get('aft_attitude_work_J'), '.3g', 'J')} (spin part "
                 f"{_rng(b.get('aft_spin_work_J'), '.3g', 'J')}, the rest {_rng(b.get('aft_cone_work_J'), '.3g', 'J')}). ")
+    out += _f6_sentence(res)
     out += ("The measurement that would decide: the aft payload's spin-rate history during the separation (its "
             "magnetometer): a line that radiates at the spin rate takes energy and angular momentum in the ratio Omega "
             "and spins the payload down without coning it, while energy taken at fixed |H| cones it. The converged-line "
             + ("re-runs: " + ", ".join(f"case {v['case'].get('case_index')} {v['converged_verdict']}" for v in res.verdicts)
                if res.verdicts else "re-run of the best cases is pending (the converged line is not in this build)")
-            + ". Details: docs/RECONSTRUCTION.md.")
+            + "." + (" Details: docs/RECONSTRUCTION.md." if on_reproduction_page else ""))
     return out
 
 
 def reproduction_block(res: Results) -> str:
     """The block docs/REPRODUCTION.md carries for the reconstruction: the tension-rise and the answer verdicts."""
     return "\n".join([REPRODUCTION_BEGIN, "", "## The coupled and energy verdicts after the joint reconstruction", "",
-                      "- " + _f1_line(res), "- " + _answer_line(res), "", REPRODUCTION_END])
+                      "- " + _f1_line(res), "- " + _answer_line(res, on_reproduction_page=True), "",
+                      REPRODUCTION_END])
 
 
 def update_reproduction(path: Path, res: Results) -> bool:
