@@ -20,8 +20,6 @@ from .metrics import coning_metrics
 from ..coupled.config import CoupledConfig
 from ..coupled.system import CoupledTrajectory
 
-__all__ = ["coupled_summary", "coupled_columns", "flight_timeline", "flight_line"]
-
 
 def coupled_summary(tr: CoupledTrajectory, *, flight_time_offset: float = 121.0) -> dict[str, Any]:
     """Machine-readable summary of a coupled run."""

@@ -33,7 +33,7 @@ from urllib.parse import urlparse
 from .. import __version__
 from ..graph_names import EXIT_INTERRUPTED, EXIT_OK
 from ._entry import command
-from .errors import OptionError
+from ..errors import LocatedError
 
 PROG = "oedipus-reconstruct"
 DEFAULT_STUDY = Path("config/studies/reconstruction.yaml")
@@ -66,12 +66,12 @@ def _check_scheduler(address: str) -> None:
     """Fail at once, with one line, when nothing listens at the scheduler's address."""
     u = urlparse(address if "://" in address else f"tcp://{address}")
     if u.scheme not in ("tcp", "tls") or not u.hostname or not u.port:
-        raise OptionError(f"expected tcp://host:port, got {address!r}", key="--scheduler")
+        raise LocatedError(f"expected tcp://host:port, got {address!r}", key="--scheduler")
     try:
         with socket.create_connection((u.hostname, u.port), timeout=SCHEDULER_CONNECT_TIMEOUT_S):
             pass
     except OSError as exc:
-        raise OptionError(f"cannot reach the Dask scheduler at {address}: {exc.strerror or exc}", key="--scheduler") \
+        raise LocatedError(f"cannot reach the Dask scheduler at {address}: {exc.strerror or exc}", key="--scheduler") \
             from None
 
 
@@ -80,6 +80,7 @@ def _sigterm(signum: int, frame: Any) -> None:
 
 
 def _run(plan: Any, args: argparse.Namespace, label: str) -> Any:
+    # start-up: the sweep engines (and Dask) only when cases run
     from ..sweep import run_sweep
 
     if not args.no_progress:
@@ -91,14 +92,15 @@ def _run(plan: Any, args: argparse.Namespace, label: str) -> Any:
 @command(PROG, newline=True)
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    # start-up: --help and bad options answer before the study's imports
     from ..reconstruct.results import analyse, read_rows
     from ..reconstruct.study import converged_plan, table_columns, load_study, screening_plan
     from ..reports.reconstruction import update_reproduction, write_report
 
     if args.workers is not None and args.workers < 1:
-        raise OptionError(f"must be >= 1, got {args.workers}", key="--workers")
+        raise LocatedError(f"must be >= 1, got {args.workers}", key="--workers")
     if args.cases is not None and args.cases < 1:
-        raise OptionError(f"must be >= 1 (zero cases: nothing to run), got {args.cases}", key="--cases")
+        raise LocatedError(f"must be >= 1 (zero cases: nothing to run), got {args.cases}", key="--cases")
     path = Path(args.study) if args.study else (QUICK_STUDY if args.quick else DEFAULT_STUDY)
     study = load_study(path)
     out_dir = Path(args.output_dir) if args.output_dir else (QUICK_DIR if args.quick else None)
@@ -136,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
                 signal.signal(signal.SIGTERM, old)
     rows = read_rows(study.output, cols)
     if not rows:
-        raise OptionError(f"no results in {study.output}: run the study first (without --report-only)",
+        raise LocatedError(f"no results in {study.output}: run the study first (without --report-only)",
                           key="--report-only")
     results = analyse(study, rows, read_rows(study.converged_output, cols))
     doc.parent.mkdir(parents=True, exist_ok=True)
@@ -150,6 +152,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def _best_cases(plan: Any, rows: list[dict[str, Any]], n: int) -> list[Any]:
     """The ``n`` best screening cases by score (calibration accepted, status ok), as the plan's cases."""
+    # only for the ordering of the chosen cases
     import math
 
     by_id = {c.case_id: c for c in plan.cases}

@@ -15,19 +15,17 @@ store in the scenario file (with a comment naming this command).
 from __future__ import annotations
 
 import dataclasses
-import time
 from dataclasses import dataclass
+import time
 from typing import Callable
 
 import numpy as np
 from scipy.optimize import root
 
+from ..errors import IntegrationError
 from .config import CoupledConfig
-from .errors import CoupledIntegrationError
-from .flight import TARGET_LENGTH, TARGET_STOP_TIME, FlightSetup
+from .flight import FlightSetup, TARGET_LENGTH, TARGET_STOP_TIME
 from .system import CoupledOptions, simulate_coupled
-
-__all__ = ["Calibration", "calibrate", "deployment_end", "solve_brake_and_shutoff", "with_brake_and_shutoff"]
 
 
 @dataclass(frozen=True)
@@ -73,7 +71,7 @@ def solve_brake_and_shutoff(ends: Callable[[CoupledConfig], tuple[float, float]]
     """The 2 x 2 root problem of the calibration: stop time = ``target_time`` (s after separation) and stop
     length = ``target_length`` (m) for (``spool.brake_torque``, ``thrust.shutoff_rate``); ``ends(config)``
     runs a deployment to its first spool stop and returns (stop time, deployed length), or raises
-    :class:`CoupledIntegrationError` when the spool runs out of wire (too weak a brake). scipy's
+    :class:`IntegrationError` when the spool runs out of wire (too weak a brake). scipy's
     ``root`` (MINPACK hybrd) from ``guess`` (default: the config's values)."""
     n = [0]
 
@@ -84,7 +82,7 @@ def solve_brake_and_shutoff(ends: Callable[[CoupledConfig], tuple[float, float]]
             return np.array([10.0 + abs(brake), 10.0 + abs(rate)])
         try:
             t_stop, ell = ends(with_brake_and_shutoff(config, brake, rate))
-        except CoupledIntegrationError as exc:  # the spool ran out of wire: too weak a brake
+        except IntegrationError as exc:  # the spool ran out of wire: too weak a brake
             return np.array([(exc.time - target_time) / target_time, (config.spool.total_length - target_length) / target_length])
         return np.array([(t_stop - target_time) / target_time, (ell - target_length) / target_length])
 

@@ -35,12 +35,11 @@ from .config import CoupledConfig
 from .kernel import MODE, OFF, W_HOLD, massless_events, point_mass_rhs
 from .system import CoupledModel, CoupledOptions, CoupledSystem
 
-__all__ = ["PointMassSystem", "point_mass_setup", "point_mass_config", "deployment_end"]
-
 
 def _mean_axis(model: CoupledModel, which: str, y0: NDArray[np.float64]) -> NDArray[np.float64]:
     """The mean of a payload's body z axis over its nutation at separation: (z_b . H_hat) H_hat in N
     (a coning body's spin axis circles its angular momentum H)."""
+    # a Trajectory only to read the payloads' state at separation
     from ..dynamics.integrate import Trajectory
 
     pl = model.aft if which == "aft" else model.forward
@@ -121,7 +120,7 @@ def point_mass_setup(model: CoupledModel, y0: NDArray[np.float64], mode0: NDArra
 def deployment_end(setup: PointMassSetup, options: CoupledOptions, t_max: float) -> tuple[float, float]:
     """Run the point-mass deployment to its first spool stop: (stop time s after separation, deployed
     length m); without a stop by ``t_max``: (t_max, length there + 1000 m), which pushes a root finder
-    towards a stronger brake. Raises :class:`~.errors.CoupledIntegrationError` if the spool runs out."""
+    towards a stronger brake. Raises :class:`~oedipus_ros.errors.IntegrationError` if the spool runs out."""
     stepper = Stepper(PointMassSystem(setup.model, setup.mode0), setup.y0, 0.0, options)
     adv = stepper.advance_to(t_max, stop_at="spool_stop")
     if not adv.stopped:

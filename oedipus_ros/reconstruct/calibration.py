@@ -36,13 +36,9 @@ from scipy.optimize import brentq
 
 from ..coupled.calibrate import solve_brake_and_shutoff, with_brake_and_shutoff
 from ..coupled.config import CoupledConfig
-from ..coupled.errors import CoupledIntegrationError
+from ..errors import IntegrationError
 from ..coupled.point_mass import deployment_end, point_mass_setup
 from ..coupled.system import CoupledOptions
-
-__all__ = ["TARGET_LENGTH_M", "TARGET_STOP_T_S", "LENGTH_TOLERANCE_M", "TIME_TOLERANCE_S", "MAX_CORRECTIONS",
-           "CheapCalibration", "calibrate_cheap", "initial_guess", "accepted", "settled_stop", "SETTLE_M",
-           "CHECK_UNTIL_T_S", "miss"]
 
 #: The paper's end of separation: 958 m deployed at apogee, T+448 s.
 TARGET_LENGTH_M, TARGET_STOP_T_S = 958.0, 448.0
@@ -121,7 +117,7 @@ def _nested(ends, config: CoupledConfig, target_time: float, target_length: floa
             raise ValueError("the nested solves' budget is spent")
         try:
             t, ell = ends(with_brake_and_shutoff(config, brake, rate))
-        except CoupledIntegrationError as exc:  # the spool ran out of wire: too weak a brake
+        except IntegrationError as exc:  # the spool ran out of wire: too weak a brake
             return exc.time, config.spool.total_length - target_length
         return t, ell - target_length
 
@@ -168,7 +164,7 @@ def calibrate_cheap(full_setup_of, config: CoupledConfig, *, target_time: float,
     def check(brake: float, rate: float) -> tuple[float, float, bool]:
         try:
             t_stop, ell = ends(with_brake_and_shutoff(config, brake, rate))
-        except CoupledIntegrationError as exc:
+        except IntegrationError as exc:
             return exc.time, math.nan, False
         return t_stop, ell, abs(t_stop - target_time) < 1e-4 and abs(ell - target_length) < 1e-3
 

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from ..coupled.calibrate import with_brake_and_shutoff
-from ..coupled.errors import CoupledIntegrationError
+from ..errors import IntegrationError
 from ..coupled.kernel import gravity_k
 from ..scenario import Scenario
 from ..sweep.run import CaseTask, History
@@ -30,8 +30,6 @@ from .calibration import (CHECK_UNTIL_T_S, LENGTH_TOLERANCE_M, MAX_CORRECTIONS, 
                           TIME_TOLERANCE_S, accepted, calibrate_cheap, miss, settled_stop)
 from .energy_split import spin_work
 from .facts import FactInputs, measure, score
-
-__all__ = ["run_screening", "run_converged", "converged_line", "CONVERGED_LINE", "run_case", "ENERGY_SPLIT_COLUMNS"]
 
 #: The converged line's scenario keys, applied on top of a case for its re-run. Until the converged
 #: line (segment length <= lambda/10 at the lowest taut tension, ~1000 beads) is in the scenario schema,
@@ -57,6 +55,7 @@ def _gg_torque_body(tr, k: np.ndarray, vertical: np.ndarray) -> np.ndarray:  # n
 
 
 def _energy(run) -> dict[str, float]:  # noqa: ANN001
+    # the energy bookkeeping's columns: only for a case that ran
     from ..scenario.coupled_build import energy_columns
 
     e = energy_columns(run)
@@ -93,6 +92,7 @@ def run_case(scenario: Scenario) -> tuple[History, dict[str, Any]]:
     its deployment to T+:data:`~.calibration.CHECK_UNTIL_T_S`, defect-corrected at most :data:`~.calibration.MAX_CORRECTIONS`
     times), fly the best attempt to the end, accept it on that run and measure it: (the aft payload's
     history for the sweep's own columns, every column of the study's table)."""
+    # in the worker: the scenario's coupled build only where a case runs
     from ..scenario.coupled_build import build_coupled_simulation, run_energy
 
     sim = build_coupled_simulation(scenario)
@@ -109,7 +109,7 @@ def run_case(scenario: Scenario) -> tuple[History, dict[str, Any]]:
         # the corrections fly the deployment only
         try:
             dep = run_energy(dataclasses.replace(check if corrections else sim, config=config))
-        except CoupledIntegrationError as exc:  # the spool ran out of wire: the full model deploys further
+        except IntegrationError as exc:  # the spool ran out of wire: the full model deploys further
             dep, stop, ell = None, exc.time + S, sim.config.spool.total_length
         else:
             wall += dep.wall_time

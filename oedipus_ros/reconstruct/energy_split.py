@@ -28,8 +28,6 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["spin_work"]
-
 
 def spin_work(t: NDArray[np.float64], omega_body: NDArray[np.float64], h_body: NDArray[np.float64],
               gg_torque_body: NDArray[np.float64] | None = None) -> float:

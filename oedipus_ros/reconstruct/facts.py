@@ -45,9 +45,6 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.signal import butter, find_peaks, lombscargle, sosfiltfilt
 
-__all__ = ["Fact", "FACTS", "SCORED", "MEASURED", "FACT_GROUPS", "FactInputs", "measure", "score", "TENSION_WINDOW_S",
-           "SLOW_CUTOFF_HZ"]
-
 TENSION_WINDOW_S = 10.0
 SLOW_CUTOFF_HZ = 1.0 / 40.0
 #: The forward deviation's reference level for F5c (deg) and its allowance ("several degrees").

@@ -32,8 +32,6 @@ from ..sweep.table import Column
 from .facts import FACT_GROUPS, FACTS
 from .study import Study, design
 
-__all__ = ["read_rows", "analyse", "Results", "SENSITIVITY_OUTPUTS", "BEST_FRACTION", "ENERGY_TERMS", "REPORTED"]
-
 BEST_FRACTION = 0.1
 #: RBD-FAST's harmonics (SALib's default M = 10)
 RBD_HARMONICS = 10
@@ -172,6 +170,7 @@ def _unit(study: Study, rows: list[dict[str, Any]]) -> np.ndarray:
 
 
 def _sensitivity(study: Study, rows: list[dict[str, Any]]) -> tuple[dict[str, dict[str, dict[str, float]]], int]:
+    # the sensitivity's libraries only when there are enough cases
     from SALib.analyze import rbd_fast
     from scipy.stats import spearmanr
 

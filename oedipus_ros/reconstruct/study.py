@@ -20,7 +20,7 @@ A study file (``config/studies/*.yaml``)::
 An input is a scenario key (``oedipus-sim keys``), in the scenario's units, or one of the derived
 inputs of :data:`DERIVED` (a quantity that sets several keys, e.g. an attachment's radius, azimuth and
 axial lever arm -> ``separation.attachment_aft``). Every input needs ``why`` (its reasoning, quoted in
-the report). Bad input is a :class:`~oedipus_ros.sweep.SweepError` naming the file, line and key: an
+the report). Bad input is a :class:`~oedipus_ros.errors.LocatedError` naming the file, line and key: an
 unknown input, an empty range, a range outside the key's allowed range, zero cases.
 
 The design: ``scipy.stats.qmc`` (scrambled Sobol' or a Latin hypercube) over the unit cube of the
@@ -44,15 +44,12 @@ import numpy as np
 
 from ..scenario import Scenario, ScenarioError, is_key, key_spec, read_scenario_file, resolve_scenario_path
 from ..sweep.cases import Case, case_id
-from ..sweep.errors import SweepError
+from ..errors import LocatedError
 from ..sweep.fields import At, Check, Choice, Field, Integer, Record, Text
 from ..sweep.run import Plan
 from ..sweep.spec import SweepSpec
 from ..sweep.table import Column
 from ..yamlload import YamlMap, load_yaml
-
-__all__ = ["Input", "Derived", "DERIVED", "Study", "load_study", "loads_study", "study_cases", "screening_plan",
-           "converged_plan", "metric_columns", "table_columns", "overrides_of", "design", "linear_density_for", "DESIGNS", "MAX_STUDY_CASES"]
 
 DESIGNS = ("sobol", "lhs")
 MAX_STUDY_CASES = 65_536
@@ -147,8 +144,8 @@ class Study:
     converged_output: Path
     lines: dict[str, int] = field(default_factory=dict, repr=False)
 
-    def error(self, reason: str, key: str | None = None) -> SweepError:
-        return SweepError(reason, key=key, path=self.path, line=self.lines.get(key or ""))
+    def error(self, reason: str, key: str | None = None) -> LocatedError:
+        return LocatedError(reason, key=key, path=self.path, line=self.lines.get(key or ""))
 
     def with_cases(self, n: int) -> "Study":
         return Study(**{**self.__dict__, "cases": int(n)})
@@ -190,6 +187,7 @@ def _bound_check(name: str, value: Any, at: At) -> Any:
 
 def _input(name: str, raw: Any, at: At) -> Input:
     if name not in DERIVED and not is_key(name):
+        # difflib only for an unknown input's hint
         import difflib
 
         from ..scenario import all_keys
@@ -310,9 +308,9 @@ STUDY_FILE = Record({
 def loads_study(text: str, *, path: str | os.PathLike[str] | None = None) -> Study:
     """Parse and check a study file's text (``path`` locates messages and relative paths)."""
     p = Path(path) if path is not None else None
-    root, line = load_yaml(text, path=p, error=SweepError)
+    root, line = load_yaml(text, path=p, error=LocatedError)
     if not isinstance(root, YamlMap):
-        raise SweepError("a study file is a mapping (scenario:, cases:, inputs:, ...)", path=p, line=line)
+        raise LocatedError("a study file is a mapping (scenario:, cases:, inputs:, ...)", path=p, line=line)
     at = At(p, None, None, {})
     v = STUDY_FILE.read(root, at)
     stem = p.stem if p is not None else "study"
@@ -330,16 +328,16 @@ def loads_study(text: str, *, path: str | os.PathLike[str] | None = None) -> Stu
 
 
 def load_study(path: str | os.PathLike[str]) -> Study:
-    """Read and check a study file (a :class:`SweepError` names the file, line and key)."""
+    """Read and check a study file (a :class:`LocatedError` names the file, line and key)."""
     p = Path(path).expanduser()
     try:
         text = p.read_text()
     except FileNotFoundError:
-        raise SweepError("no such study file", path=p) from None
+        raise LocatedError("no such study file", path=p) from None
     except IsADirectoryError:
-        raise SweepError("is a directory, not a study file", path=p) from None
+        raise LocatedError("is a directory, not a study file", path=p) from None
     except UnicodeDecodeError:
-        raise SweepError("is not a text (UTF-8) file", path=p) from None
+        raise LocatedError("is not a text (UTF-8) file", path=p) from None
     return loads_study(text, path=p)
 
 
@@ -348,6 +346,7 @@ def load_study(path: str | os.PathLike[str]) -> Study:
 
 def design(study: Study) -> np.ndarray:
     """The unit-cube points (cases, inputs) of the study's design."""
+    # scipy.stats.qmc only when a design is drawn
     from scipy.stats import qmc
 
     d = len(study.inputs)
@@ -388,7 +387,7 @@ def overrides_of(study: Study, values: Mapping[str, Any], base: Scenario) -> dic
 
 
 def study_cases(study: Study, salt: str, extra: Mapping[str, Any] | None = None) -> list[Case]:
-    """Every case of the design, validated (a value the scenario refuses is a SweepError naming the input)."""
+    """Every case of the design, validated (a value the scenario refuses is a LocatedError naming the input)."""
     try:
         source = read_scenario_file(study.scenario_source)
         base = source.scenario(dict(study.fixed))
@@ -415,6 +414,7 @@ def study_cases(study: Study, salt: str, extra: Mapping[str, Any] | None = None)
 
 def metric_columns() -> list[Column]:
     """The metric columns of a study's table, in order (the calibration, the facts, the score, the energy)."""
+    # the table's energy columns: the coupled build's, loaded with the columns
     from ..scenario.coupled_build import ENERGY_COLUMNS
     from .case import ENERGY_SPLIT_COLUMNS
     from .facts import FACT_GROUPS, FACTS, MEASURED
@@ -450,6 +450,7 @@ def _spec(study: Study, output: Path, runner: str) -> SweepSpec:
 
 
 def _salt(study: Study, stage: str) -> str:
+    # json only for the salt
     import json
 
     return json.dumps({"study": stage, "design": study.design, "seed": study.seed, "rows": 1}, sort_keys=True)
@@ -464,6 +465,7 @@ def screening_plan(study: Study) -> Plan:
 
 def converged_plan(study: Study, chosen: list[Case]) -> Plan:
     """The converged re-runs of ``chosen`` screening cases (their inputs, the converged line's keys)."""
+    # case.py is the runner module the workers import: not at import time here
     from .case import CONVERGED_LINE
 
     salt = _salt(study, "converged")
@@ -488,6 +490,7 @@ class _Plan(Plan):
     target: str = RUNNER_SCREENING
 
     def tasks(self):  # noqa: ANN201
+        # the sweep's task type, when the tasks are built
         from ..sweep.run import CaseTask
 
         src = str(self.spec.scenario_source)

@@ -24,8 +24,6 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["SCIPY_METHODS", "ScipyResult", "solve"]
-
 SCIPY_METHODS = ("DOP853", "RK45", "Radau", "BDF", "LSODA")
 _IMPLICIT = ("Radau", "BDF", "LSODA")
 
@@ -126,7 +124,7 @@ def solve(method: str, rhs: Callable, events: Callable, p: NDArray[np.float64], 
 
 def _odeint(calls: _Callables, t0: float, y0: NDArray[np.float64], times: NDArray[np.float64], rtol: float,
             atol: float, max_step: float, h0: float) -> ScipyResult:
-    from scipy.integrate import odeint
+    from scipy.integrate import odeint  # same start-up saving as solve_ivp above (scipy.integrate)
 
     grid = np.concatenate([[t0], times])
     y, info = odeint(calls.fun, y0, grid, tfirst=True, rtol=rtol, atol=atol,

@@ -22,32 +22,35 @@ processes when no address is given; the workers must be able to import
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
 import importlib
 import json
 import math
 import multiprocessing
 import os
+from pathlib import Path
 import signal
 import sys
 import time
 import traceback
-import uuid
-from collections.abc import Iterator
-from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
+import uuid
 
 import numpy as np
+from tqdm import tqdm
 
 from .. import __version__
-from ..scenario import Scenario, key_spec
-from .cases import Case, build_cases
-from .errors import SweepError, SweepRunError
-from .spec import RUNNERS, SweepSpec, fingerprint
+from ..analysis.metrics import coning_metrics
+from ..errors import IntegrationError, LocatedError, ParameterError, RunError
+from ..fit.reference import load_reference, Reference, residual
+from ..scenario import build, key_spec, Scenario, ScenarioError
+from ..scenario.coupled_build import ENERGY_COLUMNS
+from .cases import base_scenario, build_cases, Case
+from .spec import fingerprint, RUNNERS, SweepSpec
 from .table import Column, open_table
-
-__all__ = ["CaseTask", "History", "Plan", "SweepResult", "ENGINES", "prepare", "columns", "execute", "run_core",
-           "metrics_row", "run_sweep", "register_runner"]
 
 
 def register_runner(name: str, target: str) -> None:
@@ -168,8 +171,6 @@ def metric_columns(report_times: tuple[float, ...], reference: ReferenceData | N
     payload's (``forward_`` prefix) and the energy bookkeeping (:data:`ENERGY_COLUMNS`, J)."""
     cols = _payload_columns(report_times)
     if coupled:
-        from ..scenario.coupled_build import ENERGY_COLUMNS
-
         cols += _payload_columns(report_times, "forward_")
         cols += [Column("beads", "int"), Column("beads_from", "str")]
         cols += [Column(k, "float") for k in ENERGY_COLUMNS]
@@ -192,8 +193,6 @@ def columns(spec: SweepSpec, reference: ReferenceData | None, *, coupled: bool =
 def metrics_row(h: History, report_times: tuple[float, ...], reference: ReferenceData | None) -> dict[str, Any]:
     """Degrees: tip-off coning, the measures at each report time (NaN outside the run), maxima (and when),
     end values, RMS difference from the reference on the overlap (NaN if none)."""
-    from ..analysis.metrics import coning_metrics
-
     row: dict[str, Any] = {}
     series = {"deviation": h.deviation, "coning": h.coning, "momentum_offset": h.momentum_offset}
     payloads = [("", series)]
@@ -214,8 +213,6 @@ def metrics_row(h: History, report_times: tuple[float, ...], reference: Referenc
     if h.extra:
         row.update(h.extra)
     if reference is not None:
-        from ..fit.reference import Reference, residual
-
         ref = Reference(reference.quantity, np.asarray(reference.flight_time), np.asarray(reference.values))
         _, r = residual(h.flight_time, series[reference.quantity], ref, reference.grid)
         row[f"rms_diff_{reference.quantity}_deg"] = float(np.degrees(np.sqrt(np.mean(r * r)))) if r.size else math.nan
@@ -231,11 +228,9 @@ def metrics_row(h: History, report_times: tuple[float, ...], reference: Referenc
 
 def run_core(task: CaseTask) -> History:
     """The fast path: Scenario -> :func:`oedipus_ros.scenario.build` -> ``Simulation.run()``."""
-    from ..scenario import build
-
     scenario = Scenario.from_flat(task.flat, source=task.source)
     if scenario.coupled.enabled:
-        # coupled flight (issues 11, 12): both payloads and the energy bookkeeping, through the lumped-line
+        # coupled flight: both payloads and the energy bookkeeping, through the lumped-line
         # kernel (line.beads; 0 = the massless line, which this kernel integrates exactly, with the
         # attachment power integrals as states)
         from ..scenario.coupled_build import build_coupled_simulation, energy_columns, run_energy
@@ -272,10 +267,6 @@ def _one_line(text: str) -> str:
 
 def execute(task: CaseTask, reference: ReferenceData | None = None) -> dict[str, Any]:
     """Run one case and return its table row. Never raises for a failing case: the row says ``failed``."""
-    from ..dynamics.errors import IntegrationError, ModelError
-    from ..scenario import ScenarioError
-    from ..tether.errors import TetherError
-
     if reference is None:
         reference = _WORKER_REFERENCE
     row: dict[str, Any] = {"case_id": task.case_id, "case_index": task.index, **task.params}
@@ -287,7 +278,7 @@ def execute(task: CaseTask, reference: ReferenceData | None = None) -> dict[str,
         row["error"] = ""
     except IntegrationError as exc:
         row.update(status="failed", error=_one_line(f"integration failed ({exc.reason}, t = {exc.time:g} s): {exc}"))
-    except (ScenarioError, ModelError, TetherError) as exc:
+    except (ScenarioError, ParameterError) as exc:
         row.update(status="failed", error=_one_line(f"rejected by the core: {exc}"))
     except Exception as exc:  # a bug in one case must not take the sweep down; keep the evidence
         tb = traceback.extract_tb(exc.__traceback__)[-1:]
@@ -324,11 +315,12 @@ class _ProcessEngine:
     def __init__(self, workers: int) -> None:
         self.workers = workers
         self.pool = None
+        self._children_before: set[Any] = set()
 
     def results(self, tasks: list[CaseTask], reference: ReferenceData | None) -> Iterator[dict[str, Any]]:
-        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-        from concurrent.futures.process import BrokenProcessPool
-
+        # The pool's workers are the children started after this point (multiprocessing's public
+        # active_children(); the executor starts them on submit): close(cancel=True) terminates them.
+        self._children_before = set(multiprocessing.active_children())
         self.pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=_mp_context(),
                                         initializer=_init_process_worker, initargs=(reference,))
 
@@ -349,12 +341,12 @@ class _ProcessEngine:
                 for f in finished:
                     yield f.result()
         except BrokenProcessPool as exc:
-            raise SweepRunError(f"a worker process died ({exc}); finished cases are kept, rerun to continue") from None
+            raise RunError(f"a worker process died ({exc}); finished cases are kept, rerun to continue") from None
 
     def close(self, cancel: bool) -> None:
         if self.pool is None:
             return
-        procs = list((getattr(self.pool, "_processes", None) or {}).values())
+        procs = [p for p in multiprocessing.active_children() if p not in self._children_before]
         self.pool.shutdown(wait=not cancel, cancel_futures=True)
         if cancel:
             for p in procs:
@@ -376,15 +368,15 @@ class _DaskEngine:
 
     def results(self, tasks: list[CaseTask], reference: ReferenceData | None) -> Iterator[dict[str, Any]]:
         try:
-            from distributed import Client, LocalCluster, as_completed
+            from distributed import Client, LocalCluster, as_completed  # optional extra: oedipus_ros[dask]
         except ImportError:
-            raise SweepError("--engine dask needs the 'distributed' package (pip install distributed)",
+            raise LocatedError("--engine dask needs the 'distributed' package (pip install distributed)",
                              key="--engine") from None
         if self.scheduler:
             try:
                 self.client = Client(self.scheduler, timeout=DASK_CONNECT_TIMEOUT)
             except (OSError, TimeoutError) as exc:
-                raise SweepError(f"cannot connect to the Dask scheduler {self.scheduler!r}: {exc}",
+                raise LocatedError(f"cannot connect to the Dask scheduler {self.scheduler!r}: {exc}",
                                  key="--scheduler") from None
         else:
             self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
@@ -403,10 +395,10 @@ class _DaskEngine:
                 self.futures.discard(f)
                 f.release()  # the row is in the table now; let the cluster forget it
                 yield row
-        except (KeyboardInterrupt, SweepError):
+        except (KeyboardInterrupt, LocatedError):
             raise
         except Exception as exc:  # KilledWorker, CommClosedError, ...: infrastructure, not a case failure
-            raise SweepRunError(f"Dask: {type(exc).__name__}: {_one_line(exc)}; finished cases are kept, rerun to "
+            raise RunError(f"Dask: {type(exc).__name__}: {_one_line(exc)}; finished cases are kept, rerun to "
                                 "continue") from None
 
     def close(self, cancel: bool) -> None:
@@ -429,12 +421,9 @@ def prepare(spec: SweepSpec) -> Plan:
     reference = None
     salt_parts: dict[str, Any] = {"runner": spec.runner, "report_times": list(spec.report_times)}
     if spec.reference is not None:
-        from ..fit.errors import FitError
-        from ..fit.reference import load_reference
-
         try:
             ref = load_reference(spec.reference.path, spec.reference.quantity)
-        except FitError as exc:
+        except LocatedError as exc:
             raise spec.error(str(exc), "reference") from None
         reference = ReferenceData(ref.quantity, spec.reference.grid, tuple(map(float, ref.flight_time)),
                                   tuple(map(float, ref.values)))
@@ -444,7 +433,7 @@ def prepare(spec: SweepSpec) -> Plan:
         }
     coupled = spec.runner == "core" and _is_coupled(spec)
     if coupled:
-        salt_parts["coupled_rows"] = 2  # the row layout of coupled cases (issue 12): a new table, not a mixed one
+        salt_parts["coupled_rows"] = 2  # the row layout of coupled cases (both payloads, energy columns): a new table, not a mixed one
     salt = json.dumps(salt_parts, sort_keys=True)
     cases = build_cases(spec, salt)
     return Plan(spec, cases, reference, columns(spec, reference, coupled=coupled), salt)
@@ -453,8 +442,6 @@ def prepare(spec: SweepSpec) -> Plan:
 def _is_coupled(spec: SweepSpec) -> bool:
     """Whether the sweep's base scenario (with its ``set:``) is a coupled one (the row layout is per sweep;
     a grid over ``coupled.enabled`` keeps the base's layout)."""
-    from .cases import base_scenario
-
     return bool(base_scenario(spec).coupled.enabled)
 
 
@@ -473,11 +460,11 @@ def run_sweep(plan: Plan | SweepSpec, *, engine: str = "process", workers: int |
     if not isinstance(plan, Plan):
         plan = prepare(plan)
     if engine not in ENGINES:
-        raise SweepError(f"unknown engine {engine!r}; expected one of {', '.join(ENGINES)}", key="--engine")
+        raise LocatedError(f"unknown engine {engine!r}; expected one of {', '.join(ENGINES)}", key="--engine")
     if scheduler and engine != "dask":
-        raise SweepError("--scheduler needs --engine dask", key="--scheduler")
+        raise LocatedError("--scheduler needs --engine dask", key="--scheduler")
     if workers is not None and workers < 1:
-        raise SweepError(f"must be >= 1, got {workers}", key="--workers")
+        raise LocatedError(f"must be >= 1, got {workers}", key="--workers")
     spec = plan.spec
     meta = {"oedipus_ros.sweep": json.dumps({
         "version": __version__, "sweep_file": str(spec.path) if spec.path else None,
@@ -493,8 +480,6 @@ def run_sweep(plan: Plan | SweepSpec, *, engine: str = "process", workers: int |
                          n_workers)
     bar = None
     if progress:
-        from tqdm import tqdm
-
         bar = tqdm(total=len(plan.cases), initial=result.skipped, unit="case", desc=spec.output.name,
                    file=stream or sys.stderr, dynamic_ncols=True, smoothing=0.1)
     start = time.perf_counter()

@@ -13,22 +13,21 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import yaml
+
+from ..bag import BagReader, BagWriter
+from ..bag.qos import QosProfileInfo
 from ..cdr import encode_marker_array
-from .errors import VizError
+from ..errors import ParameterError
+from ..graph_names import ns_topics
 from .from_bag import geometries, load_states
 from .geometry import GeometryOptions
 from .markers import describe
-
-__all__ = ["write_marker_bag"]
 
 _NS = 1_000_000_000
 
 
 def _qos(text: str) -> list:
-    import yaml
-
-    from ..bag.qos import QosProfileInfo
-
     def dur(d) -> int | None:  # noqa: ANN001
         if not isinstance(d, dict):
             return None
@@ -58,12 +57,9 @@ def write_marker_bag(src: str | Path, dst: str | Path, *, rate_hz: float | None 
     rate_hz: marker rate in flight time (default: the run's viz.rate_hz);
     magnification: default the run's viz.magnification.
     """
-    from ..bag import BagReader, BagWriter
-    from ..graph_names import ns_topics
-
     src, dst = Path(src), Path(dst)
     if dst.exists():
-        raise VizError(f"{dst}: exists; choose a new output file")
+        raise ParameterError(f"{dst}: exists; choose a new output file")
     opts = None if magnification is None else GeometryOptions(magnification=magnification)
     states = load_states(src, options=opts)
     params = {}
@@ -74,13 +70,12 @@ def write_marker_bag(src: str | Path, dst: str | Path, *, rate_hz: float | None 
         marker_topic = ns_topics(states.namespace)["markers"]
         infos = r.topics()
         if marker_topic in infos and infos[marker_topic].message_count:
-            raise VizError(f"{src}: already has {infos[marker_topic].message_count} messages on {marker_topic}")
+            raise ParameterError(f"{src}: already has {infos[marker_topic].message_count} messages on {marker_topic}")
         frames = list(geometries(states, rate))
         with BagWriter(dst, manifest=manifest) as w:
             for name, info in infos.items():
                 if name != marker_topic:
                     w.add_topic(name, info.type_name, qos=_qos(info.qos_yaml))
-            from ..bag.qos import QosProfileInfo
 
             w.add_topic(marker_topic, "visualization_msgs/msg/MarkerArray",
                         qos=QosProfileInfo(reliability="reliable", durability="transient_local", history="keep_last",

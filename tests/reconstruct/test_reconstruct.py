@@ -182,12 +182,12 @@ def test_quick_study_file_is_the_full_one_narrowed():
 
 
 def test_a_study_text_with_a_fixed_and_sampled_key_is_refused(tmp_path):
-    from oedipus_ros.sweep import SweepError
+    from oedipus_ros.errors import LocatedError
 
-    with pytest.raises(SweepError, match="both fixed"):
+    with pytest.raises(LocatedError, match="both fixed"):
         loads_study(f"scenario: coupled_flight\ncases: 2\nset: {{flight.separation_start: 150}}\ninputs:\n  {START}",
                     path=tmp_path / "s.yaml")
-    with pytest.raises(SweepError, match="why"):
+    with pytest.raises(LocatedError, match="why"):
         loads_study("scenario: coupled_flight\ncases: 2\ninputs:\n  thrust.force: {low: 15, high: 55}\n",
                     path=tmp_path / "s.yaml")
 
