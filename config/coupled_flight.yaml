@@ -51,6 +51,8 @@
     thrust:
       shutoff_rate: 76.8561522     # rad/s, oedipus-sim calibrate-coupled coupled_flight
     flight:
+      # T+121 s stays until the reconstruction supports a value (docs/RECONSTRUCTION.md): its first 182
+      # of 512 cases meet no set of all the flight facts, and only 3 meet F1 (T+180..189 s).
       separation_start: 121.0
     output:
       sample_dt: 0.5

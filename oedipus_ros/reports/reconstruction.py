@@ -438,7 +438,7 @@ def _f6_reading(fr: dict[str, tuple[float, float, float]], ft: dict[str, tuple[f
 
 def _answer_line(res: Results, *, on_reproduction_page: bool = False) -> str:
     a, b = res.answer, res.basis_stats
-    where = "below" if on_reproduction_page else "in docs/REPRODUCTION.md"
+    where = "above" if on_reproduction_page else "in docs/REPRODUCTION.md"
     out = ("**Answer (where did the aft payload's extra energy go, and why not the forward's?).** The energy study's "
            f"answer {where} (\"into the tether, through an off-axis attachment\") varied one hypothesis at a time. In "
            f"the joint study, ")
