@@ -49,27 +49,55 @@ def _vec(name: str, v, *, unit: bool = False) -> tuple[float, float, float]:
 
 @dataclass(frozen=True, kw_only=True)
 class LineConfig:
-    """Massless elastic tether.
+    """The tether's material (massless line, or the beaded line of :mod:`.lumped`).
 
     EA: axial stiffness, N. Default 2.0e4 N: a stranded tin-copper conductor of
     ~0.6 mm over the strands inside the Teflon (0.95 mm overall), fill ~0.75 ->
     ~0.21 mm^2 of copper; E ~ 100 GPa for the stranded lay (solid Cu 117 GPa, the
-    helix softens it) -> EA ~ 2e4 N.
-    damping_time: Kelvin-Voigt retardation time tau, s (T = EA (eps + tau eps_rate)).
-    Default 0.05 s: a loss factor omega tau ~ 0.03 at the ~0.6 rad/s line-body
-    oscillation of the deployed 958 m line, typical of stranded wire.
-    linear_density: kg/m, informational (the line is massless here): Cu 8960 kg/m^3
-    x 0.21 mm^2 + PTFE 2200 kg/m^3 x 0.43 mm^2 ~ 2.9 g/m.
+    helix softens it) -> EA ~ 2e4 N. With the Zener law, the storage modulus at
+    the fitted band's centre, 1.58 rad/s (:mod:`.line_law`).
+    damping_model: ``kelvin_voigt`` (default: T = EA (eps + tau eps_rate), loss factor
+    omega tau) or ``zener`` (a loss factor ``loss_factor`` nearly independent of
+    frequency over 0.05-50 rad/s, ``zener_arms`` Maxwell arms; :mod:`.line_law`).
+    damping_time: Kelvin-Voigt retardation time tau, s. Default 0.05 s: a loss factor
+    omega tau ~ 0.03 at the ~0.6 rad/s line-body oscillation of the deployed 958 m
+    line (0.22 at the spin frequency); no measurement found (docs/COUPLED.md).
+    loss_factor: the Zener law's loss factor eta, (0, 0.5]. Default 0.03: the top of
+    the physically expected 1e-3..3e-2 for the wire (docs/COUPLED.md). Above 0.5 the
+    fitted relaxed modulus falls below 0.19 EA (a constant eta over three decades
+    needs a modulus rising ~exp((2 eta / pi) ln 1000) across the band).
+    zener_arms: Maxwell arms of the fit, [2, 8]. Default 5 (+-3.5 % up to eta = 0.3).
+    transverse_loss_factor: loss factor of the beaded line's transverse waves at
+    the spin frequency and 1 N from an explicit viscous bending damping, [0, 0.1];
+    default 0 (the material law alone reaches them only through the bending
+    fraction EI k^2 / T <~ 3e-3; :mod:`.line_law`). The massless line has none.
+    linear_density: kg/m, the beaded line's mass (informational for the massless
+    line): Cu 8960 kg/m^3 x 0.21 mm^2 + PTFE 2200 kg/m^3 x 0.43 mm^2 ~ 2.9 g/m.
     """
 
     EA: float = 2.0e4
     damping_time: float = 0.05
     linear_density: float = 2.9e-3
+    damping_model: str = "kelvin_voigt"
+    loss_factor: float = 0.03
+    zener_arms: int = 5
+    transverse_loss_factor: float = 0.0
 
     def __post_init__(self) -> None:
         _check("line.EA (N)", self.EA, 0.0, 1e9, lo_open=True)
         _check("line.damping_time (s)", self.damping_time, 0.0, 10.0)
         _check("line.linear_density (kg/m)", self.linear_density, 0.0, 1.0)
+        if self.damping_model not in ("kelvin_voigt", "zener"):
+            raise CoupledConfigError(f"line.damping_model must be 'kelvin_voigt' or 'zener', got {self.damping_model!r}")
+        _check("line.loss_factor", self.loss_factor, 0.0, 0.5, lo_open=True)
+        if not (isinstance(self.zener_arms, (int, np.integer)) and 2 <= self.zener_arms <= 8):
+            raise CoupledConfigError(f"line.zener_arms must be an integer in [2, 8], got {self.zener_arms!r}")
+        _check("line.transverse_loss_factor", self.transverse_loss_factor, 0.0, 0.1)
+
+    @property
+    def arms(self) -> int:
+        """Internal variables per segment: the Zener arms, 0 for Kelvin-Voigt."""
+        return int(self.zener_arms) if self.damping_model == "zener" else 0
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -223,8 +251,9 @@ class CoupledConfig:
 
     def __post_init__(self) -> None:
         if self.spool.inertia == 0.0:
-            if self.line.damping_time != 0.0:
-                raise CoupledConfigError("a massless spool (spool.inertia = 0) needs line.damping_time = 0")
+            if self.line.damping_model != "kelvin_voigt" or self.line.damping_time != 0.0:
+                raise CoupledConfigError("a massless spool (spool.inertia = 0) needs the undamped line "
+                                         "(line.damping_model kelvin_voigt with line.damping_time = 0)")
             if self.thrust.force != 0.0 and self.thrust.shutoff_rate != 0.0:
                 raise CoupledConfigError("a massless spool (spool.inertia = 0) cannot have a thrust phase "
                                          "(set thrust.shutoff_rate = 0)")

@@ -78,11 +78,13 @@ def energy_breakdown(model, t: float, y: NDArray[np.float64]) -> dict[str, float
     out["tether_kinetic"] = 0.5 * mb * float(np.sum(V * V))
     ls = c.line(t, y[: model.n_coupled], np.array([1.0, 0.0, 1.0, 1.0]))
     pa, pf = ls[11:14], ls[14:17]
-    z = np.zeros(3)
+    m = c.arms
+    Q = np.concatenate([y[c.arms_slice], y[ob + 6 * n: ob + (6 + m) * n]])
     Xc = np.ascontiguousarray(X)
+    z = np.zeros(3)
     out["tether_elastic"] = float(chain_forces(pf, z, pa, z, Xc, np.zeros_like(Xc), ell - n * model.segment_length, 0.0,
-                                               model.segment_length, c.config.line.EA, 0.0, np.empty((n + 2, 3)),
-                                               np.empty(n + 1))[2])
+                                               model.segment_length, c.config.line.EA, 0.0, c.law, 0, Q, 0, m,
+                                               np.zeros(Q.size), 0, m, np.empty((n + 2, 3)), np.empty(n + 1))[2])
     grav = 0.0
     gg = {"aft": 0.0, "forward": 0.0}
     if c.config.gravity.mode != "none":

@@ -46,9 +46,11 @@ from ..dynamics.integrate import Trajectory
 from ..dynamics.kernel import payload_energy, rotation_into
 from ..stepping.jit import njit, purge_stale_cache
 from .kernel import MODE, gravity_k, line_state
+from .errors import CoupledConfigError
+from .line import LINE_SIZE
 
 # The compiled bookkeeping below calls into the payload kernel and the coupled kernel.
-purge_stale_cache(__file__, ("oedipus_ros.dynamics.kernel", "oedipus_ros.coupled.kernel"))
+purge_stale_cache(__file__, ("oedipus_ros.dynamics.kernel", "oedipus_ros.coupled.kernel", "oedipus_ros.coupled.line"))
 
 __all__ = ["TERMS", "STORED", "INTEGRALS", "stored_energies", "attachment_powers", "energy_rates", "energy_sample",
            "EnergyBook"]
@@ -106,7 +108,7 @@ def _powers(t, y, modes, p, work):  # pragma: no cover - compiled
     n = t.shape[0]
     out = np.zeros((n, 3))
     q = p.copy()
-    ls = np.empty(18)
+    ls = np.empty(LINE_SIZE)
     R = np.empty(9)
     oa = 19
     of = 19 + 7 + 2 * int(p[int(p[42])])
@@ -187,7 +189,7 @@ def _stored_rows(t, y, modes, p, work, EA, grav):  # pragma: no cover - compiled
     oa = 19
     of = 19 + 7 + 2 * int(p[opa])
     q = p.copy()
-    ls = np.empty(18)
+    ls = np.empty(LINE_SIZE)
     ea = np.empty(15)
     ef = np.empty(15)
     R = np.empty(9)
@@ -237,6 +239,9 @@ class EnergyBook:
     calls once per lock-step."""
 
     def __init__(self, model) -> None:  # noqa: ANN001 - CoupledModel
+        if model.arms:
+            raise CoupledConfigError("the graph's energy book carries the Kelvin-Voigt line only "
+                                     "(line.damping_model: zener runs in-process)")
         self.model = model
         cf = model.config
         self._p = model.p(np.zeros(4))

@@ -57,11 +57,12 @@ from ..stepping import COMPILED, Event, Model, Stepper
 from ..stepping.jit import njit, purge_stale_cache
 from .errors import CoupledConfigError, CoupledIntegrationError
 from .kernel import MODE, attached_force, gravity_k, line_state, massless_rhs
+from .line import LINE_SIZE
 from .system import CoupledModel, CoupledOptions, CoupledSystem
 
 # driven_payload (below) calls into the payload kernel and the coupled kernel's gravity: numba's cache
 # of this module must follow them.
-purge_stale_cache(__file__, ("oedipus_ros.dynamics.kernel", "oedipus_ros.coupled.kernel"))
+purge_stale_cache(__file__, ("oedipus_ros.dynamics.kernel", "oedipus_ros.coupled.kernel", "oedipus_ros.coupled.line"))
 
 __all__ = ["ForceProfile", "LinePredictor", "LineStep", "DrivenPayload", "N_LINE", "driven_payload",
            "not_a_knot_coefficients"]
@@ -129,6 +130,9 @@ class LinePredictor:
         here); otherwise (the separation spike, a taut/slack or spool event inside the step) the step is
         integrated again with the solver's dense output and 4-point Gauss-Legendre quadrature over every
         solver step (:attr:`n_dense_work` counts those). The prediction itself is the same either way."""
+        if model.arms:
+            raise CoupledConfigError("the distributed line side carries the Kelvin-Voigt line only "
+                                     "(line.damping_model: zener runs in-process)")
         self.model = model
         self.options = options
         self.system = CoupledSystem(model, mode0)
@@ -296,7 +300,7 @@ def _sample_rows(t_all, y_all, m_all, p, work, fo, J, a, with_q):  # pragma: no 
     n = t_all.shape[0]
     out = np.empty((n, 22))
     q = p.copy()
-    ls = np.empty(18)
+    ls = np.empty(LINE_SIZE)
     dy = np.empty(y_all.shape[1])
     for i in range(n):
         t = t_all[i]

@@ -8,7 +8,8 @@ its body frame B (origin at its mass centre, z the spin axis). The state vector 
          ell, sigma,                             deployed unstretched length (m), spool rate
                                                  relative to the forward body about its axis (rad/s)
          W_thrust, W_brake, D_aft, D_fwd, D_line,  running energy integrals (J), see below
-         y_aft (7 + 2 n_a), y_fwd (7 + 2 n_f)]   each payload's [quat, omega, q, qdot]
+         y_aft (7 + 2 n_a), y_fwd (7 + 2 n_f),   each payload's [quat, omega, q, qdot]
+         q_line (m)]                             the Zener law's dashpot strains (none for Kelvin-Voigt)
 
 followed, with the beaded line, by its own block (:mod:`.lumped`). The pieces, each written once:
 
@@ -36,9 +37,9 @@ on, D_aft' / D_fwd' = qdot^T D qdot, D_line' = the line's damping power.
 
 Parameters ``p`` (:func:`parameters`): the model's constants (:data:`P`), its mode (:data:`MODE`:
 taut, thrust on, spool +1/-1 slipping or 0 stuck, brake on), the thrust shut-off rate, the beaded
-line's constants (:data:`BEADED`), then both payload blocks. The right-hand side leaves in its work
-what the events need (:data:`W_GATE`, :data:`W_HOLD`): the strain gate EA eps and the brake's
-holding torque.
+line's constants (:data:`BEADED`), the line's law (:data:`LAW_P`), then both payload blocks. The
+right-hand side leaves in its work what the events need (:data:`W_GATE`, :data:`W_HOLD`): the strain
+gate (EA eps, or the Zener law's would-be tension) and the brake's holding torque.
 """
 
 from __future__ import annotations
@@ -49,13 +50,14 @@ from ..dynamics.kernel import (IN_E_B, IN_GG, IN_H_ROTOR, IN_TORQUE, boom_dissip
                                rotation_into)
 from ..dynamics.kernel import work_size as payload_work_size
 from ..stepping.jit import njit, purge_stale_cache
-from .line import chain_forces, massless_line, spool_radius
+from .line import LINE_SIZE, chain_forces, massless_line, spool_radius
+from .line_law import LAW, LAW_SIZE
 
 # numba keys this module's cache on its own file; its functions call into the payload kernel and the
 # line kernels: drop the cache when one of those changed.
-purge_stale_cache(__file__, ("oedipus_ros.dynamics.kernel", "oedipus_ros.coupled.line"))
+purge_stale_cache(__file__, ("oedipus_ros.dynamics.kernel", "oedipus_ros.coupled.line", "oedipus_ros.coupled.line_law"))
 
-__all__ = ["P", "N_PARAMS", "MODE", "SHUTOFF", "BEADED", "OFF", "W_GATE", "W_HOLD", "W_LINE", "EVENT_KINDS",
+__all__ = ["P", "N_PARAMS", "MODE", "SHUTOFF", "BEADED", "LAW_P", "OFF", "W_GATE", "W_HOLD", "W_LINE", "EVENT_KINDS",
            "N_EXTRA", "EX", "beaded_rhs", "beaded_events", "beaded_work_size", "attachment_points",
            "gravity_k", "gravity_kdot", "work_size", "massless_rhs", "massless_events", "line_state", "line_rows", "bodies",
            "attached_force"]
@@ -71,18 +73,28 @@ MODE, SHUTOFF = 31, 35
 #: beads (kg), uniform field (3, m/s^2).
 BEADED = 36
 _BLOCK_AFT, _BLOCK_FWD = 42, 43
-HEADER = 44
+#: The line's constitutive law (:data:`.line_law.LAW`, :data:`.line_law.LAW_SIZE` floats).
+LAW_P = 44
+HEADER = LAW_P + LAW_SIZE
+_ARMS = LAW_P + LAW["arms"]
 #: State offsets.
 OFF = dict(r_a=0, v_a=3, r_f=6, v_f=9, ell=12, sigma=13, W_thrust=14, W_brake=15, D_aft=16, D_fwd=17,
            D_line=18, aft=19)
+# The Zener arms' dashpot strains of the massless line (the beaded line's spool-end segment) follow the
+# forward payload: y[of + 7 + 2 n_f:] (m = p[LAW_P + arms] of them; none for Kelvin-Voigt).
 #: Event functions (index -> kind), in the order of :func:`massless_events`; index 0 is "taut" or
 #: "slack" by the mode.
 EVENT_KINDS = ("taut_slack", "thrust_off", "spool_stop", "spool_slip", "spool_empty")
 
 # Work: the line state, both rotation matrices, the event values, forces, then the payloads' blocks.
-W_LINE, _W_RA, _W_RF, W_GATE, W_HOLD = 0, 18, 27, 36, 37
-_W_FA, _W_FF, _W_FTH, _W_RC, _W_TA, _W_TF = 38, 41, 44, 47, 50, 53
-_W_FIXED = 56
+W_LINE = 0
+_W_RA = W_LINE + LINE_SIZE
+_W_RF = _W_RA + 9
+W_GATE = _W_RF + 9
+W_HOLD = W_GATE + 1
+_W_FA = W_HOLD + 1
+_W_FF, _W_FTH, _W_RC, _W_TA, _W_TF = _W_FA + 3, _W_FA + 6, _W_FA + 9, _W_FA + 12, _W_FA + 15
+_W_FIXED = _W_FA + 18
 
 
 @njit(cache=True)
@@ -92,7 +104,9 @@ def work_size(na: int, nf: int) -> int:
 
 
 #: The beaded line's block after the coupled state: integrals and bookkeeping (:data:`EX`), then the
-#: beads present (n of them): positions X_1 .. X_n (3 n, m) and velocities V_1 .. V_n (3 n, m/s) in N.
+#: beads present (n of them): positions X_1 .. X_n (3 n, m) and velocities V_1 .. V_n (3 n, m/s) in N, then
+#: (Zener law) the dashpot strains of segments 2 .. n+1 (m per segment; segment k + 1 joins bead k to the next
+#: node), segment 1's being the coupled state's.
 N_EXTRA = 13
 EX = dict(attach_aft=0, attach_forward=1, spool_pull=2, E_insert=3, W_wire=4, H_insert=5, n=8, tidal_aft=9,
           tidal_forward=10, gg_time_aft=11, gg_time_forward=12)
@@ -263,7 +277,9 @@ def massless_rhs(t, y, p, work, dy) -> None:  # noqa: ANN001
     """dy/dt of the coupled system with the massless line, in the mode p[MODE:]."""
     oa, of = _rotations(y, p, work)
     taut = p[MODE] != 0.0
-    massless_line(y, p, taut, p[MODE + 2] != 0.0, p[MODE + 3] != 0.0, work, _W_RA, _W_RF, oa, of, work, W_LINE)
+    oq = of + 7 + 2 * int(p[int(p[_BLOCK_FWD])])
+    massless_line(y, p, taut, p[MODE + 2] != 0.0, p[MODE + 3] != 0.0, work, _W_RA, _W_RF, oa, of, work, W_LINE,
+                  oq, LAW_P)
     T = work[W_LINE + 4]
     for i in range(3):
         work[_W_FA + i] = -T * work[W_LINE + 8 + i]
@@ -272,7 +288,9 @@ def massless_rhs(t, y, p, work, dy) -> None:  # noqa: ANN001
     for i in range(3):
         work[_W_RC + i] = (p[0] * y[i] + p[1] * y[6 + i]) / M
     H = bodies(t, y, p, work, dy, p[1], _W_RC, oa, of, work[W_LINE + 6], work[W_LINE + 7], work[W_LINE + 5])
-    dy[18] = p[9] * y[12] * work[W_LINE + 3] * work[W_LINE + 3] if taut else 0.0
+    dy[18] = work[W_LINE + 19]
+    for i in range(int(p[_ARMS])):
+        dy[oq + i] = work[W_LINE + 20 + i]
     work[W_GATE] = work[W_LINE + 17]
     work[W_HOLD] = H
 
@@ -326,9 +344,11 @@ def beaded_rhs(t, y, p, work, dy) -> None:  # noqa: ANN001
     oa, of = _rotations(y, p, work)
     opa, opf = int(p[_BLOCK_AFT]), int(p[_BLOCK_FWD])
     na, nf = int(p[opa]), int(p[opf])
-    oe = of + 7 + 2 * nf
+    m = int(p[_ARMS])
+    oq = of + 7 + 2 * nf
+    oe = oq + m
     ob = oe + N_EXTRA
-    n = (y.shape[0] - ob) // 6
+    n = (y.shape[0] - ob) // (6 + m)
     rho, h, mf0 = p[BEADED], p[BEADED + 1], p[BEADED + 2]
     wF = work_size(na, nf)
     wT = wF + 3 * (n + 2)
@@ -343,7 +363,8 @@ def beaded_rhs(t, y, p, work, dy) -> None:  # noqa: ANN001
     V = y[ob + 3 * n: ob + 6 * n].reshape(n, 3)
     F = work[wF: wF + 3 * (n + 2)].reshape(n + 2, 3)
     Ts, Dl, _V = chain_forces(work[wP + 3: wP + 6], work[wP + 9: wP + 12], work[wP: wP + 3], work[wP + 6: wP + 9],
-                              X, V, ell - n * h, elld, h, p[8], p[9], F, work[wT: wT + n + 1])
+                              X, V, ell - n * h, elld, h, p[8], p[9], p, LAW_P, y, oq, ob + 6 * n, dy, oq,
+                              ob + 6 * n, F, work[wT: wT + n + 1])
     work[wTs] = Ts
     for i in range(3):
         work[_W_FF + i] = F[0, i]
@@ -398,8 +419,9 @@ def beaded_events(t, y, p, work, g) -> None:  # noqa: ANN001
     massless_events(t, y, p, work, g)
     g[0] = 0.0
     opf = int(p[_BLOCK_FWD])
-    oe = 26 + 2 * int(p[int(p[_BLOCK_AFT])]) + 7 + 2 * int(p[opf])
-    n = (y.shape[0] - oe - N_EXTRA) // 6
+    m = int(p[_ARMS])
+    oe = 26 + 2 * int(p[int(p[_BLOCK_AFT])]) + 7 + 2 * int(p[opf]) + m
+    n = (y.shape[0] - oe - N_EXTRA) // (6 + m)
     h = p[BEADED + 1]
     g[5] = y[12] - (n + 2) * h
     g[6] = y[12] - (n + 0.5) * h
@@ -407,15 +429,17 @@ def beaded_events(t, y, p, work, g) -> None:  # noqa: ANN001
 
 @njit(cache=True)
 def line_state(y, p, work, out) -> None:  # noqa: ANN001
-    """The massless line's state (:data:`.line.LINE`, 18) at y in the mode p[MODE:] into ``out``."""
+    """The massless line's state (:data:`.line.LINE`, LINE_SIZE floats) at y in the mode p[MODE:] into ``out``."""
     oa, of = _rotations(y, p, work)
-    massless_line(y, p, p[MODE] != 0.0, p[MODE + 2] != 0.0, p[MODE + 3] != 0.0, work, _W_RA, _W_RF, oa, of, out, 0)
+    oq = of + 7 + 2 * int(p[int(p[_BLOCK_FWD])])
+    massless_line(y, p, p[MODE] != 0.0, p[MODE + 2] != 0.0, p[MODE + 3] != 0.0, work, _W_RA, _W_RF, oa, of, out, 0,
+                  oq, LAW_P)
 
 
 
 @njit(cache=True)
 def line_rows(y, modes, p, work, out) -> None:  # noqa: ANN001
-    """:func:`line_state` of every row of y (n, N) in the mode of the same row of modes (n, 4): out (n, 18)."""
+    """:func:`line_state` of every row of y (n, N) in the mode of the same row of modes (n, 4): out (n, LINE_SIZE)."""
     q = p.copy()
     for r in range(y.shape[0]):
         for i in range(4):

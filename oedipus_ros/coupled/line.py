@@ -1,23 +1,27 @@
 """The line kernels: the massless elastic line and the beaded (lumped-mass) line, each written once.
 
-Both are built on one constitutive law, :func:`segment_tension` (the place for another damping
-law): a segment of unstretched length s (rate sdot) between two points of distance L (rate Ldot)
-has the strain eps = (L - s) / s and the strain rate epsdot = (Ldot - (1 + eps) sdot) / s.
-Kelvin-Voigt: T = EA eps + c epsdot (c = EA tau) while taut, no force while slack. A bead segment
-is taut while eps > 0; the massless line is taut or slack by its mode, switched by an event at
-eps = 0 (so its force has a kink there, or with c > 0 a jump of c epsdot, which the integrator
-never steps across).
-At the spool end the pull that makes the system exactly Lagrangian is
-T_s = -dV/ds + (1 + eps) c epsdot = T_el (1 + T_el / (2 EA)) + (1 + eps) c epsdot (V = EA eps^2 s / 2,
-T_el = EA eps); it differs from T by T / (2 EA) ~ 1e-4 and makes the segment dissipate exactly
-c s epsdot^2 >= 0. Consequence of Kelvin-Voigt: just before a segment goes slack its damping part
-may make T slightly negative (at most c |epsdot|); clamping it would need a relaxation state.
+Both are built on the constitutive laws of :mod:`.line_law` (Kelvin-Voigt, or a Zener fit of a constant
+loss factor with internal variables): a segment of unstretched length s (rate sdot) between two points of
+distance L (rate Ldot) has the strain eps = (L - s) / s and the strain rate epsdot = (Ldot - (1 + eps) sdot) / s.
+
+- The massless line is taut or slack by its mode, switched by an event at the strain gate (Kelvin-Voigt:
+  EA eps; Zener: the would-be tension S(eps, q), so its tension is continuous at both switches). Kelvin-Voigt
+  while taut: T = EA eps + c epsdot (c = EA tau), which the integrator never steps across a switch of; just
+  before the line goes slack its damping part may make T slightly negative (at most c |epsdot|). At the spool
+  end the pull that makes the system exactly Lagrangian is T_s = T_el (1 + T_el / (2 EA)) + (1 + eps) c epsdot
+  (:func:`segment_tension`); the segment then dissipates exactly c s epsdot^2 >= 0.
+- Every segment of the beaded line carries the continuous tension-only laws of :mod:`.line_law` (no events
+  per segment): Kelvin-Voigt T = max(0, EA eps + c epsdot) (:func:`chain_tension`), Zener T = max(0, S) with
+  the material strain max(eps, eps_0(q)) (:func:`zener_segment`); the spool-end segment pulls with
+  T_s = T (1 + eps) - W (W its stored energy per unit length), the general form of the massless line's.
+  Optionally a viscous bending damping of each bead's velocity normal to the chord of its neighbours
+  (:func:`chain_forces`).
 
 Spool geometry (:func:`spool_radius`): r(ell) = sqrt(r_core^2 + (L_total - ell) d_wire^2 / (pi w))
 (square packing of the wire over the winding width w), or r_core with a fixed radius.
 
-The parameters are read from the coupled model's parameter vector (layout in :mod:`.kernel`).
-No allocation per call: outputs go into the caller's arrays.
+The parameters are read from the coupled model's parameter vector (layout in :mod:`.kernel`; the law block
+:data:`.line_law.LAW` at offset ``ol``). No allocation per call: outputs go into the caller's arrays.
 """
 
 from __future__ import annotations
@@ -25,8 +29,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..stepping.jit import njit
+from .line_law import LAW, MAX_ARMS
 
-__all__ = ["segment_tension", "spool_radius", "spool_radius_slope", "massless_line", "chain_forces", "LINE"]
+__all__ = ["segment_tension", "chain_tension", "zener_segment", "zener_tension", "spool_radius", "spool_radius_slope",
+           "massless_line", "chain_forces", "LINE", "LINE_SIZE"]
+
+_L_MODEL, _L_ARMS, _L_E0, _L_KU, _L_BEND, _L_K, _L_RATE = (LAW["model"], LAW["arms"], LAW["E0"], LAW["Ku"],
+                                                           LAW["bending"], LAW["k"], LAW["rate"])
 
 # Parameter indices this module reads (the first block of the coupled parameter vector, kernel.P).
 _EA, _C, _J, _R_CORE, _WIDTH, _D_WIRE, _L_TOTAL, _BRAKE, _FIXED_R = 8, 9, 10, 14, 15, 16, 17, 18, 30
@@ -35,8 +44,12 @@ _RHO_A, _RHO_F = 2, 5
 #: Entries of the massless line state :func:`massless_line` writes: distance between the attachment
 #: points L (m), its rate (m/s), strain, strain rate (1/s), tension T (N), spool pull T_s (N), deployed
 #: length rate (m/s), spool radius (m), unit vector u forward -> aft (3), p_a (3), p_f (3) (m, inertial),
-#: the strain gate EA eps (N; taut while > 0).
-LINE = dict(L=0, L_rate=1, eps=2, eps_rate=3, T=4, T_s=5, ell_rate=6, radius=7, u=8, pa=11, pf=14, gate=17)
+#: the strain gate (N; taut while > 0: EA eps for Kelvin-Voigt, the would-be tension S(eps, q) for Zener),
+#: the line's stored energy (J), its dissipation (W), and the Zener arms' rates dq_i/dt (1/s, MAX_ARMS).
+LINE = dict(L=0, L_rate=1, eps=2, eps_rate=3, T=4, T_s=5, ell_rate=6, radius=7, u=8, pa=11, pf=14, gate=17,
+            W=18, D=19, dq=20)
+#: Floats of one massless line state.
+LINE_SIZE = 20 + MAX_ARMS
 
 
 @njit(cache=True)
@@ -46,6 +59,58 @@ def segment_tension(eps: float, eps_rate: float, EA: float, c: float):  # noqa: 
     T_el = EA * eps
     T_d = c * eps_rate
     return T_el + T_d, T_el * (1.0 + T_el / (2.0 * EA)) + (1.0 + eps) * T_d
+
+
+@njit(cache=True)
+def chain_tension(eps: float, eps_rate: float, EA: float, c: float):  # noqa: ANN201 - (T, T_s, W, D)
+    """Kelvin-Voigt, tension-only and continuous in the state (:mod:`.line_law`): T = max(0, EA eps + c epsdot);
+    the spool pull T_s = T (1 + eps) - W; the stored energy W = EA max(eps, 0)^2 / 2 and the dissipation
+    (T - EA max(eps, 0)) epsdot >= 0, both per unit unstretched length (J/m, W/m)."""
+    T = EA * eps + c * eps_rate
+    if T < 0.0:
+        T = 0.0
+    ep = eps if eps > 0.0 else 0.0
+    W = 0.5 * EA * ep * ep
+    return T, T * (1.0 + eps) - W, W, (T - EA * ep) * eps_rate
+
+
+@njit(cache=True)
+def zener_tension(eps: float, q, oq: int, law, ol: int):  # noqa: ANN001, ANN201 - (S, eps_0)
+    """The Zener law's would-be tension S = K_u eps - sum k_i q_i (N) of a straight segment at strain eps, and its
+    tension-free strain eps_0 = sum k_i q_i / K_u; q[oq:] the arms' dashpot strains, law[ol:] the law block."""
+    m = int(law[ol + _L_ARMS])
+    s = 0.0
+    for i in range(m):
+        s += law[ol + _L_K + i] * q[oq + i]
+    Ku = law[ol + _L_KU]
+    return Ku * eps - s, s / Ku
+
+
+@njit(cache=True)
+def zener_segment(eps: float, taut: int, q, oq: int, law, ol: int, dq, odq: int):  # noqa: ANN001, ANN201
+    """The Zener law of one segment (:mod:`.line_law`): (T, T_s, W, D) as :func:`chain_tension`, and the arms'
+    rates dq_i/dt = lambda_i (eps_m - q_i) into dq[odq:]. ``taut``: 1 the segment is straight (eps_m = eps,
+    T = S), 0 slack (eps_m = eps_0(q), T = 0), -1 by the sign of S (the beaded line: T = max(0, S))."""
+    S, eps0 = zener_tension(eps, q, oq, law, ol)
+    if taut < 0:
+        taut = 1 if S > 0.0 else 0
+    if taut == 1:
+        em = eps
+        T = S
+    else:
+        em = eps0
+        T = 0.0
+    E0 = law[ol + _L_E0]
+    W = 0.5 * E0 * em * em
+    D = 0.0
+    for i in range(int(law[ol + _L_ARMS])):
+        d = em - q[oq + i]
+        k = law[ol + _L_K + i]
+        lam = law[ol + _L_RATE + i]
+        W += 0.5 * k * d * d
+        D += k * lam * d * d
+        dq[odq + i] = lam * d
+    return T, T * (1.0 + eps) - W, W, D
 
 
 @njit(cache=True)
@@ -81,11 +146,12 @@ def _attachment(y, R, oR, rho0, rho1, rho2, o_r, o_v, o_w, pos, op, k):  # noqa:
 
 
 @njit(cache=True)
-def massless_line(y, p, taut, slipping, brake_on, R, oRa, oRf, oa, of, out, oo) -> None:  # noqa: ANN001
-    """The massless line between the two payloads' attachment points: out[oo:oo+18] (:data:`LINE`).
+def massless_line(y, p, taut, slipping, brake_on, R, oRa, oRf, oa, of, out, oo, oq, ol) -> None:  # noqa: ANN001
+    """The massless line between the two payloads' attachment points: out[oo:oo+LINE_SIZE] (:data:`LINE`).
 
     y: the coupled state (mass centres at 0 and 6, velocities at 3 and 9, deployed length at 12,
-    spool rate at 14, payloads at oa and of); R[oRa:], R[oRf:]: the payloads' rotation matrices.
+    spool rate at 14, payloads at oa and of, the Zener arms' dashpot strains at oq); R[oRa:], R[oRf:]: the
+    payloads' rotation matrices; p[ol:]: the law block (:data:`.line_law.LAW`).
     taut, slipping, brake_on: the mode (taut: the line's force acts; the rest matters for a massless
     spool only: slipping with the brake on, EA (L / ell - 1) = T*(ell), T* the tension whose spool
     pull T (1 + T / 2EA) equals tau_b / r(ell), differentiated in time, gives the pay-out rate)."""
@@ -118,11 +184,22 @@ def massless_line(y, p, taut, slipping, brake_on, R, oRa, oRf, oa, of, out, oo) 
     else:
         elld = 0.0
     eps_rate = (Ld - (1.0 + eps) * elld) / ell
-    if taut:
-        T, Ts = segment_tension(eps, eps_rate, EA, p[_C])
-    else:
-        T = 0.0
-        Ts = 0.0
+    if p[ol + _L_MODEL] == 0.0:  # Kelvin-Voigt, gated by the mode
+        if taut:
+            T, Ts = segment_tension(eps, eps_rate, EA, p[_C])
+            out[oo + 18] = 0.5 * EA * eps * eps * ell
+            out[oo + 19] = p[_C] * ell * eps_rate * eps_rate
+        else:
+            T = 0.0
+            Ts = 0.0
+            out[oo + 18] = 0.0
+            out[oo + 19] = 0.0
+        out[oo + 17] = EA * eps
+    else:  # Zener: straight while taut, at its tension-free strain while slack
+        T, Ts, W, D = zener_segment(eps, 1 if taut else 0, y, oq, p, ol, out, oo + 20)
+        out[oo + 17] = zener_tension(eps, y, oq, p, ol)[0]
+        out[oo + 18] = W * ell
+        out[oo + 19] = D * ell
     out[oo] = L
     out[oo + 1] = Ld
     out[oo + 2] = eps
@@ -131,18 +208,23 @@ def massless_line(y, p, taut, slipping, brake_on, R, oRa, oRf, oa, of, out, oo) 
     out[oo + 5] = Ts
     out[oo + 6] = elld
     out[oo + 7] = r
-    out[oo + 17] = EA * eps
 
 
 @njit(cache=True)
-def chain_forces(pf, vpf, pa, vpa, X, V, s, sd, h, EA, c, F, T):  # noqa: ANN001, ANN201 - (Ts, D, V_el)
+def chain_forces(pf, vpf, pa, vpa, X, V, s, sd, h, EA, c, law, ol, y, oq0, oqb, dq, odq0, odqb, F, T):  # noqa: ANN001, ANN201
     """Segment forces of the beaded line pf - X_1 .. X_n - pa: the spool-end segment of unstretched
-    length ``s`` (rate ``sd``), the others ``h``; each segment tension-only (:func:`segment_tension`).
+    length ``s`` (rate ``sd``), the others ``h``; each segment tension-only and continuous
+    (:func:`chain_tension` with c = EA tau, or :func:`zener_segment` by law[ol:], the law block), plus the
+    bending damping of law[ol + bending] (:mod:`.line_law`) when it is not 0.
 
+    Zener arms (m = law[ol + arms]): the spool-end segment's dashpot strains at y[oq0:oq0+m], segment k >= 2's
+    at y[oqb + (k - 2) m:]; their rates written to dq[odq0:] and dq[odqb:] alike.
     F (n+2, 3): the force on each node, N (written); T (n+1): segment tensions, N (written, spool end
-    first). Returns (Ts spool pull, N; D line damping power, W; elastic energy, J)."""
+    first). Returns (Ts spool pull, N; D line dissipation, W; stored energy, J)."""
     n = X.shape[0]
     ns = n + 1
+    zener = law[ol + _L_MODEL] != 0.0
+    m = int(law[ol + _L_ARMS])
     for k in range(n + 2):
         for i in range(3):
             F[k, i] = 0.0
@@ -153,9 +235,11 @@ def chain_forces(pf, vpf, pa, vpa, X, V, s, sd, h, EA, c, F, T):  # noqa: ANN001
         if k == 1:
             a, va = pf, vpf
             l0, l0d = s, sd
+            oq, odq = oq0, odq0
         else:
             a, va = X[k - 2], V[k - 2]
             l0, l0d = h, 0.0
+            oq, odq = oqb + (k - 2) * m, odqb + (k - 2) * m
         if k == ns:
             b, vb = pa, vpa
         else:
@@ -165,21 +249,71 @@ def chain_forces(pf, vpf, pa, vpa, X, V, s, sd, h, EA, c, F, T):  # noqa: ANN001
         d2 = b[2] - a[2]
         L = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
         e0, e1, e2 = d0 / L, d1 / L, d2 / L
-        Ld = e0 * (vb[0] - va[0]) + e1 * (vb[1] - va[1]) + e2 * (vb[2] - va[2])
         eps = (L - l0) / l0
-        T[k - 1] = 0.0
-        if eps > 0.0:
+        if zener:
+            Tk, Tsk, W, Dk = zener_segment(eps, -1, y, oq, law, ol, dq, odq)
+        else:
+            Ld = e0 * (vb[0] - va[0]) + e1 * (vb[1] - va[1]) + e2 * (vb[2] - va[2])
             epsd = (Ld - (1.0 + eps) * l0d) / l0
-            Tk, Tsk = segment_tension(eps, epsd, EA, c)
-            T[k - 1] = Tk
-            if k == 1:
-                Ts = Tsk
-            D += c * l0 * epsd * epsd
-            Vel += 0.5 * EA * eps * eps * l0
-            F[k - 1, 0] += Tk * e0
-            F[k - 1, 1] += Tk * e1
-            F[k - 1, 2] += Tk * e2
-            F[k, 0] -= Tk * e0
-            F[k, 1] -= Tk * e1
-            F[k, 2] -= Tk * e2
+            Tk, Tsk, W, Dk = chain_tension(eps, epsd, EA, c)
+        T[k - 1] = Tk
+        if k == 1:
+            Ts = Tsk
+        D += Dk * l0
+        Vel += W * l0
+        F[k - 1, 0] += Tk * e0
+        F[k - 1, 1] += Tk * e1
+        F[k - 1, 2] += Tk * e2
+        F[k, 0] -= Tk * e0
+        F[k, 1] -= Tk * e1
+        F[k, 2] -= Tk * e2
+    Bd = law[ol + _L_BEND]
+    if Bd > 0.0:
+        D += _bending_damping(pf, vpf, pa, vpa, X, V, s, h, Bd, F)
     return Ts, D, Vel
+
+
+@njit(cache=True)
+def _bending_damping(pf, vpf, pa, vpa, X, V, s, h, Bd, F) -> float:  # noqa: ANN001
+    """The viscous bending damping of the chain (:mod:`.line_law`), added to the node forces F; returns its
+    dissipation (W). At bead j (neighbours j-1, j+1 along unstretched lengths l-, l+): the velocity relative to
+    the point of the neighbours' chord at its arc position, u = v_j - w- v_(j-1) - w+ v_(j+1) (w- = l+ / (l- +
+    l+), w+ = l- / (l- + l+)), its part normal to the chord P u; force -c P u on bead j and +w-+ c P u on the
+    neighbours (so no net force), c = 4 B_d lbar / (l- l+)^2 (lbar their mean: 4 B_d / h^3 on a uniform chain,
+    the discrete form of B_d d^4/dx^4 of the velocity); dissipation c |P u|^2 >= 0."""
+    n = X.shape[0]
+    D = 0.0
+    for j in range(1, n + 1):
+        lm = s if j == 1 else h
+        lp = h
+        if j == 1:
+            xa, va = pf, vpf
+        else:
+            xa, va = X[j - 2], V[j - 2]
+        if j == n:
+            xb, vb = pa, vpa
+        else:
+            xb, vb = X[j], V[j]
+        wm = lp / (lm + lp)
+        wp = lm / (lm + lp)
+        c0, c1, c2 = xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]
+        cn = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+        c0, c1, c2 = c0 / cn, c1 / cn, c2 / cn
+        u0 = V[j - 1, 0] - wm * va[0] - wp * vb[0]
+        u1 = V[j - 1, 1] - wm * va[1] - wp * vb[1]
+        u2 = V[j - 1, 2] - wm * va[2] - wp * vb[2]
+        cu = c0 * u0 + c1 * u1 + c2 * u2
+        u0, u1, u2 = u0 - cu * c0, u1 - cu * c1, u2 - cu * c2
+        cb = 4.0 * Bd * 0.5 * (lm + lp) / (lm * lp) ** 2
+        f0, f1, f2 = cb * u0, cb * u1, cb * u2
+        F[j, 0] -= f0
+        F[j, 1] -= f1
+        F[j, 2] -= f2
+        F[j - 1, 0] += wm * f0
+        F[j - 1, 1] += wm * f1
+        F[j - 1, 2] += wm * f2
+        F[j + 1, 0] += wp * f0
+        F[j + 1, 1] += wp * f1
+        F[j + 1, 2] += wp * f2
+        D += cb * (u0 * u0 + u1 * u1 + u2 * u2)
+    return D

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..stepping import COMPILED, Event, Stepper
+from .errors import CoupledConfigError
 from .kernel import massless_rhs
 from .system import CoupledModel, CoupledOptions, CoupledSystem
 
@@ -82,6 +83,9 @@ class LineSide:
 
     def __init__(self, model: CoupledModel, y0: NDArray[np.float64], mode0: NDArray[np.float64], *, t0: float = 0.0,
                  options: CoupledOptions = CoupledOptions()) -> None:
+        if model.arms:
+            raise CoupledConfigError("the line side alone carries the Kelvin-Voigt line only "
+                                     "(line.damping_model: zener runs in-process)")
         self.model = model
         self.options = options
         # The payload tracks are Python callables: the compiled loop cannot call them, so DOP853C

@@ -107,14 +107,18 @@ from ..stepping import COMPILED, METHODS, Stepper
 from .errors import CoupledConfigError
 from .kernel import EX, MODE, N_EXTRA, OFF, W_HOLD, beaded_events, beaded_rhs, beaded_work_size, work_size
 from .line import chain_forces, spool_radius
+from .line_law import LAW
 from .system import CoupledModel, CoupledSystem
 
 __all__ = ["LumpedModel", "LumpedOptions", "LumpedTrajectory", "build_lumped", "initial_lumped_state",
-           "simulate_lumped", "suggested_options", "insert_bead", "remove_bead", "REFERENCE_LENGTH"]
+           "simulate_lumped", "suggested_options", "insert_bead", "remove_bead", "REFERENCE_LENGTH", "MAX_BEADS"]
 
 #: Deployed length at the end of separation that the default segment length refers to (m): the
 #: calibration target of :mod:`.calibrate` (958 m at T+448 s).
 REFERENCE_LENGTH = 958.0
+#: Most beads of a line (the schema's line.beads limit): a three-level halving table from h = lambda/10 at the
+#: run's lowest taut tension (0.13 N: 1016 beads) needs ~4100.
+MAX_BEADS = 5000
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -154,6 +158,16 @@ class LumpedModel:
         return self.coupled.n_state
 
     @property
+    def arms(self) -> int:
+        """Zener arms per segment (0: Kelvin-Voigt)."""
+        return self.coupled.arms
+
+    @property
+    def per_bead(self) -> int:
+        """State entries per bead: position, velocity and the arms of the segment on its aft side."""
+        return 6 + self.coupled.arms
+
+    @property
     def extra(self) -> slice:
         return slice(self.n_coupled, self.n_coupled + N_EXTRA)
 
@@ -168,7 +182,7 @@ class LumpedModel:
     @property
     def n_state(self) -> int:
         """Width of a stored (padded) state: room for :attr:`capacity` beads."""
-        return self.n_coupled + N_EXTRA + 6 * self.capacity
+        return self.n_coupled + N_EXTRA + self.per_bead * self.capacity
 
     @property
     def bead_pos(self) -> slice:
@@ -179,6 +193,12 @@ class LumpedModel:
     def bead_vel(self) -> slice:
         o = self.n_coupled + N_EXTRA + 3 * self.capacity
         return slice(o, o + 3 * self.capacity)
+
+    @property
+    def bead_arms(self) -> slice:
+        """The Zener arms' dashpot strains of segments 2 .. capacity + 1 (stored state; empty for Kelvin-Voigt)."""
+        o = self.n_coupled + N_EXTRA + 6 * self.capacity
+        return slice(o, o + self.arms * self.capacity)
 
     def beads_for_length(self, ell: float) -> int:
         """Beads present with ``ell`` deployed on a pure pay-out: the n with s = ell - n h in [h, 2h) (0 below 2h)."""
@@ -227,10 +247,11 @@ class LumpedModel:
         """The integrated state (only the beads present) of a padded or active state."""
         n = self.n_active(y)
         ob = self.n_coupled + N_EXTRA
-        if y.shape[0] == ob + 6 * n:
+        if y.shape[0] == ob + self.per_bead * n:
             return np.array(y, float)
-        cap = self.capacity
-        return np.concatenate([y[:ob], y[ob: ob + 3 * n], y[ob + 3 * cap: ob + 3 * cap + 3 * n]])
+        cap, m = self.capacity, self.arms
+        return np.concatenate([y[:ob], y[ob: ob + 3 * n], y[ob + 3 * cap: ob + 3 * cap + 3 * n],
+                               y[ob + 6 * cap: ob + 6 * cap + m * n]])
 
     def pad(self, ya: NDArray[np.float64]) -> NDArray[np.float64]:
         """The stored (padded) form of active states: one state (1-D) or rows (2-D)."""
@@ -238,12 +259,13 @@ class LumpedModel:
         one = ya.ndim == 1
         Y = ya[None, :] if one else ya
         ob = self.n_coupled + N_EXTRA
-        n = (Y.shape[1] - ob) // 6
-        cap = self.capacity
+        n = (Y.shape[1] - ob) // self.per_bead
+        cap, m = self.capacity, self.arms
         out = np.zeros((Y.shape[0], self.n_state))
         out[:, :ob] = Y[:, :ob]
         out[:, ob: ob + 3 * n] = Y[:, ob: ob + 3 * n]
-        out[:, ob + 3 * cap: ob + 3 * cap + 3 * n] = Y[:, ob + 3 * n:]
+        out[:, ob + 3 * cap: ob + 3 * cap + 3 * n] = Y[:, ob + 3 * n: ob + 6 * n]
+        out[:, ob + 6 * cap: ob + 6 * cap + m * n] = Y[:, ob + 6 * n:]
         return out[0] if one else out
 
     def derivative(self, t: float, y: NDArray[np.float64], mode: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -266,11 +288,11 @@ class LumpedModel:
 
     def insert(self, y: NDArray[np.float64]) -> NDArray[np.float64]:
         """Active state after a bead insertion at the spool (:func:`insert_bead`)."""
-        return insert_bead(self.active(y), self.p(np.zeros(4)), self.lparams, self.n_coupled)
+        return insert_bead(self.active(y), self.p(np.zeros(4)), self.lparams, self.n_coupled, self.arms)
 
     def remove(self, y: NDArray[np.float64]) -> NDArray[np.float64]:
         """Active state after merging the first bead into the forward payload (:func:`remove_bead`)."""
-        return remove_bead(self.active(y), self.p(np.zeros(4)), self.lparams, self.n_coupled)
+        return remove_bead(self.active(y), self.p(np.zeros(4)), self.lparams, self.n_coupled, self.arms)
 
     # -- implicit-method support --------------------------------------------------------------------------
     def jac_sparsity(self, n: int):  # noqa: ANN201
@@ -283,22 +305,33 @@ class LumpedModel:
             return cache[n][0]
         nc = self.n_coupled
         ne = nc + N_EXTRA
-        size = ne + 6 * n
+        m = self.arms
+        size = ne + self.per_bead * n
+        reach = 2 if self.coupled.law[LAW["bending"]] > 0 else 1  # the bending damping reaches two beads
         S = lil_matrix((size, size), dtype=np.int8)
         S[:ne, :nc] = 1
-        px, pv = ne, ne + 3 * n
+        px, pv, pq = ne, ne + 3 * n, ne + 6 * n
         for j in (0, n - 1) if n else ():
             S[:ne, px + 3 * j: px + 3 * j + 3] = 1
             S[:ne, pv + 3 * j: pv + 3 * j + 3] = 1
+        if n and m:
+            S[:ne, pq + m * (n - 1): pq + m * n] = 1
         for j in range(n):
             rows_x = slice(px + 3 * j, px + 3 * j + 3)
             rows_v = slice(pv + 3 * j, pv + 3 * j + 3)
             S[rows_x, rows_v] = 1
             S[rows_v, :nc] = 1
-            for i in (j - 1, j, j + 1):
+            for i in range(j - reach, j + reach + 1):
                 if 0 <= i < n:
                     S[rows_v, px + 3 * i: px + 3 * i + 3] = 1
                     S[rows_v, pv + 3 * i: pv + 3 * i + 3] = 1
+            if m:
+                rows_q = slice(pq + m * j, pq + m * j + m)  # segment j + 2: bead j + 1 to the next node
+                S[rows_v, pq + m * max(j - 1, 0): pq + m * (j + 1)] = 1
+                S[rows_q, rows_q] = 1
+                S[rows_q, px + 3 * j: px + 3 * min(j + 2, n)] = 1
+                if j == n - 1:
+                    S[rows_q, :nc] = 1
         S = S.tocsc()
         cache[n] = (S, _colour(S))
         return S
@@ -307,7 +340,7 @@ class LumpedModel:
         """Finite-difference Jacobian of an active state on :meth:`jac_sparsity` (forward differences, step
         sqrt(eps) max(1, |y|)), sparse CSC."""
         p = self.p(mode)
-        n = (y.shape[0] - self.n_coupled - N_EXTRA) // 6
+        n = (y.shape[0] - self.n_coupled - N_EXTRA) // self.per_bead
         S = self.jac_sparsity(n)
         groups = self.__dict__["_jac_cache"][n][1]
         work, f0, f1 = self.work(n), np.empty(y.shape[0]), np.empty(y.shape[0])
@@ -352,7 +385,8 @@ def suggested_options(model: LumpedModel) -> LumpedOptions:
     rtol 1e-6, results within 0.002 deg of DOP853 at 1e-9)."""
     ln = model.coupled.config.line
     h = model.segment_length
-    if h <= 0 or model.rho <= 0:
+    if h <= 0 or model.rho <= 0 or ln.damping_model == "zener":
+        # the Zener law's decay rates are bounded by its largest relaxation rate (line_law): explicit
         return LumpedOptions(method=COMPILED, rtol=1e-7, atol=1e-9)
     rate = ln.damping_time * 4.0 * ln.EA / (model.rho * h * h)
     if rate < 1000.0:
@@ -371,8 +405,8 @@ def build_lumped(coupled: CoupledModel, *, n_beads: int, linear_density: float |
     """The lumped-tether model of ``coupled``: ``n_beads`` beads out at ``reference_length`` (segment length
     h = reference_length / (n_beads + 1.5)) unless ``segment_length`` (m, > 0) is given; linear density from
     the line config."""
-    if not (isinstance(n_beads, (int, np.integer)) and 0 <= n_beads <= 1000):
-        raise CoupledConfigError(f"line.beads must be an integer in [0, 1000], got {n_beads!r}")
+    if not (isinstance(n_beads, (int, np.integer)) and 0 <= n_beads <= MAX_BEADS):
+        raise CoupledConfigError(f"line.beads must be an integer in [0, {MAX_BEADS}], got {n_beads!r}")
     rho = coupled.config.line.linear_density if linear_density is None else float(linear_density)
     if n_beads > 0 and not rho > 0:
         raise CoupledConfigError("a lumped-mass line (line.beads > 0) needs line.linear_density > 0 kg/m")
@@ -406,7 +440,7 @@ def initial_lumped_state(model: LumpedModel, y0: NDArray[np.float64], mode0: NDA
         raise CoupledConfigError("initial_lumped_state: the state's deployed length differs from the model's ell0")
     n = model.beads_for_length(model.ell0)
     ob = model.n_coupled + N_EXTRA
-    ya = np.zeros(ob + 6 * n)
+    ya = np.zeros(ob + model.per_bead * n)
     ya[: model.n_coupled] = y0
     ya[model.n_coupled + EX["n"]] = n
     ls = c.line(0.0, y0, np.asarray(mode0, float))
@@ -416,7 +450,8 @@ def initial_lumped_state(model: LumpedModel, y0: NDArray[np.float64], mode0: NDA
     s0 = model.ell0 - n * h
     f = (s0 + h * np.arange(n)) / model.ell0
     ya[ob: ob + 3 * n] = (pf[None, :] + f[:, None] * (pa - pf)[None, :]).ravel()
-    ya[ob + 3 * n:] = (vf[None, :] + f[:, None] * (va - vf)[None, :]).ravel()
+    ya[ob + 3 * n: ob + 6 * n] = (vf[None, :] + f[:, None] * (va - vf)[None, :]).ravel()
+    ya[ob + 6 * n:] = np.tile(y0[c.arms_slice], n)  # every segment in the line's (initial) internal state
     mode = np.array(mode0, float)
     mode[0] = 1.0
     return model.pad(ya), mode
@@ -562,7 +597,7 @@ class LumpedSystem(CoupledSystem):
         self._sparse = True
 
     def n_beads(self, y: NDArray[np.float64]) -> int:
-        return (y.shape[0] - self.lumped.n_coupled - N_EXTRA) // 6
+        return (y.shape[0] - self.lumped.n_coupled - N_EXTRA) // self.lumped.per_bead
 
     def work_for(self, y: NDArray[np.float64]) -> NDArray[np.float64]:
         return self.lumped.work(self.n_beads(y))
@@ -634,19 +669,31 @@ def simulate_lumped(model: LumpedModel, y0: NDArray[np.float64], mode0: NDArray[
                             n_rhs=stepper.n_rhs, cpu_time=cpu)
 
 
-def chain_state(pf, vpf, pa, vpa, X, V, s, sd, h, EA, c):  # noqa: ANN001, ANN201
+def chain_state(pf, vpf, pa, vpa, X, V, s, sd, h, EA, c, law=None, Q=None):  # noqa: ANN001, ANN201
     """:func:`.line.chain_forces` with its outputs allocated: (F (n+2, 3) node forces, N; T (n+1) segment
-    tensions, N; T_s spool pull, N; D line damping power, W; elastic energy, J)."""
+    tensions, N; T_s spool pull, N; D line damping power, W; stored energy, J; dQ (n+1, m) the arms' rates).
+    ``law``: the law block (:data:`.line_law.LAW`; default Kelvin-Voigt of EA); ``Q`` (n+1, m): the segments'
+    dashpot strains, spool end first (Zener)."""
     X = np.ascontiguousarray(np.asarray(X, float).reshape(-1, 3))
     V = np.ascontiguousarray(np.asarray(V, float).reshape(-1, 3))
-    F, T = np.empty((X.shape[0] + 2, 3)), np.empty(X.shape[0] + 1)
+    n = X.shape[0]
+    if law is None:
+        from .line_law import law_vector
+
+        law = law_vector("kelvin_voigt", float(EA))
+    law = np.ascontiguousarray(law, dtype=float)
+    m = int(law[LAW["arms"]])
+    q = np.zeros((n + 1) * m) if Q is None else np.ascontiguousarray(np.asarray(Q, float).ravel())
+    dq = np.zeros((n + 1) * m)
+    F, T = np.empty((n + 2, 3)), np.empty(n + 1)
     Ts, D, Vel = chain_forces(np.asarray(pf, float), np.asarray(vpf, float), np.asarray(pa, float),
-                              np.asarray(vpa, float), X, V, float(s), float(sd), float(h), float(EA), float(c), F, T)
-    return F, T, Ts, D, Vel
+                              np.asarray(vpa, float), X, V, float(s), float(sd), float(h), float(EA), float(c), law, 0,
+                              q, 0, m, dq, 0, m, F, T)
+    return F, T, Ts, D, Vel, dq.reshape(n + 1, m)
 
 
 def chain_tensions(pf, pa, X, s, h, EA):  # noqa: ANN001, ANN201
-    """:func:`chain_state` of a chain at rest, spool segment ``s``, the others ``h``."""
+    """:func:`chain_state` of a Kelvin-Voigt chain at rest, spool segment ``s``, the others ``h``."""
     z = np.zeros(3)
     return chain_state(pf, z, pa, z, X, np.zeros_like(np.asarray(X, float)), s, 0.0, h, EA, 0.0)
 
@@ -669,7 +716,8 @@ def attachments(y: NDArray[np.float64], p: NDArray[np.float64]):  # noqa: ANN201
     return pa, pf, vpa, vpf
 
 
-def insert_bead(y: NDArray[np.float64], p: NDArray[np.float64], lp: NDArray[np.float64], oe: int) -> NDArray[np.float64]:
+def insert_bead(y: NDArray[np.float64], p: NDArray[np.float64], lp: NDArray[np.float64], oe: int,
+                arms: int = 0) -> NDArray[np.float64]:
     """The state after inserting a bead into the spool-end segment (node insertion at the deployer).
 
     ``y`` has n beads and the spool segment's unstretched length s = ell - n h has reached 2h (the
@@ -692,9 +740,11 @@ def insert_bead(y: NDArray[np.float64], p: NDArray[np.float64], lp: NDArray[np.f
       translational energy given up, (1/2) m_f |v_f|^2 - (1/2) (m_f - m_b) |v_f'|^2.
     - Angular momentum: it changes by m_b (x - r_f) x w (the wire's mass jumps from the forward mass
       centre r_f to x); recorded in H_insert.
+    - Internal state (Zener, ``arms`` per segment): both new segments carry the old spool segment's dashpot
+      strains (the coupled state's, ``oe - arms``), so their stored energy and tension are the old ones.
     """
     ob = oe + N_EXTRA
-    n = (y.shape[0] - ob) // 6
+    n = (y.shape[0] - ob) // (6 + arms)
     rho, h = lp[0], lp[1]
     X = y[ob: ob + 3 * n].reshape(n, 3)
     V = y[ob + 3 * n: ob + 6 * n].reshape(n, 3)
@@ -709,13 +759,16 @@ def insert_bead(y: NDArray[np.float64], p: NDArray[np.float64], lp: NDArray[np.f
     mf = lp[2] - n * rho * h
     vf = y[9:12].copy()
     vf2 = (mf * vf - mb * w) / (mf - mb)
-    out = np.empty(y.shape[0] + 6)
+    out = np.empty(y.shape[0] + 6 + arms)
     out[:ob] = y[:ob]
     out[9:12] = vf2
     out[ob: ob + 3] = x
     out[ob + 3: ob + 3 * (n + 1)] = X.ravel()
     out[ob + 3 * (n + 1): ob + 3 * (n + 1) + 3] = w
-    out[ob + 3 * (n + 1) + 3:] = V.ravel()
+    out[ob + 3 * (n + 1) + 3: ob + 6 * (n + 1)] = V.ravel()
+    ow = ob + 6 * (n + 1)
+    out[ow: ow + arms] = y[oe - arms: oe]
+    out[ow + arms:] = y[ob + 6 * n:]
     ke0 = 0.5 * mf * vf @ vf
     ke1 = 0.5 * (mf - mb) * vf2 @ vf2
     out[oe + EX["E_insert"]] += ke1 + 0.5 * mb * w @ w - ke0
@@ -725,7 +778,8 @@ def insert_bead(y: NDArray[np.float64], p: NDArray[np.float64], lp: NDArray[np.f
     return out
 
 
-def remove_bead(y: NDArray[np.float64], p: NDArray[np.float64], lp: NDArray[np.float64], oe: int) -> NDArray[np.float64]:
+def remove_bead(y: NDArray[np.float64], p: NDArray[np.float64], lp: NDArray[np.float64], oe: int,
+                arms: int = 0) -> NDArray[np.float64]:
     """The state after merging bead 1 back into the forward payload (retrieval: the spool segment's unstretched
     length fell to h/2; the new spool segment joins p_f to bead 2 with s + h). Perfectly inelastic: linear
     momentum exactly conserved (v_f' = (m_f v_f + m_b V_1) / (m_f + m_b)), the kinetic energy lost
@@ -733,7 +787,7 @@ def remove_bead(y: NDArray[np.float64], p: NDArray[np.float64], lp: NDArray[np.f
     m_b (r_f - X_1) x V_1 in H_insert. The strain of the merged segment is not that of the two it replaces
     (its tension jumps); retrieval is not part of the flight, this only keeps a reversing spool running."""
     ob = oe + N_EXTRA
-    n = (y.shape[0] - ob) // 6
+    n = (y.shape[0] - ob) // (6 + arms)
     rho, h = lp[0], lp[1]
     X = y[ob: ob + 3 * n].reshape(n, 3)
     V = y[ob + 3 * n: ob + 6 * n].reshape(n, 3)
@@ -741,11 +795,16 @@ def remove_bead(y: NDArray[np.float64], p: NDArray[np.float64], lp: NDArray[np.f
     mf = lp[2] - n * rho * h
     vf = y[9:12].copy()
     vf2 = (mf * vf + mb * V[0]) / (mf + mb)
-    out = np.empty(y.shape[0] - 6)
+    out = np.empty(y.shape[0] - 6 - arms)
     out[:ob] = y[:ob]
     out[9:12] = vf2
     out[ob: ob + 3 * (n - 1)] = X[1:].ravel()
-    out[ob + 3 * (n - 1):] = V[1:].ravel()
+    out[ob + 3 * (n - 1): ob + 6 * (n - 1)] = V[1:].ravel()
+    if arms:
+        s = y[12] - n * h
+        q1, q2 = y[oe - arms: oe], y[ob + 6 * n: ob + 6 * n + arms]
+        out[oe - arms: oe] = (s * q1 + h * q2) / (s + h)
+        out[ob + 6 * (n - 1):] = y[ob + 6 * n + arms:]
     ke0 = 0.5 * mf * vf @ vf + 0.5 * mb * V[0] @ V[0]
     ke1 = 0.5 * (mf + mb) * vf2 @ vf2
     out[oe + EX["E_insert"]] += ke1 - ke0

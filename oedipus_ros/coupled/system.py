@@ -38,8 +38,10 @@ from ..dynamics.integrate import PayloadModel, PayloadState, Trajectory
 from ..stepping import COMPILED, METHODS, Event, Model, Stepper
 from .config import R_EARTH, CoupledConfig
 from .errors import CoupledConfigError, CoupledIntegrationError
-from .kernel import (BEADED, HEADER, MODE, N_PARAMS, OFF, SHUTOFF, W_HOLD, gravity_k, line_rows, line_state,
+from .kernel import (BEADED, HEADER, LAW_P, MODE, N_PARAMS, OFF, SHUTOFF, W_HOLD, gravity_k, line_rows, line_state,
                      massless_events, massless_rhs, work_size)
+from .line import LINE, LINE_SIZE
+from .line_law import LAW_SIZE, law_vector
 
 __all__ = ["CoupledModel", "CoupledOptions", "CoupledSystem", "CoupledTrajectory", "CoupledStepper", "build_coupled",
            "initial_coupled_state", "simulate_coupled", "Event", "COMPILED"]
@@ -93,8 +95,13 @@ class CoupledModel:
         return self.forward.n
 
     @property
+    def arms(self) -> int:
+        """The line law's internal variables (Zener arms; 0 for Kelvin-Voigt)."""
+        return self.config.line.arms
+
+    @property
     def n_state(self) -> int:
-        return 19 + 7 + 2 * self.na + 7 + 2 * self.nf
+        return 19 + 7 + 2 * self.na + 7 + 2 * self.nf + self.arms
 
     @property
     def aft_slice(self) -> slice:
@@ -102,7 +109,21 @@ class CoupledModel:
 
     @property
     def forward_slice(self) -> slice:
-        return slice(OFF["aft"] + 7 + 2 * self.na, self.n_state)
+        return slice(OFF["aft"] + 7 + 2 * self.na, OFF["aft"] + 14 + 2 * (self.na + self.nf))
+
+    @property
+    def arms_slice(self) -> slice:
+        """The Zener arms' dashpot strains of the massless line (of the beaded line's spool-end segment)."""
+        return slice(self.n_state - self.arms, self.n_state)
+
+    @cached_property
+    def law(self) -> NDArray[np.float64]:
+        """The line's constitutive law (:data:`.line_law.LAW`)."""
+        ln = self.config.line
+        v = law_vector(ln.damping_model, ln.EA, loss_factor=ln.loss_factor, arms=ln.zener_arms,
+                       transverse_loss_factor=ln.transverse_loss_factor, linear_density=ln.linear_density)
+        v.setflags(write=False)
+        return v
 
     @cached_property
     def forward_body(self) -> PayloadModel:
@@ -142,6 +163,7 @@ class CoupledModel:
         head[SHUTOFF] = self.config.thrust.shutoff_rate
         if beaded is not None:
             head[BEADED: BEADED + len(beaded)] = beaded
+        head[LAW_P: LAW_P + LAW_SIZE] = self.law
         aft, fwd = self.aft.rhs_buffer, self.forward_body.rhs_buffer
         head[42], head[43] = HEADER, HEADER + aft.size
         return np.ascontiguousarray(np.concatenate([head, aft, fwd]))
@@ -165,15 +187,15 @@ class CoupledModel:
 
     def line(self, t: float, y: NDArray[np.float64], mode: NDArray[np.float64]) -> NDArray[np.float64]:
         """The line's state at (t, y) in ``mode`` (:data:`.line.LINE`: L, L_rate, eps, eps_rate, T, T_s,
-        ell_rate, radius, u (3), p_a (3), p_f (3), gate)."""
-        out = np.empty(18)
+        ell_rate, radius, u (3), p_a (3), p_f (3), gate, stored energy, dissipation, arm rates)."""
+        out = np.empty(LINE_SIZE)
         line_state(np.ascontiguousarray(y, dtype=float), self.p(mode), self.work(), out)
         return out
 
     def lines(self, y: NDArray[np.float64], modes: NDArray[np.float64]) -> NDArray[np.float64]:
-        """:meth:`line` of every row of y (n, N) in the modes (n, 4): (n, 18)."""
+        """:meth:`line` of every row of y (n, N) in the modes (n, 4): (n, LINE_SIZE)."""
         y = np.ascontiguousarray(np.atleast_2d(y), dtype=float)
-        out = np.empty((y.shape[0], 18))
+        out = np.empty((y.shape[0], LINE_SIZE))
         line_rows(y, np.ascontiguousarray(np.atleast_2d(modes), dtype=float), self.p(np.zeros(4)), self.work(), out)
         return out
 
@@ -327,8 +349,11 @@ class CoupledTrajectory:
         s = m.config.spool
         a = np.asarray(s.axis)
         E = E + fb.energy + 0.5 * s.inertia * (fb.omega @ a + self.y[:, 13]) ** 2
-        eps = self._line[:, 2]
-        E = E + np.where(self.modes[:, 0] > 0, 0.5 * m.config.line.EA * eps**2 * self.y[:, 12], 0.0)
+        if m.arms:
+            E = E + self._line[:, LINE["W"]]
+        else:
+            eps = self._line[:, 2]
+            E = E + np.where(self.modes[:, 0] > 0, 0.5 * m.config.line.EA * eps**2 * self.y[:, 12], 0.0)
         if m.config.gravity.mode != "none":
             k = np.array([gravity_k(float(t), m.params) for t in self.t])
             e = np.asarray(m.config.gravity.vertical)

@@ -35,7 +35,9 @@ def coupled_config(scenario: Scenario) -> CoupledConfig:
     ln, sp, th, se, gr, fl = (scenario.line, scenario.spool, scenario.thrust, scenario.separation, scenario.gravity,
                               scenario.flight)
     return CoupledConfig(
-        line=LineConfig(EA=ln.EA, damping_time=ln.damping_time, linear_density=ln.linear_density),
+        line=LineConfig(EA=ln.EA, damping_time=ln.damping_time, linear_density=ln.linear_density,
+                        damping_model=ln.damping_model, loss_factor=ln.loss_factor, zener_arms=ln.zener_arms,
+                        transverse_loss_factor=ln.transverse_loss_factor),
         spool=SpoolConfig(inertia=sp.inertia, axis=sp.axis, core_radius=sp.core_radius, winding_width=sp.winding_width,
                           wire_diameter=sp.wire_diameter, total_length=sp.total_length, brake_torque=sp.brake_torque),
         thrust=ThrustConfig(force=th.force, direction=th.direction, shutoff_rate=th.shutoff_rate),
