@@ -174,7 +174,7 @@ def cmd_run_coupled(args: argparse.Namespace, scenario: Any) -> int:
     from ..scenario.coupled_build import build_coupled_simulation
 
     sim = build_coupled_simulation(scenario)
-    if scenario.line.beads > 0 or getattr(args, "energy", False):
+    if scenario.line.beads > 0 or scenario.line.per_wavelength > 0 or getattr(args, "energy", False):
         return _run_coupled_energy(args, sim)
     tr = sim.run()
     summary = {"scenario": scenario.name, "version": __version__, "parameters": scenario.to_flat(),

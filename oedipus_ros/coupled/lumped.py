@@ -111,7 +111,8 @@ from .line_law import LAW
 from .system import CoupledModel, CoupledSystem
 
 __all__ = ["LumpedModel", "LumpedOptions", "LumpedTrajectory", "build_lumped", "initial_lumped_state",
-           "simulate_lumped", "suggested_options", "insert_bead", "remove_bead", "REFERENCE_LENGTH", "MAX_BEADS"]
+           "simulate_lumped", "suggested_options", "insert_bead", "remove_bead", "REFERENCE_LENGTH", "MAX_BEADS",
+           "resolved_segment_length", "SPIN_RATE", "LOWEST_TAUT_TENSION"]
 
 #: Deployed length at the end of separation that the default segment length refers to (m): the
 #: calibration target of :mod:`.calibrate` (958 m at T+448 s).
@@ -392,6 +393,24 @@ def suggested_options(model: LumpedModel) -> LumpedOptions:
     if rate < 1000.0:
         return LumpedOptions(method=COMPILED, rtol=1e-7, atol=1e-9)
     return LumpedOptions(method="Radau", rtol=1e-6, atol=1e-8)
+
+
+#: The flight's spin rate (rad/s, 0.71 rev/s) and the run's lowest taut tension (N, after the recoil), at
+#: which :func:`resolved_segment_length` resolves the transverse waves by default.
+SPIN_RATE = 2.0 * np.pi * 0.71
+LOWEST_TAUT_TENSION = 0.13
+
+
+def resolved_segment_length(per_wavelength: float, linear_density: float, *, tension: float = LOWEST_TAUT_TENSION,
+                            omega: float = SPIN_RATE) -> float:
+    """h (m) = lambda / ``per_wavelength``, lambda = 2 pi sqrt(T / rho) / omega the transverse wavelength at
+    ``omega`` (rad/s) and ``tension`` (N) on a wire of ``linear_density`` (kg/m). The chain's errors at fixed omega
+    (research note, section 4.3): lambda/10 -1.7 % phase speed, -5.1 % wave power; lambda/20 -0.41 %, -1.24 %.
+    Default tension and omega: 0.94 m at 10 per wavelength for the flight wire (1016 beads over 958 m)."""
+    if not (per_wavelength > 0 and linear_density > 0 and tension > 0 and omega > 0):
+        raise CoupledConfigError("resolved_segment_length: per_wavelength, linear_density, tension and omega must "
+                                 "be > 0")
+    return float(2.0 * np.pi * np.sqrt(tension / linear_density) / omega / per_wavelength)
 
 
 def default_segment_length(n_beads: int, reference_length: float = REFERENCE_LENGTH) -> float:

@@ -27,7 +27,7 @@ from .errors import ScenarioError
 from .aggregate import Scenario
 
 __all__ = ["CoupledSimulation", "EnergyRun", "ENERGY_COLUMNS", "build_coupled_simulation", "coupled_config",
-           "energy_columns", "lumped_from_scenario", "run_energy"]
+           "energy_columns", "line_resolution", "lumped_from_scenario", "run_energy"]
 
 
 def coupled_config(scenario: Scenario) -> CoupledConfig:
@@ -109,6 +109,27 @@ def build_coupled_simulation(scenario: Scenario) -> CoupledSimulation:
                              flight_time_offset=scenario.flight.separation_start)
 
 
+def line_resolution(scenario: Scenario) -> tuple[int, float]:
+    """(beads, segment length m; 0 = from the beads) of the scenario's beaded line: ``line.per_wavelength`` > 0
+    resolves the transverse wavelength at the spin and ``line.resolved_tension``
+    (:func:`~oedipus_ros.coupled.lumped.resolved_segment_length`), else ``line.beads`` and ``line.segment_length``."""
+    from ..coupled.lumped import MAX_BEADS, REFERENCE_LENGTH, resolved_segment_length
+
+    ln = scenario.line
+    if not ln.per_wavelength:
+        return int(ln.beads), float(ln.segment_length)
+    if not ln.linear_density > 0:
+        raise ScenarioError("line.per_wavelength > 0 needs line.linear_density > 0 kg/m", key="line.per_wavelength",
+                            path=scenario.source)
+    h = resolved_segment_length(ln.per_wavelength, ln.linear_density, tension=ln.resolved_tension)
+    n = max(1, int(round(REFERENCE_LENGTH / h - 1.5)))
+    if n > MAX_BEADS:
+        raise ScenarioError(f"line.per_wavelength = {ln.per_wavelength:g} at line.resolved_tension = "
+                            f"{ln.resolved_tension:g} N needs {n} beads, more than {MAX_BEADS}",
+                            key="line.per_wavelength", path=scenario.source)
+    return n, h
+
+
 def lumped_from_scenario(scenario: Scenario, *, n_beads: int | None = None, segment_length: float | None = None):  # noqa: ANN201
     """(model, y0, mode0) of a coupled scenario with its ``line.beads`` (or ``n_beads``) lumped-mass line and its
     ``line.segment_length`` (or ``segment_length``; 0 = ell_ref / (N + 1.5))."""
@@ -116,8 +137,9 @@ def lumped_from_scenario(scenario: Scenario, *, n_beads: int | None = None, segm
 
     sim = build_coupled_simulation(scenario)
     s = sim.factory(sim.config)
-    n = int(scenario.line.beads if n_beads is None else n_beads)
-    h = getattr(scenario.line, "segment_length", 0.0) if segment_length is None else segment_length
+    n, h = line_resolution(scenario)
+    n = n if n_beads is None else int(n_beads)
+    h = h if segment_length is None else segment_length
     lm = build_lumped(s.model, n_beads=n, segment_length=h or None)
     y, mode = initial_lumped_state(lm, s.y0, s.mode0)
     return lm, y, mode
@@ -171,13 +193,14 @@ def run_energy(sim: CoupledSimulation, *, beads: int | None = None, beads_from: 
     from ..coupled.lumped import LumpedOptions, build_lumped, initial_lumped_state, simulate_lumped, suggested_options
 
     ln = sim.scenario.line
-    n = int(ln.beads if beads is None else beads)
+    n_res, h_res = line_resolution(sim.scenario)
+    n = n_res if beads is None else int(beads)
     proto = str(ln.beads_from if beads_from is None else beads_from)
     if proto not in ("separation", "spool_stop"):
         raise ScenarioError(f"line.beads_from must be separation or spool_stop, got {proto!r}", key="line.beads_from",
                             path=sim.scenario.source)
     o = sim.options
-    h = float(ln.segment_length) or None
+    h = h_res or None
 
     def options(lm) -> LumpedOptions:  # noqa: ANN001
         if n == 0:  # the massless line's own integrator

@@ -42,6 +42,15 @@ class LineSection(Section):
     segment_length: m, [0, 1e4], unstretched length of the lumped line's
         segments (beads are inserted at the spool as the wire pays out); 0
         (default): 958 m / (line.beads + 1.5).
+    per_wavelength: [0, 80], the beaded line resolved by wavelength: when > 0,
+        the segment length is lambda / per_wavelength, lambda the transverse
+        wavelength at the spin frequency (0.71 rev/s) and line.resolved_tension
+        (and line.beads is then 958 m / h - 1.5); 0 (default): line.beads and
+        line.segment_length decide. 10 is the converged line (h = 0.94 m at
+        0.13 N: -1.7 % phase speed, -5.1 % wave power at the spin), 20 the
+        finer level (-0.41 %, -1.24 %).
+    resolved_tension: N, (0, 10], the tension line.per_wavelength resolves;
+        default 0.13 (the run's lowest taut tension, after the recoil).
     beads_from: ``separation`` (default: the beaded line from T+separation) |
         ``spool_stop`` (the massless line through separation, the beads on the
         straight line from the first spool stop on, the brake held from then);
@@ -62,6 +71,10 @@ class LineSection(Section):
     beads: int = key(0, "int", "lumped-mass line: number of beads (0 = massless)", lo=0, hi=5000)
     segment_length: float = key(0.0, "float", "lumped-mass line: segment length (0 = 958 m / (beads + 1.5))",
                                 unit="m", lo=0.0, hi=1e4)
+    per_wavelength: float = key(0.0, "float", "beaded line: segments per transverse wavelength at the spin (0 = by beads)",
+                                lo=0.0, hi=80.0)
+    resolved_tension: float = key(0.13, "float", "beaded line: the tension per_wavelength resolves", unit="N",
+                                  lo=0.0, hi=10.0, lo_open=True)
     beads_from: Literal["separation", "spool_stop"] = key(
         "separation", "enum", "lumped-mass line: beads from separation or from the first spool stop",
         choices=("separation", "spool_stop"))
