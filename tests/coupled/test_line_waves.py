@@ -237,3 +237,43 @@ def test_a_beaded_line_carries_on_through_slack_and_snatch():
         assert slack > 0.2 and taut > 0.05
         assert drift < 1e-7
     assert rows[1][-2] < rows[0][-2]  # the Zener line loses energy in the snatches
+
+
+def test_transverse_damping_has_its_stated_loss_factor():
+    """line.transverse_loss_factor = 1e-2 (a viscous bending damping B_d d/dt u'', line_law): the loss factor of
+    every transverse mode of a 50 m string at 1 N up to twice the spin frequency (-2 Re(lambda) / |lambda| of the
+    damped chain's eigenvalues) equals the continuum's B_d rho omega^3 / T^2 within 2 %, so 1e-2 at the spin
+    frequency and 1 N, and it is the only transverse damping: with the key at 0 the modes are undamped."""
+    L, T, n = 50.0, 1.0, 99
+    rows = []
+    for eta_t in (1e-2, 0.0):
+        law = law_vector("kelvin_voigt", EA, transverse_loss_factor=eta_t, linear_density=RHO)
+        model, y0, h = _chain(n, L, T, law)
+        p = model.p.copy()
+        work, dy = model.work_for(y0), np.empty_like(y0)
+        A = np.zeros((2 * n, 2 * n))
+        d = 1e-7
+        for j in range(2 * n):  # columns: the y components of X, then of V
+            col = []
+            for sgn in (1.0, -1.0):
+                y = y0.copy()
+                y[3 * (j % n) + 1 + (3 * n if j >= n else 0)] += sgn * d
+                _driven_chain_rhs(0.0, y, p, work, dy)
+                col.append(np.concatenate([dy[1: 3 * n: 3], dy[3 * n + 1: 6 * n: 3]]))
+            A[:, j] = (col[0] - col[1]) / (2 * d)
+        lam = np.linalg.eigvals(A)
+        lam = lam[lam.imag > 0]
+        lam = lam[np.argsort(np.abs(lam))]
+        w = np.abs(lam)
+        eta = -2 * lam.real / w
+        rho_s = RHO * h / (L / (n + 1))
+        ref = law[LAW["bending"]] * rho_s * w**3 / T**2
+        sel = w <= 2 * SPIN
+        rows.append((eta_t, eta[sel], ref[sel], w[sel]))
+        print(f"\ntransverse_loss_factor {eta_t:g}: B_d = {law[LAW['bending']]:.4g} N m^2 s; modes up to 2 Omega: "
+              + " ".join(f"{e:.3e}/{r:.3e}" for e, r in zip(eta[sel], ref[sel])))
+    eta, ref = rows[0][1], rows[0][2]
+    assert len(eta) >= 7 and np.all(np.abs(eta / ref - 1) < 0.02)
+    at_spin = math.exp(np.interp(math.log(SPIN), np.log(rows[0][3]), np.log(eta)))  # eta ~ omega^3: log-log
+    assert at_spin == pytest.approx(1e-2, rel=0.02)  # the key's definition: 1e-2 at the spin and 1 N
+    assert np.all(np.abs(rows[1][1]) < 1e-8)
