@@ -87,10 +87,18 @@ def zener_tension(eps: float, q, oq: int, law, ol: int):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def zener_segment(eps: float, taut: int, q, oq: int, law, ol: int, dq, odq: int):  # noqa: ANN001, ANN201
+def zener_segment(eps: float, taut: int, q, oq: int, law, ol: int, dq, odq: int, feed: float = 0.0):  # noqa: ANN001, ANN201
     """The Zener law of one segment (:mod:`.line_law`): (T, T_s, W, D) as :func:`chain_tension`, and the arms'
-    rates dq_i/dt = lambda_i (eps_m - q_i) into dq[odq:]. ``taut``: 1 the segment is straight (eps_m = eps,
-    T = S), 0 slack (eps_m = eps_0(q), T = 0), -1 by the sign of S (the beaded line: T = max(0, S))."""
+    rates dq_i/dt = lambda_i (eps_m - q_i) - feed q_i into dq[odq:]. ``taut``: 1 the segment is straight
+    (eps_m = eps, T = S), 0 slack (eps_m = eps_0(q), T = 0), -1 by the sign of S (the beaded line: T = max(0, S)).
+
+    ``feed`` (1/s): the pay-out rate over the unstretched length, sdot / s, of a segment growing at the spool
+    (0 otherwise). Wire leaves the spool virgin (its dashpot strains 0) and mixes into the segment's mean internal
+    state: the dilution -feed q_i above. Its pull is then T_s = T (1 + eps) - W_in, W_in = K_u max(eps, 0)^2 / 2
+    the energy per unit length of virgin wire strained to eps, and the mixing dissipates
+    feed (W_in - W - sum k_i (eps_m - q_i) q_i) >= 0 per unit length (added to D), which keeps the segment's
+    energy balance exact (docs/COUPLED.md). With feed = 0 (or the spool reeling in: wire leaves with the segment's
+    state) T_s = T (1 + eps) - W."""
     S, eps0 = zener_tension(eps, q, oq, law, ol)
     if taut < 0:
         taut = 1 if S > 0.0 else 0
@@ -103,13 +111,21 @@ def zener_segment(eps: float, taut: int, q, oq: int, law, ol: int, dq, odq: int)
     E0 = law[ol + _L_E0]
     W = 0.5 * E0 * em * em
     D = 0.0
+    mix = 0.0
     for i in range(int(law[ol + _L_ARMS])):
-        d = em - q[oq + i]
+        qi = q[oq + i]
+        d = em - qi
         k = law[ol + _L_K + i]
         lam = law[ol + _L_RATE + i]
         W += 0.5 * k * d * d
         D += k * lam * d * d
-        dq[odq + i] = lam * d
+        dq[odq + i] = lam * d - feed * qi
+        mix += k * d * qi
+    if feed > 0.0:
+        ep = eps if eps > 0.0 else 0.0
+        W_in = 0.5 * law[ol + _L_KU] * ep * ep
+        D += feed * (W_in - W - mix)
+        return T, T * (1.0 + eps) - W_in, W, D
     return T, T * (1.0 + eps) - W, W, D
 
 
@@ -196,7 +212,8 @@ def massless_line(y, p, taut, slipping, brake_on, R, oRa, oRf, oa, of, out, oo, 
             out[oo + 19] = 0.0
         out[oo + 17] = EA * eps
     else:  # Zener: straight while taut, at its tension-free strain while slack
-        T, Ts, W, D = zener_segment(eps, 1 if taut else 0, y, oq, p, ol, out, oo + 20)
+        T, Ts, W, D = zener_segment(eps, 1 if taut else 0, y, oq, p, ol, out, oo + 20,
+                                    elld / ell if elld > 0.0 else 0.0)
         out[oo + 17] = zener_tension(eps, y, oq, p, ol)[0]
         out[oo + 18] = W * ell
         out[oo + 19] = D * ell
@@ -251,7 +268,7 @@ def chain_forces(pf, vpf, pa, vpa, X, V, s, sd, h, EA, c, law, ol, y, oq0, oqb, 
         e0, e1, e2 = d0 / L, d1 / L, d2 / L
         eps = (L - l0) / l0
         if zener:
-            Tk, Tsk, W, Dk = zener_segment(eps, -1, y, oq, law, ol, dq, odq)
+            Tk, Tsk, W, Dk = zener_segment(eps, -1, y, oq, law, ol, dq, odq, l0d / l0 if l0d > 0.0 else 0.0)
         else:
             Ld = e0 * (vb[0] - va[0]) + e1 * (vb[1] - va[1]) + e2 * (vb[2] - va[2])
             epsd = (Ld - (1.0 + eps) * l0d) / l0

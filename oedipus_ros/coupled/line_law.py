@@ -36,9 +36,14 @@ line of a thousand segments needs no taut/slack events.
   dissipates sum k_i lambda_i (eps_m - q_i)^2 s >= 0 whether taut or slack (its stored energy
   W = E0 eps_m^2 / 2 + sum k_i (eps_m - q_i)^2 / 2 per unit unstretched length).
 
-The spool-end segment (unstretched length s changing with the pay-out) pulls on the spool with
-T_s = T (1 + eps) - W (exactly Lagrangian: the segment then dissipates exactly what the law says); wire leaving
-the spool enters the segment with the segment's internal state (no advection of q).
+The spool-end segment (unstretched length s changing with the pay-out sdot): Kelvin-Voigt pulls on the spool
+with T_s = T (1 + eps) - W (exactly Lagrangian: the segment then dissipates exactly what the law says). For the
+Zener law the wire leaves the spool virgin (dashpot strains 0) and mixes into the segment's mean internal state
+(dq_i/dt gains -(sdot / s) q_i): without it, the strain memory of the separation spike would ride out with every
+metre of new wire and hold the line slack. The pull is then T_s = T (1 + eps) - K_u max(eps, 0)^2 / 2 (the energy
+per unit length of virgin wire strained to eps), and the mixing dissipates (sdot / s) (W_in - W - sum k_i
+(eps_m - q_i) q_i) s >= 0 (taut: sdot sum k_i q_i^2 / 2), so the segment's energy balance stays exact. Reeling in,
+wire leaves with the segment's state (T_s = T (1 + eps) - W).
 
 Transverse damping (``line.transverse_loss_factor``, a separate model choice, 0 by default): material damping
 reaches a taut string's transverse waves only through the bending fraction EI k^2 / T of their energy
