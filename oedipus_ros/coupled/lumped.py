@@ -383,7 +383,9 @@ def suggested_options(model: LumpedModel) -> LumpedOptions:
     damping rate tau (2c/h)^2 (c = sqrt(EA / rho)) is below 1000 1/s (N = 10: 199 1/s, 74 sim s per CPU s at
     rtol 1e-7, its T+450/T+800 angles within 4e-4 deg of rtol 1e-11, 400x below the N = 10 -> 20 change; N = 20:
     693 1/s), else Radau at rtol 1e-6 (N = 40: 2590 1/s, Radau 15.9 against DOP853's 8.9 sim s per CPU s at
-    rtol 1e-6, results within 0.002 deg of DOP853 at 1e-9)."""
+    rtol 1e-6, results within 0.002 deg of DOP853 at 1e-9). The Zener law: DOP853 at rtol 1e-7 whatever h (its
+    decay rates are bounded by the arms' relaxation rates; at h = 0.94 m, the whole line out, 1.35x Kelvin-Voigt
+    with BDF per bead and 4.6x Zener with Radau: benchmarks/bench_line.py, docs/COUPLED.md)."""
     ln = model.coupled.config.line
     h = model.segment_length
     if h <= 0 or model.rho <= 0 or ln.damping_model == "zener":
