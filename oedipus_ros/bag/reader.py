@@ -7,7 +7,7 @@ fit in the file, or, after a damaged stretch, resumes at the next record that is
 Every chunk is checked (record header, decompression, size, CRC) before its messages are used; a
 bad chunk is skipped. Each problem becomes an entry of :attr:`BagReader.warnings` naming the file
 and the byte offset ("<file>: ... at byte offset N"); anything that makes the file unreadable as a
-whole raises :class:`BagError` (:class:`BagFormatError`) naming it. Loops are bounded by the file
+whole raises :class:`BagError` (:class:`BagError`) naming it. Loops are bounded by the file
 size: no hang, no read past the end of the file.
 
 Records are parsed with mcap's own record classes (``mcap.records``: ``Header.read``,
@@ -20,23 +20,26 @@ order, without loading its data (the scan must not read every candidate chunk wh
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import heapq
 import io
 import json
 import os
-import struct
-import zlib
-from dataclasses import dataclass
 from pathlib import Path
+import struct
 from typing import Any, Iterable, Iterator, NamedTuple
+import zlib
 
+import lz4.frame
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import EndOfFile
 from mcap.opcode import Opcode
-from mcap.records import ChunkIndex, DataEnd, Footer, Header, Message, Metadata, MetadataIndex, Schema
-from mcap.records import Channel as ChannelRecord
+from mcap.records import (Channel as ChannelRecord, ChunkIndex, DataEnd, Footer, Header, Message, Metadata,
+                          MetadataIndex, Schema)
+import yaml
+import zstandard
 
-from .errors import BagError, BagFormatError
+from ..errors import BagError
 from .manifest import MANIFEST_CRC_KEY, MANIFEST_KEY, MANIFEST_RECORD
 
 MAGIC = b"\x89MCAP0\r\n"
@@ -186,7 +189,7 @@ class BagReader:
             raise
         except Exception as exc:  # noqa: BLE001 - anything unexpected about a bad file is a BagError
             self.close()
-            raise BagFormatError(f"{self.path}: unreadable MCAP file: {type(exc).__name__}: {exc}",
+            raise BagError(f"{self.path}: unreadable MCAP file: {type(exc).__name__}: {exc}",
                                  path=self.path) from None
 
     # ------------------------------------------------------------------ opening
@@ -198,8 +201,6 @@ class BagReader:
             meta = p / "metadata.yaml"
             if meta.is_file():
                 try:
-                    import yaml
-
                     doc = yaml.safe_load(meta.read_text(encoding="utf-8"))
                     rel = doc["rosbag2_bagfile_information"]["relative_file_paths"]
                     found = [p / Path(str(r)).name for r in rel if (p / Path(str(r)).name).is_file()]
@@ -246,9 +247,9 @@ class BagReader:
 
     def _load(self) -> None:
         if self.size == 0:
-            raise BagFormatError(f"{self.path}: empty file, not an MCAP bag", path=self.path, offset=0)
+            raise BagError(f"{self.path}: empty file, not an MCAP bag", path=self.path, offset=0)
         if self._pread(0, 8) != MAGIC:
-            raise BagFormatError(f"{self.path}: not an MCAP file (bad magic at byte offset 0)", path=self.path,
+            raise BagError(f"{self.path}: not an MCAP file (bad magic at byte offset 0)", path=self.path,
                                  offset=0)
         self._read_header()
         problem = self._read_summary()
@@ -689,8 +690,6 @@ class BagReader:
         if text is None:
             return None
         try:
-            import yaml
-
             value = yaml.safe_load(text)
         except Exception as exc:  # noqa: BLE001
             self._warn(f"rosbag2 metadata record is not valid YAML ({exc}); metadata record",
@@ -731,8 +730,6 @@ def _decompress(raw: bytes, compression: str, size: int) -> bytes:
     if compression == "":
         data = raw
     elif compression == "zstd":
-        import zstandard
-
         reader = zstandard.ZstdDecompressor().stream_reader(raw, read_across_frames=True)
         parts, total = [], 0
         while total <= size:
@@ -743,8 +740,6 @@ def _decompress(raw: bytes, compression: str, size: int) -> bytes:
             total += len(piece)
         data = b"".join(parts)
     elif compression == "lz4":
-        import lz4.frame
-
         d = lz4.frame.LZ4FrameDecompressor()
         data = d.decompress(raw, max_length=size + 1)
     else:

@@ -46,14 +46,11 @@ from ..dynamics.integrate import Trajectory
 from ..dynamics.kernel import payload_energy, rotation_into
 from ..stepping.jit import njit, purge_stale_cache
 from .kernel import MODE, gravity_k, line_state
-from .errors import CoupledConfigError
+from ..errors import ParameterError
 from .line import LINE_SIZE
 
 # The compiled bookkeeping below calls into the payload kernel and the coupled kernel.
 purge_stale_cache(__file__, ("oedipus_ros.dynamics.kernel", "oedipus_ros.coupled.kernel", "oedipus_ros.coupled.line"))
-
-__all__ = ["TERMS", "STORED", "INTEGRALS", "stored_energies", "attachment_powers", "energy_rates", "energy_sample",
-           "EnergyBook"]
 
 STORED = ("aft_translational", "forward_translational", "aft_rotational", "aft_vibrational", "forward_rotational",
           "forward_vibrational", "spool", "tether_elastic", "tether_kinetic", "gravity", "total_mechanical")
@@ -240,7 +237,7 @@ class EnergyBook:
 
     def __init__(self, model) -> None:  # noqa: ANN001 - CoupledModel
         if model.arms:
-            raise CoupledConfigError("the graph's energy book carries the Kelvin-Voigt line only "
+            raise ParameterError("the graph's energy book carries the Kelvin-Voigt line only "
                                      "(line.damping_model: zener runs in-process)")
         self.model = model
         cf = model.config

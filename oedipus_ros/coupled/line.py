@@ -31,9 +31,6 @@ import numpy as np
 from ..stepping.jit import njit
 from .line_law import LAW, MAX_ARMS
 
-__all__ = ["segment_tension", "chain_tension", "zener_segment", "zener_tension", "spool_radius", "spool_radius_slope",
-           "massless_line", "chain_forces", "LINE", "LINE_SIZE"]
-
 _L_MODEL, _L_ARMS, _L_E0, _L_KU, _L_BEND, _L_K, _L_RATE = (LAW["model"], LAW["arms"], LAW["E0"], LAW["Ku"],
                                                            LAW["bending"], LAW["k"], LAW["rate"])
 

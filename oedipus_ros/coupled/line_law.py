@@ -63,8 +63,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["BAND", "PAD_DECADES", "DEFAULT_ARMS", "MAX_ARMS", "LAW_SIZE", "LAW", "TRANSVERSE_REFERENCE",
-           "ZenerFit", "fit_zener", "complex_modulus", "law_vector", "bending_damping"]
+from ..errors import ParameterError
 
 #: The band over which the Zener law's loss factor is fitted, rad/s.
 BAND = (0.05, 50.0)
@@ -127,13 +126,13 @@ def fit_zener(loss_factor: float, arms: int = DEFAULT_ARMS) -> ZenerFit:
     whose loss factor is closest to ``loss_factor`` over the band in the minimax sense (a least-squares fit of
     log(eta(omega) / eta), then refined on the p-norms p = 8 .. 64 of the same residual), scaled to unit storage
     modulus at the band centre (module docstring)."""
-    from scipy.optimize import least_squares, minimize
+    from scipy.optimize import least_squares, minimize  # deferred: scipy.optimize's import cost, only for a fit
 
     eta = float(loss_factor)
     if not (math.isfinite(eta) and 0.0 < eta <= 1.0):
-        raise ValueError(f"loss factor must be in (0, 1], got {loss_factor!r}")
+        raise ParameterError(f"line.loss_factor must be in (0, 1], got {loss_factor!r}")
     if not (isinstance(arms, (int, np.integer)) and 2 <= arms <= MAX_ARMS):
-        raise ValueError(f"Zener arms must be an integer in [2, {MAX_ARMS}], got {arms!r}")
+        raise ParameterError(f"line.zener_arms must be an integer in [2, {MAX_ARMS}], got {arms!r}")
     lo, hi = BAND
     rates = np.logspace(math.log10(lo) - PAD_DECADES, math.log10(hi) + PAD_DECADES, int(arms))
     w = np.logspace(math.log10(lo), math.log10(hi), 400)
@@ -170,7 +169,7 @@ def law_vector(model: str, EA: float, *, loss_factor: float = 0.0, arms: int = D
     (E0 = K_u = EA, no arms; its damping c = EA tau is the coupled parameter vector's) or 'zener' (the fit of
     ``loss_factor`` with ``arms`` arms, moduli in N), and the bending damping of ``transverse_loss_factor``."""
     if model not in _MODELS:
-        raise ValueError(f"line damping model must be one of {', '.join(_MODELS)}, got {model!r}")
+        raise ParameterError(f"line.damping_model must be one of {', '.join(_MODELS)}, got {model!r}")
     v = np.zeros(LAW_SIZE)
     v[LAW["bending"]] = bending_damping(transverse_loss_factor, linear_density)
     if model == "kelvin_voigt":

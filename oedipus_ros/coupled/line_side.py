@@ -23,11 +23,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..stepping import COMPILED, Event, Stepper
-from .errors import CoupledConfigError
+from ..errors import ParameterError
 from .kernel import massless_rhs
 from .system import CoupledModel, CoupledOptions, CoupledSystem
-
-__all__ = ["LineSide", "LineSamples"]
 
 Track = Callable[[float], NDArray[np.float64]]
 N_LINE = 19
@@ -84,7 +82,7 @@ class LineSide:
     def __init__(self, model: CoupledModel, y0: NDArray[np.float64], mode0: NDArray[np.float64], *, t0: float = 0.0,
                  options: CoupledOptions = CoupledOptions()) -> None:
         if model.arms:
-            raise CoupledConfigError("the line side alone carries the Kelvin-Voigt line only "
+            raise ParameterError("the line side alone carries the Kelvin-Voigt line only "
                                      "(line.damping_model: zener runs in-process)")
         self.model = model
         self.options = options

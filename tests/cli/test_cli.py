@@ -55,7 +55,7 @@ def test_bad_input_exits_2_with_message_not_traceback(argv, fragment, capsys):
 def test_integration_failure_exits_3(monkeypatch, capsys):
     """The CLI maps the core's IntegrationError to exit 3 with its message (the core's
     detection itself is tested in test_stepping_and_errors.py)."""
-    from oedipus_ros.dynamics import IntegrationError
+    from oedipus_ros.errors import IntegrationError
     from oedipus_ros.scenario import Simulation
 
     def boom(self):
@@ -71,7 +71,7 @@ def test_integration_failure_exits_3(monkeypatch, capsys):
 
 
 def test_mission_short_flight_with_an_empty_coning_window_topic(tmp_path, capfd):
-    """Issue 8 item 12: a flight that ends before the first coning window records that topic with
+    """A flight that ends before the first coning window records that topic with
     no messages; the mission summary and oedipus-analyze must not crash on it (was KeyError 'x')."""
     from oedipus_ros.bag import BagReader
     from oedipus_ros.cli import analyze, mission
@@ -89,7 +89,7 @@ def test_mission_short_flight_with_an_empty_coning_window_topic(tmp_path, capfd)
 
 
 def test_mission_ctrl_c_is_one_line_and_exit_130(tmp_path):
-    """Issue 8 item 14: SIGINT mid-flight -> `oedipus-mission: interrupted`, exit 130, no traceback
+    """SIGINT mid-flight -> `oedipus-mission: interrupted`, exit 130, no traceback
     and no node-callback error log. A real process and signal; SIGINT reset in the child."""
     import os
     import signal
@@ -143,3 +143,23 @@ def test_keys_markdown_is_generated_from_the_schema(capsys):
     keys = [r[0].strip().strip("`") for r in rows]
     assert keys == [k.key for k in describe_keys()] and len(set(keys)) == len(keys)
     assert "tether.history_csv" in keys and "graph.step" in keys
+
+
+# ------------------------------------------------------------------------------- oedipus-reproduce
+
+def test_reproduce_a_failed_graph_run_is_one_line_and_exit_3(tmp_path, monkeypatch, capsys):
+    """A graph run that fails (a node's integration failure) ends oedipus-reproduce with exit 3 and
+    one line naming the run and the node's reason, not a traceback."""
+    from types import SimpleNamespace
+
+    from oedipus_ros.cli import _reproduction_runs as runs
+    from oedipus_ros.cli.reproduce import main as reproduce
+
+    failed = SimpleNamespace(ok=False, failure="payload_node: integration failed at flight time 125.0 s")
+    monkeypatch.setattr(runs, "run_mission", lambda scenario, **kw: failed)
+    code = reproduce(["--out", str(tmp_path / "docs"), "--bags", str(tmp_path / "bags"), "--coupled-only"])
+    err = capsys.readouterr().err
+    assert code == 3, err
+    assert "Traceback" not in err
+    assert err.strip().splitlines()[-1] == ("oedipus-reproduce: error: graph run coupled_flight failed: "
+                                            "payload_node: integration failed at flight time 125.0 s"), err

@@ -17,7 +17,7 @@ import pytest
 
 from oedipus_ros.coupled import (CoupledConfig, CoupledOptions, GravityConfig, LineConfig, SeparationConfig,
                                  SpoolConfig, ThrustConfig, build_coupled, initial_coupled_state, simulate_coupled)
-from oedipus_ros.coupled.errors import CoupledConfigError
+from oedipus_ros.errors import ParameterError
 from oedipus_ros.coupled.line import zener_segment
 from oedipus_ros.coupled.line_law import BAND, LAW, fit_zener, law_vector
 from oedipus_ros.dynamics.integrate import build_model, initial_state
@@ -127,7 +127,7 @@ def test_line_keys_reject_bad_values_in_one_line():
             load_scenario("coupled_flight", overrides={key: value})
         text = str(exc.value)
         assert key in text and allowed in text and "\n" not in text, text
-    with pytest.raises(CoupledConfigError, match="line.damping_model"):
+    with pytest.raises(ParameterError, match="line.damping_model"):
         LineConfig(damping_model="maxwell")
 
 
