@@ -13,7 +13,7 @@
 from __future__ import annotations
 
 __all__ = [
-    "CLOCK", "PHASE", "RUN", "ns_topics", "sync_topic", "alive_topic", "frames", "SYNC_NODES", "DENSE_KEYS",
+    "CLOCK", "PHASE", "RUN", "PARTICIPANTS", "ns_topics", "sync_topic", "alive_topic", "frames", "SYNC_NODES", "DENSE_KEYS",
     "NS", "to_ns", "COUPLED_NAMESPACES", "TETHER_NS", "FLIGHT_NS", "COUPLED_PARTICIPANTS", "profile_topic", "position_topic",
     "tether_topics", "energy_topic", "split_participant",
     "EXIT_OK", "EXIT_INPUT", "EXIT_FAILED", "EXIT_NOT_CONVERGED", "EXIT_INTERRUPTED",
@@ -25,6 +25,9 @@ CLOCK = "/clock"
 PHASE = "/flight/phase"
 #: The flight-sequence node's liveliness topic (std_msgs/Header, frame_id = its flight run id).
 RUN = "/flight/run"
+#: The readiness handshake: each participant's announcement (std_msgs/String, JSON: its name, role,
+#: sync topic, whether it is ready and the publishers it claimed), latched per publisher.
+PARTICIPANTS = "/flight/participants"
 
 #: Nodes that acknowledge each lock step on :func:`sync_topic` (visualization_node: when viz.enabled).
 SYNC_NODES = ("tether_node", "payload_node", "magnetometer_node", "coning_node", "visualization_node")

@@ -11,6 +11,7 @@ from sensor_msgs.msg import JointState, MagneticField
 from visualization_msgs.msg import MarkerArray
 
 from oedipus_ros.ros import qos, topics
+from oedipus_ros.ros.claims import InputClaims
 from oedipus_ros.ros.lockstep import SyncPublisher
 
 TYPES = {
@@ -37,21 +38,28 @@ class Probe(Node):
     publishes its progress, so the run cannot end before it has everything.
 
     ``needs``: sparse topics (keys of :data:`TYPES`) the probe must have heard at least once
-    before it reports any progress. In separate processes the probe may discover one node's
-    participant seconds after another's; holding the lock-step at its start until e.g. the
-    first tether force has arrived means that node is still alive and its transient-local
-    history (every force so far) reaches the probe, so nothing depends on discovery order.
+    before it reports any progress. As a participant it announces itself and is ready once every
+    topic it needs has its publisher matched (the readiness handshake): the data are volatile, so
+    nothing published after the start can miss it, whatever the discovery order.
     """
 
     def __init__(self, ns: str, *, participant: bool = False, needs: tuple[str, ...] = (), **kwargs) -> None:
         super().__init__("probe", **kwargs)
         self.raw: dict[str, list[bytes]] = defaultdict(list)
         self._required = DENSE + tuple(k for k in needs if k not in DENSE)
-        self.sync = SyncPublisher(self, ns.strip("/")) if participant else None
+        self.sync = SyncPublisher(self, ns.strip("/"), role="probe") if participant else None
+        claims = None
+        if participant:  # ready (announced, sync 0) once the topics it needs have their publisher matched
+            claims = InputClaims(self, on_complete=lambda: self.sync.ready(claims.as_dict()),
+                                 on_fault=lambda reason: self.get_logger().error(reason))
         for key, topic in topics.ns_topics(ns.strip("/")).items():
-            self.create_subscription(TYPES[key], topic, lambda m, k=key: self._on(k, m), qos.DATA, raw=True)
-        if self.sync is not None:
-            self.sync.done(0)
+            kwargs = {"event_callbacks": claims.event_callbacks(topic)} if claims and key in self._required else {}
+            sub = self.create_subscription(TYPES[key], topic, lambda m, k=key: self._on(k, m), qos.INPUT, raw=True,
+                                           **kwargs)
+            if kwargs:
+                claims.watch(topic, sub)
+        if claims is not None:
+            claims.arm()
 
     def _on(self, key: str, raw: bytes) -> None:
         self.raw[key].append(raw)

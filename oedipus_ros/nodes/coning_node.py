@@ -38,6 +38,8 @@ from ..scenario import build_magnetometer
 
 
 class ConingNode(GraphMember, Node):
+    ROLE = "coning"
+
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("coning_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
@@ -71,10 +73,10 @@ class ConingNode(GraphMember, Node):
         # per-message path: CDR bytes out and in (oedipus_ros/cdr.py), no message objects
         self._cdr_body = cdr.StampedLayout(self.frame_body, 3)
         self._cdr_inertial = cdr.StampedLayout(self.frame_inertial, 3)
-        self.create_subscription(MagneticField, t["magnetometer"], self._on_mag, qos.DATA, raw=True)
-        self.create_subscription(QuaternionStamped, t["attitude"], self._on_att, qos.DATA, raw=True)
-        self.create_subscription(Vector3Stamped, t["angular_momentum"], self._on_mom, qos.DATA, raw=True)
-        self.sync.done(0)
+        self.consume(MagneticField, t["magnetometer"], self._on_mag)
+        self.consume(QuaternionStamped, t["attitude"], self._on_att)
+        self.consume(Vector3Stamped, t["angular_momentum"], self._on_mom)
+        self.declare_ready()
 
     def _on_mag(self, data: bytes) -> None:
         t_ns, b = cdr.unpack_stamped(data, 3)

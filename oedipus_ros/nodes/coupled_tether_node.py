@@ -61,6 +61,8 @@ OWN_PARAMETERS = ("profile_rate_hz",)
 
 
 class CoupledTetherNode(GraphMember, Node):
+    ROLE = "coupled_tether"
+
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("tether_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
@@ -113,16 +115,13 @@ class CoupledTetherNode(GraphMember, Node):
         waits = {topics.CLOCK: "flight_sequence_node"}
         for ns in topics.COUPLED_NAMESPACES:
             t = topics.ns_topics(ns)
-            self.create_subscription(QuaternionStamped, t["attitude"], lambda d, n=ns: self._on_part(n, "q", d),
-                                     qos.DATA, raw=True)
-            self.create_subscription(Vector3Stamped, t["angular_velocity"], lambda d, n=ns: self._on_part(n, "w", d),
-                                     qos.DATA, raw=True)
-            self.create_subscription(JointState, t["boom_modes"], lambda d, n=ns: self._on_part(n, "m", d),
-                                     qos.DATA, raw=True)
+            self.consume(QuaternionStamped, t["attitude"], lambda d, n=ns: self._on_part(n, "q", d))
+            self.consume(Vector3Stamped, t["angular_velocity"], lambda d, n=ns: self._on_part(n, "w", d))
+            self.consume(JointState, t["boom_modes"], lambda d, n=ns: self._on_part(n, "m", d))
             waits[f"{t['attitude']}, {t['angular_velocity']}, {t['boom_modes']}"] = f"/{ns}/payload_node"
         self.log_waiting(waits)
-        self.create_subscription(Clock, topics.CLOCK, self._on_clock, qos.CLOCK)
-        self.sync.done(0)
+        self.consume(Clock, topics.CLOCK, self._on_clock, raw=False, qos_profile=qos.CLOCK)
+        self.declare_ready()
 
     # -- inputs
     def _on_part(self, ns: str, part: str, data: bytes) -> None:

@@ -34,62 +34,165 @@ from std_msgs.msg import Header, String
 
 from .. import cdr
 from ..ros import qos, timebase, topics
+from ..ros.claims import endpoint_node
 from ..ros.common import GraphMember, second_clock_message
-from ..ros.lockstep import PHASE_END, run_node, standalone
-from ..ros.params import check_ros_arguments, declare
+from ..ros.lockstep import PHASE_END, parse_announcement, run_node, standalone
+from ..ros.params import check_ros_arguments
 
 DEFAULT_PARTICIPANTS = ["tether_node", "payload_node", "magnetometer_node", "coning_node"]
 #: wall seconds between a participant's loss of liveliness and the abort naming those still gone
 _CONFIRM_S = 1.0
 
 
+def declare_name_list(node: Node, name: str, description: str) -> list[str]:
+    """A string-array parameter without a default (unset: empty)."""
+    from rcl_interfaces.msg import ParameterDescriptor
+    from rclpy.exceptions import ParameterUninitializedException
+    from rclpy.parameter import Parameter
+
+    node.declare_parameter(name, Parameter.Type.STRING_ARRAY, ParameterDescriptor(description=description))
+    try:
+        return [str(v) for v in node.get_parameter(name).value if str(v)]
+    except ParameterUninitializedException:
+        return []
+
+
+def required_roles(scenario, ns: str) -> set[tuple[str, str]]:  # noqa: ANN001 - a Scenario
+    """(namespace, role) of the participants a run of ``scenario`` cannot start without: the nodes that
+    consume the lock-step's data (the payload, the magnetometer, the coning estimator) under each
+    payload namespace, and in a coupled run the coupled tether node. A tether node is not required:
+    its force is the payload's claimed input, so whoever publishes it (the graph's tether_node or a
+    user's node) is waited for through the payload. Optional participants (the recorder, the
+    visualization node, a tether node) are waited for once they have announced themselves, or by
+    name (parameter ``participants``)."""
+    roles = ["payload", "magnetometer", "coning"]
+    if scenario.coupled.enabled:
+        out = {(n, r) for n in topics.COUPLED_NAMESPACES for r in roles}
+        return out | {(topics.TETHER_NS, "coupled_tether")}
+    return {(ns.strip("/"), r) for r in roles}
+
+
 class FlightSequenceNode(GraphMember, Node):
+    ROLE = "flight"
+
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("flight_sequence_node", **kwargs)  # the clock source runs on wall time
         self._setup_member()
-        self.participants = list(declare(self, "participants", DEFAULT_PARTICIPANTS,
-                                         "node names (under the payload namespace, or '<ns>/<node>') the clock "
-                                         "waits for"))
-        if self.coupled is not None and self.participants == DEFAULT_PARTICIPANTS:
-            self.participants = list(topics.COUPLED_PARTICIPANTS)  # both payload namespaces and /tether
+        self.extra_participants = declare_name_list(
+            self, "participants",
+            "further node names (under the payload namespace, or '<ns>/<node>') the clock waits for, besides "
+            "the roles the scenario implies (every participant that announces itself before the start is "
+            "waited for anyway)")
+        self.required_roles = required_roles(self.scenario, self.ns)
         if standalone():
-            self.get_logger().info(f"waiting for the participants {', '.join(self.participants)} under /{self.ns} "
-                                   f"(their {topics.sync_topic(self.ns, '<name>')}) before starting {topics.CLOCK}")
+            roles = ", ".join(f"{role} under /{ns}" for ns, role in sorted(self.required_roles))
+            self.get_logger().info(f"waiting for the participants ({roles}{''.join(', ' + n for n in self.extra_participants)}) "
+                                   f"to announce themselves on {topics.PARTICIPANTS} and claim their inputs "
+                                   f"before starting {topics.CLOCK}")
         f, g = self.scenario.flight, self.scenario.graph
         self.start_ns = timebase.to_ns(f.separation_start)
         self.sep_end_ns = timebase.to_ns(f.separation_end)
         self.end_ns = timebase.to_ns(f.end)
         self.step_ns = timebase.to_ns(g.step)
         self.rate = g.rate
+        #: announced participants: fully qualified name -> their latest announcement
+        self.announced: dict[str, dict] = {}
+        #: the lock-step's participants (fixed when the clock starts) and their progress (ns)
+        self.participants: list[str] = []
         self.progress: dict[str, int] = {}
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos.CLOCK)
         self.phase_pub = self.create_publisher(String, topics.PHASE, qos.PHASE)
-        for name in self.participants:
-            self.create_subscription(Header, topics.sync_topic(*topics.split_participant(name, self.ns)),
-                                     lambda m, n=name: self._on_sync(n, m), qos.LATCHED, raw=True)
         # liveliness: our run id out, the participants' presence in
         self.run_id = uuid.uuid4().hex[:12]
-        alive = qos.alive(g.participant_timeout_s)
-        self.run_pub = self.create_publisher(Header, topics.RUN, alive)
+        self._alive_qos = qos.alive(g.participant_timeout_s)
+        self.run_pub = self.create_publisher(Header, topics.RUN, self._alive_qos)
         self.run_pub.publish(Header(frame_id=self.run_id))
-        self.create_subscription(Header, topics.RUN, self._on_run_id, alive)
+        self.create_subscription(Header, topics.RUN, self._on_run_id, self._alive_qos)
         self.alive: dict[str, int] = {}
         self._confirm_timer = None
         self._lost_at_ns = self.start_ns
-        for name in self.participants:
-            self.create_subscription(Header, topics.alive_topic(*topics.split_participant(name, self.ns)),
-                                     lambda m: None, alive,
-                                     event_callbacks=SubscriptionEventCallbacks(
-                                         liveliness=lambda info, n=name: self._on_liveliness(n, info)))
         self.now_ns: int | None = None
         self.wall_start: float | None = None
         self.steps = 0
         self._pending_timer = None
+        self._last_poll = time.monotonic()
+        self._suspended_until = 0.0  # steady time until which a lapse is this process's own stall
+        self._stall_s = 0.0
+        self._waiting_since = time.monotonic()  # the stall watchdog: when the current wait began
+        self._next_warning = self._waiting_since + g.stall_warning_s
+        self.create_subscription(String, topics.PARTICIPANTS, self._on_announcement, qos.LATCHED_READER)
+        self.claims.arm()  # the sync topics are claimed as participants announce them
         self.create_timer(0.02, self._poll)  # start-up and paced stepping
+
+    # -- the readiness handshake
+    def _on_announcement(self, msg: String) -> None:
+        a = parse_announcement(msg.data)
+        if a is None or self.finished.done() or a["role"] == self.ROLE:
+            return
+        name = a["node"]
+        known = self.announced.get(name)
+        if known is not None and known["instance"] != a["instance"]:
+            self.fail(f"a second node named {name} (pid {a.get('pid')}) announced itself on {topics.PARTICIPANTS} "
+                      f"beside the participant {name} (pid {known.get('pid')}); each node of a run has its own name")
+            return
+        self.announced[name] = a
+        if known is not None:
+            return  # an update (ready, claims) of a participant already subscribed to
+        if self.now_ns is not None:  # the lock-step is fixed: a late joiner may only listen
+            self.get_logger().warning(f"{name} announced itself after the start of the clock: it is not waited for")
+            return
+        self.consume(Header, a["sync"], lambda m, n=name: self._on_sync(n, m), qos_profile=qos.LATCHED)
+        self.create_subscription(Header, a["alive"], lambda m: None, self._alive_qos,
+                                 event_callbacks=SubscriptionEventCallbacks(
+                                     liveliness=lambda info, n=name: self._on_liveliness(n, info)))
+
+    def _inputs_claimed(self) -> None:
+        """The flight node's inputs are the participants' sync topics, claimed as they are announced
+        (a second node with a participant's name is a second publisher there): nothing to announce."""
+
+    def start_blockers(self) -> list[str]:
+        """Why the clock cannot start yet, one phrase per reason (empty: it can)."""
+        out = []
+        present = {(a["ns"], a["role"]) for a in self.announced.values()}
+        for ns, role in sorted(self.required_roles - present):
+            out.append(f"no {role} node under /{ns} has announced itself on {topics.PARTICIPANTS}")
+        named = {(a["ns"], n.rsplit("/", 1)[-1]) for n, a in self.announced.items()}
+        for extra in self.extra_participants:
+            if topics.split_participant(extra, self.ns) not in named:
+                out.append(f"{extra} (parameter participants) has not announced itself")
+        for name, a in sorted(self.announced.items()):
+            if not a["ready"]:
+                waits = a.get("waiting") or ["its inputs"]
+                out.append(f"{name} has not claimed {', '.join(waits)} (no single matched publisher yet)")
+            elif name not in self.progress:
+                out.append(f"{name}'s sync on {a['sync']} has not arrived")
+        if out:
+            return out
+        out += self._clock_blockers()
+        return out
+
+    def _clock_blockers(self) -> list[str]:
+        """Every node that must hear the first /clock has a matched /clock subscription: the
+        participants that claimed /clock and the claimed publishers that are not participants
+        (a user's node in place of one of the graph's: it publishes when it hears the clock)."""
+        me = self.get_fully_qualified_name()
+        need = {n for n, a in self.announced.items() if topics.CLOCK in a["claims"]}
+        need |= {c["node"] for a in self.announced.values() for c in a["claims"].values()
+                 if c["node"] not in self.announced and c["node"] != me}
+        subs: dict[str, int] = {}
+        for info in self.get_subscriptions_info_by_topic(topics.CLOCK):
+            n = endpoint_node(info)
+            subs[n] = subs.get(n, 0) + 1
+        out = [f"{n} has no {topics.CLOCK} subscription yet" for n in sorted(need - set(subs))]
+        wanted = sum(subs.get(n, 0) for n in need)
+        if not out and self.clock_pub.get_subscription_count() < wanted:
+            out.append(f"{topics.CLOCK} has matched {self.clock_pub.get_subscription_count()} of the {wanted} "
+                       f"subscriptions of {', '.join(sorted(need))}")
+        return out
 
     # -- protocol
     def _all_at(self, t_ns: int) -> bool:
-        return len(self.progress) == len(self.participants) and min(self.progress.values()) >= t_ns
+        return all(self.progress.get(n, -1) >= t_ns for n in self.participants)
 
     def _on_sync(self, name: str, data: bytes) -> None:
         self.progress[name] = max(self.progress.get(name, -1), cdr.stamp_ns(data))
@@ -120,6 +223,14 @@ class FlightSequenceNode(GraphMember, Node):
         self._confirm_timer = None
         if self.finished.done():
             return
+        if time.monotonic() < self._suspended_until:
+            # This process did not run for longer than a lease (stopped, e.g. SIGSTOP, or starved):
+            # the lapses are its own, and the participants have seen the clock vanish meanwhile.
+            self.fail(f"{self.get_name()} itself did not run for {self._stall_s:.1f} s of wall time (stopped or "
+                      f"starved; more than graph.participant_timeout_s = "
+                      f"{self.scenario.graph.participant_timeout_s:g} s), so its participants saw the clock vanish; "
+                      f"the run is incomplete")
+            return
         gone = sorted(n for n, c in self.alive.items() if c == 0)
         if not gone:  # every lapse came back: no participant vanished
             self.get_logger().warning("a participant's liveliness lapsed and came back; the run goes on")
@@ -129,16 +240,57 @@ class FlightSequenceNode(GraphMember, Node):
                   f"T+{self._lost_at_ns / 1e9:.1f} s; the run is incomplete")
 
     def _poll(self) -> None:
+        now = time.monotonic()
+        gap, self._last_poll = now - self._last_poll, now
+        lease = self.scenario.graph.participant_timeout_s
+        if gap > 0.5 * lease:  # this timer did not run for half a lease: we were stopped ourselves
+            self._stall_s = gap
+            self._suspended_until = now + lease + 2 * _CONFIRM_S
         if self.finished.done():
             return
+        if now >= self._next_warning:
+            self._watchdog(now)
+            if self.finished.done():
+                return
         if self.now_ns is None:
-            ready = len(self.progress) == len(self.participants)
-            if ready and self.clock_pub.get_subscription_count() >= len(self.participants):
+            if not self.start_blockers():
+                self.participants = sorted(self.announced)
                 self.wall_start = time.monotonic()
                 self._publish_phase("separation")
                 self._emit(self.start_ns)
             return
         self._try_step()
+
+    def stall_report(self) -> str | None:
+        """Who the clock waits for and on what (None: nobody, e.g. it waits for the pace)."""
+        if self.now_ns is None:
+            blockers = self.start_blockers()
+            return f"the clock has not started: {'; '.join(blockers)}" if blockers else None
+        behind = [n for n in self.participants if self.progress.get(n, -1) < self.now_ns]
+        if not behind:
+            return None
+        upstream = []
+        for name in behind:
+            claims = self.announced[name]["claims"]
+            waits = [f"{topic} from {c['node']}" for topic, c in sorted(claims.items())
+                     if topic != topics.CLOCK and (c["node"] not in self.participants or c["node"] in behind)]
+            done = self.progress.get(name, -1)
+            at = f"done to T+{done / 1e9:.3f} s" if done >= self.start_ns else "not started"
+            upstream.append(f"{name} ({at}) waits on {', '.join(waits) if waits else topics.CLOCK}")
+        return f"the clock waits at T+{self.now_ns / 1e9:.3f} s: {'; '.join(upstream)}"
+
+    def _watchdog(self, now: float) -> None:
+        g = self.scenario.graph
+        self._next_warning = now + g.stall_warning_s
+        report = self.stall_report()
+        if report is None:
+            return
+        waited = now - self._waiting_since
+        line = f"stalled for {waited:.1f} s of wall time (graph.stall_warning_s = {g.stall_warning_s:g} s): {report}"
+        if g.stall_abort:
+            self.fail(line + " (graph.stall_abort)")
+        else:
+            self.get_logger().warning(line)
 
     def _try_step(self) -> None:
         if self.now_ns is None or self.finished.done() or not self._all_at(self.now_ns):
@@ -156,6 +308,8 @@ class FlightSequenceNode(GraphMember, Node):
 
     def _emit(self, t_ns: int) -> None:
         self.now_ns = t_ns
+        self._waiting_since = time.monotonic()
+        self._next_warning = self._waiting_since + self.scenario.graph.stall_warning_s
         self.steps += 1
         if self.start_ns < t_ns and t_ns - self.step_ns < self.sep_end_ns <= t_ns:
             self._publish_phase("separation_complete")

@@ -29,6 +29,8 @@ from ..scenario import build_magnetometer
 
 
 class MagnetometerNode(GraphMember, Node):
+    ROLE = "magnetometer"
+
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("magnetometer_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
@@ -46,8 +48,9 @@ class MagnetometerNode(GraphMember, Node):
         t = topics.ns_topics(self.ns)
         self.pub = self.create_publisher(MagneticField, t["magnetometer"], qos.DATA)
         self._cdr = cdr.StampedLayout(self.frame, 12)  # field (3) + covariance (9), CDR bytes out
-        self.create_subscription(QuaternionStamped, t["attitude"], self._on_attitude, qos.DATA, raw=True)
-        self.sync.done(0)
+        self.attitude_topic = t["attitude"]
+        self.consume(QuaternionStamped, t["attitude"], self._on_attitude)
+        self.declare_ready()
 
     def _on_attitude(self, data: bytes) -> None:
         t_ns, q = cdr.unpack_stamped(data, 4)

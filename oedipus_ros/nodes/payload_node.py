@@ -22,6 +22,8 @@ forward payload's angular momentum includes the spool's relative momentum).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
 from rclpy.node import Node
@@ -39,6 +41,8 @@ from ..ros.params import check_ros_arguments
 
 
 class PayloadNode(GraphMember, Node):
+    ROLE = "payload"
+
     def __init__(self, **kwargs) -> None:  # noqa: ANN003 - rclpy Node kwargs
         super().__init__("payload_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
@@ -61,9 +65,11 @@ class PayloadNode(GraphMember, Node):
         fr = topics.frames(self.ns)
         self.frame_inertial, self.frame_body = fr["inertial"], fr["body"]
         t = self._create_telemetry_publishers()
-        self.create_subscription(Vector3Stamped, t["tether_force"], self._on_force, qos.DATA, raw=True)
-        self.create_subscription(Clock, topics.CLOCK, self._on_clock, qos.CLOCK)
-        self.sync.done(0)  # ready
+        self.force_topic = t["tether_force"]
+        self.step_ns = timebase.to_ns(self.scenario.graph.step)
+        self.consume(Vector3Stamped, self.force_topic, self._on_force)
+        self.consume(Clock, topics.CLOCK, self._on_clock, raw=False, qos_profile=qos.CLOCK)
+        self.declare_ready()
 
     def _create_telemetry_publishers(self) -> dict[str, str]:
         """The five telemetry publishers and their CDR layouts (both modes); returns the topic names."""
@@ -86,6 +92,20 @@ class PayloadNode(GraphMember, Node):
 
     def _on_force(self, data: bytes) -> None:
         t_ns, f = cdr.unpack_stamped(data, 3)
+        topic = self.force_topic
+        if t_ns == self.end_ns:
+            return  # a publisher that answers every /clock, the last one too: no step starts there
+        if not all(map(math.isfinite, f)):
+            self.input_fault(topic, t_ns, list(f), "a non-finite tether force")
+        elif (t_ns - self.offset_ns) % self.step_ns or t_ns < self.t_ns or t_ns >= self.end_ns:
+            self.input_fault(topic, t_ns, list(f), f"a tether force stamped off the lock-step grid "
+                             f"(T+{self.offset_ns / 1e9:g} s + k x graph.step = {self.step_ns / 1e9:g} s, before "
+                             f"flight.end, from T+{self.t_ns / 1e9:g} s on)")
+        elif t_ns in self.forces:
+            self.claims.check(topic)  # a second publisher is the likely cause: name it if the graph shows it
+            self.input_fault(topic, t_ns, list(f), "a second tether force for one step")
+        if self.finished.done():
+            return
         self.forces[t_ns] = np.array(f)
         self._advance()
 
@@ -152,9 +172,9 @@ class PayloadNode(GraphMember, Node):
         fr = topics.frames(self.ns)
         self.frame_inertial, self.frame_body = fr["inertial"], fr["body"]
         self._create_telemetry_publishers()
-        self.create_subscription(JointTrajectory, topics.profile_topic(self.ns), self._on_profile, qos.DATA, raw=True)
-        self.create_subscription(Clock, topics.CLOCK, self._on_clock_coupled, qos.CLOCK)
-        self.sync.done(0)
+        self.consume(JointTrajectory, topics.profile_topic(self.ns), self._on_profile)
+        self.consume(Clock, topics.CLOCK, self._on_clock_coupled, raw=False, qos_profile=qos.CLOCK)
+        self.declare_ready()
 
     def _on_profile(self, data: bytes) -> None:
         from ..coupled.exchange import ForceProfile

@@ -70,6 +70,8 @@ _WRITE_ERRORS: list[BagWriteError] = []  # of this process's recorders, for main
 
 
 class RecorderNode(GraphMember, Node):
+    ROLE = "recorder"
+
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("recorder_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
@@ -103,12 +105,22 @@ class RecorderNode(GraphMember, Node):
         self._now = self._sim_clock()
         self._on: dict[str, Callable[[bytes], None]] = {}  # topic -> the per-message callback
         self._subs: dict[str, Subscription] = {}  # topic -> its raw subscription, while it has one
+        from ..ros import qos
+        from ..ros.lockstep import standalone
+
         for topic in wanted:
             type_name, cls, profile = registry[topic]
             self.writer.add_topic(topic, type_name, qos=_qos_info(profile))
             self._on[topic] = on = self._callback(topic, type_name)
-            self._subs[topic] = self.create_subscription(cls, topic, on, profile, raw=True)
-        self.sync.done(0)
+            latched = profile.durability == qos.LATCHED.durability
+            wanted_qos = profile if latched or topic == topics.CLOCK else qos.INPUT
+            if standalone() and topic in self.dense:
+                # a process of its own: ready once each dense topic's publisher is matched and claimed
+                # (volatile data: what is published before would not reach it)
+                self._subs[topic] = self.consume(cls, topic, on, qos_profile=wanted_qos)
+            else:
+                self._subs[topic] = self.create_subscription(cls, topic, on, wanted_qos, raw=True)
+        self.declare_ready()
 
     def tap_in_process(self, nodes: "Iterable[Node]") -> list[str]:
         """Record from the publishers of ``nodes`` (this process's graph, this node included) directly.

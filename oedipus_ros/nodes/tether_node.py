@@ -26,6 +26,8 @@ from ..ros.params import check_ros_arguments
 
 
 class TetherNode(GraphMember, Node):
+    ROLE = "tether"
+
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("tether_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
@@ -44,9 +46,9 @@ class TetherNode(GraphMember, Node):
         self.frame = topics.frames(self.ns)["inertial"]
         self.pub = self.create_publisher(Vector3Stamped, topics.ns_topics(self.ns)["tether_force"], qos.DATA)
         self._cdr = cdr.StampedLayout(self.frame, 3)  # CDR bytes out (oedipus_ros/cdr.py)
-        self.create_subscription(Clock, topics.CLOCK, self._on_clock, qos.CLOCK)
         self.next_ns = timebase.to_ns(self.offset)
-        self.sync.done(0)
+        self.consume(Clock, topics.CLOCK, self._on_clock, raw=False, qos_profile=qos.CLOCK)
+        self.declare_ready()
 
     def force_at(self, flight_time: float) -> np.ndarray:
         """Inertial force (N) at a flight time (s)."""

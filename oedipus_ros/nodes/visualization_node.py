@@ -63,6 +63,8 @@ def sample_period_ns(rate_hz: float, telemetry_rate_hz: float) -> int:
 
 
 class VisualizationNode(GraphMember, Node):
+    ROLE = "visualization"
+
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("visualization_node", **kwargs)
         self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
@@ -102,11 +104,11 @@ class VisualizationNode(GraphMember, Node):
         self.order: np.ndarray | None = None
         self.pub = self.create_publisher(MarkerArray, t["markers"], qos.DATA)
         for key, (topic, c) in inputs.items():
-            self.create_subscription(c, topic, lambda data, k=key: self._on(k, data), qos.DATA, raw=True)
+            self.consume(c, topic, lambda data, k=key: self._on(k, data))
         if self.coupled is None:
-            self.create_subscription(Vector3Stamped, t["tether_force"], self._on_force, qos.DATA, raw=True)
+            self.consume(Vector3Stamped, t["tether_force"], self._on_force)
         self.published = 0
-        self.sync.done(0)
+        self.declare_ready()
 
     # -- inputs
     def _on(self, key: str, data: bytes) -> None:

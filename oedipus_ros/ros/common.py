@@ -34,6 +34,7 @@ from std_msgs.msg import Header, String
 from ..scenario import ScenarioError, build
 from . import qos, topics
 from .errors import NodeConfigError
+from .claims import InputClaims
 from .lockstep import SyncPublisher, aborted_phase, standalone, watch_end
 from .params import declare_scenario_parameters, scenario_from_node
 from .tap import TapPublisher
@@ -62,6 +63,9 @@ class GraphMember:
     ``finished`` resolves True at the end of the run, False on a failure or abort.
     """
 
+    #: what the node does in the graph, announced in the readiness handshake (the flight-sequence
+    #: node waits for the roles the scenario implies, whatever the nodes are named)
+    ROLE: str = ""
     scenario: "Scenario"
     sim: "Simulation"
     ns: str
@@ -90,7 +94,8 @@ class GraphMember:
         self.run_id = None
         self._abort_pub = self.create_publisher(String, topics.PHASE, qos.PHASE)
         watch_end(self, self.finished, on_abort=self._on_abort)
-        self.sync = SyncPublisher(self, self.ns)
+        self.sync = SyncPublisher(self, self.ns, role=self.ROLE or None)
+        self.claims = InputClaims(self, on_complete=self._inputs_claimed, on_fault=self.fail)
         lease = self.scenario.graph.participant_timeout_s
         self._lease_s = lease
         name = self.get_name()
@@ -110,6 +115,31 @@ class GraphMember:
         CDR bytes; an in-process recorder can tap it)."""
         kwargs.setdefault("publisher_class", TapPublisher)
         return super().create_publisher(msg_type, topic, qos_profile, **kwargs)  # type: ignore[misc]
+
+    def consume(self: "Node", msg_type, topic: str, callback, *, raw: bool = True,  # type: ignore[misc]  # noqa: ANN001
+                qos_profile=qos.INPUT):  # noqa: ANN001, ANN201
+        """Subscribe to the input ``topic`` (reliable, volatile: any reliable publisher matches) and claim
+        its one publisher (:mod:`oedipus_ros.ros.claims`)."""
+        sub = self.create_subscription(msg_type, topic, callback, qos_profile, raw=raw,
+                                       event_callbacks=self.claims.event_callbacks(topic))
+        self.claims.watch(topic, sub)
+        return sub
+
+    def declare_ready(self: "Node") -> None:  # type: ignore[misc]
+        """Every input is subscribed: the node is ready (announcement, sync at 0) once each is claimed."""
+        self.sync.announce(waiting=self.claims.unclaimed)
+        self.claims.arm()
+
+    def _inputs_claimed(self: "Node") -> None:  # type: ignore[misc]
+        self.sync.ready(self.claims.as_dict())
+        if standalone() and self.claims.claims:
+            what = ", ".join(f"{t} from {c.node}" for t, c in sorted(self.claims.claims.items()))
+            self.get_logger().info(f"ready: claimed {what}")
+
+    def input_fault(self: "Node", topic: str, t_ns: int, value: object, why: str) -> None:  # type: ignore[misc]
+        """A sample on the input ``topic`` that the graph cannot use: end the run naming the topic, its
+        publisher and the value (a fault of the graph, exit 3, not bad input)."""
+        self.fail(f"{why} on {topic} from {self.claims.publisher_of(topic)}: {value} (stamp T+{t_ns / 1e9:.9g} s)")
 
     def log_waiting(self: "Node", inputs: dict[str, str]) -> None:  # type: ignore[misc]
         """Say once, at start-up, which topics this node waits for and which nodes publish them

@@ -92,6 +92,30 @@ def share_domain() -> DomainLease | None:
     return DomainLease(domain_id, lock_path(domain_id), fd, exclusive=False)
 
 
+def domain_in_use(domain_id: int) -> str | None:
+    """Who holds ROS domain ``domain_id`` (an in-process run's exclusive lease, or node processes'
+    shared ones), as a phrase for a message; None if no oedipus_ros run or node holds it.
+
+    For a command that publishes into a domain without being a node of a graph (the replay): it
+    should refuse a held domain, or lease a free one (:func:`acquire_domain`), rather than inject
+    its messages into a live run. The lock file is only probed (an exclusive try-lock, released at once).
+    """
+    path = lock_path(domain_id)
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return None  # never leased on this machine
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return _holder(domain_id)
+    else:
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        return None
+    finally:
+        os.close(fd)
+
+
 def _holder(domain_id: int) -> str:
     try:
         pid = lock_path(domain_id).read_text().strip()

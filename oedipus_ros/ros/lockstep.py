@@ -57,18 +57,59 @@ def abort_reason(phase: str) -> str | None:
 
 
 class SyncPublisher:
-    """Publishes a node's progress on its sync topic."""
+    """Announces a participant of the lock-step and publishes its progress on its sync topic.
 
-    def __init__(self, node: "Node", ns: str) -> None:
+    The announcement (std_msgs/String on :data:`~oedipus_ros.graph_names.PARTICIPANTS`, latched,
+    JSON) says who the node is (``node``: its fully qualified name, ``role``, ``ns``, ``pid`` and a
+    random ``instance``), where its progress is (``sync``, ``alive``), whether it is ``ready`` and,
+    once ready, the publishers it claimed on its inputs (``claims``: topic -> node and GID);
+    ``waiting`` lists the inputs it has not claimed yet. The flight-sequence node learns its
+    participants from these announcements, not from a list of node names.
+    """
+
+    def __init__(self, node: "Node", ns: str, role: str | None = None) -> None:
+        import os
+        import uuid
+
         self._node_name = node.get_name()
-        self._pub = node.create_publisher(Header, topics.sync_topic(ns, self._node_name), qos.LATCHED)
+        sync = topics.sync_topic(ns, self._node_name)
+        self._pub = node.create_publisher(Header, sync, qos.LATCHED)
         self._pack = cdr.HeaderLayout(self._node_name).pack  # CDR bytes: no message objects per step
         self.done_ns = -1
+        self._announce_pub = node.create_publisher(String, topics.PARTICIPANTS, qos.LATCHED)
+        self.announcement: dict = {
+            "node": node.get_fully_qualified_name(), "role": role or self._node_name, "ns": ns.strip("/"),
+            "sync": sync, "alive": topics.alive_topic(ns, self._node_name), "pid": os.getpid(),
+            "instance": uuid.uuid4().hex[:12], "ready": False, "claims": {}, "waiting": []}
+        self.announce()
+
+    def announce(self, **changes: object) -> None:
+        import json
+
+        self.announcement.update(changes)
+        self._announce_pub.publish(String(data=json.dumps(self.announcement, sort_keys=True)))
+
+    def ready(self, claims: dict[str, dict[str, str]]) -> None:
+        """Every input is claimed: announce it (with the claims), then the progress 0 (ready)."""
+        self.announce(ready=True, claims=claims, waiting=[])
+        self.done(0)
 
     def done(self, t_ns: int) -> None:
         if t_ns > self.done_ns:
             self.done_ns = t_ns
             self._pub.publish(self._pack(t_ns))
+
+
+def parse_announcement(text: str) -> dict | None:
+    """An announcement's fields (see :class:`SyncPublisher`), or None if ``text`` is not one."""
+    import json
+
+    try:
+        a = json.loads(text)
+    except ValueError:
+        return None
+    keys = ("node", "role", "ns", "sync", "alive", "instance", "ready", "claims")
+    return a if isinstance(a, dict) and all(k in a for k in keys) else None
 
 
 def watch_end(node: "Node", finished: Future, on_end: Callable[[], None] | None = None,
@@ -94,7 +135,7 @@ def watch_end(node: "Node", finished: Future, on_end: Callable[[], None] | None 
             if not finished.done():
                 finished.set_result(False)
 
-    node.create_subscription(String, topics.PHASE, cb, qos.PHASE)
+    node.create_subscription(String, topics.PHASE, cb, qos.LATCHED_READER)
 
 
 def flush_publishers(node: "Node", timeout_s: float = 5.0) -> None:

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from ..graph_names import CLOCK, DENSE_KEYS, PHASE, RUN, SYNC_NODES, alive_topic, frames, ns_topics, sync_topic
+from ..graph_names import CLOCK, DENSE_KEYS, PARTICIPANTS, PHASE, RUN, SYNC_NODES, alive_topic, frames, ns_topics, sync_topic
 from ..graph_names import (COUPLED_NAMESPACES, COUPLED_PARTICIPANTS, FLIGHT_NS, TETHER_NS, energy_topic, position_topic,
                            profile_topic, split_participant, tether_topics)
 
-__all__ = ["CLOCK", "PHASE", "RUN", "alive_topic", "DENSE_KEYS", "SYNC_NODES", "ns_topics", "sync_topic", "frames", "graph_topics",
+__all__ = ["CLOCK", "PARTICIPANTS", "PHASE", "RUN", "alive_topic", "DENSE_KEYS", "SYNC_NODES", "ns_topics", "sync_topic", "frames", "graph_topics",
            "COUPLED_NAMESPACES", "COUPLED_PARTICIPANTS", "FLIGHT_NS", "TETHER_NS", "profile_topic", "position_topic", "split_participant",
            "tether_topics", "energy_topic", "coupled_graph_topics", "coupled_dense_topics"]
 

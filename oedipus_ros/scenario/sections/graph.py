@@ -26,6 +26,12 @@ class GraphConfig(Section):
     rate: real-time factor, [0, 1000]; 0 (default) runs as fast as possible.
     participant_timeout_s: s (wall time), [0.5, 600], how long a node of the graph may
         be silent (no DDS liveliness) before the others abort the run naming it; default 10.
+    stall_warning_s: s (wall time), [0.1, 3600], the flight-sequence node's stall watchdog: when
+        the clock has waited this long (to start, or for a step), it names each participant it
+        waits for and the topic that participant waits on; repeated every stall_warning_s;
+        default 10.
+    stall_abort: bool, the watchdog ends the run (exit 3) with that line instead of warning;
+        default false.
     """
 
     SECTION: ClassVar[str] = "graph"
@@ -36,6 +42,9 @@ class GraphConfig(Section):
     rate: float = key(0.0, "float", "real-time factor (0 = as fast as possible)", lo=0.0, hi=1000.0)
     participant_timeout_s: float = key(10.0, "float", "wall time a node may be silent before the run aborts",
                                        unit="s", lo=0.5, hi=600.0)
+    stall_warning_s: float = key(10.0, "float", "wall time the clock may wait before the watchdog names who it "
+                                 "waits for", unit="s", lo=0.1, hi=3600.0)
+    stall_abort: bool = key(False, "bool", "the stall watchdog ends the run instead of warning")
 
     def check(self) -> None:
         for key in ("telemetry_rate_hz", "magnetometer_rate_hz"):
