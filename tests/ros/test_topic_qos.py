@@ -10,10 +10,10 @@ import rclpy
 from rclpy.context import Context
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from oedipus_ros.ros.mission import node_classes, scenario_parameters
+from oedipus_ros.graph.mission import node_classes, scenario_parameters
 from oedipus_ros.scenario import load_scenario
 
-SCHEMAS = Path(__file__).resolve().parents[1] / "msgs_json" / "topics"
+SCHEMAS = Path(__file__).resolve().parents[2] / "msgs_json" / "topics"
 NS = "aft"
 
 
@@ -46,6 +46,7 @@ def test_publishers_and_inputs_have_the_documented_qos():
         for cls in node_classes(viz=True).values():
             nodes.append(cls(context=ctx, namespace="/" + NS, parameter_overrides=scenario_parameters(sc)))
         docs = _documented()
+        assert len(docs) >= 20, SCHEMAS
         probe = nodes[0]
         checked_pub, checked_sub = 0, 0
         for topic, doc in docs.items():
