@@ -23,7 +23,6 @@ import math
 import numpy as np
 from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from sensor_msgs.msg import MagneticField
 
 from .. import cdr
@@ -42,7 +41,6 @@ class ConingNode(GraphMember, Node):
 
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("coning_node", **kwargs)
-        self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
         t = topics.ns_topics(self.ns)
         self.log_waiting({t["magnetometer"]: "magnetometer_node", t["attitude"]: "payload_node",

@@ -41,7 +41,6 @@ from __future__ import annotations
 import numpy as np
 from geometry_msgs.msg import PointStamped, QuaternionStamped, Vector3Stamped
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
@@ -65,7 +64,6 @@ class CoupledTetherNode(GraphMember, Node):
 
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("tether_node", **kwargs)
-        self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
         if self.coupled is None:
             raise NodeConfigError("coupled.enabled: coupled_tether_node runs a coupled scenario (coupled.enabled: "
@@ -221,7 +219,7 @@ class CoupledTetherNode(GraphMember, Node):
 
 def main(args: list[str] | None = None) -> int:
     return (check_ros_arguments(args, node="tether_node", own=OWN_PARAMETERS)
-            or run_node(CoupledTetherNode, args))
+            or run_node(CoupledTetherNode, args, own=OWN_PARAMETERS))
 
 
 if __name__ == "__main__":

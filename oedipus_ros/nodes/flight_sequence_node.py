@@ -74,6 +74,8 @@ def required_roles(scenario, ns: str) -> set[tuple[str, str]]:  # noqa: ANN001 -
 
 class FlightSequenceNode(GraphMember, Node):
     ROLE = "flight"
+    SIM_TIME = False  # it makes the flight clock from the wall clock
+    LIVE_KEYS = ("graph.rate",)  # the pacing: applied from the next step on
 
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("flight_sequence_node", **kwargs)  # the clock source runs on wall time
@@ -122,6 +124,8 @@ class FlightSequenceNode(GraphMember, Node):
         self._next_warning = self._waiting_since + g.stall_warning_s
         self.create_subscription(String, topics.PARTICIPANTS, self._on_announcement, qos.LATCHED_READER)
         self.claims.arm()  # the sync topics are claimed as participants announce them
+        self._pace_ns = self.start_ns  # pacing: flight time ``_pace_ns`` was due at wall time ``wall_start``
+        self.add_post_set_parameters_callback(self._on_parameters)
         self.create_timer(0.02, self._poll)  # start-up and paced stepping
 
     # -- the readiness handshake
@@ -292,6 +296,14 @@ class FlightSequenceNode(GraphMember, Node):
         else:
             self.get_logger().warning(line)
 
+    def _on_parameters(self, params: list) -> None:  # noqa: ANN001 - rclpy Parameters, already accepted
+        for p in params:
+            if p.name == "graph.rate":
+                if self.now_ns is not None:  # re-anchor: the new pace counts from now
+                    self._pace_ns, self.wall_start = self.now_ns, time.monotonic()
+                self.rate = float(p.value)
+                self.get_logger().info(f"graph.rate = {self.rate:g} from T+{(self.now_ns or self.start_ns) / 1e9:.1f} s")
+
     def _try_step(self) -> None:
         if self.now_ns is None or self.finished.done() or not self._all_at(self.now_ns):
             return
@@ -301,7 +313,7 @@ class FlightSequenceNode(GraphMember, Node):
             return
         nxt = min(self.now_ns + self.step_ns, self.end_ns)
         if self.rate > 0:  # pace: T - T0 = rate * wall time
-            due = self.wall_start + (nxt - self.start_ns) / 1e9 / self.rate
+            due = self.wall_start + (nxt - self._pace_ns) / 1e9 / self.rate
             if time.monotonic() < due:
                 return  # the 20 ms poll timer comes back
         self._emit(nxt)
@@ -322,7 +334,8 @@ class FlightSequenceNode(GraphMember, Node):
 
 def main(args: list[str] | None = None) -> int:
     own = ("participants",)  # its parameter that is not a scenario key
-    return check_ros_arguments(args, node="flight_sequence_node", own=own) or run_node(FlightSequenceNode, args)
+    return (check_ros_arguments(args, node="flight_sequence_node", own=own, sim_time=False)
+            or run_node(FlightSequenceNode, args, own=own))
 
 
 if __name__ == "__main__":

@@ -15,7 +15,6 @@ from __future__ import annotations
 import numpy as np
 from geometry_msgs.msg import QuaternionStamped
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from sensor_msgs.msg import MagneticField
 
 from .. import cdr
@@ -33,7 +32,6 @@ class MagnetometerNode(GraphMember, Node):
 
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("magnetometer_node", **kwargs)
-        self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
         self.log_waiting({topics.ns_topics(self.ns)["attitude"]: "payload_node"})
         self.sensor = Magnetometer(build_magnetometer(self.scenario))

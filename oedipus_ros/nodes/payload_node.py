@@ -27,7 +27,6 @@ import math
 import numpy as np
 from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
@@ -45,7 +44,6 @@ class PayloadNode(GraphMember, Node):
 
     def __init__(self, **kwargs) -> None:  # noqa: ANN003 - rclpy Node kwargs
         super().__init__("payload_node", **kwargs)
-        self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
         if self.coupled is not None:
             self._setup_coupled()

@@ -35,7 +35,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 
 from ..bag import BagError, BagWriteError, BagWriter, QosProfileInfo, build_manifest
 from ..bag.names import default_bag_path
@@ -74,7 +73,6 @@ class RecorderNode(GraphMember, Node):
 
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("recorder_node", **kwargs)
-        self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
         rec = self.scenario.record
         coupled = self.scenario.coupled.enabled  # both payload namespaces, the profiles, the line state

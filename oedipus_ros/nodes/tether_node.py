@@ -15,7 +15,6 @@ from __future__ import annotations
 import numpy as np
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 
 from .. import cdr
@@ -30,7 +29,6 @@ class TetherNode(GraphMember, Node):
 
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("tether_node", **kwargs)
-        self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
         if self.coupled is not None:
             from ..ros.errors import NodeConfigError

@@ -29,7 +29,6 @@ import struct
 
 import numpy as np
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
 from geometry_msgs.msg import PointStamped, QuaternionStamped, Vector3Stamped
 from sensor_msgs.msg import JointState
@@ -67,7 +66,6 @@ class VisualizationNode(GraphMember, Node):
 
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("visualization_node", **kwargs)
-        self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
         sc, sim = self.scenario, self.sim
         v = sc.viz

@@ -66,6 +66,10 @@ class GraphMember:
     #: what the node does in the graph, announced in the readiness handshake (the flight-sequence
     #: node waits for the roles the scenario implies, whatever the nodes are named)
     ROLE: str = ""
+    #: the node's use_sim_time (the graph's nodes follow /clock; the flight-sequence node makes it)
+    SIM_TIME: bool = True
+    #: scenario keys this node applies while it runs (the others are read-only)
+    LIVE_KEYS: tuple[str, ...] = ()
     scenario: "Scenario"
     sim: "Simulation"
     ns: str
@@ -76,7 +80,7 @@ class GraphMember:
     run_id: str | None
 
     def _setup_member(self: "Node") -> None:  # type: ignore[misc]
-        declare_scenario_parameters(self)
+        declare_scenario_parameters(self, live=self.LIVE_KEYS, sim_time=self.SIM_TIME)
         self.scenario = scenario_from_node(self)
         ns = self.get_namespace().strip("/")
         self.ns = ns or self.scenario.payload.preset

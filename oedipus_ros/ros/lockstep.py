@@ -171,7 +171,7 @@ def standalone() -> bool:
     return _STANDALONE
 
 
-def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> int:
+def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *, own: tuple[str, ...] = ()) -> int:
     """main() body shared by the nodes: init, build, spin until the run ends or SIGINT, destroy.
 
     Configuration errors print one line naming the parameter and return 2. A failed or
@@ -179,6 +179,8 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
     SIGINT and SIGTERM end the node like the end of the run (files closed) and return 0.
     rclpy's own signal handlers are not installed: on SIGTERM they would shut the context
     down and then re-raise the default action, killing the process before its teardown.
+    The node is built with the scenario of its ``--ros-args`` as typed overrides
+    (:func:`oedipus_ros.ros.params.node_overrides`; ``own``: its parameters that are not scenario keys).
     """
     from ..ros_env import ensure_ros_environment
 
@@ -189,6 +191,8 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
 
     from .domain import share_domain
     from .errors import NodeConfigError
+    from ..scenario import ScenarioError
+    from .params import node_overrides
 
     global _DOMAIN_SHARE, _STANDALONE
     _STANDALONE = True
@@ -197,9 +201,9 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
         node = None
         try:
-            node = make_node()
+            node = make_node(parameter_overrides=node_overrides(args, own=own))
             return _spin(node, stop)
-        except NodeConfigError as exc:
+        except (NodeConfigError, ScenarioError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
         except (KeyboardInterrupt, ExternalShutdownException):

@@ -3,12 +3,18 @@
 Every scenario key (see :func:`oedipus_ros.scenario.describe_keys`) becomes a
 parameter with the same dotted name, its type, description and allowed range,
 so ``--ros-args --params-file config/aft_tether.yaml`` configures any node.
-Keys whose default depends on ``payload.preset`` are declared *without* a value:
-only what the file or the command line sets reaches the scenario loader, and the
-preset fills in the rest. Number keys (``float``, ``float[3]``) are declared with
-dynamic typing, so an integer is accepted for them as the commands accept it
-(``-p tether.tension:=2``, ``tension: 1`` in a file); the scenario validator
-converts and range-checks them.
+
+Honest parameters: a scenario key configures the node when it is built, so each
+is declared ``read_only`` (``ros2 param set`` answers that it is read-only)
+except the live ones (:data:`LIVE_KEYS`: the pacing ``graph.rate``, on the
+flight-sequence node, which applies it at once). Types are static: a number key
+is a DOUBLE (array). An integer written for one (``-p tether.tension:=2``,
+``tension: 1`` in a file) is converted, as the commands convert it: a node process
+reads its ``--ros-args`` with the scenario loader (:func:`check_ros_arguments`)
+and builds its node with the resulting typed values as explicit overrides
+(:func:`node_overrides`), which take precedence over rcl's untyped reading of the
+same arguments. ``use_sim_time`` is held true (the graph runs on the flight
+clock): ``use_sim_time:=false`` is refused with one line, and so is a later change.
 
 Nodes read parameters exactly like the commands: before ``rclpy.init`` each
 node's ``main`` calls :func:`check_ros_arguments`, which validates the
@@ -46,13 +52,13 @@ _TYPES = {
 }
 
 
-#: Kinds declared with dynamic typing: ROS would refuse an INTEGER (array) for them, the scenario converts it.
-_DYNAMIC = ("float", "float[3]")
+#: Scenario keys that may change while the node runs (on the flight-sequence node: the pacing).
+LIVE_KEYS = ("graph.rate",)
 
 
-def _descriptor(info: Any) -> ParameterDescriptor:
+def _descriptor(info: Any, *, live: bool = False) -> ParameterDescriptor:
     d = ParameterDescriptor(description=f"{info.description} [{info.unit}] allowed: {info.range}".replace(" []", ""),
-                            dynamic_typing=info.type in _DYNAMIC)
+                            read_only=not live)
     # ROS ranges are closed; open bounds stay with the scenario validator, which names them.
     if info.type == "float" and info.lo is not None and info.hi is not None:
         d.floating_point_range = [FloatingPointRange(from_value=float(info.lo), to_value=float(info.hi), step=0.0)]
@@ -63,16 +69,20 @@ def _descriptor(info: Any) -> ParameterDescriptor:
     return d
 
 
-def declare_scenario_parameters(node: "Node") -> list[str]:
-    """Declare every scenario key on ``node``; returns the names declared."""
+def declare_scenario_parameters(node: "Node", *, live: Sequence[str] = (), sim_time: bool = True) -> list[str]:
+    """Declare every scenario key on ``node`` (read-only but those in ``live``); returns the names declared.
+
+    ``use_sim_time`` is set to ``sim_time`` (true: the graph's nodes run on the flight clock; false for the
+    flight-sequence node, which makes that clock from the wall clock) and any change is refused.
+    """
+    node.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, sim_time)])
+    node.add_on_set_parameters_callback(lambda params: _keep_sim_time(params, sim_time))
     names = []
     for info in describe_keys():
         ptype = _TYPES[info.type]
-        desc = _descriptor(info)
+        desc = _descriptor(info, live=info.key in live)
         try:
-            if info.type in _DYNAMIC and isinstance(info.default, dict):
-                node.declare_parameter(info.key, None, desc)  # no value: set only by the file / preset
-            elif isinstance(info.default, dict) or info.key == "scenario.name":
+            if isinstance(info.default, dict) or info.key == "scenario.name":
                 node.declare_parameter(info.key, ptype, desc)  # no value: set only by the file / preset
             else:
                 default = list(info.default) if isinstance(info.default, tuple) else info.default
@@ -81,6 +91,41 @@ def declare_scenario_parameters(node: "Node") -> list[str]:
             raise NodeConfigError(f"parameter {info.key}: {exc}") from None
         names.append(info.key)
     return names
+
+
+def _keep_sim_time(params: list[Parameter], sim_time: bool):  # noqa: ANN202 - SetParametersResult
+    from rcl_interfaces.msg import SetParametersResult
+
+    for p in params:
+        if p.name == "use_sim_time" and p.value is not sim_time:
+            return SetParametersResult(successful=False, reason=sim_time_reason(sim_time))
+    return SetParametersResult(successful=True)
+
+
+def sim_time_reason(sim_time: bool = True) -> str:
+    if sim_time:
+        return ("use_sim_time: the graph's nodes run on the flight clock (/clock from flight_sequence_node); "
+                "it stays true")
+    return "use_sim_time: flight_sequence_node makes /clock from the wall clock; it stays false"
+
+
+def node_overrides(args: Sequence[str] | None, *, own: Sequence[str] = ()) -> list[Parameter]:
+    """The scenario that a node's ``--ros-args`` configure, as typed parameter overrides (every key).
+
+    Given to the node's constructor (``parameter_overrides``), they take precedence over rcl's own
+    reading of the same arguments, in which an integer written for a float key is an INTEGER:
+    here it is the key's DOUBLE. Call after :func:`check_ros_arguments` accepted ``args``.
+    """
+    argv = sys.argv if args is None else list(args)
+    files, rules = parse_ros_arguments(argv)
+    overrides = [(key, load_scalar(text), text) for target, key, text in rules if target == ""]
+    scenario = scenario_from_ros_arguments(files, overrides, ignore=own)
+    out = []
+    for key, value in scenario.to_flat().items():
+        if isinstance(value, tuple):
+            value = [float(x) for x in value]
+        out.append(Parameter(key, value=value))
+    return out
 
 
 def scenario_from_node(node: "Node", *, extra: dict[str, Any] | None = None) -> "Scenario":
@@ -166,7 +211,7 @@ def parse_ros_arguments(argv: Sequence[str]) -> tuple[list[str], list[tuple[str,
     return files, params
 
 
-def check_ros_arguments(args: Sequence[str] | None, *, node: str, own: Sequence[str] = ()) -> int:
+def check_ros_arguments(args: Sequence[str] | None, *, node: str, own: Sequence[str] = (), sim_time: bool = True) -> int:
     """Validate a node's ``--ros-args`` like the commands validate a scenario; 0 if valid, else 2 (one line printed).
 
     ``args``: what the node's ``main`` got (``None``: ``sys.argv``, as ``rclpy.init`` reads it). ``node``:
@@ -181,6 +226,8 @@ def check_ros_arguments(args: Sequence[str] | None, *, node: str, own: Sequence[
         for target, key, text in rules:
             if target not in ("", node, f"/{node}"):
                 continue
+            if key == "use_sim_time" and load_scalar(text) is not sim_time:
+                raise ScenarioError(f"-p use_sim_time:={text}: {sim_time_reason(sim_time)}")
             try:
                 overrides.append((key, load_scalar(text), text))
             except Exception as exc:  # yaml.YAMLError: the value as rcl would fail to read it
