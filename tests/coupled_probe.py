@@ -37,14 +37,24 @@ class CoupledProbe(Node):
         self.dense = set(topics.coupled_dense_topics())
         self.last: dict[str, int] = {}
         #: as a lock-step participant ('flight/coupled_probe') the run cannot end before it has everything
-        self.sync = SyncPublisher(self, topics.FLIGHT_NS) if participant else None
+        self.sync = SyncPublisher(self, topics.FLIGHT_NS, role="probe") if participant else None
+        claims = None
+        if participant:  # ready (announced, sync 0) once every dense topic has its publisher matched
+            from oedipus_ros.ros.claims import InputClaims
+
+            claims = InputClaims(self, on_complete=lambda: self.sync.ready(claims.as_dict()),
+                                 on_fault=lambda reason: self.get_logger().error(reason))
         for topic, (_name, cls, profile) in topics.coupled_graph_topics().items():
             if "/sync/" in topic:
                 continue
             self.types[topic] = cls
-            self.create_subscription(cls, topic, lambda m, t=topic: self._on(t, m), profile, raw=True)
-        if self.sync is not None:
-            self.sync.done(0)
+            watched = claims is not None and topic in self.dense
+            kwargs = {"event_callbacks": claims.event_callbacks(topic)} if watched else {}
+            sub = self.create_subscription(cls, topic, lambda m, t=topic: self._on(t, m), profile, raw=True, **kwargs)
+            if watched:
+                claims.watch(topic, sub)
+        if claims is not None:
+            claims.arm()
 
     def _on(self, topic: str, raw: bytes) -> None:
         self.raw[topic].append(raw)

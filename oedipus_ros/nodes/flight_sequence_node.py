@@ -122,6 +122,7 @@ class FlightSequenceNode(GraphMember, Node):
         self._stall_s = 0.0
         self._waiting_since = time.monotonic()  # the stall watchdog: when the current wait began
         self._next_warning = self._waiting_since + g.stall_warning_s
+        self.stall_warnings = 0  # warnings logged so far
         self.create_subscription(String, topics.PARTICIPANTS, self._on_announcement, qos.LATCHED_READER)
         self.claims.arm()  # the sync topics are claimed as participants announce them
         self._pace_ns = self.start_ns  # pacing: flight time ``_pace_ns`` was due at wall time ``wall_start``
@@ -273,15 +274,21 @@ class FlightSequenceNode(GraphMember, Node):
         behind = [n for n in self.participants if self.progress.get(n, -1) < self.now_ns]
         if not behind:
             return None
-        upstream = []
+        roots, downstream = [], []
         for name in behind:
             claims = self.announced[name]["claims"]
             waits = [f"{topic} from {c['node']}" for topic, c in sorted(claims.items())
-                     if topic != topics.CLOCK and (c["node"] not in self.participants or c["node"] in behind)]
+                     if topic != topics.CLOCK and c["node"] not in behind]
+            if not waits and any(c["node"] in behind for c in claims.values()):
+                downstream.append(name)  # it waits on another participant that is behind
+                continue
             done = self.progress.get(name, -1)
             at = f"done to T+{done / 1e9:.3f} s" if done >= self.start_ns else "not started"
-            upstream.append(f"{name} ({at}) waits on {', '.join(waits) if waits else topics.CLOCK}")
-        return f"the clock waits at T+{self.now_ns / 1e9:.3f} s: {'; '.join(upstream)}"
+            roots.append(f"{name} ({at}) waits on {', '.join(waits) if waits else topics.CLOCK}")
+        if not roots:  # a cycle among the participants: name them all
+            roots, downstream = [f"{n} (done to T+{self.progress.get(n, -1) / 1e9:.3f} s)" for n in behind], []
+        more = f" (downstream of it: {', '.join(downstream)})" if downstream else ""
+        return f"the clock waits at T+{self.now_ns / 1e9:.3f} s: {'; '.join(roots)}{more}"
 
     def _watchdog(self, now: float) -> None:
         g = self.scenario.graph
@@ -294,6 +301,7 @@ class FlightSequenceNode(GraphMember, Node):
         if g.stall_abort:
             self.fail(line + " (graph.stall_abort)")
         else:
+            self.stall_warnings += 1
             self.get_logger().warning(line)
 
     def _on_parameters(self, params: list) -> None:  # noqa: ANN001 - rclpy Parameters, already accepted

@@ -110,9 +110,10 @@ class InputClaims:
                 infos = self._node.get_publishers_info_by_topic(topic)
             except Exception:  # the context is shutting down
                 return
-            found = {endpoint_gid(i): endpoint_node(i) for i in infos}
-            if any(UNKNOWN in n for n in found.values()):
-                continue  # the endpoint is discovered before its node's name: look again when it is known
+            # An endpoint is discovered a moment before its node's name, and one of a participant that
+            # was shut down without its DDS participant (yet) deleted may stay nameless: neither is a
+            # node's publisher yet; a real one is looked at again once its name is known.
+            found = {endpoint_gid(i): endpoint_node(i) for i in infos if UNKNOWN not in endpoint_node(i)}
             claim = self.claims.get(topic)
             if claim is None:
                 if len(found) > 1:

@@ -210,7 +210,8 @@ def test_trajectory_and_joint_state_layouts_are_the_typed_bytes_on_the_wire():
     from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
     from oedipus_ros import cdr
-    from oedipus_ros.ros import qos
+    from rclpy.qos import DurabilityPolicy, QoSProfile
+
 
     rng = np.random.default_rng(7)
     ctx = Context()
@@ -223,8 +224,13 @@ def test_trajectory_and_joint_state_layouts_are_the_typed_bytes_on_the_wire():
     try:
         for cls in got:
             topic = f"/cdr_coupled_{cls.__name__.lower()}"
-            pubs[cls] = node.create_publisher(cls, topic, qos.DATA)
-            node.create_subscription(cls, topic, got[cls].append, qos.DATA, raw=True)
+            # CDR leaves padding bytes unspecified: with a volatile writer Fast DDS reuses its payload
+            # buffers and rclpy's typed serialization keeps an earlier sample's padding (seen here: b'C'
+            # in a padding byte), so the byte comparison uses a transient-local writer, whose kept
+            # samples each have a buffer of their own (zero-filled), as the graph's writers had before.
+            kept = QoSProfile(depth=5000, durability=DurabilityPolicy.TRANSIENT_LOCAL)  # more than the test sends
+            pubs[cls] = node.create_publisher(cls, topic, kept)
+            node.create_subscription(cls, topic, got[cls].append, kept, raw=True)
         deadline = time.monotonic() + 10
         while any(p.get_subscription_count() < 1 for p in pubs.values()) and time.monotonic() < deadline:
             ex.spin_once(timeout_sec=0.05)

@@ -50,12 +50,14 @@ class BadTether(Node):
 
 
 class InProcessGraph:
-    def __init__(self, domain_id: int, *, without: tuple[str, ...] = (), hold: bool = False) -> None:
-        sc = load_scenario("aft_tether", overrides={"flight.end": "126", "coning.window_s": "2",
-                                                    "viz.enabled": "false"})
+    def __init__(self, domain_id: int, *, without: tuple[str, ...] = (), hold: bool = False,
+                 extra: dict | None = None, args: list[str] | None = None) -> None:
+        over = {"flight.end": "126", "coning.window_s": "2", "viz.enabled": "false"}
+        over.update({k: str(v).lower() for k, v in (extra or {}).items()})
+        sc = load_scenario("aft_tether", overrides=over)
         self.params = scenario_parameters(sc)
         self.ctx = Context()
-        rclpy.init(context=self.ctx, domain_id=domain_id)
+        rclpy.init(context=self.ctx, domain_id=domain_id, args=args)
         self.ex = SingleThreadedExecutor(context=self.ctx)
         self.graph = {}
         if hold:  # a participant that never finishes the first step: the clock stays at T0
@@ -92,8 +94,9 @@ class InProcessGraph:
         self.spin_until(lambda: all(n.finished.done() for n in self.graph.values()), "end of every node")
 
     def close(self) -> None:
+        nodes = list(self.ex.get_nodes())  # before shutdown, which forgets them
         self.ex.shutdown()
-        for n in self.ex.get_nodes():
+        for n in nodes:
             n.destroy_node()
         rclpy.shutdown(context=self.ctx)
 
@@ -147,5 +150,52 @@ def test_a_second_payload_node_after_the_start_ends_the_run(domain):
         assert ("a second node named /aft/payload_node" in line and "/flight/participants" in line) or \
             ("/aft/payload_node (a second node with the claimed node's name) publishes there beside "
              "/aft/payload_node" in line), line
+    finally:
+        g.close()
+
+
+class StoppingTether(BadTether):
+    """A user's tether node that stops answering /clock from ``stop_at`` on (a hung node)."""
+
+    def __init__(self, context: Context, *, stop_at: float) -> None:
+        super().__init__(context, value=5.0, bad_from=1e9)
+        self.stop_ns = timebase.to_ns(stop_at)
+
+    def on_clock(self, msg: Clock) -> None:
+        if timebase.from_msg(msg.clock) < self.stop_ns:
+            super().on_clock(msg)
+
+
+@pytest.mark.parametrize("abort", [False, True], ids=["warns", "aborts"])
+def test_the_stall_watchdog_names_the_participant_and_the_topic(domain, abort):
+    # aborting: a bound no healthy step of this short flight comes near, even on a loaded machine
+    g = InProcessGraph(domain, without=("tether_node",),
+                       extra={"graph.stall_warning_s": 3.0 if abort else 0.2, "graph.stall_abort": abort})
+    try:
+        g.add(StoppingTether(g.ctx, stop_at=T0 + 1.0))
+        flight = g.graph["flight_sequence_node"]
+        want = ("the clock waits at T+122.500 s: /aft/payload_node (done to T+122.000 s) waits on "
+                "/aft/tether/force from /aft/user_tether (downstream of it: /aft/coning_node, /aft/magnetometer_node)")
+        if abort:
+            g.spin_until(g.failed, "failure")
+            g.settle()
+            assert flight.failed_here and want in flight.failure, flight.failure
+            assert flight.failure.startswith("stalled for ") and flight.failure.endswith("(graph.stall_abort)")
+        else:
+            g.spin_until(lambda: flight.now_ns == timebase.to_ns(T0 + 1.5) and flight.stall_report(), "stall")
+            assert want in flight.stall_report()
+            g.spin_until(lambda: flight.stall_warnings >= 2, "a repeated warning")
+            assert not g.failed()  # a warning only: the run waits on
+    finally:
+        g.close()
+
+
+def test_a_renamed_participant_takes_part(domain):
+    """``-r payload_node:__node:=foo``: the flight node finds it by its announcement, the flight completes."""
+    g = InProcessGraph(domain, args=["--ros-args", "-r", "payload_node:__node:=foo"])
+    try:
+        flight = g.graph["flight_sequence_node"]
+        g.spin_until(lambda: flight.finished.done(), "end of the flight")
+        assert flight.finished.result() is True and "/aft/foo" in flight.participants, flight.failure
     finally:
         g.close()

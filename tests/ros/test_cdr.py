@@ -16,13 +16,13 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Quaternion, QuaternionStamped, Vector3, Vector3Stamped
 from rclpy.context import Context
 from rclpy.experimental.events_executor import EventsExecutor
+from rclpy.qos import DurabilityPolicy, QoSProfile
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState, MagneticField
 from std_msgs.msg import Header
 
 from oedipus_ros import cdr
-from oedipus_ros.ros import qos
 
 FRAMES = ["", "a", "ab", "abc", "aft/body", "aft/inertial", "aft/magnetometer", "x" * 13, "x" * 14, "x" * 15]
 
@@ -40,9 +40,14 @@ def wire():
     def send(cls, msg, packed):
         if cls not in pubs:
             topic = f"/cdr_{cls.__name__.lower()}"
-            pubs[cls] = node.create_publisher(cls, topic, qos.DATA)
+            # CDR leaves padding bytes unspecified: with a volatile writer Fast DDS reuses its payload
+            # buffers and rclpy's typed serialization keeps an earlier sample's padding (seen here: b'C'
+            # in a padding byte), so the byte comparison uses a transient-local writer, whose kept
+            # samples each have a buffer of their own (zero-filled), as the graph's writers had before.
+            kept = QoSProfile(depth=5000, durability=DurabilityPolicy.TRANSIENT_LOCAL)  # more than the test sends
+            pubs[cls] = node.create_publisher(cls, topic, kept)
             got[cls] = []
-            node.create_subscription(cls, topic, got[cls].append, qos.DATA, raw=True)
+            node.create_subscription(cls, topic, got[cls].append, kept, raw=True)
             deadline = time.monotonic() + 10
             while pubs[cls].get_subscription_count() < 1 and time.monotonic() < deadline:
                 ex.spin_once(timeout_sec=0.05)
