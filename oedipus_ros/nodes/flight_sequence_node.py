@@ -248,7 +248,7 @@ class FlightSequenceNode(GraphMember, Node):
         now = time.monotonic()
         gap, self._last_poll = now - self._last_poll, now
         lease = self.scenario.graph.participant_timeout_s
-        if gap > 0.5 * lease:  # this timer did not run for half a lease: we were stopped ourselves
+        if gap > lease:  # this 20 ms timer did not run for a whole lease: we were stopped (or starved) ourselves
             self._stall_s = gap
             self._suspended_until = now + lease + 2 * _CONFIRM_S
         if self.finished.done():

@@ -141,10 +141,11 @@ def test_user_node_started_late_replaces_tether_node(graph):
 
 
 def test_a_second_force_publisher_ends_the_run_naming_both(graph):
-    """A foreign publisher beside the claimed tether_node, after the claims: every node exits 3 and the
-    payload's one line names the topic and both nodes."""
+    """A foreign publisher beside the claimed tether publisher, after the claims: every node exits 3 and
+    the payload's one line names the topic and both nodes."""
     holder = graph.add(Holder(graph.ctx))
-    for node in ("tether_node", "payload_node", "magnetometer_node", "coning_node"):
+    graph.add(UserTether(graph.ctx))  # the claimed publisher (a process less than tether_node)
+    for node in ("payload_node", "magnetometer_node", "coning_node"):
         graph.start(node)
     graph.start("flight_sequence_node", "participants:=[holder]")
     graph.spin_until(lambda: holder.clock, "/clock (the clock never started)")
@@ -153,7 +154,7 @@ def test_a_second_force_publisher_ends_the_run_naming_both(graph):
     assert codes == dict.fromkeys(graph.procs, 3), graph.stderr()
     line = re.search(r"payload_node: error: (.*)", graph.procs["payload_node"].err)
     assert line, graph.stderr()
-    assert re.search(r"intruder on /aft/tether/force: /aft/intruder publishes there beside /aft/tether_node",
+    assert re.search(r"intruder on /aft/tether/force: /aft/intruder publishes there beside /aft/user_tether",
                      line.group(1)), line.group(1)
     for name in ("magnetometer_node", "coning_node", "flight_sequence_node"):
         assert "run aborted by payload_node: intruder on /aft/tether/force" in graph.procs[name].err, graph.stderr()
@@ -164,8 +165,9 @@ def test_sigstop_of_the_flight_node_blames_nobody_else(graph):
     """SIGSTOP of flight_sequence_node for longer than the lease: the participants name it as vanished
     (it is), and after SIGCONT it names none of them: the stall was its own."""
     holder = graph.add(Holder(graph.ctx))
+    graph.add(UserTether(graph.ctx))
     lease = "graph.participant_timeout_s:=1.0"
-    for node in ("tether_node", "payload_node", "magnetometer_node", "coning_node"):
+    for node in ("payload_node", "magnetometer_node", "coning_node"):
         graph.start(node, lease)
     flight = graph.start("flight_sequence_node", lease, "participants:=[holder]")
     graph.spin_until(lambda: holder.clock, "/clock (the clock never started)")
