@@ -201,7 +201,10 @@ def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *,
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
         node = None
         try:
-            node = make_node(parameter_overrides=node_overrides(args, own=own))
+            if _takes_overrides(make_node):  # a node of the graph (a bare Node subclass is built as it is)
+                node = make_node(parameter_overrides=node_overrides(args, own=own))
+            else:
+                node = make_node()
             return _spin(node, stop)
         except (NodeConfigError, ScenarioError) as exc:
             print(f"error: {exc}", file=sys.stderr)
@@ -214,6 +217,16 @@ def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *,
                 node.destroy_node()
             if rclpy.ok():
                 rclpy.shutdown()
+
+
+def _takes_overrides(make_node: Callable[..., "Node"]) -> bool:
+    import inspect
+
+    try:
+        params = inspect.signature(make_node).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    return any(p.kind is p.VAR_KEYWORD or p.name == "parameter_overrides" for p in params)
 
 
 def _arm_teardown_watchdog() -> None:

@@ -161,9 +161,9 @@ def _expect_aborted(procs: dict[str, Proc], survivors: list[str], *, names: str,
 
 
 @pytest.mark.parametrize(("victim", "sig", "named"), [
-    ("magnetometer_node", signal.SIGKILL, "participant(s) magnetometer_node vanished"),
+    ("magnetometer_node", signal.SIGKILL, "participant(s) /aft/magnetometer_node vanished"),
     ("flight_sequence_node", signal.SIGKILL, "flight_sequence_node vanished"),
-    ("recorder_node", signal.SIGTERM, "participant(s) recorder_node vanished"),
+    ("recorder_node", signal.SIGTERM, "participant(s) /aft/recorder_node vanished"),
 ], ids=["SIGKILL-magnetometer", "SIGKILL-flight_sequence", "SIGTERM-recorder"])
 def test_a_vanished_node_aborts_the_multiprocess_graph(tmp_path, victim, sig, named):
     procs, bag = _start_graph(tmp_path)
