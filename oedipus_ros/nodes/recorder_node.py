@@ -111,7 +111,8 @@ class RecorderNode(GraphMember, Node):
             self.writer.add_topic(topic, type_name, qos=_qos_info(profile))
             self._on[topic] = on = self._callback(topic, type_name)
             latched = profile.durability == qos.LATCHED.durability
-            wanted_qos = profile if latched or topic == topics.CLOCK else qos.INPUT
+            # latched topics with many writers (/flight/phase): a reader deep enough for a burst of them
+            wanted_qos = qos.LATCHED_READER if latched else profile if topic == topics.CLOCK else qos.INPUT
             if standalone() and topic in self.dense:
                 # a process of its own: ready once each dense topic's publisher is matched and claimed
                 # (volatile data: what is published before would not reach it)

@@ -244,6 +244,10 @@ def _arm_teardown_watchdog() -> None:
     faulthandler.dump_traceback_later(TEARDOWN_TIMEOUT_S, exit=True)
 
 
+#: callbacks run, at most, after the one that ended the run (:func:`_spin`)
+_QUEUED_AFTER_END = 64
+
+
 def _spin(node: "Node", stop: StopSignals) -> int:
     """Spin ``node`` until its run ends; one line and :data:`EXIT_FAILED` if it failed."""
     import rclpy
@@ -255,6 +259,13 @@ def _spin(node: "Node", stop: StopSignals) -> int:
     while rclpy.ok() and not node.finished.done():  # type: ignore[attr-defined]
         executor.spin_until_future_complete(node.finished, timeout_sec=0.25)  # type: ignore[attr-defined]
         stop.check()
+    # The callbacks already queued with the one that ended the run (the end or abort phase reaches the
+    # run's watcher and a recorder's own subscription of /flight/phase as two events): run them, so
+    # the recorder writes the phase that ended the run. Queued work only: nothing is waited for.
+    for _ in range(_QUEUED_AFTER_END):
+        if not rclpy.ok():
+            break
+        executor.spin_once(timeout_sec=0.0)
     ok = not node.finished.done() or node.finished.result() is not False  # type: ignore[attr-defined]
     if rclpy.ok():
         flush_publishers(node)  # the end or abort phase reaches the others before we go
