@@ -22,7 +22,8 @@
    ``--energy-only`` regenerates just that section.
 
 Every number in the report comes from these runs; nothing is typed in (the flight facts
-quoted are the paper's statements).
+quoted are the paper's statements). A graph run that fails ends the command with one line naming
+the run, the node and why (exit 3); a bad option or scenario exits 2.
 """
 
 from __future__ import annotations
@@ -56,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--coupled-only", action="store_true",
                    help="regenerate only the coupled-flight section (and its figures) in an existing REPRODUCTION.md")
     p.add_argument("--energy-only", action="store_true",
-                   help="regenerate only the energy-study section (issue 12) from the sweep tables in --tables")
+                   help="regenerate only the energy-transfer study's section from the sweep tables in --tables")
     p.add_argument("--tables", default="docs/energy_study",
                    help="the energy_*.csv sweep tables (oedipus-sweep config/sweeps/energy_*.yaml; default docs/energy_study)")
     args = p.parse_args(argv)

@@ -23,14 +23,25 @@ node is still there) is in :mod:`oedipus_ros.ros.common`.
 
 from __future__ import annotations
 
+import faulthandler
 import sys
+import time
 from typing import TYPE_CHECKING, Callable
 
+import rclpy
+from rclpy.duration import Duration
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental.events_executor import EventsExecutor
+from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from std_msgs.msg import Header, String
 
 from .. import cdr
+from ..ros_env import ensure_ros_environment
 from . import qos, topics
+from .domain import share_domain
+from .params import node_overrides
+from ..errors import ParameterError, ScenarioError
 from .stop import StopSignals, Terminated  # noqa: F401 - re-exported
 
 if TYPE_CHECKING:
@@ -146,10 +157,6 @@ def flush_publishers(node: "Node", timeout_s: float = 5.0) -> None:
     with it: DDS drops what a deleted writer had not delivered. ``timeout_s`` bounds
     the whole wait (a killed subscriber never acknowledges), the abort phase first.
     """
-    import time
-
-    from rclpy.duration import Duration
-
     deadline = time.monotonic() + timeout_s
     pubs = sorted(node.publishers, key=lambda p: p.topic_name != topics.PHASE)
     for pub in pubs:
@@ -182,17 +189,7 @@ def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *,
     The node is built with the scenario of its ``--ros-args`` as typed overrides
     (:func:`oedipus_ros.ros.params.node_overrides`; ``own``: its parameters that are not scenario keys).
     """
-    from ..ros_env import ensure_ros_environment
-
     ensure_ros_environment()
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
-    from rclpy.signals import SignalHandlerOptions
-
-    from .domain import share_domain
-    from .errors import NodeConfigError
-    from ..scenario import ScenarioError
-    from .params import node_overrides
 
     global _DOMAIN_SHARE, _STANDALONE
     _STANDALONE = True
@@ -206,7 +203,7 @@ def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *,
             else:
                 node = make_node()
             return _spin(node, stop)
-        except (NodeConfigError, ScenarioError) as exc:
+        except (ParameterError, ScenarioError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
         except (KeyboardInterrupt, ExternalShutdownException):
@@ -238,8 +235,6 @@ def _arm_teardown_watchdog() -> None:
     finalization: it prints every thread's stack (where it hung) and exits with status 1. A
     teardown that finishes in time (the bag closed, the context shut down) is not affected.
     """
-    import faulthandler
-
     sys.stderr.flush()
     faulthandler.dump_traceback_later(TEARDOWN_TIMEOUT_S, exit=True)
 
@@ -250,9 +245,6 @@ _QUEUED_AFTER_END = 64
 
 def _spin(node: "Node", stop: StopSignals) -> int:
     """Spin ``node`` until its run ends; one line and :data:`EXIT_FAILED` if it failed."""
-    import rclpy
-    from rclpy.experimental.events_executor import EventsExecutor
-
     executor = EventsExecutor()
     executor.add_node(node)
     # Spin in slices and look at the stop request between them (SIGINT / SIGTERM).

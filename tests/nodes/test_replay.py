@@ -41,7 +41,9 @@ def test_replayed_magnetometer_into_fresh_coning_node_reproduces_recorded_coning
         probes.append(probe)
         return [coning, probe]
 
-    node = replay(bag, rate=200.0, topics_filter=["/aft/magnetometer"], extra_nodes=extra)
+    expected = {k: len(_recorded(bag, f"/aft/coning/{k}")) for k in ("measured", "window")}
+    node = replay(bag, rate=200.0, topics_filter=["/aft/magnetometer"], extra_nodes=extra,
+                  drain_until=lambda: all(len(probes[0].raw[f"coning_{k}"]) >= n for k, n in expected.items()))
     assert node.published == 401 and not node.warnings
     raw = probes[0].raw
     assert raw["coning_measured"] == _recorded(bag, "/aft/coning/measured")
@@ -68,7 +70,7 @@ def test_replay_republishes_bytes_with_original_timing(bag):
 
 
 def test_replay_rejects_unknown_topic_and_bad_file(bag, tmp_path):
-    from oedipus_ros.bag import BagError
+    from oedipus_ros.errors import BagError
     from oedipus_ros.cli.replay import main
 
     assert main([str(bag), "--topics", "/nope"]) == 2
@@ -78,7 +80,7 @@ def test_replay_rejects_unknown_topic_and_bad_file(bag, tmp_path):
         replay(missing)
 
 
-# ------------------------------------------------- bad arguments: one line, exit 2 (issue 8, item 10)
+# ------------------------------------------------- bad arguments: one line, exit 2
 
 
 @pytest.mark.parametrize(("argv", "fragment"), [
