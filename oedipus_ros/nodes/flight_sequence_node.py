@@ -25,10 +25,13 @@ from __future__ import annotations
 import time
 import uuid
 
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header, String
 
@@ -46,10 +49,6 @@ _CONFIRM_S = 1.0
 
 def declare_name_list(node: Node, name: str, description: str) -> list[str]:
     """A string-array parameter without a default (unset: empty)."""
-    from rcl_interfaces.msg import ParameterDescriptor
-    from rclpy.exceptions import ParameterUninitializedException
-    from rclpy.parameter import Parameter
-
     node.declare_parameter(name, Parameter.Type.STRING_ARRAY, ParameterDescriptor(description=description))
     try:
         return [str(v) for v in node.get_parameter(name).value if str(v)]

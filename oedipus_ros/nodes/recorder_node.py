@@ -39,9 +39,9 @@ from rclpy.node import Node
 from ..bag import BagWriter, build_manifest, QosProfileInfo
 from ..bag.names import default_bag_path
 from ..errors import BagError, ParameterError
-from ..ros import timebase, topics
+from ..ros import qos, timebase, topics
 from ..ros.common import GraphMember
-from ..ros.lockstep import run_node
+from ..ros.lockstep import run_node, standalone
 from ..ros.params import check_ros_arguments
 from ..ros.tap import TapPublisher
 
@@ -102,9 +102,6 @@ class RecorderNode(GraphMember, Node):
         self._now = self._sim_clock()
         self._on: dict[str, Callable[[bytes], None]] = {}  # topic -> the per-message callback
         self._subs: dict[str, Subscription] = {}  # topic -> its raw subscription, while it has one
-        from ..ros import qos
-        from ..ros.lockstep import standalone
-
         for topic in wanted:
             type_name, cls, profile = registry[topic]
             self.writer.add_topic(topic, type_name, qos=_qos_info(profile))

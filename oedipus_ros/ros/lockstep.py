@@ -24,8 +24,12 @@ node is still there) is in :mod:`oedipus_ros.ros.common`.
 from __future__ import annotations
 
 import faulthandler
+import inspect
+import json
+import os
 import sys
 import time
+import uuid
 from typing import TYPE_CHECKING, Callable
 
 import rclpy
@@ -79,8 +83,6 @@ class SyncPublisher:
     """
 
     def __init__(self, node: "Node", ns: str, role: str | None = None) -> None:
-        import os
-        import uuid
 
         self._node_name = node.get_name()
         sync = topics.sync_topic(ns, self._node_name)
@@ -95,8 +97,6 @@ class SyncPublisher:
         self.announce()
 
     def announce(self, **changes: object) -> None:
-        import json
-
         self.announcement.update(changes)
         self._announce_pub.publish(String(data=json.dumps(self.announcement, sort_keys=True)))
 
@@ -113,8 +113,6 @@ class SyncPublisher:
 
 def parse_announcement(text: str) -> dict | None:
     """An announcement's fields (see :class:`SyncPublisher`), or None if ``text`` is not one."""
-    import json
-
     try:
         a = json.loads(text)
     except ValueError:
@@ -217,8 +215,6 @@ def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *,
 
 
 def _takes_overrides(make_node: Callable[..., "Node"]) -> bool:
-    import inspect
-
     try:
         params = inspect.signature(make_node).parameters.values()
     except (TypeError, ValueError):

@@ -30,7 +30,7 @@ from collections.abc import Sequence
 import sys
 from typing import Any, TYPE_CHECKING
 
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.parameter import Parameter
 
@@ -94,8 +94,6 @@ def declare_scenario_parameters(node: "Node", *, live: Sequence[str] = (), sim_t
 
 
 def _keep_sim_time(params: list[Parameter], sim_time: bool):  # noqa: ANN202 - SetParametersResult
-    from rcl_interfaces.msg import SetParametersResult
-
     for p in params:
         if p.name == "use_sim_time" and p.value is not sim_time:
             return SetParametersResult(successful=False, reason=sim_time_reason(sim_time))
