@@ -41,7 +41,6 @@ from __future__ import annotations
 from geometry_msgs.msg import PointStamped, QuaternionStamped, Vector3Stamped
 import numpy as np
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
@@ -60,9 +59,10 @@ OWN_PARAMETERS = ("profile_rate_hz",)
 
 
 class CoupledTetherNode(GraphMember, Node):
+    ROLE = "coupled_tether"
+
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("tether_node", **kwargs)
-        self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
         if self.coupled is None:
             raise ParameterError("coupled.enabled: coupled_tether_node runs a coupled scenario (coupled.enabled: "
@@ -112,16 +112,13 @@ class CoupledTetherNode(GraphMember, Node):
         waits = {topics.CLOCK: "flight_sequence_node"}
         for ns in topics.COUPLED_NAMESPACES:
             t = topics.ns_topics(ns)
-            self.create_subscription(QuaternionStamped, t["attitude"], lambda d, n=ns: self._on_part(n, "q", d),
-                                     qos.DATA, raw=True)
-            self.create_subscription(Vector3Stamped, t["angular_velocity"], lambda d, n=ns: self._on_part(n, "w", d),
-                                     qos.DATA, raw=True)
-            self.create_subscription(JointState, t["boom_modes"], lambda d, n=ns: self._on_part(n, "m", d),
-                                     qos.DATA, raw=True)
+            self.consume(QuaternionStamped, t["attitude"], lambda d, n=ns: self._on_part(n, "q", d))
+            self.consume(Vector3Stamped, t["angular_velocity"], lambda d, n=ns: self._on_part(n, "w", d))
+            self.consume(JointState, t["boom_modes"], lambda d, n=ns: self._on_part(n, "m", d))
             waits[f"{t['attitude']}, {t['angular_velocity']}, {t['boom_modes']}"] = f"/{ns}/payload_node"
         self.log_waiting(waits)
-        self.create_subscription(Clock, topics.CLOCK, self._on_clock, qos.CLOCK)
-        self.sync.done(0)
+        self.consume(Clock, topics.CLOCK, self._on_clock, raw=False, qos_profile=qos.CLOCK)
+        self.declare_ready()
 
     # -- inputs
     def _on_part(self, ns: str, part: str, data: bytes) -> None:
@@ -221,7 +218,7 @@ class CoupledTetherNode(GraphMember, Node):
 
 def main(args: list[str] | None = None) -> int:
     return (check_ros_arguments(args, node="tether_node", own=OWN_PARAMETERS)
-            or run_node(CoupledTetherNode, args))
+            or run_node(CoupledTetherNode, args, own=OWN_PARAMETERS))
 
 
 if __name__ == "__main__":

@@ -35,14 +35,13 @@ import sys
 from typing import TYPE_CHECKING
 
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 
 from ..bag import BagWriter, build_manifest, QosProfileInfo
 from ..bag.names import default_bag_path
 from ..errors import BagError, ParameterError
-from ..ros import timebase, topics
+from ..ros import qos, timebase, topics
 from ..ros.common import GraphMember
-from ..ros.lockstep import run_node
+from ..ros.lockstep import run_node, standalone
 from ..ros.params import check_ros_arguments
 from ..ros.tap import TapPublisher
 
@@ -69,9 +68,10 @@ _WRITE_ERRORS: list[BagError] = []  # of this process's recorders, for main()
 
 
 class RecorderNode(GraphMember, Node):
+    ROLE = "recorder"
+
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("recorder_node", **kwargs)
-        self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
         rec = self.scenario.record
         coupled = self.scenario.coupled.enabled  # both payload namespaces, the profiles, the line state
@@ -106,8 +106,16 @@ class RecorderNode(GraphMember, Node):
             type_name, cls, profile = registry[topic]
             self.writer.add_topic(topic, type_name, qos=_qos_info(profile))
             self._on[topic] = on = self._callback(topic, type_name)
-            self._subs[topic] = self.create_subscription(cls, topic, on, profile, raw=True)
-        self.sync.done(0)
+            latched = profile.durability == qos.LATCHED.durability
+            # latched topics with many writers (/flight/phase): a reader deep enough for a burst of them
+            wanted_qos = qos.LATCHED_READER if latched else profile if topic == topics.CLOCK else qos.INPUT
+            if standalone() and topic in self.dense:
+                # a process of its own: ready once each dense topic's publisher is matched and claimed
+                # (volatile data: what is published before would not reach it)
+                self._subs[topic] = self.consume(cls, topic, on, qos_profile=wanted_qos)
+            else:
+                self._subs[topic] = self.create_subscription(cls, topic, on, wanted_qos, raw=True)
+        self.declare_ready()
 
     def tap_in_process(self, nodes: "Iterable[Node]") -> list[str]:
         """Record from the publishers of ``nodes`` (this process's graph, this node included) directly.

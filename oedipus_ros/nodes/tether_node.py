@@ -15,7 +15,6 @@ from __future__ import annotations
 from geometry_msgs.msg import Vector3Stamped
 import numpy as np
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 
 from .. import cdr
@@ -27,9 +26,10 @@ from ..ros.params import check_ros_arguments
 
 
 class TetherNode(GraphMember, Node):
+    ROLE = "tether"
+
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("tether_node", **kwargs)
-        self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
         if self.coupled is not None:
             raise ParameterError("coupled.enabled: a coupled scenario's tether node is coupled_tether_node "
@@ -43,9 +43,9 @@ class TetherNode(GraphMember, Node):
         self.frame = topics.frames(self.ns)["inertial"]
         self.pub = self.create_publisher(Vector3Stamped, topics.ns_topics(self.ns)["tether_force"], qos.DATA)
         self._cdr = cdr.StampedLayout(self.frame, 3)  # CDR bytes out (oedipus_ros/cdr.py)
-        self.create_subscription(Clock, topics.CLOCK, self._on_clock, qos.CLOCK)
         self.next_ns = timebase.to_ns(self.offset)
-        self.sync.done(0)
+        self.consume(Clock, topics.CLOCK, self._on_clock, raw=False, qos_profile=qos.CLOCK)
+        self.declare_ready()
 
     def force_at(self, flight_time: float) -> np.ndarray:
         """Inertial force (N) at a flight time (s)."""

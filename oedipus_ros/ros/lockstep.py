@@ -24,8 +24,12 @@ node is still there) is in :mod:`oedipus_ros.ros.common`.
 from __future__ import annotations
 
 import faulthandler
+import inspect
+import json
+import os
 import sys
 import time
+import uuid
 from typing import TYPE_CHECKING, Callable
 
 import rclpy
@@ -40,7 +44,8 @@ from .. import cdr
 from ..ros_env import ensure_ros_environment
 from . import qos, topics
 from .domain import share_domain
-from ..errors import ParameterError
+from .params import node_overrides
+from ..errors import ParameterError, ScenarioError
 from .stop import StopSignals, Terminated  # noqa: F401 - re-exported
 
 if TYPE_CHECKING:
@@ -67,18 +72,53 @@ def abort_reason(phase: str) -> str | None:
 
 
 class SyncPublisher:
-    """Publishes a node's progress on its sync topic."""
+    """Announces a participant of the lock-step and publishes its progress on its sync topic.
 
-    def __init__(self, node: "Node", ns: str) -> None:
+    The announcement (std_msgs/String on :data:`~oedipus_ros.graph_names.PARTICIPANTS`, latched,
+    JSON) says who the node is (``node``: its fully qualified name, ``role``, ``ns``, ``pid`` and a
+    random ``instance``), where its progress is (``sync``, ``alive``), whether it is ``ready`` and,
+    once ready, the publishers it claimed on its inputs (``claims``: topic -> node and GID);
+    ``waiting`` lists the inputs it has not claimed yet. The flight-sequence node learns its
+    participants from these announcements, not from a list of node names.
+    """
+
+    def __init__(self, node: "Node", ns: str, role: str | None = None) -> None:
+
         self._node_name = node.get_name()
-        self._pub = node.create_publisher(Header, topics.sync_topic(ns, self._node_name), qos.LATCHED)
+        sync = topics.sync_topic(ns, self._node_name)
+        self._pub = node.create_publisher(Header, sync, qos.LATCHED)
         self._pack = cdr.HeaderLayout(self._node_name).pack  # CDR bytes: no message objects per step
         self.done_ns = -1
+        self._announce_pub = node.create_publisher(String, topics.PARTICIPANTS, qos.LATCHED)
+        self.announcement: dict = {
+            "node": node.get_fully_qualified_name(), "role": role or self._node_name, "ns": ns.strip("/"),
+            "sync": sync, "alive": topics.alive_topic(ns, self._node_name), "pid": os.getpid(),
+            "instance": uuid.uuid4().hex[:12], "ready": False, "claims": {}, "waiting": []}
+        self.announce()
+
+    def announce(self, **changes: object) -> None:
+        self.announcement.update(changes)
+        self._announce_pub.publish(String(data=json.dumps(self.announcement, sort_keys=True)))
+
+    def ready(self, claims: dict[str, dict[str, str]]) -> None:
+        """Every input is claimed: announce it (with the claims), then the progress 0 (ready)."""
+        self.announce(ready=True, claims=claims, waiting=[])
+        self.done(0)
 
     def done(self, t_ns: int) -> None:
         if t_ns > self.done_ns:
             self.done_ns = t_ns
             self._pub.publish(self._pack(t_ns))
+
+
+def parse_announcement(text: str) -> dict | None:
+    """An announcement's fields (see :class:`SyncPublisher`), or None if ``text`` is not one."""
+    try:
+        a = json.loads(text)
+    except ValueError:
+        return None
+    keys = ("node", "role", "ns", "sync", "alive", "instance", "ready", "claims")
+    return a if isinstance(a, dict) and all(k in a for k in keys) else None
 
 
 def watch_end(node: "Node", finished: Future, on_end: Callable[[], None] | None = None,
@@ -104,7 +144,7 @@ def watch_end(node: "Node", finished: Future, on_end: Callable[[], None] | None 
             if not finished.done():
                 finished.set_result(False)
 
-    node.create_subscription(String, topics.PHASE, cb, qos.PHASE)
+    node.create_subscription(String, topics.PHASE, cb, qos.LATCHED_READER)
 
 
 def flush_publishers(node: "Node", timeout_s: float = 5.0) -> None:
@@ -136,7 +176,7 @@ def standalone() -> bool:
     return _STANDALONE
 
 
-def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> int:
+def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *, own: tuple[str, ...] = ()) -> int:
     """main() body shared by the nodes: init, build, spin until the run ends or SIGINT, destroy.
 
     Configuration errors print one line naming the parameter and return 2. A failed or
@@ -144,6 +184,8 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
     SIGINT and SIGTERM end the node like the end of the run (files closed) and return 0.
     rclpy's own signal handlers are not installed: on SIGTERM they would shut the context
     down and then re-raise the default action, killing the process before its teardown.
+    The node is built with the scenario of its ``--ros-args`` as typed overrides
+    (:func:`oedipus_ros.ros.params.node_overrides`; ``own``: its parameters that are not scenario keys).
     """
     ensure_ros_environment()
 
@@ -154,9 +196,12 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
         node = None
         try:
-            node = make_node()
+            if _takes_overrides(make_node):  # a node of the graph (a bare Node subclass is built as it is)
+                node = make_node(parameter_overrides=node_overrides(args, own=own))
+            else:
+                node = make_node()
             return _spin(node, stop)
-        except ParameterError as exc:
+        except (ParameterError, ScenarioError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
         except (KeyboardInterrupt, ExternalShutdownException):
@@ -167,6 +212,14 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
                 node.destroy_node()
             if rclpy.ok():
                 rclpy.shutdown()
+
+
+def _takes_overrides(make_node: Callable[..., "Node"]) -> bool:
+    try:
+        params = inspect.signature(make_node).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    return any(p.kind is p.VAR_KEYWORD or p.name == "parameter_overrides" for p in params)
 
 
 def _arm_teardown_watchdog() -> None:
@@ -182,6 +235,10 @@ def _arm_teardown_watchdog() -> None:
     faulthandler.dump_traceback_later(TEARDOWN_TIMEOUT_S, exit=True)
 
 
+#: callbacks run, at most, after the one that ended the run (:func:`_spin`)
+_QUEUED_AFTER_END = 64
+
+
 def _spin(node: "Node", stop: StopSignals) -> int:
     """Spin ``node`` until its run ends; one line and :data:`EXIT_FAILED` if it failed."""
     executor = EventsExecutor()
@@ -190,6 +247,13 @@ def _spin(node: "Node", stop: StopSignals) -> int:
     while rclpy.ok() and not node.finished.done():  # type: ignore[attr-defined]
         executor.spin_until_future_complete(node.finished, timeout_sec=0.25)  # type: ignore[attr-defined]
         stop.check()
+    # The callbacks already queued with the one that ended the run (the end or abort phase reaches the
+    # run's watcher and a recorder's own subscription of /flight/phase as two events): run them, so
+    # the recorder writes the phase that ended the run. Queued work only: nothing is waited for.
+    for _ in range(_QUEUED_AFTER_END):
+        if not rclpy.ok():
+            break
+        executor.spin_once(timeout_sec=0.0)
     ok = not node.finished.done() or node.finished.result() is not False  # type: ignore[attr-defined]
     if rclpy.ok():
         flush_publishers(node)  # the end or abort phase reaches the others before we go

@@ -10,7 +10,7 @@ from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
 from . import qos
-from ..graph_names import (alive_topic, CLOCK, COUPLED_NAMESPACES, COUPLED_PARTICIPANTS, DENSE_KEYS,
+from ..graph_names import (alive_topic, CLOCK, PARTICIPANTS, COUPLED_NAMESPACES, COUPLED_PARTICIPANTS, DENSE_KEYS,
                            energy_topic, FLIGHT_NS, frames, ns_topics, PHASE, position_topic, profile_topic,
                            RUN, split_participant, SYNC_NODES, sync_topic, TETHER_NS, tether_topics)
 
