@@ -58,11 +58,12 @@ from ..stepping import COMPILED, Event, Model, Stepper
 from ..stepping.jit import njit, purge_stale_cache
 from .energy_massless import attachment_powers
 from .kernel import attached_force, gravity_k, line_state, massless_rhs, MODE
+from .line import LINE_SIZE
 from .system import CoupledModel, CoupledOptions, CoupledSystem
 
 # driven_payload (below) calls into the payload kernel and the coupled kernel's gravity: numba's cache
 # of this module must follow them.
-purge_stale_cache(__file__, ("oedipus_ros.dynamics.kernel", "oedipus_ros.coupled.kernel"))
+purge_stale_cache(__file__, ("oedipus_ros.dynamics.kernel", "oedipus_ros.coupled.kernel", "oedipus_ros.coupled.line"))
 
 N_LINE = 19
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(4)
@@ -127,6 +128,9 @@ class LinePredictor:
         here); otherwise (the separation spike, a taut/slack or spool event inside the step) the step is
         integrated again with the solver's dense output and 4-point Gauss-Legendre quadrature over every
         solver step (:attr:`n_dense_work` counts those). The prediction itself is the same either way."""
+        if model.arms:
+            raise ParameterError("the distributed line side carries the Kelvin-Voigt line only "
+                                     "(line.damping_model: zener runs in-process)")
         self.model = model
         self.options = options
         self.system = CoupledSystem(model, mode0)
@@ -290,7 +294,7 @@ def _sample_rows(t_all, y_all, m_all, p, work, fo, J, a, with_q):  # pragma: no 
     n = t_all.shape[0]
     out = np.empty((n, 22))
     q = p.copy()
-    ls = np.empty(18)
+    ls = np.empty(LINE_SIZE)
     dy = np.empty(y_all.shape[1])
     for i in range(n):
         t = t_all[i]

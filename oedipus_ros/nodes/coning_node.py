@@ -23,7 +23,6 @@ import math
 import numpy as np
 from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from sensor_msgs.msg import MagneticField
 
 from .. import cdr
@@ -40,9 +39,10 @@ from ..scenario.coupled_build import build_coupled_payload
 
 
 class ConingNode(GraphMember, Node):
+    ROLE = "coning"
+
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("coning_node", **kwargs)
-        self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._setup_member()
         t = topics.ns_topics(self.ns)
         self.log_waiting({t["magnetometer"]: "magnetometer_node", t["attitude"]: "payload_node",
@@ -75,10 +75,10 @@ class ConingNode(GraphMember, Node):
         # per-message path: CDR bytes out and in (oedipus_ros/cdr.py), no message objects
         self._cdr_body = cdr.StampedLayout(self.frame_body, 3)
         self._cdr_inertial = cdr.StampedLayout(self.frame_inertial, 3)
-        self.create_subscription(MagneticField, t["magnetometer"], self._on_mag, qos.DATA, raw=True)
-        self.create_subscription(QuaternionStamped, t["attitude"], self._on_att, qos.DATA, raw=True)
-        self.create_subscription(Vector3Stamped, t["angular_momentum"], self._on_mom, qos.DATA, raw=True)
-        self.sync.done(0)
+        self.consume(MagneticField, t["magnetometer"], self._on_mag)
+        self.consume(QuaternionStamped, t["attitude"], self._on_att)
+        self.consume(Vector3Stamped, t["angular_momentum"], self._on_mom)
+        self.declare_ready()
 
     def _on_mag(self, data: bytes) -> None:
         t_ns, b = cdr.unpack_stamped(data, 3)
