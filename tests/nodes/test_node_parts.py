@@ -20,7 +20,7 @@ from oedipus_ros.nodes.magnetometer_node import MagnetometerNode
 from oedipus_ros.nodes.payload_node import PayloadNode
 from oedipus_ros.nodes.tether_node import TetherNode
 from oedipus_ros.nodes.visualization_node import VisualizationNode
-from oedipus_ros.ros.domain import acquire_domain
+from oedipus_ros.ros.domain import acquire_domain, DOMAIN_RANGE
 from oedipus_ros.scenario import build, load_scenario
 
 #: what each constructor builds, as (module, name) of the core's constructor the scenario builders call
@@ -49,8 +49,9 @@ CASES = [
 
 @pytest.fixture(scope="module")
 def context():
-    """A context on a domain of its own: the nodes' announcements must not reach a later test's graph."""
-    with acquire_domain(from_env=False) as lease:
+    """A context on a domain of its own, outside the range runs pick from (DOMAIN_RANGE): the nodes'
+    latched announcements must not reach a later test's graph in this process."""
+    with acquire_domain(DOMAIN_RANGE[1] + 2) as lease:
         ctx = Context()
         rclpy.init(context=ctx, domain_id=lease.domain_id)
         yield ctx
