@@ -30,7 +30,11 @@ from yaml.nodes import MappingNode, Node, SequenceNode
 
 from .located_error import LocatedError
 
-__all__ = ["RosSafeLoader", "YamlMap", "YamlList", "load_yaml", "load_scalar", "malformed_yaml_error"]
+__all__ = ["RosSafeLoader", "YamlMap", "YamlList", "MAX_NODES", "load_yaml", "load_scalar", "malformed_yaml_error"]
+
+#: The most values (mappings, lists and scalars, every alias use counted) one document may expand to.
+#: The largest shipped file (a sweep) has a few hundred; a scenario about 150.
+MAX_NODES = 100_000
 
 
 class RosSafeLoader(yaml.SafeLoader):
@@ -112,7 +116,14 @@ def load_yaml(text: str, *, path: Path | None = None, error: type[LocatedError],
 
 
 def load_scalar(text: str) -> Any:
-    """One value as a command line gives it (``--set k=1e-8``): YAML with the ROS float rule. Raises yaml.YAMLError."""
+    """One value as a command line gives it (``--set k=1e-8``): YAML with the ROS float rule.
+
+    Raises yaml.YAMLError, also for an alias (``*a``): a command-line value has no use for one,
+    and refusing it keeps a one-line value from expanding without bound.
+    """
+    for event in yaml.parse(text, Loader=RosSafeLoader):
+        if isinstance(event, yaml.AliasEvent):
+            raise yaml.constructor.ConstructorError(problem="YAML aliases ('*name') are not allowed in a value")
     return yaml.load(text, Loader=RosSafeLoader)
 
 
@@ -124,6 +135,7 @@ class _Builder:
         self.error = error
         self.scope_keys = scope_keys
         self.loader = RosSafeLoader("")
+        self.budget = MAX_NODES
 
     def scalar(self, node: Node) -> Any:
         try:
@@ -135,6 +147,10 @@ class _Builder:
 
     def value(self, node: Node, prefix: str, stack: tuple[int, ...]) -> Any:
         line = node.start_mark.line + 1
+        self.budget -= 1
+        if self.budget < 0:
+            raise self.error(f"the document expands to more than {MAX_NODES} values (aliases counted at each "
+                             "use): too large for an input file", key=prefix or None, path=self.path, line=line)
         if id(node) in stack:
             raise self.error("a YAML alias refers to a node that contains it (a recursive structure)",
                              key=prefix or None, path=self.path, line=line)

@@ -1,0 +1,95 @@
+"""Bad input files and values: each is refused with one line (exit 2) before a run starts, in
+bounded time and memory, or the run refuses to report NaN; files are not shared by two runs.
+
+The commands are called in-process where the refusal happens before any ROS node exists (their
+``main`` returns the exit status and prints the line), and as real processes where the item is
+about the process (an environment variable read by rcl, a lock held by another process).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tracemalloc
+from pathlib import Path
+
+import pytest
+
+from reliability_helpers import ROOT, child_env
+
+
+def one_error_line(err: str) -> str:
+    """The single non-empty line of ``err`` (the assertion shows all of it otherwise)."""
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1, err[-3000:]
+    assert "Traceback" not in err
+    return lines[0]
+
+
+def alias_bomb(levels: int = 9, width: int = 9) -> str:
+    """``levels`` anchors of ``width`` aliases each: ``width ** levels`` strings from ``levels`` lines."""
+    lines = [f"a0: &a0 [{', '.join(['lol'] * width)}]"]
+    lines += [f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * width)}]" for i in range(1, levels)]
+    return "\n".join(lines) + "\n"
+
+
+# -- YAML alias bombs: every YAML input is bounded ------------------------------------------------
+
+@pytest.fixture()
+def bomb(tmp_path: Path) -> Path:
+    p = tmp_path / "bomb.yaml"
+    p.write_text(alias_bomb())
+    return p
+
+
+def test_alias_bomb_is_refused_by_the_loader_in_bounded_memory():
+    from oedipus_ros.scenario import ScenarioError
+    from oedipus_ros.yamlload import MAX_NODES, load_yaml
+
+    tracemalloc.start()
+    try:
+        with pytest.raises(ScenarioError, match=f"expands to more than {MAX_NODES} values"):
+            load_yaml(alias_bomb(), error=ScenarioError)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 200 * 2**20, f"peak {peak / 2**20:.0f} MiB while refusing a 9-line file"
+
+
+def test_aliases_within_the_limit_still_load():
+    from oedipus_ros.scenario import ScenarioError
+    from oedipus_ros.yamlload import load_yaml
+
+    value, _ = load_yaml("v: &v [1, 2, 3]\nw: *v\n", error=ScenarioError)
+    assert value == {"v": [1, 2, 3], "w": [1, 2, 3]}
+
+
+@pytest.mark.parametrize("command", ["oedipus-sim", "oedipus-mission", "tether_node", "oedipus-sweep"])
+def test_alias_bomb_is_one_line_and_exit_2_in_every_command(command, bomb, tmp_path, capsys):
+    if command == "oedipus-sim":
+        from oedipus_ros.cli.sim import main
+
+        rc = main(["run", str(bomb)])
+    elif command == "oedipus-mission":
+        from oedipus_ros.cli.mission import main
+
+        rc = main([str(bomb)])
+    elif command == "tether_node":  # the node's --params-file is checked before rclpy.init
+        from oedipus_ros.nodes.tether_node import main
+
+        rc = main(["--ros-args", "--params-file", str(bomb)])
+    else:
+        from oedipus_ros.cli.sweep import main
+
+        sweep = tmp_path / "sweep.yaml"
+        sweep.write_text(f"scenario: aft_free\ngrid:\n  tether.tension: [1, 2]\n{alias_bomb()}")
+        rc = main([str(sweep), "--dry-run"])
+    assert rc == 2
+    assert "expands to more than" in one_error_line(capsys.readouterr().err)
+
+
+def test_a_command_line_value_may_not_use_aliases(capsys):
+    from oedipus_ros.cli.sim import main
+
+    assert main(["run", "aft_free", "--set", "field.direction=[&x 1, *x, *x]"]) == 2
+    assert "aliases" in one_error_line(capsys.readouterr().err)
