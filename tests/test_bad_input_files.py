@@ -93,3 +93,21 @@ def test_a_command_line_value_may_not_use_aliases(capsys):
 
     assert main(["run", "aft_free", "--set", "field.direction=[&x 1, *x, *x]"]) == 2
     assert "aliases" in one_error_line(capsys.readouterr().err)
+
+
+# -- ROS_DOMAIN_ID for a node executable ------------------------------------------------------------
+
+def test_node_executable_with_a_text_domain_id_exits_2_with_one_line(tmp_path):
+    res = subprocess.run([sys.executable, "-m", "oedipus_ros.nodes.tether_node", "--ros-args", "--params-file",
+                          str(ROOT / "config" / "aft_tether.yaml")], env=child_env(ROS_DOMAIN_ID="abc"),
+                         cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2, res.stderr[-3000:]
+    assert one_error_line(res.stderr) == "error: ROS_DOMAIN_ID='abc' is not an integer (allowed 0..101)"
+
+
+def test_node_executable_with_a_domain_id_out_of_range_exits_2(monkeypatch, capsys):
+    from oedipus_ros.nodes.tether_node import main
+
+    monkeypatch.setenv("ROS_DOMAIN_ID", "300")
+    assert main(["--ros-args", "--params-file", str(ROOT / "config" / "aft_tether.yaml")]) == 2
+    assert one_error_line(capsys.readouterr().err) == "error: ROS_DOMAIN_ID=300 is out of range; allowed 0..101"

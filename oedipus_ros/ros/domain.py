@@ -72,6 +72,24 @@ def _try_lock(domain_id: int) -> DomainLease | None:
 
 
 
+def domain_id_from_env() -> int | None:
+    """``$ROS_DOMAIN_ID`` as an id (None if unset or blank); NodeConfigError unless an integer in 0..101.
+
+    Checked before ``rclpy.init``, which would raise an RCLError traceback for text, and would run
+    a node on an id above 101 whose ports collide with the ephemeral range (no discovery).
+    """
+    text = os.environ.get("ROS_DOMAIN_ID", "").strip()
+    if not text:
+        return None
+    try:
+        domain_id = int(text)
+    except ValueError:
+        raise NodeConfigError(f"ROS_DOMAIN_ID={text!r} is not an integer (allowed 0..101)") from None
+    if not 0 <= domain_id <= 101:
+        raise NodeConfigError(f"ROS_DOMAIN_ID={domain_id} is out of range; allowed 0..101")
+    return domain_id
+
+
 def share_domain() -> DomainLease | None:
     """Shared lock on ``$ROS_DOMAIN_ID`` (default 0) for a node process; None if a run holds it
     exclusively (the node then hears that run: its second-clock check will say so)."""
@@ -116,12 +134,8 @@ def _scan_range() -> tuple[int, int]:
 def acquire_domain(domain_id: int | None = None, *, from_env: bool = True) -> DomainLease:
     """Lock ``domain_id`` (else ``$ROS_DOMAIN_ID`` if ``from_env``, else the first free id in the scan range)."""
     explicit = domain_id
-    if explicit is None and from_env and os.environ.get("ROS_DOMAIN_ID", "").strip():
-        text = os.environ["ROS_DOMAIN_ID"].strip()
-        try:
-            explicit = int(text)
-        except ValueError:
-            raise NodeConfigError(f"ROS_DOMAIN_ID={text!r} is not an integer (allowed 0..101)") from None
+    if explicit is None and from_env:
+        explicit = domain_id_from_env()
     if explicit is not None:
         if not 0 <= explicit <= 101:
             raise NodeConfigError(f"ROS domain id {explicit} is out of range; allowed 0..101")

@@ -146,9 +146,14 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
     from rclpy.executors import ExternalShutdownException
     from rclpy.signals import SignalHandlerOptions
 
-    from .domain import share_domain
+    from .domain import domain_id_from_env, share_domain
     from .errors import NodeConfigError
 
+    try:
+        domain_id_from_env()
+    except NodeConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     global _DOMAIN_SHARE, _STANDALONE
     _STANDALONE = True
     _DOMAIN_SHARE = share_domain()  # held until the process exits: in-process runs keep off this domain
