@@ -111,3 +111,13 @@ def test_node_executable_with_a_domain_id_out_of_range_exits_2(monkeypatch, caps
     monkeypatch.setenv("ROS_DOMAIN_ID", "300")
     assert main(["--ros-args", "--params-file", str(ROOT / "config" / "aft_tether.yaml")]) == 2
     assert one_error_line(capsys.readouterr().err) == "error: ROS_DOMAIN_ID=300 is out of range; allowed 0..101"
+
+
+# -- output size, directions and NaN results ---------------------------------------------------------
+
+def test_a_sample_interval_that_would_exhaust_memory_is_refused_before_the_run(capsys):
+    from oedipus_ros.cli.sim import main
+
+    assert main(["run", "aft_tether", "--set", "output.sample_dt=1e-6"]) == 2
+    line = one_error_line(capsys.readouterr().err)
+    assert "output.sample_dt: 1e-06 s gives 679000001 samples over the 679 s run; at most 1000000 are allowed" in line
