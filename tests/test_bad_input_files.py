@@ -121,3 +121,25 @@ def test_a_sample_interval_that_would_exhaust_memory_is_refused_before_the_run(c
     assert main(["run", "aft_tether", "--set", "output.sample_dt=1e-6"]) == 2
     line = one_error_line(capsys.readouterr().err)
     assert "output.sample_dt: 1e-06 s gives 679000001 samples over the 679 s run; at most 1000000 are allowed" in line
+
+
+@pytest.mark.parametrize("key", ["field.direction", "thrust.direction", "spool.axis"])
+def test_a_direction_too_short_to_normalise_is_refused(key):
+    from oedipus_ros.scenario import ScenarioError, load_scenario
+
+    scenario = "aft_free" if key == "field.direction" else "coupled_flight"
+    with pytest.raises(ScenarioError, match=rf"{key}: \[1e-170, 0, 0\] is too short to be normalised"):
+        load_scenario(scenario, overrides={key: "[1e-170, 0, 0]"})
+    load_scenario(scenario, overrides={key: "[5e-5, 0, 2e-5]"})  # a field in tesla is still a direction
+
+
+def test_a_run_whose_state_goes_nan_does_not_exit_0(monkeypatch, tmp_path, capsys):
+    from oedipus_ros.cli.sim import main
+    from oedipus_ros.dynamics.integrate import Trajectory
+
+    real = Trajectory.deviation
+    monkeypatch.setattr(Trajectory, "deviation", property(lambda self: real.func(self) * float("nan")))
+    summary = tmp_path / "s.json"
+    assert main(["run", "aft_free", "--set", "flight.end=125", "--summary", str(summary)]) == 3
+    assert "deviation went non-finite" in one_error_line(capsys.readouterr().err)
+    assert not summary.exists()

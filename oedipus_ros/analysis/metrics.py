@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["ConingMetrics", "coning_metrics", "value_at"]
+__all__ = ["ConingMetrics", "coning_metrics", "value_at", "non_finite_series"]
 
 #: Flight times at which the paper compares (separation complete, end of data), s.
 REPORT_TIMES = (450.0, 800.0)
@@ -25,6 +25,15 @@ def value_at(t: ArrayLike, x: ArrayLike, t_query: float) -> float:
     if t.size == 0 or t_query < t[0] - 1e-9 or t_query > t[-1] + 1e-9:
         return float("nan")
     return float(np.interp(t_query, t, x))
+
+
+def non_finite_series(series: dict[str, ArrayLike]) -> list[str]:
+    """The names of the ``series`` that hold a NaN or infinite sample (in the given order).
+
+    The commands that write metrics call it on the true (attitude) measures before writing:
+    a run whose state went non-finite must not end with exit 0 and NaN in its summary.
+    """
+    return [name for name, v in series.items() if not np.all(np.isfinite(np.asarray(v, dtype=float)))]
 
 
 @dataclass(frozen=True)

@@ -97,6 +97,15 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_FAILED
     print(f"{res.scenario}: {res.simulated_s:.0f} s of flight in {res.wall_time_s:.2f} s wall "
           f"({res.real_time_factor:.0f}x real time), {res.steps} clock steps, {'ok' if res.ok else 'FAILED'}")
+    from ..analysis.metrics import non_finite_series
+
+    for k, col in enumerate(collectors):
+        bad = non_finite_series({"true coning measures": col.arrays("true")[1]})
+        if bad:  # the summary and plot would be NaN: a failed run, not a result
+            print(f"{PROG}: error: the run's {bad[0]} went non-finite (NaN or inf); no summary written", file=sys.stderr)
+            if res.bag:
+                print(f"bag (incomplete run): {res.bag}", file=sys.stderr)
+            return EXIT_FAILED
     for k, col in enumerate(collectors):
         if coupled_ns:
             print(f"/{coupled_ns[k]}:")

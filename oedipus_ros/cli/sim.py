@@ -24,7 +24,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .. import __version__
-from ..analysis.metrics import coning_metrics
+from ..analysis.metrics import coning_metrics, non_finite_series
+from ..errors import RunError
 from ..dynamics.integrate import resolve_method
 from ..graph_names import EXIT_NOT_CONVERGED
 from ..scenario import build, describe_keys, format_keys, load_scenario, parse_set_args, scenario_names
@@ -137,12 +138,20 @@ def cmd_run(args: argparse.Namespace) -> int:
         return cmd_run_coupled(args, scenario)
     sim = build(scenario)
     tr = _run_with_progress(sim, args.progress)
+    _check_finite({"deviation": tr.deviation, "coning": tr.coning, "momentum_offset": tr.momentum_offset})
     summary = run_summary(sim, tr)
     if args.csv:
         _write_csv(Path(args.csv), sim, tr)
     if not _write_summary(args, summary):
         _print_run(summary)
     return 0
+
+
+def _check_finite(series: dict[str, Any]) -> None:
+    """RunError (exit 3, nothing written) if a true coning measure of the run is not finite."""
+    bad = non_finite_series(series)
+    if bad:
+        raise RunError(f"the run's {', '.join(bad)} went non-finite (NaN or inf); no summary or CSV written")
 
 
 def _write_summary(args: argparse.Namespace, summary: dict[str, Any]) -> bool:

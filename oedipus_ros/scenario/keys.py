@@ -25,7 +25,12 @@ from .errors import ScenarioError
 if TYPE_CHECKING:
     from .aggregate import Scenario
 
-__all__ = ["Kind", "KeySpec", "Section", "key", "fmt_number", "NAME_PATTERN"]
+__all__ = ["Kind", "KeySpec", "Section", "key", "fmt_number", "NAME_PATTERN", "MIN_DIRECTION_LENGTH"]
+
+#: The shortest direction vector accepted (any unit): a direction is divided by its length, and
+#: one of 1e-170 squares to 0 in float64, giving NaN everywhere downstream; 1e-9 still takes a
+#: field given in tesla (~5e-5 T) and refuses only what is a mistake.
+MIN_DIRECTION_LENGTH = 1e-9
 
 Kind = Literal["str", "name", "float", "int", "bool", "enum", "vec3"]
 
@@ -40,8 +45,8 @@ class KeySpec:
     ``name`` (a str usable in file names), ``enum`` (one of ``choices``),
     ``vec3`` (list of 3 numbers). ``lo``/``hi`` bound numbers (and each
     component of a vec3); ``lo_open``/``hi_open`` make a bound exclusive.
-    ``nonzero``: a vec3 must not be the zero vector. ``preset``: the default
-    comes from ``payload.preset``.
+    ``nonzero``: a vec3 is a direction (normalised by the build step): its length must be at
+    least :data:`MIN_DIRECTION_LENGTH`. ``preset``: the default comes from ``payload.preset``.
     """
 
     kind: Kind
@@ -80,7 +85,7 @@ class KeySpec:
             elif unit:
                 what += f" ({self.unit.strip()})"
             if self.nonzero:
-                what += ", not all zero"
+                what += f", not all zero (length >= {fmt_number(MIN_DIRECTION_LENGTH)})"
             return what
         return f"a number in {interval}{unit}" if interval else f"a number{unit}"
 
@@ -157,6 +162,9 @@ class KeySpec:
                 out.append(v)
             if self.nonzero and not any(out):
                 raise ScenarioError(f"{_short(value)} is the zero vector; expected {allowed}", key=key)
+            if self.nonzero and math.hypot(*out) < MIN_DIRECTION_LENGTH:
+                raise ScenarioError(f"{_short(value)} is too short to be normalised (length "
+                                    f"{fmt_number(math.hypot(*out))}); expected {allowed}", key=key)
             return tuple(out)
         raise AssertionError(f"unknown kind {k!r}")  # pragma: no cover
 
