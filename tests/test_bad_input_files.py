@@ -143,3 +143,39 @@ def test_a_run_whose_state_goes_nan_does_not_exit_0(monkeypatch, tmp_path, capsy
     assert main(["run", "aft_free", "--set", "flight.end=125", "--summary", str(summary)]) == 3
     assert "deviation went non-finite" in one_error_line(capsys.readouterr().err)
     assert not summary.exists()
+
+
+# -- tension-history CSVs ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("text, reason", [
+    ("", "is empty; a tension history needs a header row"),
+    ("\n\n", "is empty"),
+    ("flight_time_s,tension_N\n", "needs at least 2 (time, tension) rows"),
+    ("flight_time_s,tension_N\n1,2,3\n4,5\n", "is not a valid CSV: Line #2 (got 3 columns instead of 2)"),
+    ("\xff\xfe", "not UTF-8 text"),
+    ("flight_time_s,tension_N\n1000,1\n2000,1\n", "lie wholly outside the flight T+121 .. T+800 s"),
+    ("flight_time_s,tension_N\n0,1\n100,1\n", "lie wholly outside the flight"),
+])
+def test_a_bad_tension_history_is_one_line_and_exit_2(text, reason, tmp_path, capsys):
+    from oedipus_ros.cli.sim import main
+
+    csv = tmp_path / "h.csv"
+    csv.write_bytes(text.encode("latin-1"))
+    assert main(["run", "aft_tether", "--set", f"tether.history_csv={csv}"]) == 2
+    line = one_error_line(capsys.readouterr().err)
+    assert "tether.history_csv" in line and reason in line, line
+
+
+def test_a_sweep_validates_every_tension_history_before_any_case_runs(tmp_path, capsys):
+    from oedipus_ros.cli.sweep import main
+
+    good, empty = tmp_path / "good.csv", tmp_path / "empty.csv"
+    good.write_text("flight_time_s,tension_N\n121,1\n800,1\n")
+    empty.write_bytes(b"")
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text(f"scenario: aft_tether\ngrid:\n  tether.history_csv: [{good}, {empty}]\n"
+                     f"output: {tmp_path / 'out.csv'}\n")
+    assert main([str(sweep)]) == 2
+    line = one_error_line(capsys.readouterr().err)
+    assert "grid.tether.history_csv" in line and "empty.csv is empty" in line, line
+    assert not (tmp_path / "out.csv").exists()  # nothing ran

@@ -14,6 +14,8 @@ separation (the core's time); the CSV's flight times are shifted by the separati
 
 from __future__ import annotations
 
+import io
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,6 +28,9 @@ __all__ = ["TensionHistory", "load_tension_history", "COLUMNS"]
 
 #: Required CSV columns.
 COLUMNS = ("flight_time_s", "tension_N")
+#: The largest tension-history file read (bytes): 700 s at 1 kHz is ~15 MB; a larger file (or a
+#: device that never ends) is refused before it is read whole.
+MAX_CSV_BYTES = 64 * 2**20
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,6 +64,10 @@ class TensionHistory:
         """Interpolated tension (N) at times ``t`` after separation (s); 0 outside the samples."""
         return np.interp(np.asarray(t, dtype=float), self.t, self.tension, left=0.0, right=0.0)
 
+    def outside(self, duration: float) -> bool:
+        """True if every sample lies outside the run [0, ``duration``] s after separation (no tension at all)."""
+        return bool(self.t[-1] <= 0.0 or self.t[0] >= duration)
+
     def held_segments(self, t_start: float, t_end: float) -> list[tuple[float, float, float]]:
         """(a, b, F): the magnitude held over the lock steps of [t_start, t_end], F = the value at
         each step's midpoint (what the tether node publishes); adjacent steps of equal F merged."""
@@ -82,16 +91,32 @@ class TensionHistory:
 def load_tension_history(path: str | Path, *, separation_start: float, hold_step: float) -> TensionHistory:
     """Read a tension-history CSV (columns :data:`COLUMNS`); flight times -> t after separation.
 
-    Raises :class:`TetherError` naming the file: unreadable, not CSV, missing columns, fewer than
-    2 rows, non-finite values, times not strictly increasing, negative tension.
+    Raises :class:`TetherError` naming the file: unreadable, empty, larger than
+    :data:`MAX_CSV_BYTES`, not CSV, missing columns, fewer than 2 rows, non-finite values, times not
+    strictly increasing, negative tension.
     """
     p = Path(path)
     try:
-        data = np.genfromtxt(p, delimiter=",", names=True)
+        with open(p, "rb") as f:
+            raw = f.read(MAX_CSV_BYTES + 1)
     except OSError as exc:
-        raise TetherError(f"cannot read {p}: {exc}") from None
-    except ValueError as exc:
-        raise TetherError(f"{p} is not a valid CSV: {exc}") from None
+        raise TetherError(f"cannot read {p}: {exc.strerror or exc}") from None
+    if len(raw) > MAX_CSV_BYTES:
+        raise TetherError(f"{p} is larger than {MAX_CSV_BYTES // 2**20} MiB, the most a tension history may be")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise TetherError(f"{p} is not a valid CSV: not UTF-8 text (byte {exc.start})") from None
+    if not text.strip():
+        raise TetherError(f"{p} is empty; a tension history needs a header row ({','.join(COLUMNS)}) "
+                          "and at least 2 rows")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # numpy's warnings (e.g. no data rows) become the one line below
+            data = np.genfromtxt(io.StringIO(text), delimiter=",", names=True)
+    except (ValueError, IndexError, UserWarning) as exc:
+        reason = " ".join(str(exc).replace("Some errors were detected !", "").split())
+        raise TetherError(f"{p} is not a valid CSV: {reason}") from None
     names = data.dtype.names or ()
     if not set(COLUMNS) <= set(names):
         raise TetherError(f"{p} needs the columns {', '.join(COLUMNS)}; has {list(names)}")

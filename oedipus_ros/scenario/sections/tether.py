@@ -3,9 +3,15 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
+from ...tether.errors import TetherError
+from ...tether.history import load_tension_history
+from ..errors import ScenarioError
 from ..keys import Section, key
+
+if TYPE_CHECKING:
+    from ..aggregate import Scenario
 
 __all__ = ["TetherConfig"]
 
@@ -34,7 +40,10 @@ class TetherConfig(Section):
         the two-level profile (direction still from theta/phi), held over each
         lock step at its midpoint value, in the core (oedipus-sim, sweeps) and
         the node graph alike (tether/history.py). Relative paths are relative
-        to the working directory.
+        to the working directory. The file is read when the scenario is
+        validated (so a sweep refuses a bad one before any case runs), and
+        refused if it is empty or malformed, or if its times lie wholly outside
+        the flight (the run would be untethered).
     """
 
     SECTION: ClassVar[str] = "tether"
@@ -55,3 +64,19 @@ class TetherConfig(Section):
         "", "str", "optional tension history CSV (columns flight_time_s, tension_N) replacing the two-level "
         "profile (core and graph alike); empty = none",
     )
+
+    def check_scenario(self, scenario: "Scenario") -> None:
+        if not (self.enabled and self.history_csv):
+            return
+        f = scenario.flight
+        try:
+            history = load_tension_history(self.history_csv, separation_start=f.separation_start,
+                                           hold_step=scenario.graph.step)
+        except TetherError as exc:
+            raise ScenarioError(str(exc), key="tether.history_csv") from None
+        if history.outside(f.end - f.separation_start):
+            t0, t1 = history.t[0] + f.separation_start, history.t[-1] + f.separation_start
+            raise ScenarioError(
+                f"{self.history_csv}: its flight times T+{t0:g} .. T+{t1:g} s lie wholly outside the flight "
+                f"T+{f.separation_start:g} .. T+{f.end:g} s: the run would have no tether force",
+                key="tether.history_csv")
