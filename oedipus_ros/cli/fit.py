@@ -12,6 +12,10 @@ their schema ranges. Reported: estimates with 1-sigma uncertainties from the
 Jacobian at the solution, the residual RMS (degrees) and the number of model
 runs.
 
+A bag that is truncated or damaged (what analyze and replay warn about) is
+refused, its warnings printed with the byte offsets, unless --accept-partial
+is given: then the fit uses what was read, after the same warnings.
+
 Exit status: 0 converged; 2 bad input (the message names the key or file);
 3 a model run failed to integrate; 4 the optimiser stopped without converging
 (--max-evals reached).
@@ -47,6 +51,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--grid", choices=("reference", "model"), default="reference",
                    help="residual at the reference's sample times (default) or at the model's")
     p.add_argument("--max-evals", type=int, default=200, metavar="N", help="optimiser evaluation cap (default 200)")
+    p.add_argument("--accept-partial", action="store_true",
+                   help="fit a truncated or damaged bag's readable part (it is refused otherwise)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     return p
 
@@ -93,6 +99,12 @@ def main(argv: list[str] | None = None) -> int:
     if args.max_evals < 1:
         raise FitError(f"must be >= 1, got {args.max_evals}", key="--max-evals")
     ref = load_reference(args.reference, args.quantity)
+    damage = list(ref.meta.get("warnings") or ())
+    for msg in damage:  # a partial bag: say where it is damaged (file and byte offset), as analyze does
+        print(f"{PROG}: warning: {msg}", file=sys.stderr, flush=True)
+    if damage and not args.accept_partial:
+        raise FitError(f"the bag is truncated or damaged ({len(ref)} points read; see the warning above); "
+                       "use --accept-partial to fit the part that was read", path=args.reference)
     res = calibrate(args.scenario, ref, params, overrides=overrides, start=start, grid=args.grid,
                     max_evals=args.max_evals)
     if args.json:
