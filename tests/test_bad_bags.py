@@ -72,3 +72,12 @@ def test_fit_takes_a_whole_bag_without_warnings(bags, no_fit, capsys):
     with pytest.raises(_Reached):
         main([str(bags["whole"]), "--scenario", "aft_tether", "--params", "tether.tension"])
     assert capsys.readouterr().err == ""
+
+
+def test_analyze_plot_without_a_suffix_prints_the_file_written(bags, tmp_path, capsys):
+    from oedipus_ros.cli.analyze import main
+
+    assert main([str(bags["whole"]), "--plot", str(tmp_path / "figure")]) == 0
+    written = tmp_path / "figure.png"
+    assert written.read_bytes()[:4] == b"\x89PNG"
+    assert f"plot: {written}" in capsys.readouterr().out.splitlines()

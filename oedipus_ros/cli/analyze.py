@@ -190,10 +190,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.plot:
         # Deferred for start-up: matplotlib adds 0.46-0.77 s to a summary without --plot (python -X importtime,
         # oedipus_ros.reports.figures on top of oedipus_ros.analysis.summary).
+        from matplotlib import rcParams
+
         from ..reports.figures import plot_runs
 
+        plot_path = Path(args.plot)
+        if not plot_path.suffix:  # matplotlib adds its default format's suffix: name the file it writes
+            plot_path = plot_path.with_name(f"{plot_path.name}.{rcParams['savefig.format']}")
         try:
-            plot_runs(runs, args.plot)
+            plot_runs(runs, plot_path)
         except (OSError, ValueError) as exc:
             raise OptionError(f"{args.plot}: cannot write the plot: {getattr(exc, 'strerror', None) or exc}",
                               key="--plot") from None
@@ -206,7 +211,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print()
             _print_run(d, sys.stdout)
         if args.plot:
-            print(f"\nplot: {Path(args.plot)}")
+            print(f"\nplot: {plot_path}")
     sys.stdout.flush()  # a closed pipe (| head) ends quietly: cli/_entry.py
     return EXIT_OK
 
