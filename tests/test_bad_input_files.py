@@ -8,6 +8,7 @@ about the process (an environment variable read by rcl, a lock held by another p
 
 from __future__ import annotations
 
+import struct
 import subprocess
 import sys
 import tracemalloc
@@ -179,3 +180,47 @@ def test_a_sweep_validates_every_tension_history_before_any_case_runs(tmp_path, 
     line = one_error_line(capsys.readouterr().err)
     assert "grid.tether.history_csv" in line and "empty.csv is empty" in line, line
     assert not (tmp_path / "out.csv").exists()  # nothing ran
+
+
+# -- one recording per bag path ------------------------------------------------------------------------
+
+def _clock_bag(path: Path, stamps: range, *, overwrite: bool = False):
+    """A BagWriter on ``path`` with /clock messages at ``stamps`` (s) written, left open."""
+    from oedipus_ros.bag.writer import BagWriter
+
+    w = BagWriter(path, overwrite=overwrite)
+    w.add_topic("/clock", "rosgraph_msgs/msg/Clock")
+    for s in stamps:  # CDR little-endian: encapsulation header, then builtin_interfaces/Time (sec, nanosec)
+        w.write("/clock", b"\x00\x01\x00\x00" + struct.pack("<iI", s, 0), log_time_ns=s * 10**9)
+    return w
+
+
+def test_a_second_overwrite_of_a_bag_being_recorded_is_refused_and_the_first_bag_is_intact(tmp_path):
+    from oedipus_ros.bag import BagError
+    from reliability_helpers import read_bag_both_ways
+
+    bag = tmp_path / "run.mcap"
+    first = _clock_bag(bag, range(100, 150), overwrite=True)
+    try:
+        with pytest.raises(BagError, match="is being recorded by another run"):
+            _clock_bag(bag, range(5), overwrite=True)
+    finally:
+        first.close()
+    assert read_bag_both_ways(bag) == {"/clock": 50}
+    _clock_bag(bag, range(3), overwrite=True).close()  # the lock went with the first writer
+    assert read_bag_both_ways(bag) == {"/clock": 3}
+
+
+def test_mission_overwrite_onto_a_bag_being_recorded_exits_2_with_one_line(tmp_path):
+    from reliability_helpers import mission_cmd
+
+    bag = tmp_path / "run.mcap"
+    first = _clock_bag(bag, range(100, 110), overwrite=True)  # another run, recording now
+    try:
+        res = subprocess.run(mission_cmd("aft_tether", "--overwrite", "--set", f"record.path={bag}", "--set",
+                                         "flight.end=141"), env=child_env(ROS_DOMAIN_ID=None), cwd=tmp_path,
+                             capture_output=True, text=True, timeout=300)
+    finally:
+        first.close()
+    assert res.returncode == 2, res.stderr[-3000:]
+    assert "is being recorded by another run" in one_error_line(res.stderr)

@@ -36,6 +36,12 @@ from the program's shutdown path (``with BagWriter(...)`` / node teardown). :met
 idempotent and safe to call from a signal handler: called while this thread is inside
 :meth:`write` (the handler interrupted it), the close happens at the end of that write.
 
+One writer per file: the writer holds an exclusive ``fcntl.flock`` on the bag file itself while
+it is open (the mechanism of the sweep table's lock, on the file instead of a ``.lock`` beside
+it, so nothing is left behind), taken *before* an overwrite truncates: a second run recording to
+the same path (both with ``--overwrite``) fails at open with one line, and the first run's bag
+is untouched. The kernel drops the lock with the process, so a killed run leaves no stale lock.
+
 Errors: I/O errors raise :class:`BagWriteError` naming the file, the byte offset and the OS error;
 after one, the writer refuses further writes and :meth:`close` only releases the file. A writer
 that cannot write its header and manifest at open (disk full) removes the file it created.
@@ -43,6 +49,7 @@ that cannot write its header and manifest at open (disk full) removes the file i
 
 from __future__ import annotations
 
+import fcntl
 import os
 import stat
 import struct
@@ -393,15 +400,33 @@ class BagWriter:
             except OSError as exc:
                 raise BagWriteError(f"{target}: cannot create the directory {target.parent}: "
                                     f"{exc.strerror or exc}", path=target) from None
-        flags = os.O_WRONLY | os.O_CREAT | (os.O_TRUNC if overwrite else os.O_EXCL) | getattr(os, "O_CLOEXEC", 0)
+        # No O_TRUNC: the file is truncated only once this writer holds its lock (below).
+        flags = os.O_WRONLY | os.O_CREAT | (0 if overwrite else os.O_EXCL) | getattr(os, "O_CLOEXEC", 0)
         try:
-            self._fd = os.open(self.path, flags, 0o644)
+            fd = os.open(self.path, flags, 0o644)
         except FileExistsError:
             raise BagWriteError(f"{self.path}: file already exists (not overwritten; choose another path "
                                 "or overwrite it: overwrite=True, record.overwrite, oedipus-mission --overwrite)",
                                 path=self.path) from None
         except OSError as exc:
             raise BagWriteError(f"{self.path}: cannot create the bag file: {exc.strerror or exc}",
+                                path=self.path) from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise BagWriteError(f"{self.path}: is being recorded by another run (it holds the file's lock); not "
+                                "overwritten: wait for that run to end, or choose another record.path",
+                                path=self.path) from None
+        except OSError:  # a file system without flock: record unlocked, as before
+            pass
+        self._fd = fd
+        try:
+            if overwrite and stat.S_ISREG(os.fstat(fd).st_mode):
+                os.ftruncate(fd, 0)
+        except OSError as exc:
+            self._discard(made_dir)
+            raise BagWriteError(f"{self.path}: cannot truncate the bag file: {exc.strerror or exc}",
                                 path=self.path) from None
         self._stream = _DiskStream(self._fd)
         self._mcap = _McapFile(self._stream, compression)
