@@ -4,13 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import TYPE_CHECKING, ClassVar
+from typing import ClassVar
 
 from ..errors import ScenarioError
-from ..keys import Section, fmt_number, key
-
-if TYPE_CHECKING:
-    from ..aggregate import Scenario
+from ..keys import Section, SectionsView, fmt_number, key
 
 __all__ = ["OutputConfig", "MAX_SAMPLES"]
 
@@ -35,7 +32,7 @@ class OutputConfig(Section):
     ORDER: ClassVar[int] = 110
     sample_dt: float = key(0.1, "float", "output sample interval", unit="s", lo=0.0, hi=100.0, lo_open=True)
 
-    def check_scenario(self, scenario: "Scenario") -> None:
+    def check_scenario(self, scenario: SectionsView) -> None:
         duration = scenario.flight.end - scenario.flight.separation_start
         n = math.floor(duration / self.sample_dt + 1e-9) + 1
         if n > MAX_SAMPLES:

@@ -3,15 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar
+from typing import ClassVar
 
 from ...tether.errors import TetherError
 from ...tether.history import load_tension_history
 from ..errors import ScenarioError
-from ..keys import Section, key
-
-if TYPE_CHECKING:
-    from ..aggregate import Scenario
+from ..keys import Section, SectionsView, key
 
 __all__ = ["TetherConfig"]
 
@@ -65,7 +62,7 @@ class TetherConfig(Section):
         "profile (core and graph alike); empty = none",
     )
 
-    def check_scenario(self, scenario: "Scenario") -> None:
+    def check_scenario(self, scenario: SectionsView) -> None:
         if not (self.enabled and self.history_csv):
             return
         f = scenario.flight
