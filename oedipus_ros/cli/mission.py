@@ -1,12 +1,18 @@
 """``oedipus-mission``: the whole node graph in one process, recorded, summarised and plotted.
 
     oedipus-mission SCENARIO [--rate 0|FACTOR] [--set key=value ...] [--executor events|single|multi]
+                    [--hold-at T]
 
 Runs the scenario through :func:`oedipus_ros.graph.mission.run_mission`, shows
 progress (a tqdm bar over the flight time, with the real-time factor, on a terminal;
 elsewhere a plain ``oedipus-mission: T+  230.0 s of T+800.0 s, 22x real time`` line
 every :data:`PLAIN_PROGRESS_S` of wall time), prints the
 coning summary and writes the bag's plot and JSON summary beside it.
+
+``--hold-at T``: once the flight has passed T+T s, print ``oedipus-mission: holding at
+T+  200.3 s (SIGINT or SIGTERM ends the run)`` and hold the graph there until one of those
+signals ends the run as usual (bag closed): to stop a run at a known flight time, or look at
+the live graph there, whatever the machine's speed.
 
 Exit status (cli/_entry.py): 0 ok; 2 bad input (the message names the key or
 file); 3 the run failed; 130 interrupted (Ctrl-C).
@@ -45,6 +51,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key (repeatable)")
     p.add_argument("--executor", choices=EXECUTORS, default="events")
     p.add_argument("--overwrite", action="store_true", help="replace an existing bag at record.path")
+    p.add_argument("--hold-at", type=float, metavar="T", default=None,
+                   help="hold the graph once the flight passes T+T s (a line says so) until SIGINT or SIGTERM")
     args = p.parse_args(argv)
     overrides = parse_set_args(args.set or [])
     if args.rate is not None:
@@ -52,11 +60,16 @@ def main(argv: list[str] | None = None) -> int:
     if args.overwrite:
         overrides["record.overwrite"] = "true"
     scenario = load_scenario(args.scenario, overrides=overrides)
+    t0, t1 = scenario.flight.separation_start, scenario.flight.end
+    if args.hold_at is not None and not t0 <= args.hold_at <= t1:
+        from .errors import OptionError
+
+        raise OptionError(f"{args.hold_at:g} is outside the flight; expected a flight time in "
+                          f"[{t0:g}, {t1:g}] s", key="--hold-at")
     # start-up: rclpy and the node classes add ~1.8 s of imports to the scenario's ~1.2 s
     # (python -X importtime, load 7); a bad scenario or option is refused before them
     from ..graph.mission import run_mission
 
-    t0, t1 = scenario.flight.separation_start, scenario.flight.end
     bar = tqdm(total=round(t1 - t0, 3), initial=0, unit="s", desc=f"T+{t0:.1f} s", file=sys.stderr,
                bar_format="{desc} {bar} {percentage:3.0f}% [{elapsed}<{remaining}{postfix}]",
                disable=not _is_tty(sys.stderr))
@@ -73,6 +86,10 @@ def main(argv: list[str] | None = None) -> int:
         bar.set_postfix_str(f"{rtf:.0f}x real time", refresh=False)
         bar.update(round(min(T, t1) - t0, 3) - bar.n)
 
+    def hold(T: float) -> None:
+        lead = "" if bar.disable else "\n"  # below the progress bar on a terminal
+        print(f"{lead}{PROG}: holding at T+{T:7.1f} s (SIGINT or SIGTERM ends the run)", file=sys.stderr, flush=True)
+
     collectors: list = []
 
     coupled_ns = ("aft", "forward") if scenario.coupled.enabled else ()
@@ -88,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         res = run_mission(scenario, executor=args.executor, progress=show, extra_nodes=collect,
-                          record=scenario.record.enabled)
+                          record=scenario.record.enabled, hold_at=args.hold_at, on_hold=hold)
     except Terminated as exc:  # SIGTERM: the nodes are torn down and the bag finished
         bar.close()
         print(f"{PROG}: stopped by {exc} (nodes shut down, bag closed)", file=sys.stderr)

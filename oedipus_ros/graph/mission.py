@@ -125,6 +125,8 @@ def run_mission(
     domain_id: int | None = None,
     record: bool = False,
     record_tap: bool = True,
+    hold_at: float | None = None,
+    on_hold: Callable[[float], None] | None = None,
 ) -> MissionResult:
     """Run ``scenario`` through the whole graph in this process and return when the flight ends.
 
@@ -138,6 +140,9 @@ def run_mission(
     ``domain_id``: the ROS domain (default ``$ROS_DOMAIN_ID`` if set, else a free one),
     locked for the run; ``domain_id=-1`` scans for a free one whatever the environment says.
     A node's failure ends the run at once (``ok=False``, ``failure`` names the node and why).
+    ``hold_at``: a flight time (s); once the clock has passed it, ``on_hold(flight_time_s)`` is
+    called and the graph holds there (nothing is spun) until SIGINT or SIGTERM ends the run as
+    usual: a run stopped at a known flight time, whatever the machine's speed (the signal tests).
     """
     ensure_ros_environment()
     if executor not in EXECUTORS:
@@ -149,12 +154,13 @@ def run_mission(
     with lease, StopSignals() as stop:
         return _run(scenario, executor=executor, extra_nodes=extra_nodes, participants=participants,
                     progress=progress, domain_id=lease.domain_id, record=record, record_tap=record_tap,
-                    stop=stop)
+                    stop=stop, hold_at=hold_at, on_hold=on_hold)
 
 
 def _run(scenario: Scenario, *, executor: str, extra_nodes: Any, participants: list[str] | None,
          progress: Callable[[float, float], None] | None, domain_id: int, record: bool,
-         record_tap: bool, stop: StopSignals) -> MissionResult:
+         record_tap: bool, stop: StopSignals, hold_at: float | None = None,
+         on_hold: Callable[[float], None] | None = None) -> MissionResult:
     ctx = Context()
     # No rclpy signal handlers: Ctrl-C is a KeyboardInterrupt, SIGTERM a Terminated, both
     # leave through the ``finally`` below that destroys the nodes (the recorder closes its bag).
@@ -222,8 +228,13 @@ def _run(scenario: Scenario, *, executor: str, extra_nodes: Any, participants: l
             if not wake.done() and (f is None or f is flight.finished or f.result() is False):
                 wake.set_result(True)
 
+        hold_ns = None if hold_at is None else round(hold_at * 1e9)
+
+        def _hold_due() -> bool:
+            return hold_ns is not None and flight.now_ns is not None and flight.now_ns >= hold_ns
+
         def _tick() -> None:
-            if stop.signum is not None:
+            if stop.signum is not None or _hold_due():
                 _wake()
             now = time.perf_counter()
             if progress is not None and flight.now_ns is not None:
@@ -236,6 +247,13 @@ def _run(scenario: Scenario, *, executor: str, extra_nodes: Any, participants: l
         while not flight.finished.done():
             ex.spin_until_future_complete(wake, timeout_sec=0.1)
             stop.check()  # SIGINT / SIGTERM: leave through the teardown below
+            if _hold_due():
+                hold_ns = None
+                if on_hold is not None:
+                    on_hold(flight.now_ns / 1e9)
+                while stop.signum is None:  # a signal ends the hold (and the run, just below)
+                    time.sleep(0.05)
+                stop.check()
             if recorder is not None and recorder.write_error is not None:
                 raise recorder.write_error  # disk full while recording: end the run (BagWriteError)
             if any(n.finished.done() and n.finished.result() is False for n in members):

@@ -224,3 +224,11 @@ def test_mission_overwrite_onto_a_bag_being_recorded_exits_2_with_one_line(tmp_p
         first.close()
     assert res.returncode == 2, res.stderr[-3000:]
     assert "is being recorded by another run" in one_error_line(res.stderr)
+
+
+def test_mission_hold_at_outside_the_flight_is_one_line_and_exit_2(capsys):
+    from oedipus_ros.cli.mission import main
+
+    assert main(["aft_tether", "--hold-at", "50"]) == 2
+    assert one_error_line(capsys.readouterr().err).endswith(
+        "--hold-at: 50 is outside the flight; expected a flight time in [121, 800] s")

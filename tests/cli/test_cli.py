@@ -103,19 +103,19 @@ def test_mission_ctrl_c_is_one_line_and_exit_130(tmp_path):
 
     repo = Path(__file__).resolve().parents[2]
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(repo), os.environ.get("PYTHONPATH", "")])}
-    proc = subprocess.Popen([sys.executable, "-m", "oedipus_ros.cli.mission", "aft_tether", "--rate", "1",
+    proc = subprocess.Popen([sys.executable, "-m", "oedipus_ros.cli.mission", "aft_tether", "--hold-at", "125",
                              "--set", f"record.path={tmp_path / 'int.mcap'}"], env=env, cwd=tmp_path,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint)
     lines: list[str] = []
     reader = threading.Thread(target=lambda: lines.extend(proc.stderr), daemon=True)
     reader.start()
     try:
-        deadline = time.monotonic() + 120
-        while not any("phase separation" in ln for ln in lines) and proc.poll() is None and time.monotonic() < deadline:
+        # --hold-at: the mission holds the graph mid-flight and says so; the signal lands there
+        deadline = time.monotonic() + 300
+        while not any("holding at T+" in ln for ln in lines) and proc.poll() is None and time.monotonic() < deadline:
             time.sleep(0.05)
         assert proc.poll() is None, "".join(lines)
-        assert any("phase separation" in ln for ln in lines), "no separation phase within 120 s"
-        time.sleep(1.0)  # into the real-time flight (679 s at --rate 1: it cannot finish first)
+        assert any("holding at T+" in ln for ln in lines), "the mission did not reach T+125 within 300 s"
         proc.send_signal(signal.SIGINT)
         proc.wait(timeout=60)
     finally:

@@ -333,29 +333,26 @@ def test_slow_steps_longer_than_the_timeout_do_not_abort(tmp_path):
 
 # -- item 4: SIGTERM to oedipus-mission finishes the bag -----------------------------------------
 
-def _wait_progress(p: Proc, flight_time: float, timeout: float) -> None:
-    import time
+def read_clock(bag: Path) -> list[float]:
+    """The flight times (s) of the bag's /clock messages (CDR: header, int32 sec, uint32 nanosec)."""
+    import struct
 
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        # stderr is a pipe, not a terminal: the mission prints plain progress lines (no tqdm bar)
-        shown = [float(x) for x in re.findall(r"oedipus-mission: T\+ *(\d+\.\d) s of ", p.err)]
-        if shown and max(shown) >= flight_time:
-            return
-        assert p.p.poll() is None, f"oedipus-mission exited ({p.p.returncode}) before T+{flight_time}:\n{p.err[-3000:]}"
-        time.sleep(0.05)
-    raise AssertionError(f"no progress to T+{flight_time} in {timeout:.0f} s:\n{p.err[-3000:]}")
+    from mcap.reader import make_reader
+
+    with open(bag, "rb") as f:
+        return [sum(x * k for x, k in zip(struct.unpack_from("<iI", m.data, 4), (1.0, 1e-9)))
+                for _, _, m in make_reader(f).iter_messages(topics=["/clock"])]
 
 
 @pytest.mark.parametrize("when", [121.0, 125.0, 200.0], ids=["at_start", "T+125", "T+200"])
 def test_sigterm_to_mission_finishes_the_bag(tmp_path, when):
+    # The mission holds the graph once the flight passes `when` (--hold-at) and says so: the
+    # signal lands at that flight time however fast or slow the machine runs the flight.
     bag = tmp_path / "run.mcap"
-    p = Proc(mission_cmd("aft_tether", "--set", f"record.path={bag}"), cwd=tmp_path)
+    p = Proc(mission_cmd("aft_tether", "--set", f"record.path={bag}", "--hold-at", str(when)), cwd=tmp_path)
     try:
-        if when == 121.0:
-            p.wait_for(r"phase separation at T\+121\.0 s", timeout=180)
-        else:
-            _wait_progress(p, when, timeout=300)
+        m = p.wait_for(r"oedipus-mission: holding at T\+ *(\d+\.\d) s", timeout=300)
+        assert float(m.group(1)) >= when
         p.p.send_signal(signal.SIGTERM)
         rc = p.wait(timeout=60)
     finally:
@@ -364,6 +361,7 @@ def test_sigterm_to_mission_finishes_the_bag(tmp_path, when):
     assert "stopped by SIGTERM" in p.err and "Traceback" not in p.err, p.err[-3000:]
     counts = read_bag_both_ways(bag)
     assert counts["/clock"] >= 1
+    assert max(read_clock(bag)) >= when  # the bag holds the flight up to the hold
 
 
 # -- item 8: isolation ----------------------------------------------------------------------------
