@@ -261,23 +261,30 @@ def test_a_node_whose_teardown_hangs_still_exits(teardown):
 class _ClockListener:
     """Hears /clock in this process: (wall time s, flight time s) of every tick.
 
-    Created before the graph's processes start, so its subscription is announced before any tick
-    is published (the graph's start does not wait for this listener)."""
+    A lock-step participant (``clock_gaps``, named in the flight node's ``participants``): it
+    acknowledges each tick on its sync topic like the graph's nodes, so the clock starts only once
+    it is matched and never runs ahead of it -- it hears every tick, however late DDS matched it."""
 
-    def __init__(self) -> None:
+    NAME = "clock_gaps"
+
+    def __init__(self, ns: str = "/aft") -> None:
         import rclpy
         from rclpy.context import Context
         from rclpy.experimental.events_executor import EventsExecutor
         from rclpy.node import Node
         from rosgraph_msgs.msg import Clock
+        from std_msgs.msg import Header
 
         from oedipus_ros.ros import qos, topics
 
         self.ticks: list[tuple[float, float]] = []
         self._ctx = Context()
         rclpy.init(context=self._ctx)
-        self._node = Node("clock_gaps", context=self._ctx)
+        self._node = Node(self.NAME, context=self._ctx)
+        self._header = Header
+        self._sync = self._node.create_publisher(Header, topics.sync_topic(ns, self.NAME), qos.LATCHED)
         self._node.create_subscription(Clock, topics.CLOCK, self._heard, qos.CLOCK)
+        self._sync.publish(Header(frame_id=self.NAME))  # ready (stamp 0), as a node's sync.done(0)
         self._ex = EventsExecutor(context=self._ctx)
         self._ex.add_node(self._node)
 
@@ -285,6 +292,7 @@ class _ClockListener:
         import time
 
         self.ticks.append((time.monotonic(), m.clock.sec + m.clock.nanosec * 1e-9))
+        self._sync.publish(self._header(stamp=m.clock, frame_id=self.NAME))  # this step is done here
 
     def spin_until_exited(self, procs: dict[str, Proc], timeout: float) -> list[tuple[float, float]]:
         import time
@@ -309,15 +317,18 @@ def test_slow_steps_longer_than_the_timeout_do_not_abort(tmp_path):
     # booms.n_modes=20 --set integrator.method=RK45`: 1 s of flight in 5.8 s wall here, load ~5),
     # and 2 s clock steps. The test measures the wall time between clock ticks (a step of every
     # node) and requires one longer than the 1.5 s participant timeout; the run must end normally.
-    # The ticks of T+121 and T+123 leave within milliseconds of each other (measured: 9 ms, then
-    # 7.0 s to T+125), so a listener matched late can miss both; two slow steps follow them.
+    # The listener takes part in the lock-step (it acknowledges each tick), so it hears every tick:
+    # a listener outside it, matched late, missed the first ticks (T+121 and T+123 leave within
+    # milliseconds of each other) and the test failed.
     timeout_s = 1.5
     common = [f"graph.participant_timeout_s:={timeout_s}", "graph.step:=2.0", "flight.end:=127.0",
               "booms.n_modes:=20", "integrator.method:=RK45", "coning.window_s:=1.0"]
     listener = _ClockListener()
+    parts = "['tether_node', 'payload_node', 'magnetometer_node', 'coning_node', '" + _ClockListener.NAME + "']"
     procs: dict[str, Proc] = {}
     try:
-        procs = {n: Proc(node_cmd(n, *common), cwd=tmp_path) for n in GRAPH if n != "recorder_node"}
+        procs = {n: Proc(node_cmd(n, *common, *([f"participants:={parts}"] if n == "flight_sequence_node" else [])),
+                         cwd=tmp_path) for n in GRAPH if n != "recorder_node"}
         ticks = listener.spin_until_exited(procs, timeout=600)
         for name, p in procs.items():
             rc = p.wait(timeout=60)
@@ -326,7 +337,7 @@ def test_slow_steps_longer_than_the_timeout_do_not_abort(tmp_path):
     finally:
         _stop_all(procs)
         listener.close()
-    assert [t for _, t in ticks][-2:] == [125.0, 127.0], ticks  # earlier ticks may precede our match
+    assert [t for _, t in ticks] == [121.0, 123.0, 125.0, 127.0], ticks  # every tick: the listener is in the lock-step
     gaps = [b[0] - a[0] for a, b in zip(ticks, ticks[1:])]
     assert max(gaps) > timeout_s, f"no step took longer than the {timeout_s} s timeout (wall s: {gaps}): the test proves nothing"
 
