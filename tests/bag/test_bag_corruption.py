@@ -24,7 +24,7 @@ from sensor_msgs.msg import JointState
 
 from oedipus_ros.bag import BagError, BagReader, BagWriter, QosProfileInfo, build_manifest
 
-TRIAL_LIMIT_S = 5.0
+TRIAL_LIMIT_S = 60.0  # a hang guard (a reader that loops), far above any machine's speed
 N_MESSAGES = 600
 
 

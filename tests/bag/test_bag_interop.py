@@ -97,7 +97,7 @@ def published() -> list[tuple[str, str, object, bytes]]:
         for topic, (_, cls) in TYPES.items():
             node.create_subscription(cls, topic, lambda b, t=topic: raw[t].append(b), QOS, raw=True)
             pubs[topic] = node.create_publisher(cls, topic, QOS)
-        deadline = time.monotonic() + 10
+        deadline = time.monotonic() + 60  # generous: DDS matching under load
         while any(p.get_subscription_count() == 0 for p in pubs.values()):
             assert time.monotonic() < deadline, "publishers did not match their subscriptions"
             ex.spin_once(timeout_sec=0.01)

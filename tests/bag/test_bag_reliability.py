@@ -39,21 +39,20 @@ def _env() -> dict[str, str]:
 
 def test_default_names_from_two_processes_in_the_same_second_differ(tmp_path) -> None:
     """Two processes open a default-named bag at the same instant in one directory: both succeed,
-    with different names (second-resolution names clashed: the second run failed)."""
+    with different names (second-resolution names clashed: the second run failed). The instant is
+    given to both (``now``), not waited for on the wall clock: the same second whatever the load."""
     code = textwrap.dedent("""
-        import sys, time
+        import sys
+        from datetime import datetime, timezone
         from oedipus_ros.bag import BagWriter
         from oedipus_ros.bag.names import default_bag_path
-        start = float(sys.argv[1])
-        while time.time() < start:
-            time.sleep(0.0005)
-        path = default_bag_path("aft_tether", "file")
+        path = default_bag_path("aft_tether", "file", now=datetime.fromtimestamp(float(sys.argv[1]), timezone.utc))
         with BagWriter(path) as w:
             w.add_topic("/clock", "rosgraph_msgs/msg/Clock")
             w.write("/clock", b"\\x00\\x01\\x00\\x00" + bytes(8), log_time_ns=1)
         print(path)
     """)
-    start = int(time.time()) + 4.2  # well after both have imported; early in a second
+    start = int(time.time()) + 0.2  # one instant for both
     procs = [subprocess.Popen([sys.executable, "-c", code, str(start)], cwd=tmp_path, env=_env(),
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
     outs = [p.communicate(timeout=60) for p in procs]

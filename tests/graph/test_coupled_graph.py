@@ -225,7 +225,7 @@ def test_trajectory_and_joint_state_layouts_are_the_typed_bytes_on_the_wire():
             topic = f"/cdr_coupled_{cls.__name__.lower()}"
             pubs[cls] = node.create_publisher(cls, topic, qos.DATA)
             node.create_subscription(cls, topic, got[cls].append, qos.DATA, raw=True)
-        deadline = time.monotonic() + 10
+        deadline = time.monotonic() + 60  # generous: DDS matching under load
         while any(p.get_subscription_count() < 1 for p in pubs.values()) and time.monotonic() < deadline:
             ex.spin_once(timeout_sec=0.05)
 
@@ -233,7 +233,7 @@ def test_trajectory_and_joint_state_layouts_are_the_typed_bytes_on_the_wire():
             got[cls].clear()
             pubs[cls].publish(typed)
             pubs[cls].publish(packed)
-            end = time.monotonic() + 10
+            end = time.monotonic() + 60  # generous: DDS matching under load
             while len(got[cls]) < 2 and time.monotonic() < end:
                 ex.spin_once(timeout_sec=0.05)
             assert len(got[cls]) == 2

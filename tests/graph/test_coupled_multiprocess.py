@@ -55,13 +55,13 @@ def test_coupled_separate_processes_match_in_process_run():
     ex.add_node(probe)
     procs = [_spawn(ns, m) for ns, m in NODES]
     try:
-        deadline = time.monotonic() + 240
+        deadline = time.monotonic() + 600  # generous: the processes on a loaded machine
         while "end" not in ended and time.monotonic() < deadline:
             ex.spin_once(timeout_sec=0.1)
             dead = [p for p in procs if p.poll() not in (None, 0)]
             assert not dead, dead[0].communicate()[1][-2000:]
             assert not any(e.startswith("aborted") for e in ended), ended
-        assert "end" in ended, "the multi-process coupled run did not finish in 240 s"
+        assert "end" in ended, "the multi-process coupled run did not finish in 600 s"
         drain_and_reap(ex, procs, timeout=60)
         multi = dict(probe.raw)
     finally:

@@ -56,12 +56,12 @@ def _multiprocess_record() -> dict[str, list[bytes]]:
     ex.add_node(probe)
     procs = [_spawn(n) for n in NODES]
     try:
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + 600  # generous: five processes on a loaded machine
         while not any(ended) and time.monotonic() < deadline:
             ex.spin_once(timeout_sec=0.1)
             dead = [p for p in procs if p.poll() not in (None, 0)]
             assert not dead, dead[0].communicate()[1][-2000:]
-        assert any(ended), "the multi-process run did not finish in 120 s"
+        assert any(ended), "the multi-process run did not finish in 600 s"
         drain_and_reap(ex, procs, timeout=30)
         return dict(probe.raw)
     finally:

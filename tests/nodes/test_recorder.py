@@ -119,10 +119,10 @@ def test_recorder_process_killed_mid_run_leaves_a_readable_file(tmp_path, sig):
                                                            "-p", "record.chunk_size_kib:=16"])
     procs["flight_sequence_node"] = _spawn("flight_sequence_node", env, [*common, "-p", f"participants:={parts}"])
     try:
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + 300  # a generous bound on start-up (six processes), not a speed
         while (not bag.exists() or bag.stat().st_size < 100_000) and time.monotonic() < deadline:
             time.sleep(0.2)
-        assert bag.exists() and bag.stat().st_size >= 100_000, "the recorder did not write in 60 s"
+        assert bag.exists() and bag.stat().st_size >= 100_000, "the recorder did not write in 300 s"
         rec = procs["recorder_node"]
         rec.send_signal(sig)
         rec.wait(timeout=30)

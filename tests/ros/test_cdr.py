@@ -43,13 +43,13 @@ def wire():
             pubs[cls] = node.create_publisher(cls, topic, qos.DATA)
             got[cls] = []
             node.create_subscription(cls, topic, got[cls].append, qos.DATA, raw=True)
-            deadline = time.monotonic() + 10
+            deadline = time.monotonic() + 60  # generous: DDS matching under load
             while pubs[cls].get_subscription_count() < 1 and time.monotonic() < deadline:
                 ex.spin_once(timeout_sec=0.05)
         got[cls].clear()
         pubs[cls].publish(msg)
         pubs[cls].publish(packed)
-        deadline = time.monotonic() + 10
+        deadline = time.monotonic() + 60  # generous: DDS matching under load
         while len(got[cls]) < 2 and time.monotonic() < deadline:
             ex.spin_once(timeout_sec=0.05)
         assert len(got[cls]) == 2

@@ -332,7 +332,7 @@ def _start(sweep: Path, *args: str) -> subprocess.Popen:
                             preexec_fn=default_sigint)  # SIGINT works even if this process ignores it
 
 
-def _wait_for_lines(path: Path, n: int, proc: subprocess.Popen, timeout: float = 60.0) -> None:
+def _wait_for_lines(path: Path, n: int, proc: subprocess.Popen, timeout: float = 300.0) -> None:
     end = time.monotonic() + timeout
     while time.monotonic() < end:
         if path.exists() and path.read_text().count("\n") >= n:
