@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from .graph_names import EXIT_FAILED, EXIT_INPUT
 
-__all__ = ["OedipusError", "InputError", "RunError"]
+__all__ = ["OedipusError", "InputError", "RunError", "one_line"]
 
 
 class OedipusError(Exception):
@@ -40,3 +40,12 @@ class RunError(OedipusError):
     """The input was valid but the run failed (integration failure, failed node, dead worker)."""
 
     exit_code = EXIT_FAILED
+
+
+def one_line(message: object) -> str:
+    """``message`` as one printable line: control characters (a newline or carriage return in a
+    ``--set`` value or a file name the message quotes) are shown as escapes (``\\n``, ``\\x1b``)."""
+    text = str(message)
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() or c == " " else repr(c)[1:-1] for c in text)

@@ -20,7 +20,7 @@ import os
 import sys
 from typing import Callable, Sequence, TypeVar
 
-from ..errors import OedipusError
+from ..errors import OedipusError, one_line
 from ..graph_names import EXIT_INPUT, EXIT_INTERRUPTED, EXIT_OK
 
 __all__ = ["command", "report", "oserror_message"]
@@ -42,7 +42,7 @@ def report(prog: str, exc: BaseException, *, newline: bool = False) -> int:
     """
     lead = "\n" if newline else ""
     if isinstance(exc, OedipusError):
-        print(f"{lead}{prog}: {exc.label}: {exc}", file=sys.stderr, flush=True)
+        print(f"{lead}{prog}: {exc.label}: {one_line(exc)}", file=sys.stderr, flush=True)
         return exc.exit_code
     if isinstance(exc, BrokenPipeError):
         # stdout went away (`| head`): nothing more to say; keep Python from complaining at exit.
@@ -53,7 +53,7 @@ def report(prog: str, exc: BaseException, *, newline: bool = False) -> int:
             pass
         return EXIT_OK
     if isinstance(exc, OSError):
-        print(f"{lead}{prog}: error: {oserror_message(exc)}", file=sys.stderr, flush=True)
+        print(f"{lead}{prog}: error: {one_line(oserror_message(exc))}", file=sys.stderr, flush=True)
         return EXIT_INPUT
     if isinstance(exc, KeyboardInterrupt):
         print(f"{lead}{prog}: interrupted", file=sys.stderr, flush=True)

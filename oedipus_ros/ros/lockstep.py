@@ -146,13 +146,14 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
     from rclpy.executors import ExternalShutdownException
     from rclpy.signals import SignalHandlerOptions
 
+    from ..errors import one_line
     from .domain import domain_id_from_env, share_domain
     from .errors import NodeConfigError
 
     try:
         domain_id_from_env()
     except NodeConfigError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {one_line(exc)}", file=sys.stderr)
         return 2
     global _DOMAIN_SHARE, _STANDALONE
     _STANDALONE = True
@@ -164,7 +165,7 @@ def run_node(make_node: Callable[[], "Node"], args: list[str] | None = None) -> 
             node = make_node()
             return _spin(node, stop)
         except NodeConfigError as exc:
-            print(f"error: {exc}", file=sys.stderr)
+            print(f"error: {one_line(exc)}", file=sys.stderr)
             return 2
         except (KeyboardInterrupt, ExternalShutdownException):
             return 0

@@ -29,6 +29,7 @@ from rclpy.exceptions import ParameterUninitializedException
 from rclpy.parameter import Parameter
 
 from ..scenario import ScenarioError, describe_keys, from_ros_parameters, scenario_from_ros_arguments
+from ..errors import one_line
 from ..yamlload import load_scalar
 from .errors import NodeConfigError
 
@@ -189,6 +190,6 @@ def check_ros_arguments(args: Sequence[str] | None, *, node: str, own: Sequence[
                                     key=key) from None
         scenario_from_ros_arguments(files, overrides, ignore=own)
     except ScenarioError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {one_line(exc)}", file=sys.stderr)
         return 2
     return 0

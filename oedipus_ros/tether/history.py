@@ -97,12 +97,17 @@ def load_tension_history(path: str | Path, *, separation_start: float, hold_step
     """
     p = Path(path)
     try:
-        with open(p, "rb") as f:
-            raw = f.read(MAX_CSV_BYTES + 1)
+        chunks, size = [], 0
+        with open(p, "rb") as f:  # in pieces: read(MAX_CSV_BYTES) would allocate that much at once
+            while chunk := f.read(1 << 20):
+                size += len(chunk)
+                if size > MAX_CSV_BYTES:
+                    raise TetherError(f"{p} is larger than {MAX_CSV_BYTES // 2**20} MiB, the most a tension "
+                                      "history may be")
+                chunks.append(chunk)
+        raw = b"".join(chunks)
     except OSError as exc:
         raise TetherError(f"cannot read {p}: {exc.strerror or exc}") from None
-    if len(raw) > MAX_CSV_BYTES:
-        raise TetherError(f"{p} is larger than {MAX_CSV_BYTES // 2**20} MiB, the most a tension history may be")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
