@@ -61,11 +61,11 @@ def main(argv: list[str] | None = None) -> int:
         overrides["record.overwrite"] = "true"
     scenario = load_scenario(args.scenario, overrides=overrides)
     t0, t1 = scenario.flight.separation_start, scenario.flight.end
-    if args.hold_at is not None and not t0 <= args.hold_at <= t1:
+    if args.hold_at is not None and not t0 <= args.hold_at < t1:  # at the end there is nothing to hold
         from .errors import OptionError
 
         raise OptionError(f"{args.hold_at:g} is outside the flight; expected a flight time in "
-                          f"[{t0:g}, {t1:g}] s", key="--hold-at")
+                          f"[{t0:g}, {t1:g}) s", key="--hold-at")
     # start-up: rclpy and the node classes add ~1.8 s of imports to the scenario's ~1.2 s
     # (python -X importtime, load 7); a bad scenario or option is refused before them
     from ..graph.mission import run_mission

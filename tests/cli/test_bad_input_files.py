@@ -231,4 +231,4 @@ def test_mission_hold_at_outside_the_flight_is_one_line_and_exit_2(capsys):
 
     assert main(["aft_tether", "--hold-at", "50"]) == 2
     assert one_error_line(capsys.readouterr().err).endswith(
-        "--hold-at: 50 is outside the flight; expected a flight time in [121, 800] s")
+        "--hold-at: 50 is outside the flight; expected a flight time in [121, 800) s")

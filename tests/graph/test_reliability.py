@@ -273,18 +273,17 @@ class _ClockListener:
         from rclpy.experimental.events_executor import EventsExecutor
         from rclpy.node import Node
         from rosgraph_msgs.msg import Clock
-        from std_msgs.msg import Header
 
         from oedipus_ros.ros import qos, topics
+        from oedipus_ros.ros.lockstep import SyncPublisher
 
         self.ticks: list[tuple[float, float]] = []
         self._ctx = Context()
         rclpy.init(context=self._ctx)
         self._node = Node(self.NAME, context=self._ctx)
-        self._header = Header
-        self._sync = self._node.create_publisher(Header, topics.sync_topic(ns, self.NAME), qos.LATCHED)
+        self._sync = SyncPublisher(self._node, ns.strip("/"))  # the graph nodes' own sync publisher
         self._node.create_subscription(Clock, topics.CLOCK, self._heard, qos.CLOCK)
-        self._sync.publish(Header(frame_id=self.NAME))  # ready (stamp 0), as a node's sync.done(0)
+        self._sync.done(0)  # ready, as a node at start-up
         self._ex = EventsExecutor(context=self._ctx)
         self._ex.add_node(self._node)
 
@@ -292,7 +291,7 @@ class _ClockListener:
         import time
 
         self.ticks.append((time.monotonic(), m.clock.sec + m.clock.nanosec * 1e-9))
-        self._sync.publish(self._header(stamp=m.clock, frame_id=self.NAME))  # this step is done here
+        self._sync.done(m.clock.sec * 10**9 + m.clock.nanosec)  # this step is done here
 
     def spin_until_exited(self, procs: dict[str, Proc], timeout: float) -> list[tuple[float, float]]:
         import time
