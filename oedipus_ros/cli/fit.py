@@ -84,7 +84,9 @@ def _print(res: Any) -> None:
 @command(PROG)
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    from ..fit import FitError, calibrate, load_reference
+    # start-up: the fit and the scenario (scipy.optimize, numba) are ~4.4 s of imports (load 11) that --help skips
+    from ..fit import calibrate, load_reference
+    from ..errors import LocatedError
     from ..scenario import parse_set_args
 
     params = [k.strip() for k in args.params.split(",") if k.strip()]
@@ -95,16 +97,16 @@ def main(argv: list[str] | None = None) -> int:
         try:
             start[k] = float(v)
         except ValueError:
-            raise FitError(f"start value {v!r} is not a number", key=k) from None
+            raise LocatedError(f"start value {v!r} is not a number", key=k) from None
     if args.max_evals < 1:
-        raise FitError(f"must be >= 1, got {args.max_evals}", key="--max-evals")
+        raise LocatedError(f"must be >= 1, got {args.max_evals}", key="--max-evals")
     ref = load_reference(args.reference, args.quantity)
     damage = list(ref.meta.get("warnings") or ())
     for msg in damage:  # a partial bag: say where it is damaged (file and byte offset), as analyze does
         print(f"{PROG}: warning: {msg}", file=sys.stderr, flush=True)
     if damage and not args.accept_partial:
-        raise FitError(f"the bag is truncated or damaged ({len(ref)} points read; see the warning above); "
-                       "use --accept-partial to fit the part that was read", path=args.reference)
+        raise LocatedError(f"the bag is truncated or damaged ({len(ref)} points read; see the warning above); "
+                           "use --accept-partial to fit the part that was read", path=args.reference)
     res = calibrate(args.scenario, ref, params, overrides=overrides, start=start, grid=args.grid,
                     max_evals=args.max_evals)
     if args.json:

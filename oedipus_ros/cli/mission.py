@@ -26,6 +26,8 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..analysis.metrics import non_finite_series
+from ..errors import LocatedError
 from ..graph_names import EXIT_FAILED, EXIT_OK
 from ..graph import EXECUTORS
 from ..ros.stop import Terminated
@@ -41,6 +43,7 @@ PLAIN_PROGRESS_S = 5.0
 
 @command(PROG, newline=True)
 def main(argv: list[str] | None = None) -> int:
+    # start-up: the scenario is ~1.5 s of imports (load 11) that --help skips
     from tqdm import tqdm
 
     from ..scenario import load_scenario, parse_set_args, scenario_names
@@ -62,9 +65,7 @@ def main(argv: list[str] | None = None) -> int:
     scenario = load_scenario(args.scenario, overrides=overrides)
     t0, t1 = scenario.flight.separation_start, scenario.flight.end
     if args.hold_at is not None and not t0 <= args.hold_at < t1:  # at the end there is nothing to hold
-        from .errors import OptionError
-
-        raise OptionError(f"{args.hold_at:g} is outside the flight; expected a flight time in "
+        raise LocatedError(f"{args.hold_at:g} is outside the flight; expected a flight time in "
                           f"[{t0:g}, {t1:g}) s", key="--hold-at")
     # start-up: rclpy and the node classes add ~1.8 s of imports to the scenario's ~1.2 s
     # (python -X importtime, load 7); a bad scenario or option is refused before them
@@ -95,6 +96,7 @@ def main(argv: list[str] | None = None) -> int:
     coupled_ns = ("aft", "forward") if scenario.coupled.enabled else ()
 
     def collect(ctx: Any, params: list[Any], ns: str) -> list["Node"]:
+        # start-up: as in _print_summary (the collector needs rclpy)
         from ..ros.collector import ConingCollector
 
         if coupled_ns:  # a coupled run: both payloads' coning
@@ -119,8 +121,6 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_FAILED
     print(f"{res.scenario}: {res.simulated_s:.0f} s of flight in {res.wall_time_s:.2f} s wall "
           f"({res.real_time_factor:.0f}x real time), {res.steps} clock steps, {'ok' if res.ok else 'FAILED'}")
-    from ..analysis.metrics import non_finite_series
-
     for k, col in enumerate(collectors):
         bad = non_finite_series({"true coning measures": col.arrays("true")[1]})
         if bad:  # the summary and plot would be NaN: a failed run, not a result
@@ -169,6 +169,7 @@ def _write_analysis(bag: Path, namespace: str | None = None) -> None:
 
 def _print_summary(col: Any) -> None:
     """Coning at T+450 / T+800 and maxima, true and magnetometer-only (degrees)."""
+    # start-up: the summary's metrics and the collector (rclpy) are ~0.3 s that a bad scenario skips
     import numpy as np
 
     from ..analysis.metrics import coning_metrics

@@ -8,26 +8,26 @@ spool, thrust, separation and gravity from their sections.
 
 from __future__ import annotations
 
-import math
+import dataclasses
 from dataclasses import dataclass
+import math
 from typing import Callable
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..coupled import (CoupledConfig, CoupledConfigError, CoupledOptions, GravityConfig, LineConfig, SeparationConfig,
-                       SpoolConfig, ThrustConfig, build_coupled, initial_coupled_state)
+from ..coupled import (build_coupled, CoupledConfig, CoupledOptions, GravityConfig, initial_coupled_state,
+                       LineConfig, SeparationConfig, SpoolConfig, ThrustConfig)
+from ..coupled.energy import energy_breakdown
 from ..coupled.flight import FlightSetup
+from ..coupled.lumped import (build_lumped, initial_lumped_state, LumpedOptions, simulate_lumped,
+                              suggested_options)
 from ..coupled.system import CoupledTrajectory, simulate_coupled
-from ..dynamics.errors import ModelError
 from ..dynamics.integrate import build_model, initial_state
 from ..dynamics.payload import oedipus_forward
-from .build import build_payload
-from .errors import ScenarioError
+from ..errors import ParameterError, ScenarioError
 from .aggregate import Scenario
-
-__all__ = ["CoupledSimulation", "EnergyRun", "ENERGY_COLUMNS", "build_coupled_simulation", "coupled_config",
-           "energy_columns", "lumped_from_scenario", "run_energy"]
+from .build import build_payload
 
 
 def coupled_config(scenario: Scenario) -> CoupledConfig:
@@ -97,7 +97,7 @@ def build_coupled_simulation(scenario: Scenario) -> CoupledSimulation:
             return FlightSetup(model, y0, mode0)
 
         factory(config)  # validate now (spool inertia against the forward payload, ...)
-    except (ModelError, CoupledConfigError) as exc:
+    except ParameterError as exc:
         raise ScenarioError(f"the coupled core rejected this scenario: {exc}", path=scenario.source) from None
     d = np.asarray(scenario.field.direction, dtype=float)
     field = d / np.linalg.norm(d)
@@ -110,8 +110,6 @@ def build_coupled_simulation(scenario: Scenario) -> CoupledSimulation:
 def lumped_from_scenario(scenario: Scenario, *, n_beads: int | None = None, segment_length: float | None = None):  # noqa: ANN201
     """(model, y0, mode0) of a coupled scenario with its ``line.beads`` (or ``n_beads``) lumped-mass line and its
     ``line.segment_length`` (or ``segment_length``; 0 = ell_ref / (N + 1.5))."""
-    from ..coupled.lumped import build_lumped, initial_lumped_state
-
     sim = build_coupled_simulation(scenario)
     s = sim.factory(sim.config)
     n = int(scenario.line.beads if n_beads is None else n_beads)
@@ -162,12 +160,8 @@ def run_energy(sim: CoupledSimulation, *, beads: int | None = None, beads_from: 
     """Integrate ``sim`` with the lumped-line kernel: ``beads`` (default ``line.beads``) point masses from
     ``beads_from`` (default ``line.beads_from``): ``separation`` or ``spool_stop`` (the massless line
     through separation, :func:`~oedipus_ros.coupled.system.simulate_coupled` up to the first spool stop,
-    then the beads on the straight line between the attachments, as oedipus_ros.coupled.lumped_study did, with
+    then the beads on the straight line between the attachments, with
     the brake holding from the stop on: :data:`HOLD_BRAKE_TORQUE`)."""
-    import dataclasses as _dc
-
-    from ..coupled.lumped import LumpedOptions, build_lumped, initial_lumped_state, simulate_lumped, suggested_options
-
     ln = sim.scenario.line
     n = int(ln.beads if beads is None else beads)
     proto = str(ln.beads_from if beads_from is None else beads_from)
@@ -196,12 +190,12 @@ def run_energy(sim: CoupledSimulation, *, beads: int | None = None, beads_from: 
             raise ScenarioError("line.beads_from = spool_stop: the spool does not stop before the end of the run",
                                 key="line.beads_from", path=sim.scenario.source)
         t0 = float(c.t[-1])
-        held = sim.factory(_dc.replace(sim.config, spool=_dc.replace(sim.config.spool, brake_torque=HOLD_BRAKE_TORQUE)))
-        lm = _dc.replace(build_lumped(held.model, n_beads=n, segment_length=h), ell0=float(c.y[-1, 12]))
+        held = sim.factory(dataclasses.replace(sim.config, spool=dataclasses.replace(sim.config.spool, brake_torque=HOLD_BRAKE_TORQUE)))
+        lm = dataclasses.replace(build_lumped(held.model, n_beads=n, segment_length=h), ell0=float(c.y[-1, 12]))
         opts = options(lm)
         y, m = initial_lumped_state(lm, c.y[-1], c.modes[-1])
         tr = simulate_lumped(lm, y, m, t0=t0, t_end=sim.t_end, sample_dt=sim.sample_dt, options=opts, field=sim.field)
-    except CoupledConfigError as exc:
+    except ParameterError as exc:
         raise ScenarioError(f"the lumped-line core rejected this scenario: {exc}", path=sim.scenario.source) from None
     nc = s.model.n_state
     hist = CoupledTrajectory(s.model, np.concatenate([c.t[:-1], tr.t]), np.concatenate([c.y[:-1], tr.y[:, :nc]]),
@@ -238,8 +232,6 @@ def energy_columns(run: EnergyRun) -> dict[str, float]:
     work in, energy change plus losses out; the forward with its spool, thrust, brake and the wire leaving it).
     Gravity's work is from the integrals the kernel records (oedipus_ros.coupled.energy.gravity_work).
     """
-    from ..coupled.energy import energy_breakdown
-
     tr = run.lumped
     a = energy_breakdown(tr.model, float(tr.t[0]), tr.y[0])
     b = energy_breakdown(tr.model, float(tr.t[-1]), tr.y[-1])

@@ -196,7 +196,7 @@ def _clock_bag(path: Path, stamps: range, *, overwrite: bool = False):
 
 
 def test_a_second_overwrite_of_a_bag_being_recorded_is_refused_and_the_first_bag_is_intact(tmp_path):
-    from oedipus_ros.bag import BagError
+    from oedipus_ros.errors import BagError
     from reliability_helpers import read_bag_both_ways
 
     bag = tmp_path / "run.mcap"

@@ -70,9 +70,10 @@ def test_coupled_needs_the_aft_preset(capsys):
 
 
 def test_spool_inertia_larger_than_forward_payload_is_refused():
-    from oedipus_ros.coupled import CoupledConfig, CoupledConfigError, SpoolConfig, build_coupled
+    from oedipus_ros.coupled import CoupledConfig, SpoolConfig, build_coupled
+    from oedipus_ros.errors import ParameterError
 
-    with pytest.raises(CoupledConfigError, match="spool.inertia"):
+    with pytest.raises(ParameterError, match="spool.inertia"):
         build_coupled(point_body("a", 131.0), point_body("f", 84.0, inertia=0.005),
                       CoupledConfig(spool=SpoolConfig(inertia=0.01)))
 
@@ -140,7 +141,7 @@ def test_single_payload_build_refuses_a_coupled_scenario():
 
 def test_sweep_core_runner_runs_the_coupled_flight():
     """A sweep case of the coupled scenario runs the coupled model and reports the aft payload's history (and,
-    since issue 12, the forward's and the energy bookkeeping: the case runs on the lumped-line kernel with
+    with the energy bookkeeping, the forward's and the energy bookkeeping: the case runs on the lumped-line kernel with
     N = 0, the massless line with its taut/slack switch inside the right-hand side instead of an event, so
     the histories agree to the integrator's tolerance, not to the last digit)."""
     from oedipus_ros.sweep.run import CaseTask, run_core

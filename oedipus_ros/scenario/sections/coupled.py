@@ -5,14 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar, Literal
 
-from ..keys import Section, key
-
-__all__ = ["CoupledSection"]
+from ...errors import ScenarioError
+from ..keys import key, Section
 
 
 @dataclass(frozen=True, kw_only=True)
 class CoupledSection(Section):
-    """``coupled.*``: the coupled two-body flight (issue 11; :mod:`oedipus_ros.coupled`).
+    """``coupled.*``: the coupled two-body flight (:mod:`oedipus_ros.coupled`, docs/COUPLED.md).
 
     With ``enabled`` the core flies both payloads joined by the line of the
     ``line``/``spool``/``thrust``/``separation``/``gravity`` sections: the aft
@@ -37,7 +36,7 @@ class CoupledSection(Section):
 
     SECTION: ClassVar[str] = "coupled"
     ORDER: ClassVar[int] = 160
-    enabled: bool = key(False, "bool", "fly both payloads on the computed line (issue 11)")
+    enabled: bool = key(False, "bool", "fly both payloads on the computed line")
     forward_n_modes: int = key(0, "int", "forward boom modes per direction (0 = rigid)", lo=0, hi=10)
     forward_loss_per_cycle: float = key(0.0, "float", "forward boom energy loss per cycle", lo=0.0, hi=5.0)
     forward_coning_deg: float = key(7.0, "float", "forward tip-off coning half-angle", unit="deg", lo=0.0,
@@ -50,7 +49,6 @@ class CoupledSection(Section):
     atol: float = key(1e-11, "float", "coupled absolute tolerance", lo=0.0, hi=1e-2, lo_open=True)
 
     def check_scenario(self, scenario) -> None:  # noqa: ANN001
-        from ..errors import ScenarioError
 
         if self.enabled and scenario.payload.preset != "aft":
             raise ScenarioError("needs payload.preset: aft (the payload/booms/initial keys "

@@ -6,10 +6,8 @@ from dataclasses import dataclass
 import math
 from typing import ClassVar
 
-from ..errors import ScenarioError
+from ...errors import ScenarioError
 from ..keys import Section, SectionsView, fmt_number, key
-
-__all__ = ["OutputConfig", "MAX_SAMPLES"]
 
 #: The most output samples one run may hold (the run length over sample_dt): the check keeps a
 #: sample_dt inside the key's range from asking for more memory than a workstation has. Measured:

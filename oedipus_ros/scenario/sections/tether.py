@@ -5,12 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from ...tether.errors import TetherError
+from ...errors import ParameterError, ScenarioError
 from ...tether.history import load_tension_history
-from ..errors import ScenarioError
 from ..keys import Section, SectionsView, key
-
-__all__ = ["TetherConfig"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -69,7 +66,7 @@ class TetherConfig(Section):
         try:
             history = load_tension_history(self.history_csv, separation_start=f.separation_start,
                                            hold_step=scenario.graph.step)
-        except TetherError as exc:
+        except ParameterError as exc:
             raise ScenarioError(str(exc), key="tether.history_csv") from None
         if history.outside(f.end - f.separation_start):
             t0, t1 = history.t[0] + f.separation_start, history.t[-1] + f.separation_start
