@@ -192,13 +192,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.plot:
         # Deferred for start-up: matplotlib adds 0.46-0.77 s to a summary without --plot (python -X importtime,
         # oedipus_ros.reports.figures on top of oedipus_ros.analysis.summary).
-        from matplotlib import rcParams
+        from ..reports.figures import figure_path, plot_runs
 
-        from ..reports.figures import plot_runs
-
-        plot_path = Path(args.plot)
-        if not plot_path.suffix:  # matplotlib adds its default format's suffix: name the file it writes
-            plot_path = plot_path.with_name(f"{plot_path.name}.{rcParams['savefig.format']}")
+        plot_path = figure_path(args.plot)  # the file matplotlib writes (NAME -> NAME.png)
         try:
             plot_runs(runs, plot_path)
         except (OSError, ValueError) as exc:

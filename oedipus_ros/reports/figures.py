@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Sequence
 
 import numpy as np
+from matplotlib import rcParams
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
@@ -32,6 +33,13 @@ from ..analysis.summary import momentum_path, run_field_direction, timeline
 
 PANELS = (("deviation", "deviation from field (deg)"), ("coning", "coning half-angle (deg)"),
           ("momentum_offset", "momentum offset (deg)"))
+
+
+def figure_path(path: str | Path) -> Path:
+    """The file a figure saved to ``path`` goes to: matplotlib adds its default format's suffix
+    (``savefig.format``, png) to a name without one."""
+    p = Path(path)
+    return p if p.suffix else p.with_name(f"{p.name}.{rcParams['savefig.format']}")
 
 
 def plot_runs(runs: Sequence[RunData], path: str | Path | None = None, *,

@@ -10,7 +10,7 @@ from std_msgs.msg import String
 from graph_probe import TYPES, probe_factory
 from oedipus_ros.graph.mission import run_mission
 from oedipus_ros.ros import qos, topics
-from oedipus_ros.errors import ParameterError
+from oedipus_ros.errors import ScenarioError
 from oedipus_ros.scenario import load_scenario
 
 
@@ -44,9 +44,9 @@ def test_tension_history_csv_is_interpolated_at_step_midpoints(tmp_path):
 def test_bad_tension_history_names_the_file(tmp_path, text, fragment):
     csv = tmp_path / "bad.csv"
     csv.write_text(text)
-    sc = load_scenario("aft_tether", overrides={"flight.end": "131", "tether.history_csv": str(csv)})
-    with pytest.raises(ParameterError) as ei:
-        run_mission(sc)
+    # refused when the scenario is validated (tether.history_csv is read then), before any node starts
+    with pytest.raises(ScenarioError) as ei:
+        load_scenario("aft_tether", overrides={"flight.end": "131", "tether.history_csv": str(csv)})
     assert str(csv) in str(ei.value) and fragment in str(ei.value)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import ClassVar
 
 from ...errors import ParameterError, ScenarioError
@@ -35,7 +36,8 @@ class TetherConfig(Section):
         lock step at its midpoint value, in the core (oedipus-sim, sweeps) and
         the node graph alike (tether/history.py). Relative paths are relative
         to the working directory. The file is read when the scenario is
-        validated (so a sweep refuses a bad one before any case runs), and
+        validated (so a sweep refuses a bad one before any case runs; a FIFO or
+        device is left to the run, which reads it once), and
         refused if it is empty or malformed, or if its times lie wholly outside
         the flight (the run would be untethered).
     """
@@ -62,6 +64,9 @@ class TetherConfig(Section):
     def check_scenario(self, scenario: SectionsView) -> None:
         if not (self.enabled and self.history_csv):
             return
+        path = Path(self.history_csv)
+        if path.exists() and not path.is_file():
+            return  # a FIFO or device: reading it here would consume what the run is to read
         f = scenario.flight
         try:
             history = load_tension_history(self.history_csv, separation_start=f.separation_start,
