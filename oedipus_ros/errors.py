@@ -142,3 +142,10 @@ class IntegrationError(RunError):
         super().__init__(message)
         self.time = float(time)
         self.reason = reason
+def one_line(message: object) -> str:  # not in __all__: that lists the error kinds
+    """``message`` as one printable line: control characters (a newline or carriage return in a
+    ``--set`` value or a file name the message quotes) are shown as escapes (``\\n``, ``\\x1b``)."""
+    text = str(message)
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() or c == " " else repr(c)[1:-1] for c in text)
