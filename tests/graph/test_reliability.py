@@ -283,7 +283,7 @@ class _ClockListener:
         self._node = Node(self.NAME, context=self._ctx)
         self._sync = SyncPublisher(self._node, ns.strip("/"))  # the graph nodes' own sync publisher
         self._node.create_subscription(Clock, topics.CLOCK, self._heard, qos.CLOCK)
-        self._sync.done(0)  # ready, as a node at start-up
+        self._sync.ready({})  # announces itself and is ready (it claims no input), as a node at start-up
         self._ex = EventsExecutor(context=self._ctx)
         self._ex.add_node(self._node)
 
