@@ -51,6 +51,7 @@ EXPECTED_SCRIPTS = {
     "oedipus-reproduce": "oedipus_ros.cli.reproduce:main",
     "oedipus-sweep": "oedipus_ros.cli.sweep:main",
     "oedipus-fit": "oedipus_ros.cli.fit:main",
+    "oedipus-reconstruct": "oedipus_ros.cli.reconstruct:main",
 }
 PARAMS_FILE = "aft_tether.yaml"
 STARTUP_TIMEOUT = 60.0  # s until the node's first message (cold start: imports, scenario build)

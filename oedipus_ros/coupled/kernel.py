@@ -468,7 +468,9 @@ def point_mass_rhs(t, y, p, work, dy) -> None:  # noqa: ANN001
     na = int(p[int(p[_BLOCK_AFT])])
     oa, of = 19, 26 + 2 * na
     taut = p[MODE] != 0.0
-    massless_line(y, p, taut, p[MODE + 2] != 0.0, p[MODE + 3] != 0.0, work, _W_RA, _W_RF, oa, of, work, W_LINE)
+    oq = of + 7 + 2 * int(p[int(p[_BLOCK_FWD])])
+    massless_line(y, p, taut, p[MODE + 2] != 0.0, p[MODE + 3] != 0.0, work, _W_RA, _W_RF, oa, of, work, W_LINE,
+                  oq, LAW_P)
     T = work[W_LINE + 4]
     for i in range(3):
         work[_W_FA + i] = -T * work[W_LINE + 8 + i]
@@ -498,6 +500,8 @@ def point_mass_rhs(t, y, p, work, dy) -> None:  # noqa: ANN001
         dy[15] = 0.0
     dy[16] = 0.0
     dy[17] = 0.0
-    dy[18] = p[9] * y[12] * work[W_LINE + 3] * work[W_LINE + 3] if taut else 0.0
+    dy[18] = work[W_LINE + 19]  # the line law's dissipation rate, as in massless_rhs
+    for i in range(int(p[_ARMS])):  # the Zener arms' strains evolve as on the full model
+        dy[oq + i] = work[W_LINE + 20 + i]
     work[W_GATE] = work[W_LINE + 17]
     work[W_HOLD] = H

@@ -209,9 +209,11 @@ def test_several_qos_profiles_and_validation(tmp_path) -> None:
 
 
 def test_from_rclpy_profile() -> None:
-    from oedipus_ros.ros import qos
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-    info = QosProfileInfo.from_profile(qos.DATA)
+    profile = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    info = QosProfileInfo.from_profile(profile)
     assert (info.reliability, info.durability, info.history, info.depth) == (
         "reliable", "transient_local", "keep_last", 1000)
     assert info.deadline_ns is None

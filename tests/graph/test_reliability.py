@@ -452,7 +452,10 @@ def test_node_hearing_a_second_flight_clock_stops(tmp_path):
             rc = p.wait(timeout=120)
             assert rc == EXIT_FAILED, f"{name} exited {rc}:\n{p.err[-3000:]}"
             lines = [ln for ln in p.err.splitlines() if ": error:" in ln]
-            assert len(lines) == 1 and "heard a second flight clock" in lines[0], p.err[-3000:]
+            # A node that claimed flight_a's /clock sees flight_b as an intruder on it (the claim check);
+            # one that has not claimed yet hears the second run id: either way one line naming it.
+            assert len(lines) == 1 and ("heard a second flight clock" in lines[0]
+                                        or "intruder on /clock" in lines[0]), p.err[-3000:]
     finally:
         _stop_all(procs)
 
