@@ -20,12 +20,15 @@ instead: a node there cannot vanish without the whole process, and its failure e
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
+import functools
 import time
 from typing import TYPE_CHECKING
 
 from rclpy.clock import Clock as RclClock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.exceptions import InvalidHandle
 from rclpy.task import Future
 from std_msgs.msg import Header, String
 
@@ -40,7 +43,7 @@ from .params import declare_scenario_parameters, scenario_from_node
 from .tap import TapPublisher
 
 if TYPE_CHECKING:
-    from collections.abc import Iterable
+    from collections.abc import Callable, Iterable
 
     from rclpy.node import Node
 
@@ -55,8 +58,33 @@ FLIGHT_NODE = "flight_sequence_node"
 _END_GRACE_S = 1.0
 
 
+def _destroyed_if_construction_fails(init: "Callable[..., None]") -> "Callable[..., None]":
+    """Wrap a node class's ``__init__`` so that a node whose construction raises is destroyed.
+
+    By the time a constructor refuses a parameter the node has announced itself on
+    /flight/participants with a latched writer. Left to the garbage collector (the exception's
+    traceback keeps it alive), its DDS writers would go on serving that announcement to every later
+    run on the domain, which would then see a second node of that name.
+    """
+
+    @functools.wraps(init)
+    def construct(self: "Node", *args: object, **kwargs: object) -> None:
+        try:
+            init(self, *args, **kwargs)
+        except BaseException:
+            # AttributeError: rclpy's own Node.__init__ failed, there is no node to destroy
+            with contextlib.suppress(AttributeError, InvalidHandle):
+                self.destroy_node()
+            raise
+
+    return construct
+
+
 class GraphMember:
     """Mixin state for a node of the graph (call :meth:`_setup_member` in ``__init__``).
+
+    A node class whose constructor raises leaves nothing on the graph: its ``__init__`` is wrapped
+    so that the half-built node is destroyed before the exception propagates.
 
     ``failure`` is the one-line reason once the run failed or was aborted (else None),
     ``failed_here`` whether this node is where it failed (False: it saw another's abort);
@@ -78,6 +106,11 @@ class GraphMember:
     failure: str | None
     failed_here: bool
     run_id: str | None
+
+    def __init_subclass__(cls, **kwargs: object) -> None:
+        super().__init_subclass__(**kwargs)
+        if "__init__" in cls.__dict__:
+            cls.__init__ = _destroyed_if_construction_fails(cls.__dict__["__init__"])  # type: ignore[method-assign]
 
     def _setup_member(self: "Node") -> None:  # type: ignore[misc]
         declare_scenario_parameters(self, live=self.LIVE_KEYS, sim_time=self.SIM_TIME)

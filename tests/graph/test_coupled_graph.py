@@ -10,6 +10,8 @@ Determinism: byte-identical payloads run to run, as for the single-payload graph
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -94,12 +96,23 @@ def test_single_payload_nodes_refuse_the_coupled_scenario_and_back():
     ctx = Context()
     rclpy.init(context=ctx)
     try:
-        with pytest.raises(ParameterError, match="coupled_tether_node"):
+        probe = rclpy.create_node("refusal_probe", context=ctx)
+        # the exception infos keep the refused nodes referenced (their tracebacks hold the frames):
+        # only an explicit destruction removes their writers from the graph
+        with pytest.raises(ParameterError, match="coupled_tether_node") as refused_single:
             TetherNode(context=ctx, namespace="/aft",
                        parameter_overrides=scenario_parameters(load_scenario("coupled_flight")))
-        with pytest.raises(ParameterError, match="coupled.enabled"):
+        with pytest.raises(ParameterError, match="coupled.enabled") as refused_coupled:
             CoupledTetherNode(context=ctx, namespace="/tether",
                               parameter_overrides=scenario_parameters(load_scenario("aft_tether")))
+        # A refused node leaves no latched announcement behind, which a later run on the domain
+        # would take for a second node of that name. The graph cache of the probe's own participant
+        # is updated locally; the deadline only bounds a failure.
+        deadline = time.monotonic() + 30
+        while probe.count_publishers(topics.PARTICIPANTS) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert probe.count_publishers(topics.PARTICIPANTS) == 0, (refused_single, refused_coupled)
+        assert "tether_node" not in probe.get_node_names()
     finally:
         rclpy.shutdown(context=ctx)
 
