@@ -25,6 +25,15 @@ def value_at(t: ArrayLike, x: ArrayLike, t_query: float) -> float:
     return float(np.interp(t_query, t, x))
 
 
+def non_finite_series(series: dict[str, ArrayLike]) -> list[str]:
+    """The names of the ``series`` that hold a NaN or infinite sample (in the given order).
+
+    The commands that write metrics call it on the true (attitude) measures before writing:
+    a run whose state went non-finite must not end with exit 0 and NaN in its summary.
+    """
+    return [name for name, v in series.items() if not np.all(np.isfinite(np.asarray(v, dtype=float)))]
+
+
 @dataclass(frozen=True)
 class ConingMetrics:
     """Degrees unless stated; ``at`` maps 'T+450' / 'T+800' to the three measures there."""

@@ -196,10 +196,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.plot:
         # Deferred for start-up: matplotlib adds 0.46-0.77 s to a summary without --plot (python -X importtime,
         # oedipus_ros.reports.figures on top of oedipus_ros.analysis.summary).
-        from ..reports.figures import plot_runs
+        from ..reports.figures import figure_path, plot_runs
 
+        plot_path = figure_path(args.plot)  # the file matplotlib writes (NAME -> NAME.png)
         try:
-            plot_runs(runs, args.plot)
+            plot_runs(runs, plot_path)
         except (OSError, ValueError) as exc:
             raise LocatedError(f"{args.plot}: cannot write the plot: {getattr(exc, 'strerror', None) or exc}",
                               key="--plot") from None
@@ -212,7 +213,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print()
             _print_run(d, sys.stdout)
         if args.plot:
-            print(f"\nplot: {Path(args.plot)}")
+            print(f"\nplot: {plot_path}")
     sys.stdout.flush()  # a closed pipe (| head) ends quietly: cli/_entry.py
     return EXIT_OK
 

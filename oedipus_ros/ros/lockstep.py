@@ -43,9 +43,9 @@ from std_msgs.msg import Header, String
 from .. import cdr
 from ..ros_env import ensure_ros_environment
 from . import qos, topics
-from .domain import share_domain
+from .domain import domain_id_from_env, share_domain
 from .params import node_overrides
-from ..errors import ParameterError, ScenarioError
+from ..errors import ParameterError, ScenarioError, one_line
 from .stop import StopSignals, Terminated  # noqa: F401 - re-exported
 
 if TYPE_CHECKING:
@@ -189,6 +189,11 @@ def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *,
     """
     ensure_ros_environment()
 
+    try:
+        domain_id_from_env()
+    except ParameterError as exc:
+        print(f"error: {one_line(exc)}", file=sys.stderr)
+        return 2
     global _DOMAIN_SHARE, _STANDALONE
     _STANDALONE = True
     _DOMAIN_SHARE = share_domain()  # held until the process exits: in-process runs keep off this domain
@@ -202,7 +207,7 @@ def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *,
                 node = make_node()
             return _spin(node, stop)
         except (ParameterError, ScenarioError) as exc:
-            print(f"error: {exc}", file=sys.stderr)
+            print(f"error: {one_line(exc)}", file=sys.stderr)
             return 2
         except (KeyboardInterrupt, ExternalShutdownException):
             return 0

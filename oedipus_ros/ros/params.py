@@ -34,7 +34,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.parameter import Parameter
 
-from ..errors import ParameterError
+from ..errors import ParameterError, one_line
 from ..scenario import describe_keys, from_ros_parameters, scenario_from_ros_arguments, ScenarioError
 from ..yamlload import load_scalar
 
@@ -234,6 +234,6 @@ def check_ros_arguments(args: Sequence[str] | None, *, node: str, own: Sequence[
                                     key=key) from None
         scenario_from_ros_arguments(files, overrides, ignore=own)
     except ScenarioError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {one_line(exc)}", file=sys.stderr)
         return 2
     return 0
