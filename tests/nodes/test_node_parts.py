@@ -20,7 +20,6 @@ from oedipus_ros.nodes.magnetometer_node import MagnetometerNode
 from oedipus_ros.nodes.payload_node import PayloadNode
 from oedipus_ros.nodes.tether_node import TetherNode
 from oedipus_ros.nodes.visualization_node import VisualizationNode
-from oedipus_ros.ros.domain import acquire_domain, DOMAIN_RANGE
 from oedipus_ros.scenario import build, load_scenario
 
 #: what each constructor builds, as (module, name) of the core's constructor the scenario builders call
@@ -49,13 +48,12 @@ CASES = [
 
 @pytest.fixture(scope="module")
 def context():
-    """A context on a domain of its own, outside the range runs pick from (DOMAIN_RANGE): the nodes'
-    latched announcements must not reach a later test's graph in this process."""
-    with acquire_domain(DOMAIN_RANGE[1] + 2) as lease:
-        ctx = Context()
-        rclpy.init(context=ctx, domain_id=lease.domain_id)
-        yield ctx
-        rclpy.shutdown(context=ctx)
+    """One context for the module's nodes (each test destroys what it builds; a refused node is
+    destroyed by its own constructor, so no announcement outlives a test)."""
+    ctx = Context()
+    rclpy.init(context=ctx)
+    yield ctx
+    rclpy.shutdown(context=ctx)
 
 
 @pytest.mark.parametrize(("scenario", "cls", "namespace", "forbidden"), CASES,
@@ -94,7 +92,11 @@ def test_a_part_the_core_rejects_is_one_line_naming_the_file(context, tmp_path):
     """The tether node's part (an unreadable tether.history_csv) fails as today: a ParameterError."""
     from oedipus_ros.errors import ParameterError
 
-    sc = load_scenario("aft_tether", overrides={"tether.history_csv": str(tmp_path / "missing.csv")})
+    from rclpy.parameter import Parameter
+
+    # the scenario loader refuses the file itself; here the node is handed it as a parameter
+    params = [p for p in scenario_parameters(load_scenario("aft_tether")) if p.name != "tether.history_csv"]
+    params.append(Parameter("tether.history_csv", value=str(tmp_path / "missing.csv")))
     with pytest.raises(ParameterError, match="tether.history_csv") as info:
-        TetherNode(context=context, namespace="/aft", parameter_overrides=scenario_parameters(sc))
+        TetherNode(context=context, namespace="/aft", parameter_overrides=params)
     assert "\n" not in str(info.value)
