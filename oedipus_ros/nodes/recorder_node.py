@@ -1,6 +1,7 @@
 """recorder_node: records a run to one MCAP file, as rosbag2's MCAP storage does.
 
-Subscribes raw (serialized) to every graph topic (or ``record.topics``) and
+Subscribes raw (serialized) to every data topic of the graph and /clock (or ``record.topics``;
+``record.include_internal`` adds the coordination topics /flight/phase and ``<ns>/sync/*``) and
 writes the CDR bytes unchanged through :class:`oedipus_ros.bag.BagWriter`:
 log time = receive time on the sim clock (never before flight.separation_start:
 what arrives before the first /clock reached the recorder, such as the first
@@ -39,6 +40,7 @@ from rclpy.node import Node
 from ..bag import BagWriter, build_manifest, QosProfileInfo
 from ..bag.names import default_bag_path
 from ..errors import BagError, ParameterError
+from ..graph_names import is_internal_topic
 from ..ros import qos, timebase, topics
 from ..ros.common import GraphMember
 from ..ros.lockstep import run_node, standalone
@@ -76,7 +78,9 @@ class RecorderNode(GraphMember, Node):
         rec = self.scenario.record
         coupled = self.scenario.coupled.enabled  # both payload namespaces, the profiles, the line state
         registry = topics.coupled_graph_topics() if coupled else topics.graph_topics(self.ns)
-        wanted = [t.strip() for t in rec.topics.split(",") if t.strip()] or list(registry)
+        named = [t.strip() for t in rec.topics.split(",") if t.strip()]
+        # coordination traffic only on request: its count and padding depend on the process layout
+        wanted = named or [t for t in registry if rec.include_internal or not is_internal_topic(t)]
         unknown = [t for t in wanted if t not in registry]
         if unknown:
             raise ParameterError(f"record.topics: unknown topic(s) {unknown}; known: {', '.join(registry)}")

@@ -83,7 +83,7 @@ def test_mission_command_exits_3_on_a_real_integration_failure(tmp_path):
                                           r"T\+12\d\.\d+ s: divergence", errors[0]), p.err[-3000:]
     assert "Traceback" not in p.err
     counts = read_bag_both_ways(bag)
-    assert counts["/aft/attitude"] > 1 and "/flight/phase" in counts
+    assert counts["/aft/attitude"] > 1 and "/flight/phase" not in counts  # internal: not recorded by default
 
 
 def test_in_process_run_longer_than_the_participant_timeout_is_not_aborted(alarm):
@@ -131,8 +131,8 @@ def _start_graph(tmp_path: Path) -> tuple[dict[str, Proc], Path]:
         extra = list(common)
         if node == "flight_sequence_node":
             extra.append(f"participants:={PARTICIPANTS}")
-        if node == "recorder_node":
-            extra.append(f"record.path:={bag}")
+        if node == "recorder_node":  # with the phases: the abort must be there
+            extra += [f"record.path:={bag}", "record.include_internal:=true"]
         procs[node] = Proc(node_cmd(node, *extra), cwd=tmp_path)
     return procs, bag
 
@@ -421,7 +421,8 @@ def test_mission_on_a_domain_in_use_fails_at_once_with_one_line(tmp_path):
 def test_two_concurrent_missions_do_not_hear_each_other(tmp_path):
     env = child_env(ROS_DOMAIN_ID=None, OEDIPUS_ROS_DOMAIN_RANGE="80-85")
     procs = [Proc(mission_cmd("aft_tether", "--set", "flight.end=141", "--set", "coning.window_s=5",
-                              "--set", f"record.path={tmp_path / f'm{i}.mcap'}"), env=env, cwd=tmp_path)
+                              "--set", f"record.path={tmp_path / f'm{i}.mcap'}",
+                              "--set", "record.include_internal=true"), env=env, cwd=tmp_path)  # the phases too
              for i in range(2)]
     try:
         rcs = [p.wait(timeout=300) for p in procs]
@@ -468,7 +469,7 @@ def test_bag_log_times_start_at_separation(tmp_path):
     from oedipus_ros.graph.mission import run_mission
 
     bag = tmp_path / "t.mcap"
-    sc = load_scenario("aft_tether", overrides={**SHORT, "record.path": str(bag)})
+    sc = load_scenario("aft_tether", overrides={**SHORT, "record.path": str(bag), "record.include_internal": "true"})
     assert run_mission(sc, record=True).ok
     with open(bag, "rb") as f:
         summary = make_reader(f).get_summary()

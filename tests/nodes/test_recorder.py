@@ -66,7 +66,7 @@ def test_mcap_ros2_decoder_reads_every_message(recorded):
             if channel.topic == "/aft/attitude":
                 q = decoded.quaternion
                 assert abs(q.x**2 + q.y**2 + q.z**2 + q.w**2 - 1) < 1e-12
-    assert n == sum(len(v) for v in raw.values()) + 41 + 2 + 5 * 42  # data + clock + phases + sync (5 nodes)
+    assert n == sum(len(v) for v in raw.values()) + 41  # data + clock (coordination topics: not recorded)
 
 
 def test_rosbags_anyreader_values_equal_rclpy(recorded):

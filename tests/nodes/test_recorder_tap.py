@@ -21,7 +21,7 @@ from oedipus_ros.scenario import load_scenario
 
 def _bag(tmp_path, scenario: str, tap: bool, **over: str) -> dict[str, list[tuple[int, int, bytes]]]:
     path = tmp_path / f"{scenario}_{'tap' if tap else 'sub'}.mcap"
-    sc = load_scenario(scenario, overrides={"record.path": str(path), **over})
+    sc = load_scenario(scenario, overrides={"record.path": str(path), "record.include_internal": "true", **over})
     res = run_mission(sc, record=True, record_tap=tap)
     assert res.ok, res.failure
     out: dict[str, list[tuple[int, int, bytes]]] = defaultdict(list)
@@ -131,7 +131,7 @@ def _params(tmp_path) -> list:
     from oedipus_ros.graph.mission import scenario_parameters
 
     return scenario_parameters(load_scenario("aft_tether", overrides={
-        "viz.enabled": "false", "record.path": str(tmp_path / "t.mcap")}))
+        "viz.enabled": "false", "record.path": str(tmp_path / "t.mcap"), "record.include_internal": "true"}))
 
 
 def _recorder(ctx, params):  # noqa: ANN001, ANN202

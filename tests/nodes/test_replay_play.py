@@ -32,7 +32,8 @@ def bag(tmp_path_factory):
     from oedipus_ros.scenario import load_scenario
 
     path = tmp_path_factory.mktemp("replay_play") / "run.mcap"
-    sc = load_scenario("aft_tether", overrides={"flight.end": "126", "coning.window_s": "2", "record.path": str(path)})
+    sc = load_scenario("aft_tether", overrides={"flight.end": "126", "coning.window_s": "2", "record.path": str(path),
+                                                "record.include_internal": "true"})  # for the replay to leave out
     assert run_mission(sc, record=True).ok
     return path
 

@@ -229,7 +229,7 @@ def bags(tmp_path_factory):
 
 def test_visualization_leaves_every_other_topic_byte_identical(bags):
     off, on = (_messages(b) for b in bags)
-    assert set(on) - set(off) == {"/aft/markers", "/aft/sync/visualization_node"}
+    assert set(on) - set(off) == {"/aft/markers"}  # (its sync topic is internal: not recorded by default)
     assert set(off) <= set(on)
     for topic, data in off.items():
         assert on[topic] == data, topic

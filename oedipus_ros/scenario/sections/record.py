@@ -19,7 +19,13 @@ class RecordSection(Section):
     layout: ``file`` (default: one .mcap) | ``directory`` (rosbag2 bag
         directory: the .mcap plus metadata.yaml, for ``ros2 bag play``).
     topics: comma-separated topic names to record; empty (default) = every
-        topic of the graph (data topics, /clock, /flight/phase, sync).
+        data topic of the graph and /clock. A topic named here is recorded even if internal.
+    include_internal: bool, default false: also record the graph's coordination topics
+        (:func:`oedipus_ros.graph_names.is_internal_topic`: /flight/phase, <ns>/sync/*). Left out by
+        default: how many of them a recorder receives depends on discovery (a late reader of a
+        latched topic gets only what its history still holds), and a string-terminated message's
+        trailing CDR padding on the transport (in one process or across processes), so only
+        without them is a bag the same, byte for byte, in every process layout.
     chunk_size_kib: KiB, [1, 65536], uncompressed size at which a chunk is
         compressed, written and flushed; a killed recorder loses at most the
         chunk being built; default 256.
@@ -33,5 +39,6 @@ class RecordSection(Section):
     path: str = key("", "str", "output file or directory (empty = bags/<scenario>_<UTC>.mcap)")
     layout: Literal["file", "directory"] = key("file", "enum", "bag layout", choices=("file", "directory"))
     topics: str = key("", "str", "comma-separated topics to record (empty = all)")
+    include_internal: bool = key(False, "bool", "also record /flight/phase and <ns>/sync/* (coordination topics)")
     chunk_size_kib: int = key(256, "int", "chunk size before compression", unit="KiB", lo=1, hi=65536)
     overwrite: bool = key(False, "bool", "replace an existing bag at record.path")
