@@ -22,7 +22,10 @@ sys.path.insert(0, str(DATA))
 
 from make_legacy_bag import expected_read, write  # noqa: E402
 
-EXPECTED = json.loads((DATA / "legacy_v1.json").read_text())
+def _expected() -> dict:
+    """What the legacy reader read (legacy_v1.json), parsed afresh for each test: a test may change
+    its copy (the third one normalises the manifest and YAML texts in place) without touching the others'."""
+    return json.loads((DATA / "legacy_v1.json").read_text())
 
 
 def _plain(d: dict) -> dict:
@@ -31,16 +34,17 @@ def _plain(d: dict) -> dict:
 
 def test_legacy_bag_reads_as_before() -> None:
     got = _plain(expected_read(DATA / "legacy_v1.mcap"))
-    want = {k: v for k, v in EXPECTED.items() if k not in ("cut", "cut_at")}
+    want = {k: v for k, v in _expected().items() if k not in ("cut", "cut_at")}
     assert got == want
     assert got["complete"] and got["messages"]["count"] == 804 and got["topics"]["/aft/coning_window"][2] == 0
 
 
 def test_cut_legacy_bag_recovers_as_before(tmp_path) -> None:
     cut = tmp_path / "legacy_v1.mcap"
-    cut.write_bytes((DATA / "legacy_v1.mcap").read_bytes()[:EXPECTED["cut_at"]])
+    expected = _expected()
+    cut.write_bytes((DATA / "legacy_v1.mcap").read_bytes()[:expected["cut_at"]])
     got = _plain(expected_read(cut))
-    assert got == EXPECTED["cut"]
+    assert got == expected["cut"]
     assert not got["complete"] and 0 < got["messages"]["count"] < 804
 
 
@@ -48,7 +52,7 @@ def test_todays_writer_reads_like_the_legacy_bag(tmp_path) -> None:
     path = tmp_path / "legacy_v1.mcap"
     write(path)
     got = _plain(expected_read(path))
-    want = {k: v for k, v in EXPECTED.items() if k not in ("cut", "cut_at")}
+    want = {k: v for k, v in _expected().items() if k not in ("cut", "cut_at")}
     # the package version in the manifest is the running one
     for d in (got, want):
         d["manifest"]["package"].pop("version")
