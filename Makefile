@@ -7,7 +7,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 
 # The exact tested versions (constraints.txt) within pyproject's ranges; the test extra pulls the
 # optional features (dask, parquet) so their tests run too.
-EXTRAS  ?= test,dask,parquet
+EXTRAS  ?= test,dask,parquet,study
 
 .PHONY: setup mission test bench constraints clean
 

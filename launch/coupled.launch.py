@@ -18,22 +18,12 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from oedipus_ros.graph.launch_layout import PACKAGE, coupled_graph, parse_flag, scenario_file
+from oedipus_ros.graph.launch_layout import COMMON_ARGUMENTS, PACKAGE, coupled_graph, parse_flag, scenario_file, STOP_TIMEOUT_S
 
 ARGUMENTS = {
     "scenario": ("coupled_flight", "coupled scenario name (share/oedipus_ros/config) or a parameter file path"),
-    "flight_end": ("", "flight time T at which the run ends, s (empty: the scenario's flight.end)"),
-    "record": ("false", "record the run to MCAP (recorder_node joins the lock-step)"),
-    "viz": ("false", "publish the 3-D markers of both payloads"),
-    "bag": ("", "with record:=true, the bag file (empty: bags/<scenario>_<UTC>.mcap)"),
+    **COMMON_ARGUMENTS,
 }
-
-
-#: s a node may take to stop after Ctrl-C before launch escalates to SIGTERM (launch's default: 5).
-#: From SIGINT mid-flight to exit 0, the six processes of record:=true took 3.4 - 4.8 s on a
-#: loaded 2-core machine (their teardown: rclpy and DDS entities, the bag closed), too close to
-#: 5 s; a SIGTERM during a teardown kills the process (its handler is gone by then).
-STOP_TIMEOUT_S = "20"
 
 
 def _graph(context):

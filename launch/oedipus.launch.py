@@ -18,23 +18,14 @@ from launch.actions import DeclareLaunchArgument, GroupAction, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node, PushRosNamespace
 
-from oedipus_ros.graph.launch_layout import PACKAGE, parse_flag, scenario_file, single_graph
+from oedipus_ros.graph.launch_layout import (COMMON_ARGUMENTS, PACKAGE, parse_flag, scenario_file, single_graph,
+                                             STOP_TIMEOUT_S)
 
 ARGUMENTS = {
     "scenario": ("aft_tether", "scenario name (share/oedipus_ros/config/<name>.yaml) or a parameter file path"),
-    "flight_end": ("", "flight time T at which the run ends, s (empty: the scenario's flight.end)"),
     "namespace": ("", "the payload's namespace (empty: its payload.preset, aft or forward)"),
-    "record": ("false", "record the run to MCAP (recorder_node joins the lock-step)"),
-    "viz": ("false", "publish the 3-D markers (visualization_node joins the lock-step)"),
-    "bag": ("", "with record:=true, the bag file (empty: bags/<scenario>_<UTC>.mcap)"),
+    **COMMON_ARGUMENTS,
 }
-
-
-#: s a node may take to stop after Ctrl-C before launch escalates to SIGTERM (launch's default: 5).
-#: From SIGINT mid-flight to exit 0, the six processes of record:=true took 3.4 - 4.8 s on a
-#: loaded 2-core machine (their teardown: rclpy and DDS entities, the bag closed), too close to
-#: 5 s; a SIGTERM during a teardown kills the process (its handler is gone by then).
-STOP_TIMEOUT_S = "20"
 
 
 def _graph(context):

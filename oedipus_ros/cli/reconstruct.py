@@ -22,6 +22,7 @@ kept); 130 interrupted (finished cases kept; rerun to complete).
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import signal
 import socket
 import sys
@@ -33,7 +34,7 @@ from urllib.parse import urlparse
 from .. import __version__
 from ..graph_names import EXIT_INTERRUPTED, EXIT_OK
 from ._entry import command
-from ..errors import LocatedError
+from ..errors import InputError, LocatedError
 
 PROG = "oedipus-reconstruct"
 DEFAULT_STUDY = Path("config/studies/reconstruction.yaml")
@@ -97,6 +98,9 @@ def main(argv: list[str] | None = None) -> int:
     from ..reconstruct.study import converged_plan, table_columns, load_study, screening_plan
     from ..reports.reconstruction import update_reproduction, write_report
 
+    if importlib.util.find_spec("SALib") is None:  # checked first: a study runs for hours before its report
+        raise InputError("oedipus-reconstruct needs the optional SALib for its sensitivity indices: "
+                         "pip install 'oedipus_ros[study]'")
     if args.workers is not None and args.workers < 1:
         raise LocatedError(f"must be >= 1, got {args.workers}", key="--workers")
     if args.cases is not None and args.cases < 1:

@@ -277,9 +277,10 @@ def _rotations(y, p, work):  # noqa: ANN001, ANN202 - (oa, of)
 
 
 @njit(cache=True)
-def massless_rhs(t, y, p, work, dy) -> None:  # noqa: ANN001
-    """dy/dt of the coupled system with the massless line, in the mode p[MODE:]."""
-    oa, of = _rotations(y, p, work)
+def _massless_line_forces(y, p, work, oa, of) -> int:  # noqa: ANN001
+    """The massless line in the mode p[MODE:] (rotations already in work), its end forces on the
+    two payloads (N, inertial) and the centre of mass (m, inertial), in work; returns the offset
+    of the line law's own state (the Zener arms) in y."""
     taut = p[MODE] != 0.0
     oq = of + 7 + 2 * int(p[int(p[_BLOCK_FWD])])
     massless_line(y, p, taut, p[MODE + 2] != 0.0, p[MODE + 3] != 0.0, work, _W_RA, _W_RF, oa, of, work, W_LINE,
@@ -291,6 +292,14 @@ def massless_rhs(t, y, p, work, dy) -> None:  # noqa: ANN001
     M = p[0] + p[1]
     for i in range(3):
         work[_W_RC + i] = (p[0] * y[i] + p[1] * y[6 + i]) / M
+    return oq
+
+
+@njit(cache=True)
+def massless_rhs(t, y, p, work, dy) -> None:  # noqa: ANN001
+    """dy/dt of the coupled system with the massless line, in the mode p[MODE:]."""
+    oa, of = _rotations(y, p, work)
+    oq = _massless_line_forces(y, p, work, oa, of)
     H = bodies(t, y, p, work, dy, p[1], _W_RC, oa, of, work[W_LINE + 6], work[W_LINE + 7], work[W_LINE + 5])
     dy[18] = work[W_LINE + 19]
     for i in range(int(p[_ARMS])):
@@ -467,17 +476,7 @@ def point_mass_rhs(t, y, p, work, dy) -> None:  # noqa: ANN001
         work[_W_RF + i] = one
     na = int(p[int(p[_BLOCK_AFT])])
     oa, of = 19, 26 + 2 * na
-    taut = p[MODE] != 0.0
-    oq = of + 7 + 2 * int(p[int(p[_BLOCK_FWD])])
-    massless_line(y, p, taut, p[MODE + 2] != 0.0, p[MODE + 3] != 0.0, work, _W_RA, _W_RF, oa, of, work, W_LINE,
-                  oq, LAW_P)
-    T = work[W_LINE + 4]
-    for i in range(3):
-        work[_W_FA + i] = -T * work[W_LINE + 8 + i]
-        work[_W_FF + i] = T * work[W_LINE + 8 + i]
-    M = p[0] + p[1]
-    for i in range(3):
-        work[_W_RC + i] = (p[0] * y[i] + p[1] * y[6 + i]) / M
+    oq = _massless_line_forces(y, p, work, oa, of)
     translation(y, p, work, dy, p[1], _W_RC, gravity_k(t, p))
     elld = work[W_LINE + 6]
     dy[12] = elld

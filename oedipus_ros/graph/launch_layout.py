@@ -21,9 +21,23 @@ from typing import Any
 from ..graph_names import COUPLED_NAMESPACES, COUPLED_PARTICIPANTS, FLIGHT_NS, SYNC_NODES, TETHER_NS
 from ..scenario import load_scenario
 
-__all__ = ["NodeSpec", "PACKAGE", "coupled_graph", "parse_flag", "scenario_file", "single_graph"]
+__all__ = ["COMMON_ARGUMENTS", "NodeSpec", "PACKAGE", "STOP_TIMEOUT_S", "coupled_graph", "parse_flag",
+           "scenario_file", "single_graph"]
 
 PACKAGE = "oedipus_ros"
+#: The launch arguments both launch files declare, name -> (default, description); each file adds
+#: its ``scenario`` (and the one-payload file its ``namespace``) in front.
+COMMON_ARGUMENTS = {
+    "flight_end": ("", "flight time T at which the run ends, s (empty: the scenario's flight.end)"),
+    "record": ("false", "record the run to MCAP (recorder_node joins the lock-step)"),
+    "viz": ("false", "publish the 3-D markers (visualization_node joins the lock-step)"),
+    "bag": ("", "with record:=true, the bag file (empty: bags/<scenario>_<UTC>.mcap)"),
+}
+#: s a node may take to stop after Ctrl-C before launch escalates to SIGTERM (launch's default: 5).
+#: From SIGINT mid-flight to exit 0, the six processes of record:=true took 3.4 - 4.8 s on a
+#: loaded 2-core machine (their teardown: rclpy and DDS entities, the bag closed), too close to
+#: 5 s; a SIGTERM during a teardown kills the process (its handler is gone by then).
+STOP_TIMEOUT_S = "20"
 #: Lock-step participants of a one-payload graph without recorder and visualization.
 _CORE_PARTICIPANTS = tuple(n for n in SYNC_NODES if n != "visualization_node")
 _TRUE, _FALSE = ("true", "1", "yes", "on"), ("false", "0", "no", "off", "")

@@ -3,7 +3,7 @@
 The magnetometer (:mod:`.model`), its node's attitude interpolation and the coning node's
 rotation matrices run these once per lock-step on a handful of samples, where ``Rotation`` and
 ``Slerp`` spend most of their time in per-call dispatch and checks. Each kernel here is the
-arithmetic of scipy 1.17's compiled kernel (``scipy/spatial/transform/_rotation_cy.pyx``) in the
+arithmetic of scipy 1.17's compiled ``Rotation`` kernel (read in its source, not imported) in the
 same order, compiled by numba (no fast-math: no reassociation, no fused multiply-add), so the
 results are the same floating-point numbers as the public API's (``tests/nodes/test_fast_paths.py``
 holds every function to ``Rotation`` / ``Slerp`` with ``array_equal``, at random and at small
@@ -12,7 +12,7 @@ angles). Vector products go through the same numpy calls ``Rotation.apply`` make
 Per call on 11 attitudes (one lock-step; ``python benchmarks/bench_quaternion.py``, best of 7,
 shared 2-core machine at load 1.8-1.9): the slerp 4.2 us here against 321 us with ``Slerp``, the
 rotation matrices 6.7 us against 27 us, the field in body axes 31 us against 51 us (the code
-this replaced, scipy's private kernels called directly: 64, 4.6 and 37 us).
+this replaced, which called scipy's non-public kernels: 64, 4.6 and 37 us).
 
 Conventions: scalar last; a quaternion maps body to inertial (``R(q) v_body = v_inertial``);
 float64 arrays of shape (N, 4) (vectors (N, 3)); every function returns new arrays.

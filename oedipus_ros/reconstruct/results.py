@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from ..sweep.table import Column
+from ..sweep.table import cell_value, Column
 from .facts import FACT_GROUPS, FACTS
 from .study import Study, design
 
@@ -86,27 +86,13 @@ ENERGY_TERMS = {
 }
 
 
-def _typed(text: str, ctype: str) -> Any:
-    if ctype == "str":
-        return text
-    if text == "":
-        return None
-    if ctype == "int":
-        return int(text)
-    if ctype == "float":
-        return float(text)
-    if ctype == "bool":
-        return text == "true"
-    return text
-
-
 def read_rows(path: Path, columns: list[Column]) -> list[dict[str, Any]]:
     """The rows of a study table (CSV) typed by ``columns``; [] if the file does not exist."""
     if not path.exists():
         return []
     types = {c.name: c.type for c in columns}
     with path.open(newline="") as fh:
-        return [{k: _typed(v, types.get(k, "str")) for k, v in r.items()} for r in csv.DictReader(fh)]
+        return [{k: cell_value(v, types.get(k, "str")) for k, v in r.items()} for r in csv.DictReader(fh)]
 
 
 @dataclass

@@ -10,8 +10,8 @@ one calling convention (:mod:`.jit`), so it is compiled and cached once for ever
 indirect call costs ~10 ns). CyRK's numba DOP853 does the same but cannot be cached by numba.
 
 The method is exactly scipy's ``DOP853`` (E. Hairer, S. P. Norsett, G. Wanner, *Solving Ordinary
-Differential Equations I*, Sec. II.5/II.10): the same tableau (from
-``scipy.integrate._ivp.dop853_coefficients``), the same combined 5th/3rd-order error norm, the
+Differential Equations I*, Sec. II.5/II.10): the same tableau (Hairer's
+published coefficients, as scipy's DOP853 uses them), the same combined 5th/3rd-order error norm, the
 same step-size controller (safety 0.9, factor in [0.2, 10], no increase right after a rejection)
 and the same initial-step heuristic. Output: instead of the dense-output interpolant, steps are
 shortened to land exactly on each output time (the remaining interval is split into equal steps

@@ -109,7 +109,9 @@ def _csv_text(value: Any, ctype: str) -> str:
     return str(value).replace("\r", " ").replace("\n", " ")
 
 
-def _from_csv(text: str, ctype: str) -> Any:
+def cell_value(text: str, ctype: str) -> Any:
+    """A CSV cell's text read back as its column type (``str``/``int``/``float``/``bool``/``json``);
+    an empty non-text cell is None (a failed case's missing metric)."""
     if ctype == "str":
         return text
     if text == "":
@@ -238,7 +240,7 @@ class CsvTable(ResultTable):
                             raise LocatedError(f"malformed row ({len(rec)} fields, expected {len(self.names)})",
                                              key="output", path=path, line=line)
                         try:
-                            row = {n: _from_csv(v, types[n]) for n, v in zip(self.names, rec)}
+                            row = {n: cell_value(v, types[n]) for n, v in zip(self.names, rec)}
                         except ValueError as exc:
                             raise LocatedError(f"malformed row: {exc}", key="output", path=path, line=line) from None
                         self._take(row, path, line)

@@ -160,7 +160,7 @@ ROSDEP_KEYS = {
     "numpy": "python3-numpy", "scipy": "python3-scipy", "numba": "python3-numba", "pyyaml": "python3-yaml",
     "matplotlib": "python3-matplotlib", "tqdm": "python3-tqdm", "mcap-ros2-support": "mcap-ros2-support",
     "mcap": "mcap-ros2-support",  # mcap-ros2-support's pip key installs mcap
-    "zstandard": None, "lz4": None, "salib": None,  # SALib has no rosdep key
+    "zstandard": None, "lz4": None,
     "ros-jazzy-rclpy": "rclpy", "ros-jazzy-common-interfaces": "std_msgs", "ros-jazzy-rmw-fastrtps-cpp": None,
 }
 

@@ -60,6 +60,19 @@ def test_bad_study_files_get_one_line_and_exit_2(tmp_path, capsys, inputs, cases
     assert not (tmp_path / "screening.csv").exists()
 
 
+def test_without_the_study_extra_the_command_says_what_to_install(tmp_path, capsys, monkeypatch):
+    """SALib is an optional extra: without it the command refuses at once, before any case runs."""
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "SALib" else real(name, *a))
+    p = _study(tmp_path, START)
+    assert main([str(p), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "oedipus_ros[study]" in err, err
+    assert not (tmp_path / "screening.csv").exists()
+
+
 def test_zero_cases_on_the_command_line_and_an_unreachable_scheduler_exit_2(tmp_path, capsys):
     p = _study(tmp_path, START)
     assert main([str(p), "--cases", "0", "--no-progress"]) == 2
