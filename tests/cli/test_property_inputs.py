@@ -1,7 +1,8 @@
 """Property-based bad input: every generated scenario file, ``--set`` value, node params file,
-tension-history CSV and sweep file either loads (with finite numbers only) or is refused with an
-input error whose message is one line -- what the commands print as ``<prog>: error: <message>``
-with exit status 2 -- within a memory bound (tracemalloc), never another exception.
+tension-history CSV, sweep file and study file (``oedipus-reconstruct``) either loads (with finite
+numbers only) or is refused with an input error whose message is one line -- what the commands
+print as ``<prog>: error: <message>`` with exit status 2 -- within a memory bound (tracemalloc),
+never another exception. A hang fails through pytest-timeout (the suite's limit), not a timed assertion.
 
 Settings: a modest number of examples and no deadline (the examples' run time depends on the
 machine; a deadline would make the suite speed-dependent). A longer local run:
@@ -20,7 +21,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import event, HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from oedipus_ros.cli._entry import report
@@ -29,6 +30,8 @@ from oedipus_ros.graph_names import EXIT_INPUT
 from oedipus_ros.scenario import describe_keys
 
 settings.register_profile("ci", max_examples=15, deadline=None, database=None,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("medium", max_examples=150, deadline=None, database=None,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.register_profile("long", max_examples=1000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 PROFILE = os.environ.get("OEDIPUS_HYPOTHESIS_PROFILE", "ci")
@@ -40,9 +43,10 @@ KEYS = describe_keys()
 KEY_NAMES = [k.key for k in KEYS]
 
 
-def refused_or_loaded(load):  # noqa: ANN001, ANN201
+def refused_or_loaded(load, prog: str = "oedipus-sim"):  # noqa: ANN001, ANN201
     """Run ``load()``; return its value, or None if it raised an input error that the commands turn
-    into one line and exit 2. Any other exception, or more than MEMORY_BOUND, fails the example."""
+    into one line and exit 2 (as ``prog`` prints it). Any other exception, or more than MEMORY_BOUND,
+    fails the example."""
     tracemalloc.start()
     try:
         try:
@@ -50,10 +54,11 @@ def refused_or_loaded(load):  # noqa: ANN001, ANN201
         except InputError as exc:
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
-                rc = report("oedipus-sim", exc)
+                rc = report(prog, exc)
             assert rc == EXIT_INPUT
             lines = err.getvalue().splitlines()
-            assert len(lines) == 1 and lines[0].startswith("oedipus-sim: error: ") and len(lines[0]) > 21, lines
+            lead = f"{prog}: error: "
+            assert len(lines) == 1 and lines[0].startswith(lead) and len(lines[0]) > len(lead), lines
             value = None
         _, peak = tracemalloc.get_traced_memory()
     finally:
@@ -209,6 +214,138 @@ def test_any_sweep_file_loads_and_validates_or_is_one_line(doc):
         cases = refused_or_loaded(lambda: build_cases(loads_sweep(text, path=Path(d) / "sweep.yaml")))
     for case in cases or ():
         assert_finite(case.scenario)
+
+
+# -- study files (oedipus-reconstruct) ------------------------------------------------------------
+
+#: Numeric scenario keys a study samples (and a few others: a vector, a text key, an int key).
+STUDY_KEYS = ["flight.separation_start", "spool.core_radius", "spool.inertia", "thrust.force",
+              "booms.loss_per_cycle", "initial.coning_deg", "initial.nutation_phase_deg", "line.EA",
+              "line.damping_time", "separation.attachment_aft", "scenario.name", "line.beads"]
+
+
+def _study_input_names() -> list[str]:
+    from oedipus_ros.reconstruct.study import DERIVED
+
+    return [*DERIVED, *STUDY_KEYS, "bogus", "flight.separation_strat"]
+
+
+#: An input as a study file gives it: mostly {low, high, why} with numbers anywhere (NaN, inf, huge,
+#: reversed), sometimes log, choices, a missing why, an unknown field.
+study_input = st.one_of(
+    st.builds(lambda lo, hi, log, why: {"low": lo, "high": hi, **log, **why},
+              numbers, numbers, st.sampled_from([{}, {"log": True}, {"log": False}, {"log": "yes"}]),
+              st.sampled_from([{"why": "a reason"}, {}, {"why": ""}, {"why": 3}])),
+    st.builds(lambda lo, width, why: {"low": lo, "high": lo + width, "why": why},
+              st.floats(0.0, 300.0), st.floats(1e-6, 100.0), st.just("inside the key's range, often")),
+    st.fixed_dictionaries({"choices": st.lists(values, max_size=3), "why": st.just("choices")}),
+    st.fixed_dictionaries({}, optional={"low": values, "high": values, "log": values, "choices": values,
+                                        "why": values, "weight": values}),
+    values,
+)
+study_docs = st.builds(
+    lambda base, changes, drop: {k: v for k, v in {**base, **changes}.items() if k not in drop},
+    st.fixed_dictionaries({
+        "scenario": st.sampled_from(["coupled_flight", "aft_tether"]),
+        "cases": st.integers(1, 4),
+        "seed": st.integers(0, 100),
+        "design": st.sampled_from(["sobol", "lhs"]),
+        "set": st.just({"flight.end": 470.0}),
+        "output": st.just("screening.csv"),
+        "inputs": st.dictionaries(st.sampled_from(STUDY_KEYS[:7]),
+                                  st.builds(lambda lo, w: {"low": lo, "high": lo + w, "why": "r"},
+                                            st.floats(0.0, 1.0), st.floats(1e-3, 2.0)), min_size=1, max_size=3),
+    }),
+    st.fixed_dictionaries({}, optional={
+        "description": values,
+        "scenario": st.sampled_from(["nope", "../aft_tether", 3, None, "", "config/aft_tether.yaml"]),
+        "cases": st.one_of(st.integers(-2, 6), st.sampled_from([65_537, 10**12, 2.5, "many", None, True, [1]])),
+        "seed": st.one_of(st.integers(-5, 2**70), values),
+        "design": st.one_of(st.sampled_from(["halton", "", None]), values),
+        "set": st.one_of(st.dictionaries(st.sampled_from(KEY_NAMES), values, max_size=2), values),
+        "output": st.sampled_from(["out.parquet", "out.txt", "", "../x.csv", None, 7]),
+        "converged": st.one_of(values, st.fixed_dictionaries({}, optional={
+            "best": st.one_of(st.integers(-1, 20_000), values),
+            "set": st.one_of(st.dictionaries(st.sampled_from(KEY_NAMES), values, max_size=2), values),
+            "output": st.sampled_from(["conv.csv", "conv.txt", "", None])})),
+        "inputs": st.one_of(values, st.dictionaries(st.sampled_from(_study_input_names()), study_input, max_size=4)),
+        "extra": values,
+    }),
+    st.sets(st.sampled_from(["scenario", "cases", "inputs", "output"]), max_size=1),
+)
+
+
+def _check_study_plan(plan, study) -> None:  # noqa: ANN001
+    """A loaded study's cases: finite scenarios, each numeric input's value inside its [low, high]."""
+    assert len(plan.cases) >= 1
+    for case in plan.cases:
+        assert_finite(case.scenario)
+        for inp in study.inputs:
+            v = case.params[inp.name]
+            assert v in inp.choices if inp.choices else inp.low <= v <= inp.high, (inp, v)
+
+
+@pytest.fixture(scope="module")
+def study_imports():
+    """What loading a study imports (scipy's qmc, the report layer) before the memory is measured."""
+    from scipy.stats import qmc  # noqa: F401
+
+    from oedipus_ros.cli import reconstruct  # noqa: F401
+    from oedipus_ros.reconstruct import results  # noqa: F401
+    from oedipus_ros.reports import reconstruction  # noqa: F401
+
+
+@settings(settings.get_profile(PROFILE))
+@given(doc=study_docs)
+def test_any_study_file_loads_and_validates_or_is_one_line(doc, study_imports):
+    from oedipus_ros.reconstruct.study import load_study, screening_plan
+
+    with tempfile.TemporaryDirectory() as d:
+        path = Path(d) / "study.yaml"
+        path.write_text(yaml.safe_dump(doc, allow_unicode=True))
+        loaded = refused_or_loaded(lambda: (lambda st_: (st_, screening_plan(st_)))(load_study(path)),
+                                   prog="oedipus-reconstruct")
+    event("loaded" if loaded is not None else "refused")  # both kinds occur (--hypothesis-show-statistics)
+    if loaded is not None:
+        study, plan = loaded
+        _check_study_plan(plan, study)
+
+
+@settings(settings.get_profile(PROFILE))
+@given(text=st.one_of(st.text(max_size=200), st.sampled_from([
+    "a: &a [*a]\n", "x: &x [1]\ny: &y [*x, *x, *x]\nz: [*y, *y, *y]\n", "!!python/object:os.system {}\n",
+    "scenario: aft_tether\ncases: 1\ninputs: {thrust.force: {low: .nan, high: 2, why: r}}\n", "- 1\n", "[", ""])))
+def test_any_text_as_a_study_file_loads_or_is_one_line(text, study_imports):
+    from oedipus_ros.reconstruct.study import loads_study
+
+    study = refused_or_loaded(lambda: loads_study(text, path="generated.yaml"), prog="oedipus-reconstruct")
+    assert study is None or len(study.inputs) >= 1
+
+
+@settings(settings.get_profile(PROFILE))
+@given(doc=study_docs)
+def test_any_study_file_through_the_command_is_one_line_and_exit_2(doc, study_imports):
+    """``oedipus-reconstruct STUDY --report-only``: a bad file is refused before anything runs; a good
+    one gets as far as the report, which has no results table yet. Either way one line and exit 2."""
+    from oedipus_ros.cli.reconstruct import main
+
+    with tempfile.TemporaryDirectory() as d:
+        path = Path(d) / "study.yaml"
+        path.write_text(yaml.safe_dump(doc, allow_unicode=True))
+        err = io.StringIO()
+        tracemalloc.start()
+        try:
+            with contextlib.redirect_stderr(err):
+                rc = main([str(path), "--report-only", "--output-dir", str(Path(d) / "out"), "--no-progress"])
+            _, peak = tracemalloc.get_traced_memory()
+        finally:
+            tracemalloc.stop()
+        assert not (Path(d) / "out").exists()  # nothing written
+    assert peak < MEMORY_BOUND, f"{peak / 2**20:.0f} MiB"
+    lines = [ln for ln in err.getvalue().splitlines() if ln.strip()]
+    event("reached the report" if lines and "no results in" in lines[0] else "refused")
+    assert rc == EXIT_INPUT and len(lines) == 1 and lines[0].startswith("oedipus-reconstruct: error: "), lines
+    assert "Traceback" not in err.getvalue()
 
 
 @pytest.mark.parametrize("text", ["output:\n  sample_dt: 1e-6\n", "field:\n  direction: [1e-170, 0, 0]\n",
