@@ -25,7 +25,8 @@ their messages from the publishing call instead of a DDS subscription (:mod:`oed
 the same bytes, the same per-message code; the clock is then the last /clock the flight-sequence
 node published (what the subscription's TimeSource would hold once /clock has reached it), so log
 times are those of a recorder that receives every message after the /clock it follows. What the
-nodes published while they were built (their first syncs) is taken from the subscription first.
+nodes published while they were built (their first syncs, latched) comes from the publishers'
+late-reader history (:meth:`~oedipus_ros.ros.tap.TapPublisher.attach`), as a subscription gets it.
 """
 
 from __future__ import annotations
@@ -153,21 +154,14 @@ class RecorderNode(GraphMember, Node):
         for pub in clocks:
             pub.attach(on_clock)
         for topic in tapped:
+            # nothing has spun yet: the subscription holds what the nodes published while they were
+            # built (latched state only: nothing is published on a volatile topic before the first
+            # /clock), and each latched publisher hands the same messages to its tap first
+            self.destroy_subscription(self._subs.pop(topic))
             if topic != topics.CLOCK:
                 for pub in pubs[topic]:
                     pub.attach(self._on[topic])
-            self._take_pending(topic)
         return sorted(tapped)
-
-    def _take_pending(self, topic: str) -> None:
-        """Record what the subscription of ``topic`` holds and not yet taken (what the nodes published
-        while they were built: their first sync, latched), then destroy it."""
-        sub = self._subs.pop(topic)
-        on = self._on[topic]
-        with sub.handle:
-            while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
-                on(taken[0])
-        self.destroy_subscription(sub)
 
     def _sim_clock(self):  # noqa: ANN202 - (0) -> int, the sim clock now (ns)
         """A reader of this node's sim clock for the per-message path.

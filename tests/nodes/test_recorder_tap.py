@@ -91,6 +91,44 @@ def test_tap_publisher_hands_over_the_bytes_rclpy_would_send(ctx):
         node.destroy_node()
 
 
+def test_latched_tap_publisher_hands_a_late_tap_what_dds_keeps_for_a_late_reader(ctx):
+    """TRANSIENT_LOCAL with depth N: the tap attached late gets the last N messages first (as a late
+    DDS reader of the same publisher does: checked with a real late subscription), then the live ones."""
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.qos import DurabilityPolicy, QoSProfile
+    from std_msgs.msg import String
+
+    from oedipus_ros.ros.tap import TapPublisher
+
+    latched = QoSProfile(depth=2, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    node = Node("tap_latched", context=ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    try:
+        pub = node.create_publisher(String, "/tap_latched", latched, publisher_class=TapPublisher)
+        for text in ("one", "two", "three"):
+            pub.publish(String(data=text))
+        pub.send(serialize_message(String(data="four")))  # the bytes path keeps them too
+        late: list[bytes] = []
+        node.create_subscription(String, "/tap_latched", late.append, latched, raw=True)
+        while len(late) < 2:  # the late reader's history from DDS (an event, not a wait)
+            ex.spin_once(timeout_sec=1.0)
+        got: list[bytes] = []
+        pub.attach(got.append)
+        assert got == late == [serialize_message(String(data=t)) for t in ("three", "four")]
+        pub.publish(String(data="five"))
+        assert got[-1] == serialize_message(String(data="five")) and len(got) == 3
+        volatile = node.create_publisher(String, "/tap_volatile", 10, publisher_class=TapPublisher)
+        volatile.publish(String(data="gone"))
+        kept: list[bytes] = []
+        volatile.attach(kept.append)
+        assert kept == []  # a volatile publisher keeps nothing for a late reader
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+
+
 def test_only_topics_of_tap_publishers_are_tapped(ctx, tmp_path):
     """A recorded topic with a publisher that is not a graph node's (a plain rclpy publisher) stays
     a subscription; so does a recorded topic nobody here publishes."""
