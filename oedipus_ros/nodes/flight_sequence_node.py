@@ -29,9 +29,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
-from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header, String
 
@@ -40,7 +38,7 @@ from ..ros import qos, timebase, topics
 from ..ros.claims import endpoint_node
 from ..ros.common import GraphMember, second_clock_message
 from ..ros.lockstep import PHASE_END, parse_announcement, run_node, standalone
-from ..ros.params import check_ros_arguments
+from ..ros.params import check_ros_arguments, ScenarioKeys
 
 DEFAULT_PARTICIPANTS = ["tether_node", "payload_node", "magnetometer_node", "coning_node"]
 #: wall seconds between a participant's loss of liveliness and the abort naming those still gone
@@ -48,12 +46,11 @@ _CONFIRM_S = 1.0
 
 
 def declare_name_list(node: Node, name: str, description: str) -> list[str]:
-    """A string-array parameter without a default (unset: empty)."""
-    node.declare_parameter(name, Parameter.Type.STRING_ARRAY, ParameterDescriptor(description=description))
-    try:
-        return [str(v) for v in node.get_parameter(name).value if str(v)]
-    except ParameterUninitializedException:
-        return []
+    """A string-array parameter whose default is ``['']``, read as no names. It has a value so that a
+    dump of the node's parameters works (a parameter without one makes the get_parameters service
+    answer nothing at all), and rclpy cannot declare an empty string array."""
+    value = node.declare_parameter(name, [""], ParameterDescriptor(description=description + " (default ['']: none)"))
+    return [str(v) for v in value.value if str(v)]
 
 
 def required_roles(scenario, ns: str) -> set[tuple[str, str]]:  # noqa: ANN001 - a Scenario
@@ -73,6 +70,7 @@ def required_roles(scenario, ns: str) -> set[tuple[str, str]]:  # noqa: ANN001 -
 
 class FlightSequenceNode(GraphMember, Node):
     ROLE = "flight"
+    SCENARIO_KEYS = ScenarioKeys(("flight.separation_end", "graph.rate", "graph.stall_warning_s", "graph.stall_abort"))
     SIM_TIME = False  # it makes the flight clock from the wall clock
     LIVE_KEYS = ("graph.rate",)  # the pacing: applied from the next step on
 
