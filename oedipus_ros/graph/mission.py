@@ -40,7 +40,7 @@ from ..nodes.payload_node import PayloadNode
 from ..nodes.recorder_node import RecorderNode
 from ..nodes.tether_node import TetherNode
 from ..nodes.visualization_node import VisualizationNode
-from ..ros import topics
+from ..ros import params, topics
 from ..ros.domain import acquire_domain
 from ..ros.stop import StopSignals, Terminated
 from ..ros_env import ensure_ros_environment
@@ -82,13 +82,9 @@ def _failure(nodes: list[Any]) -> str | None:
 
 
 def scenario_parameters(scenario: Scenario) -> list[Any]:
-    """The scenario as rclpy Parameter overrides (same names as the YAML keys)."""
-    out = []
-    for key, value in scenario.to_flat().items():
-        if isinstance(value, tuple):
-            value = [float(x) for x in value]
-        out.append(Parameter(key, value=value))
-    return out
+    """The scenario as rclpy Parameter overrides (same names as the YAML keys): every key, so each
+    node built with them has the whole scenario (it declares the keys it uses)."""
+    return params.scenario_parameters(scenario)
 
 
 def node_classes(*, viz: bool = False) -> dict[str, type]:

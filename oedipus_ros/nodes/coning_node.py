@@ -32,7 +32,7 @@ from ..magnetometer import Magnetometer, quaternion
 from ..ros import qos, timebase, topics
 from ..ros.common import build_part, GraphMember
 from ..ros.lockstep import run_node
-from ..ros.params import check_ros_arguments
+from ..ros.params import check_ros_arguments, ScenarioKeys
 from ..scenario import build_magnetometer
 from ..scenario.build import build_field, build_payload_model
 from ..scenario.coupled_build import build_coupled_payload
@@ -40,6 +40,12 @@ from ..scenario.coupled_build import build_coupled_payload
 
 class ConingNode(GraphMember, Node):
     ROLE = "coning"
+    SCENARIO_KEYS = ScenarioKeys(("coning", "magnetometer", "field.direction", "graph.magnetometer_rate_hz",
+                                  "spin.rate_rev_s", "payload.inertia", "payload.mass", "booms", "damping",
+                                  "tether.attachment"),
+                                 coupled=("coning", "magnetometer", "field.direction", "graph.magnetometer_rate_hz",
+                                          "spin.rate_rev_s", "payload.inertia", "payload.mass", "booms", "damping",
+                                          "coupled.forward_loss_per_cycle", "coupled.forward_n_modes"))
 
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("coning_node", **kwargs)

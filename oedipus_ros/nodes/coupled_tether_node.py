@@ -52,7 +52,7 @@ from ..errors import OedipusError, ParameterError
 from ..ros import qos, timebase, topics
 from ..ros.common import build_part, GraphMember
 from ..ros.lockstep import run_node
-from ..ros.params import check_ros_arguments, declare
+from ..ros.params import check_ros_arguments, COUPLED_BUILD_KEYS, declare, ScenarioKeys
 from ..scenario.coupled_build import build_coupled_simulation
 
 PROFILE_RATE_HZ = 200.0
@@ -61,6 +61,7 @@ OWN_PARAMETERS = ("profile_rate_hz",)
 
 class CoupledTetherNode(GraphMember, Node):
     ROLE = "coupled_tether"
+    SCENARIO_KEYS = ScenarioKeys((*COUPLED_BUILD_KEYS, "graph.telemetry_rate_hz"))
 
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("tether_node", **kwargs)

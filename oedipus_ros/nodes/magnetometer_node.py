@@ -23,12 +23,13 @@ from ..magnetometer.quaternion import slerp
 from ..ros import qos, timebase, topics
 from ..ros.common import GraphMember
 from ..ros.lockstep import run_node
-from ..ros.params import check_ros_arguments
+from ..ros.params import check_ros_arguments, ScenarioKeys
 from ..scenario import build_magnetometer
 
 
 class MagnetometerNode(GraphMember, Node):
     ROLE = "magnetometer"
+    SCENARIO_KEYS = ScenarioKeys(("magnetometer", "field.direction", "graph.magnetometer_rate_hz"))
 
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("magnetometer_node", **kwargs)

@@ -38,12 +38,15 @@ from ..errors import IntegrationError, OedipusError, ParameterError
 from ..ros import qos, timebase, topics
 from ..ros.common import build_part, coupled_member, GraphMember
 from ..ros.lockstep import run_node
-from ..ros.params import check_ros_arguments
+from ..ros.params import check_ros_arguments, COUPLED_BUILD_KEYS, ScenarioKeys
 from ..scenario.build import build_payload_part
 
 
 class PayloadNode(GraphMember, Node):
     ROLE = "payload"
+    SCENARIO_KEYS = ScenarioKeys(("payload.inertia", "payload.mass", "booms", "damping", "spin", "initial", "integrator",
+                                  "tether.attachment", "graph.telemetry_rate_hz"),
+                                 coupled=(*COUPLED_BUILD_KEYS, "graph.telemetry_rate_hz"))
 
     def __init__(self, **kwargs) -> None:  # noqa: ANN003 - rclpy Node kwargs
         super().__init__("payload_node", **kwargs)

@@ -42,7 +42,7 @@ from ..errors import BagError, ParameterError
 from ..ros import qos, timebase, topics
 from ..ros.common import GraphMember
 from ..ros.lockstep import run_node, standalone
-from ..ros.params import check_ros_arguments
+from ..ros.params import check_ros_arguments, EVERY_KEY, ScenarioKeys
 from ..ros.tap import TapPublisher
 
 if TYPE_CHECKING:
@@ -69,6 +69,7 @@ _WRITE_ERRORS: list[BagError] = []  # of this process's recorders, for main()
 
 class RecorderNode(GraphMember, Node):
     ROLE = "recorder"
+    SCENARIO_KEYS = ScenarioKeys((EVERY_KEY,))  # its manifest holds the whole scenario
 
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("recorder_node", **kwargs)

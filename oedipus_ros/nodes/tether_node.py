@@ -22,12 +22,15 @@ from ..errors import ParameterError
 from ..ros import qos, timebase, topics
 from ..ros.common import build_part, GraphMember
 from ..ros.lockstep import run_node
-from ..ros.params import check_ros_arguments
+from ..ros.params import check_ros_arguments, ScenarioKeys
 from ..scenario import build_tether
 
 
 class TetherNode(GraphMember, Node):
     ROLE = "tether"
+    SCENARIO_KEYS = ScenarioKeys(("tether.enabled", "tether.tension", "tether.theta_deg", "tether.phi0_deg",
+                                  "tether.phi_rate_deg_s", "tether.residual_tension", "tether.history_csv",
+                                  "flight.separation_end"))
 
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("tether_node", **kwargs)

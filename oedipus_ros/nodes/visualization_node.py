@@ -39,6 +39,7 @@ from ..errors import ParameterError
 from ..ros import qos, timebase, topics
 from ..ros.common import build_part, coupled_member, GraphMember
 from ..ros.lockstep import run_node
+from ..ros.params import COUPLED_BUILD_KEYS, ScenarioKeys
 from ..scenario.build import build_field, build_payload_model
 from ..viz import describe, GeometryOptions, payload_geometry, PayloadSampler
 from ..viz.coupled import check_separation_scale, coupled_samplers, describe_payload, line_marker
@@ -64,6 +65,10 @@ def sample_period_ns(rate_hz: float, telemetry_rate_hz: float) -> int:
 
 class VisualizationNode(GraphMember, Node):
     ROLE = "visualization"
+    SCENARIO_KEYS = ScenarioKeys(("payload.inertia", "payload.mass", "booms", "damping", "tether.attachment",
+                                  "field.direction", "graph.telemetry_rate_hz", "viz.magnification", "viz.rate_hz"),
+                                 coupled=(*COUPLED_BUILD_KEYS, "graph.telemetry_rate_hz", "viz.magnification",
+                                          "viz.rate_hz", "viz.separation_scale"))
 
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("visualization_node", **kwargs)

@@ -38,8 +38,8 @@ from ..errors import ParameterError
 from ..scenario import ScenarioError
 from ..scenario.coupled_build import build_coupled_simulation
 from .claims import InputClaims
-from .lockstep import aborted_phase, standalone, SyncPublisher, watch_end
-from .params import declare_scenario_parameters, scenario_from_node
+from .lockstep import aborted_phase, ros_arguments, standalone, SyncPublisher, watch_end
+from .params import declare_scenario_parameters, scenario_from_node, ScenarioKeys, started_scenario
 from .tap import TapPublisher
 
 if TYPE_CHECKING:
@@ -61,7 +61,8 @@ _END_GRACE_S = 1.0
 
 
 def _destroyed_if_construction_fails(init: "Callable[..., None]") -> "Callable[..., None]":
-    """Wrap a node class's ``__init__`` so that a node whose construction raises is destroyed.
+    """Wrap a node class's ``__init__`` so that a node whose construction raises is destroyed (and
+    ``start_parameters`` holds the ``parameter_overrides`` it is constructed with).
 
     By the time a constructor refuses a parameter the node has announced itself on
     /flight/participants with a latched writer. Left to the garbage collector (the exception's
@@ -71,6 +72,7 @@ def _destroyed_if_construction_fails(init: "Callable[..., None]") -> "Callable[.
 
     @functools.wraps(init)
     def construct(self: "Node", *args: object, **kwargs: object) -> None:
+        self.start_parameters = tuple(kwargs.get("parameter_overrides") or ())  # type: ignore[attr-defined, arg-type]
         try:
             init(self, *args, **kwargs)
         except BaseException:
@@ -100,6 +102,12 @@ class GraphMember:
     SIM_TIME: bool = True
     #: scenario keys this node applies while it runs (the others are read-only)
     LIVE_KEYS: tuple[str, ...] = ()
+    #: the scenario keys the node reads, declared as its parameters with the shared ones
+    #: (:class:`~oedipus_ros.ros.params.ScenarioKeys`; the other keys are not its parameters)
+    SCENARIO_KEYS: ScenarioKeys = ScenarioKeys(())
+    #: the parameter overrides the node was constructed with (a mission's scenario; empty in a node
+    #: process, whose scenario comes from its --ros-args)
+    start_parameters: tuple
     scenario: "Scenario"
     ns: str
     finished: Future
@@ -114,8 +122,10 @@ class GraphMember:
             cls.__init__ = _destroyed_if_construction_fails(cls.__dict__["__init__"])  # type: ignore[method-assign]
 
     def _setup_member(self: "Node") -> None:  # type: ignore[misc]
-        declare_scenario_parameters(self, live=self.LIVE_KEYS, sim_time=self.SIM_TIME)
-        self.scenario = scenario_from_node(self)
+        started = started_scenario(self, self.start_parameters, ros_arguments())
+        keys = self.SCENARIO_KEYS.keys(coupled=started.coupled.enabled)
+        declare_scenario_parameters(self, started, keys, live=self.LIVE_KEYS, sim_time=self.SIM_TIME)
+        self.scenario = scenario_from_node(self, started)
         ns = self.get_namespace().strip("/")
         self.ns = ns or self.scenario.payload.preset
         self.finished = Future()

@@ -24,7 +24,6 @@ node is still there) is in :mod:`oedipus_ros.ros.common`.
 from __future__ import annotations
 
 import faulthandler
-import inspect
 import json
 import os
 import sys
@@ -44,7 +43,6 @@ from .. import cdr
 from ..ros_env import ensure_ros_environment
 from . import qos, topics
 from .domain import domain_id_from_env, share_domain
-from .params import node_overrides
 from ..errors import ParameterError, ScenarioError, one_line
 from .stop import StopSignals, Terminated  # noqa: F401 - re-exported
 
@@ -169,11 +167,18 @@ def flush_publishers(node: "Node", timeout_s: float = 5.0) -> None:
 
 _DOMAIN_SHARE = None
 _STANDALONE = False
+_ROS_ARGUMENTS: tuple[list[str], tuple[str, ...]] | None = None
 
 
 def standalone() -> bool:
     """True in a process started for one node (its ``main`` -> :func:`run_node`), False in a mission."""
     return _STANDALONE
+
+
+def ros_arguments() -> tuple[list[str], tuple[str, ...]] | None:
+    """In a node process (:func:`run_node`): its command line and its node's own (non-scenario)
+    parameter names, from which the node reads its scenario; None in a mission."""
+    return _ROS_ARGUMENTS
 
 
 def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *, own: tuple[str, ...] = ()) -> int:
@@ -184,8 +189,9 @@ def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *,
     SIGINT and SIGTERM end the node like the end of the run (files closed) and return 0.
     rclpy's own signal handlers are not installed: on SIGTERM they would shut the context
     down and then re-raise the default action, killing the process before its teardown.
-    The node is built with the scenario of its ``--ros-args`` as typed overrides
-    (:func:`oedipus_ros.ros.params.node_overrides`; ``own``: its parameters that are not scenario keys).
+    The node reads its scenario from this process's ``--ros-args`` (:func:`ros_arguments`; ``own``: its
+    parameters that are not scenario keys) by rcl's rules for its fully qualified name
+    (:func:`oedipus_ros.ros.params.started_scenario`).
     """
     ensure_ros_environment()
 
@@ -194,17 +200,15 @@ def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *,
     except ParameterError as exc:
         print(f"error: {one_line(exc)}", file=sys.stderr)
         return 2
-    global _DOMAIN_SHARE, _STANDALONE
+    global _DOMAIN_SHARE, _STANDALONE, _ROS_ARGUMENTS
     _STANDALONE = True
+    _ROS_ARGUMENTS = (list(sys.argv if args is None else args), tuple(own))
     _DOMAIN_SHARE = share_domain()  # held until the process exits: in-process runs keep off this domain
     with StopSignals() as stop:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
         node = None
         try:
-            if _takes_overrides(make_node):  # a node of the graph (a bare Node subclass is built as it is)
-                node = make_node(parameter_overrides=node_overrides(args, own=own))
-            else:
-                node = make_node()
+            node = make_node()
             return _spin(node, stop)
         except (ParameterError, ScenarioError) as exc:
             print(f"error: {one_line(exc)}", file=sys.stderr)
@@ -217,14 +221,6 @@ def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *,
                 node.destroy_node()
             if rclpy.ok():
                 rclpy.shutdown()
-
-
-def _takes_overrides(make_node: Callable[..., "Node"]) -> bool:
-    try:
-        params = inspect.signature(make_node).parameters.values()
-    except (TypeError, ValueError):
-        return False
-    return any(p.kind is p.VAR_KEYWORD or p.name == "parameter_overrides" for p in params)
 
 
 def _arm_teardown_watchdog() -> None:

@@ -22,8 +22,9 @@ from .build import build, build_magnetometer, build_options, build_payload, buil
 from .catalogue import all_keys, describe_keys, format_keys, is_key, key_spec, KeyInfo, preset_defaults
 from .keys import KeySpec, Section
 from .loader import (config_dirs, CONFIG_ENV, dumps, from_ros_parameters, IGNORED_ROS_KEYS, load_scenario,
-                     loads_scenario, parse_override, parse_set_args, read_scenario_file,
-                     resolve_scenario_path, scenario_from_ros_arguments, scenario_names, ScenarioFile)
+                     loads_scenario, node_name_matches, node_parameter_entries, ParamArg, ParamsFileArg,
+                     parse_override, parse_set_args, read_scenario_file, resolve_scenario_path,
+                     scenario_from_ros_arguments, scenario_names, ScenarioFile)
 from .presets import PRESET_NAMES, PRESETS
 from .sections import (BoomsConfig, ConingSection, DampingConfig, FieldConfig, FlightConfig, GraphConfig,
                        InitialConfig, IntegratorOptionsConfig, MagnetometerSection, OutputConfig,
@@ -35,6 +36,7 @@ __all__ = [
     "KeyInfo", "KeySpec", "Section", "OutputConfig", "PayloadConfig", "Scenario", "ScenarioError", "ScenarioInfo",
     "Simulation", "SpinConfig", "TetherConfig",
     "all_keys", "build", "build_magnetometer", "build_options", "build_payload", "build_tether", "config_dirs", "describe_keys",
-    "dumps", "format_keys", "from_ros_parameters", "scenario_from_ros_arguments", "is_key", "key_spec", "load_scenario", "loads_scenario", "parse_override", "parse_set_args", "read_scenario_file", "ScenarioFile",
+    "dumps", "format_keys", "from_ros_parameters", "node_name_matches", "node_parameter_entries", "ParamArg",
+    "ParamsFileArg", "scenario_from_ros_arguments", "is_key", "key_spec", "load_scenario", "loads_scenario", "parse_override", "parse_set_args", "read_scenario_file", "ScenarioFile",
     "preset_defaults", "resolve_scenario_path", "scenario_names",
 ]

@@ -10,7 +10,10 @@ Accepted layouts::
     scenario: {name: aft_tether}     # plain mapping, no wrapper
     tether.tension: 1.0              # dotted keys, at any level (as ROS flattens them)
 
-Exactly one node section per file. ROS's own parameters ``use_sim_time``,
+A scenario file (the commands' ``--scenario``) holds exactly one node section. A node's
+``--params-file`` may hold several (``/**``, ``tether_node``, ``/aft/payload_node``, wildcards):
+:func:`scenario_from_ros_arguments` applies the ones that match the node, in rcl's order
+(:func:`node_parameter_entries`), and checks the merged result. ROS's own parameters ``use_sim_time``,
 ``qos_overrides.*`` and ``start_type_description_service`` are ignored so the
 file can also configure the nodes. YAML duplicate keys, nulls, and mappings
 where a value belongs are errors. Floats may be written ``1e-8`` (as ROS reads
@@ -27,6 +30,7 @@ from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 import difflib
 import os
+import re
 from pathlib import Path
 import sys
 from typing import Any
@@ -51,6 +55,8 @@ class _Entry:
     value: Any
     line: int | None
     path: Path | None = None  # the file, when entries of several files are merged
+    section: str | None = None  # the node section of a ROS parameter file it came from ('/**', 'tether_node')
+    override: str | None = None  # a command-line rule instead of a file: how it was typed ('-p tether.tension:=2')
 
 
 # --------------------------------------------------------------------------- locating files
@@ -110,12 +116,21 @@ def resolve_scenario_path(source: str | os.PathLike[str]) -> Path:
 # --------------------------------------------------------------------------- YAML -> flat entries
 
 
+def _section_name(names: list[str]) -> str:
+    """The node name of a section nested under ``names`` as rcl_yaml_param_parser stores it: the names
+    joined by '/', with no separator added after a name that ends in one (``/aft`` + ``payload_node``)."""
+    out = ""
+    for n in names:
+        out += n if not out or out.endswith("/") else "/" + n
+    return out
+
+
 def _find_sections(node: YamlMap, names: list[str]) -> list[tuple[str, Any, int]]:
-    """Node sections (name, ros__parameters value, line) under ``node``, or [] if there are none."""
+    """Node sections (name, ros__parameters value, line) under ``node``, in file order, or [] if there are none."""
     found: list[tuple[str, Any, int]] = []
     for key, v in node.items():
         if key == "ros__parameters":
-            found.append(("/".join(names) or "(top level)", v, node.line_of(key)))
+            found.append((_section_name(names) or "(top level)", v, node.line_of(key)))
         elif isinstance(v, YamlMap) and len(names) < 4:
             found += _find_sections(v, names + [key])
     return found
@@ -155,8 +170,7 @@ def _flatten(node: YamlMap, prefix: str, out: dict[str, _Entry], path: Path | No
         out[full] = _Entry({} if isinstance(v, YamlMap) else v, line)
 
 
-def _parse(text: str, path: Path | None) -> dict[str, _Entry]:
-    """YAML text -> {dotted key: (value, line)}, wrapper removed, ROS's own keys dropped."""
+def _root(text: str, path: Path | None) -> tuple[YamlMap, int | None]:
     root, root_line = load_yaml(text, path=path, error=ScenarioError, scope_keys=("ros__parameters",))
     if root is None and root_line is None:
         raise ScenarioError(
@@ -168,27 +182,57 @@ def _parse(text: str, path: Path | None) -> dict[str, _Entry]:
             "top level must be a mapping ('/**: ros__parameters: ...' or scenario sections)",
             path=path, line=root_line,
         )
+    return root, root_line
+
+
+def _section_entries(params: Any, line: int | None, path: Path | None, section: str | None) -> dict[str, _Entry]:
+    """One section's parameters -> {dotted key: entry}, ROS's own keys included."""
+    if params is None:
+        params = YamlMap(line=line)
+    if not isinstance(params, YamlMap):
+        what = "a list" if isinstance(params, list) else f"the value {params!r}"
+        where = f" (section {section})" if section else ""
+        raise ScenarioError(f"expected a mapping of keys{where}, got {what}", path=path,
+                            line=getattr(params, "line", None) or line)
+    out: dict[str, _Entry] = {}
+    _flatten(params, "", out, path)
+    return {k: _Entry(e.value, e.line, path, section) for k, e in out.items()}
+
+
+def _without_ros_keys(entries: dict[str, _Entry]) -> dict[str, _Entry]:
+    return {k: e for k, e in entries.items() if k.split(".")[0] not in IGNORED_ROS_KEYS}
+
+
+def _parse(text: str, path: Path | None) -> dict[str, _Entry]:
+    """YAML text of a scenario file (one section) -> {dotted key: (value, line)}, wrapper removed,
+    ROS's own keys dropped."""
+    root, root_line = _root(text, path)
     sections = _find_sections(root, [])
     if len(sections) > 1:
         listed = ", ".join(f"{n} (line {ln})" for n, _, ln in sections)
         raise ScenarioError(
-            f"parameters for several nodes: {listed}; a scenario file holds exactly one section (use '/**')",
+            f"parameters for several nodes: {listed}; a scenario file holds exactly one section (use '/**'; "
+            "a node's --params-file may hold several)",
             path=path, line=sections[1][2],
         )
     if sections:
         _check_wrapper(root, path)
         _, params, line = sections[0]
-        if params is None:
-            params = YamlMap(line=line)
-    else:
-        params, line = root, root_line
-    if not isinstance(params, YamlMap):
-        what = "a list" if isinstance(params, list) else f"the value {params!r}"
-        raise ScenarioError(f"expected a mapping of keys, got {what}", path=path,
-                            line=getattr(params, "line", None) or line)
-    out: dict[str, _Entry] = {}
-    _flatten(params, "", out, path)
-    return {k: e for k, e in out.items() if k.split(".")[0] not in IGNORED_ROS_KEYS}
+        return _without_ros_keys(_section_entries(params, line, path, None))
+    return _without_ros_keys(_section_entries(root, root_line, path, None))
+
+
+def parameter_file_sections(text: str, path: Path | None) -> list[tuple[str, dict[str, _Entry]]]:
+    """YAML text of a ROS 2 parameter file -> its node sections in file order: (node name as
+    rcl_yaml_param_parser stores it, e.g. ``/**``, ``tether_node``, ``/aft/payload_node``,
+    ``/**/payload_node``; {dotted key: entry}), ROS's own keys (``use_sim_time``) included. A plain
+    mapping of scenario sections (no ``ros__parameters``) is one ``/**`` section."""
+    root, root_line = _root(text, path)
+    sections = _find_sections(root, [])
+    if not sections:
+        return [("/**", _section_entries(root, root_line, path, None))]
+    _check_wrapper(root, path)
+    return [(name, _section_entries(params, line, path, name)) for name, params, line in sections]
 
 
 # --------------------------------------------------------------------------- overrides
@@ -241,9 +285,10 @@ def _build(entries: dict[str, _Entry], overrides: Mapping[str, Any] | None, path
     entries = {k: e for k, e in entries.items() if not (k in SECTIONS and e.value in (None, {}))}
     flat = {k: e.value for k, e in entries.items()}
     where = {k: (e.path or path, e.line) for k, e in entries.items()}
+    sections = {k: e.section for k, e in entries.items() if e.section is not None}
     for k in flat:
         if not is_key(k):
-            raise unknown_key_error(k).located(path=where[k][0], line=where[k][1])
+            raise _in_section(unknown_key_error(k), sections.get(k)).located(path=where[k][0], line=where[k][1])
     origin: dict[str, str] = {}
     for k, raw in (overrides or {}).items():
         label = override_text.format(k=k, text=(texts or {}).get(k, raw))
@@ -265,7 +310,14 @@ def _build(entries: dict[str, _Entry], overrides: Mapping[str, Any] | None, path
         if exc.key in origin:
             raise ScenarioError(f"{exc.reason} (in override {origin[exc.key]})", key=exc.key, path=path) from None
         p, line = where.get(exc.key, (path, None)) if exc.key else (path, None)
-        raise exc.located(path=p, line=line) from None
+        raise _in_section(exc, sections.get(exc.key)).located(path=p, line=line) from None
+
+
+def _in_section(exc: ScenarioError, section: str | None) -> ScenarioError:
+    """``exc`` naming the node section of a parameter file its key came from (none: unchanged)."""
+    if section is None:
+        return exc
+    return ScenarioError(f"{exc.reason} (in section {section})", key=exc.key, path=exc.path, line=exc.line)
 
 
 def _default_name(path: Path) -> str | None:
@@ -334,38 +386,94 @@ def from_ros_parameters(params: Mapping[str, Any], *, source: str | None = None)
         raise exc.located(path=source) from None
 
 
-def scenario_from_ros_arguments(params_files: Sequence[str | os.PathLike[str]],
-                                overrides: Sequence[tuple[str, Any, str]], *, ignore: Collection[str] = ()) -> Scenario:
-    """Validate what a node's ``--ros-args`` set, as the commands validate a scenario file and ``--set``.
+@dataclass(frozen=True)
+class ParamsFileArg:
+    """``--params-file PATH`` of a node's ``--ros-args``."""
 
-    ``params_files``: the ``--params-file`` paths in order (each read like a
-    scenario file; a key in a later file wins, as in ROS). ``overrides``:
-    ``(key, value, text)`` of each ``-p key:=text`` in order, ``value`` the
-    text parsed as ROS parses it (YAML); later ones win over earlier ones and
-    over the files. ``ignore``: the node's own non-scenario parameters. Raises
-    :class:`ScenarioError` naming the file and line, or the ``-p`` override.
+    path: str
+
+
+@dataclass(frozen=True)
+class ParamArg:
+    """``-p [NODE:]KEY:=TEXT`` of a node's ``--ros-args``: ``node`` the prefix ('' for none, which rcl
+    files under ``/**``), ``value`` the text parsed as rcl parses it (YAML)."""
+
+    node: str
+    key: str
+    value: Any
+    text: str
+
+    @property
+    def label(self) -> str:
+        return f"-p {self.node + ':' if self.node else ''}{self.key}:={self.text}"
+
+
+def node_name_matches(section: str, node: str) -> bool:
+    """Whether the parameter-file section ``section`` applies to the node whose fully qualified name is
+    ``node``, by rclpy's rule: a name without a leading '/' gets one, then ``/*`` stands for one name
+    (``(/\\w+)``) and ``/**`` for any number of them, and the whole name must match (so a bare
+    ``tether_node`` section is ``/tether_node``: the node in the root namespace)."""
+    name = section if section.startswith("/") else "/" + section
+    try:
+        return re.fullmatch(name.replace("/*", r"(/\w+)"), node, flags=re.ASCII) is not None
+    except re.error:
+        return False
+
+
+def _read_parameter_file(f: str | os.PathLike[str]) -> list[tuple[str, dict[str, _Entry]]]:
+    p = Path(f)
+    if not p.is_file():
+        raise ScenarioError("is not a regular file" if p.exists() else "no such parameter file", path=p)
+    try:
+        text = p.read_bytes().decode("utf-8-sig")
+    except OSError as exc:
+        raise ScenarioError(f"cannot read: {exc.strerror or exc}", path=p) from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"not UTF-8 text (byte {exc.start}); a parameter file is YAML", path=p) from None
+    return parameter_file_sections(text, p)
+
+
+def node_parameter_entries(rules: Sequence[ParamsFileArg | ParamArg], node: str) -> dict[str, _Entry]:
+    """The parameters that a node's ``--ros-args`` give the node ``node`` (fully qualified name), merged
+    as rcl and rclpy merge them; ROS's own keys (``use_sim_time``) included.
+
+    rcl_yaml_param_parser files every section of every ``--params-file`` and every ``-p`` rule, in
+    command-line order, under its node name (a ``-p`` without a node prefix under ``/**``); a name seen
+    again (in a later file, or a ``-p``) keeps its first place and its values are overwritten. rclpy then
+    applies, in that order, every name that matches the node (:func:`node_name_matches`), a later one
+    overriding an earlier one. Each entry keeps its file, line and section (a ``-p``: its ``label``).
     """
-    entries: dict[str, _Entry] = {}
-    for f in params_files:
-        p = Path(f)
-        if not p.is_file():
-            raise ScenarioError("is not a regular file" if p.exists() else "no such parameter file", path=p)
-        try:
-            text = p.read_bytes().decode("utf-8-sig")
-        except OSError as exc:
-            raise ScenarioError(f"cannot read: {exc.strerror or exc}", path=p) from None
-        except UnicodeDecodeError as exc:
-            raise ScenarioError(f"not UTF-8 text (byte {exc.start}); a parameter file is YAML", path=p) from None
-        for k, e in _parse(text, p).items():
-            entries[k] = _Entry(e.value, e.line, p)
-    entries = {k: e for k, e in entries.items() if k not in ignore}
-    values: dict[str, Any] = {}
-    texts: dict[str, str] = {}
-    for k, v, text in overrides:
-        if k not in ignore and k.split(".")[0] not in IGNORED_ROS_KEYS:
-            values.pop(k, None)  # keep the order of the last assignment
-            values[k], texts[k] = v, text
-    return _build(entries, values, None, "ros", override_text="-p {k}:={text}", texts=texts, parsed=True)
+    table: dict[str, dict[str, _Entry]] = {}
+    for rule in rules:
+        if isinstance(rule, ParamsFileArg):
+            for name, entries in _read_parameter_file(rule.path):
+                table.setdefault(name, {}).update(entries)
+        else:
+            name = rule.node or "/**"
+            table.setdefault(name, {})[rule.key] = _Entry(rule.value, None, None, None, rule.label)
+    merged: dict[str, _Entry] = {}
+    for name, entries in table.items():
+        if node_name_matches(name, node):
+            merged.update(entries)
+    return merged
+
+
+def scenario_from_ros_arguments(rules: Sequence[ParamsFileArg | ParamArg], *, node: str,
+                                ignore: Collection[str] = ()) -> Scenario:
+    """Validate what a node's ``--ros-args`` set for the node ``node`` (its fully qualified name, e.g.
+    ``/tether_node``), as the commands validate a scenario file and ``--set``.
+
+    ``rules``: the ``--params-file`` and ``-p`` arguments in command-line order, merged by
+    :func:`node_parameter_entries` (rcl's rules: the sections that match the node, later ones winning).
+    ``ignore``: the node's own non-scenario parameters. The checks (unknown keys with "did you mean",
+    ranges, types) apply to the merged result; a problem raises :class:`ScenarioError` naming the file,
+    line and section, or the ``-p`` rule.
+    """
+    merged = _without_ros_keys({k: e for k, e in node_parameter_entries(rules, node).items() if k not in ignore})
+    entries = {k: e for k, e in merged.items() if e.override is None}
+    values = {k: e.value for k, e in merged.items() if e.override is not None}
+    texts = {k: e.override for k, e in merged.items() if e.override is not None}
+    return _build(entries, values, None, "ros", override_text="{text}", texts=texts, parsed=True)
 
 
 def dumps(scenario: Scenario, *, node: str = "/**", header: str | None = None) -> str:

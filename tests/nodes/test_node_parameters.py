@@ -110,9 +110,11 @@ def test_integers_are_accepted_for_number_keys_as_the_commands_accept_them(tmp_p
                  "    field: {direction: [0, 0, 1]}\n    payload: {mass: 131}\n")
     proc = _node("tether_node", "--params-file", str(p), "-p", "tether.residual_tension:=0", "-p", "flight.end:=130")
     try:
-        values = _get_parameters("tether_node", ["tether.tension", "tether.residual_tension", "flight.end",
-                                                 "field.direction", "payload.mass"], proc)
-        assert values[:3] == [1, 0, 130] and list(values[3]) == [0, 0, 1] and values[4] == 131
+        values = _get_parameters("tether_node", ["tether.tension", "tether.residual_tension", "flight.end"], proc)
+        assert values == [1, 0, 130]
+        # field.direction and payload.mass are valid keys of the file, but not the tether node's parameters:
+        # it does not use them (the service answers nothing for names the node does not have)
+        assert _get_parameters("tether_node", ["field.direction", "payload.mass"], proc) == []
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
         assert proc.returncode == 0, err[-2000:]

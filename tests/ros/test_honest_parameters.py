@@ -30,7 +30,7 @@ def nodes():
         rclpy.init(context=ctx, domain_id=lease.domain_id, args=ARGS)
         params = scenario_parameters(load_scenario("aft_tether"))
         # the tether node as its process builds it: typed overrides from its --ros-args
-        tether = TetherNode(context=ctx, namespace="/aft", parameter_overrides=node_overrides(ARGS))
+        tether = TetherNode(context=ctx, namespace="/aft", parameter_overrides=node_overrides(ARGS, node="/aft/tether_node"))
         flight = FlightSequenceNode(context=ctx, namespace="/aft", parameter_overrides=params)
         client = Node("param_client", context=ctx)
         ex = SingleThreadedExecutor(context=ctx)
