@@ -69,17 +69,20 @@ class _ReadScenario:
 
 
 def _keys_read(monkeypatch, scenario: str, **overrides: str) -> dict[tuple[str, type], tuple[set[str], set[str]]]:
-    """(namespace/name, class) -> (keys read, scenario parameters declared) of every node of a short flight."""
+    """(namespace/name, class) -> (keys read, scenario parameters declared) of every node of a short flight;
+    each node's scenario is the whole scenario of the flight, also the keys it does not declare."""
     seen: dict[tuple[str, type], tuple[set[str], object]] = {}
     real = common.scenario_from_node
+    sc = load_scenario(scenario, overrides={"viz.enabled": "true", **overrides})
 
     def recording(node, started):  # noqa: ANN001, ANN202
         log: set[str] = set()
         seen[(node.get_fully_qualified_name(), type(node))] = (log, node)
-        return _ReadScenario(real(node, started), log)
+        whole = real(node, started)
+        assert whole.to_flat() == sc.to_flat(), f"{node.get_fully_qualified_name()}: not the mission's scenario"
+        return _ReadScenario(whole, log)
 
     monkeypatch.setattr(common, "scenario_from_node", recording)
-    sc = load_scenario(scenario, overrides={"viz.enabled": "true", **overrides})
     res = run_mission(sc, record=True)
     assert res.ok, res.failure
     out = {}

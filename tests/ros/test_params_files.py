@@ -184,3 +184,29 @@ def test_a_graph_runs_from_one_file_with_per_node_sections(tmp_path):
                 p.p.send_signal(signal.SIGINT)
                 if p.wait(timeout=30) is None:
                     p.kill()
+
+
+def test_a_node_prefixed_p_reaches_a_renamed_node_process(tmp_path):
+    """``-r __node:=my_tether -p my_tether:tether.tension:=3.0``: the renamed tether node has the value
+    (read back through its parameter service); the ``/**`` section still configures it."""
+    params = tmp_path / "graph.yaml"
+    params.write_text(GRAPH_FILE.format(end=123.0))
+    proc = Proc([sys.executable, "-m", "oedipus_ros.nodes.tether_node", "--ros-args", "--params-file", str(params),
+                 "-r", "__node:=my_tether", "-p", "my_tether:tether.tension:=3.0",
+                 "-p", "tether_node:tether.tension:=9.0"], env=child_env())
+    try:
+        proc.wait_for("waiting for", timeout=120)
+        ctx = Context()
+        rclpy.init(context=ctx)
+        try:
+            client = Node("renamed_reader", context=ctx)
+            ex = SingleThreadedExecutor(context=ctx)
+            ex.add_node(client)
+            values = read_parameters(client, "/my_tether", ex, timeout_s=60.0)
+        finally:
+            rclpy.shutdown(context=ctx)
+        assert values["tether.tension"] == 3.0 and values["scenario.name"] == "sections"
+        proc.p.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=60) == 0, proc.err[-2000:]
+    finally:
+        proc.kill()

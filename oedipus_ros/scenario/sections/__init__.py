@@ -22,8 +22,10 @@ Create ``oedipus_ros/scenario/sections/<name>.py`` holding one
 
 Nothing else changes: this package imports every module in it, the
 :class:`~oedipus_ros.scenario.Scenario` aggregate gets a ``winch`` field,
-the loader, ``--set``, sweeps, ``oedipus-sim keys`` and the ROS parameter
-declarations of every node see the new keys. Document every key in the
+the loader, ``--set``, sweeps, ``oedipus-sim keys`` and every node's
+scenario see the new keys. A node that reads them lists the section in its
+``SCENARIO_KEYS`` (:mod:`oedipus_ros.ros.params`), which makes them its ROS
+parameters; a test fails until it does. Document every key in the
 class docstring as ``name: ...`` (a test holds every key to it). Keys whose
 default depends on ``payload.preset`` also need their per-preset values in
 :mod:`oedipus_ros.scenario.presets`. Modules whose name starts with ``_``
