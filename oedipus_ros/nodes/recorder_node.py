@@ -45,7 +45,7 @@ from ..graph_names import is_internal_topic
 from ..ros import qos, timebase, topics
 from ..ros.common import GraphMember
 from ..ros.lockstep import run_node, standalone
-from ..ros.params import check_ros_arguments
+from ..ros.params import check_ros_arguments, EVERY_KEY, ScenarioKeys
 from ..ros.tap import TapPublisher
 
 if TYPE_CHECKING:
@@ -72,6 +72,7 @@ _WRITE_ERRORS: list[BagError] = []  # of this process's recorders, for main()
 
 class RecorderNode(GraphMember, Node):
     ROLE = "recorder"
+    SCENARIO_KEYS = ScenarioKeys((EVERY_KEY,))  # its manifest holds the whole scenario
 
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("recorder_node", **kwargs)
