@@ -9,18 +9,28 @@ import os
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
 
+#: Session domains (one per pytest session, below) and the ids a run without a given domain scans
+#: (``OEDIPUS_ROS_DOMAIN_RANGE``, oedipus_ros.ros.domain): apart, so that a scanning run of one
+#: session (``run_mission(domain_id=-1)``, a command started without ROS_DOMAIN_ID) never takes the
+#: domain another session's tests use by id (seen: its run lock made the other session's in-process
+#: runs fail with "ROS_DOMAIN_ID=10 is in use", and that session's probes heard the graph).
+SESSION_DOMAINS = range(10, 60)
+SCAN_DOMAINS = "60-99"
+
+
 def _session_domain() -> int:
     """A ROS domain id for this test session that no other session on the machine holds.
 
     Linux supports ids 0..101 with the default port mapping (higher ones run into the ephemeral
-    port range); the scan starts at a pid-dependent id in 10..99, away from the default 0. The
-    session keeps an exclusive flock on its own lock file (not the run lock of
+    port range); the scan starts at a pid-dependent id of :data:`SESSION_DOMAINS`, away from the
+    default 0. The session keeps an exclusive flock on its own lock file (not the run lock of
     oedipus_ros.ros.domain, which each in-process run of the session takes and releases), so two
     pytest sessions at once never share a domain; the kernel drops the lock when the process ends.
     """
-    start = os.getpid() % 90
-    for k in range(90):
-        domain_id = 10 + (start + k) % 90
+    n = len(SESSION_DOMAINS)
+    start = os.getpid() % n
+    for k in range(n):
+        domain_id = SESSION_DOMAINS[(start + k) % n]
         fd = os.open(f"/tmp/oedipus_ros-test-session-{domain_id}.lock", os.O_RDWR | os.O_CREAT, 0o666)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -29,9 +39,11 @@ def _session_domain() -> int:
             continue
         _SESSION_LOCKS.append(fd)  # held (open) for the life of the session
         return domain_id
-    raise RuntimeError("every test-session domain id 10..99 is held by another pytest session")
+    raise RuntimeError(f"every test-session domain id {SESSION_DOMAINS.start}..{SESSION_DOMAINS.stop - 1} "
+                       "is held by another pytest session")
 
 
 _SESSION_LOCKS: list[int] = []
 if "ROS_DOMAIN_ID" not in os.environ:
     os.environ["ROS_DOMAIN_ID"] = str(_session_domain())
+os.environ.setdefault("OEDIPUS_ROS_DOMAIN_RANGE", SCAN_DOMAINS)

@@ -142,12 +142,13 @@ def _run_node_until_it_publishes(exe: Path, params: Path, env: dict[str, str], t
     try:
         deadline = time.monotonic() + STARTUP_TIMEOUT
         while not got and proc.poll() is None and time.monotonic() < deadline:
-            # Subscribe to every topic the child publishes (its own QoS: latched topics too).
+            # Subscribe to every topic the child publishes (its own QoS: latched topics too), and
+            # only the child's: a message of any other node on the domain would prove nothing.
             for topic, types in node.get_topic_names_and_types():
                 if topic in subs or topic in ("/rosout", "/parameter_events"):
                     continue
                 for info in node.get_publishers_info_by_topic(topic):
-                    if info.node_name == node.get_name():
+                    if info.node_name != exe.name:
                         continue
                     pkg, _, cls = types[0].split("/")
                     msg_type = getattr(importlib.import_module(f"{pkg}.msg"), cls)
