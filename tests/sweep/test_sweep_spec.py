@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+import oedipus_ros.graph.sweep_runner  # noqa: F401 - registers runner "graph", as oedipus-sweep does
 from oedipus_ros.sweep import loads_sweep
 from oedipus_ros.errors import LocatedError
 from oedipus_ros.sweep.spec import MAX_CASES, SWEEP_FILE, TOP_KEYS
