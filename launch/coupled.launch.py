@@ -6,8 +6,9 @@ Nodes: the coupled tether node (``tether_node``) under /tether; payload, magneto
 nodes under /aft and /forward; the flight-sequence node (and the recorder) under /flight. Launch
 arguments: ``scenario`` (default coupled_flight; a name or a path), ``flight_end`` (s; empty: the
 scenario's), ``record`` (+ ``bag``) and ``viz``, as in oedipus.launch.py. The namespaces are
-the graph's own (/aft, /forward, /tether, /flight): put this file under an outer namespace only
-once the nodes take their topic names relative to their namespace.
+relative siblings (aft, forward, tether, flight): included under an outer namespace (a
+PushRosNamespace around this file) the whole graph moves there, each node finding the others'
+topics in the namespaces beside its own.
 """
 
 from pathlib import Path

@@ -43,7 +43,8 @@ def _graph(context):
     specs = single_graph(scenario_file(value["scenario"], config), namespace=value["namespace"],
                          flight_end=value["flight_end"], record=parse_flag("record", value["record"]),
                          viz=parse_flag("viz", value["viz"]), bag=value["bag"])
-    # The namespace is pushed (not given per node), so this graph composes under an outer one.
+    # The namespace is pushed relative (not given per node, not absolute), so this graph composes under
+    # an outer one: included under PushRosNamespace('sim1') its nodes and topics are /sim1/aft/...
     nodes = [Node(package=PACKAGE, executable=s.executable, name=s.name, parameters=list(s.parameters),
                   output="screen", sigterm_timeout=STOP_TIMEOUT_S) for s in specs]
     return [GroupAction([PushRosNamespace(specs[0].namespace), *nodes])]

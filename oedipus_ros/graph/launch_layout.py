@@ -32,7 +32,12 @@ _TRUE, _FALSE = ("true", "1", "yes", "on"), ("false", "0", "no", "off", "")
 @dataclass(frozen=True)
 class NodeSpec:
     """One node process: ``ros2 run oedipus_ros <executable> --ros-args -r __node:=<name>
-    -r __ns:=<namespace> --params-file ...`` (``parameters``: file paths and dicts, in order)."""
+    -r __ns:=/<namespace> --params-file ...`` (``parameters``: file paths and dicts, in order).
+
+    ``namespace`` is relative (``aft``, ``tether``): launch puts it under the namespace pushed
+    around the launch file (``PushRosNamespace``), so the graph composes under an outer one; the
+    nodes take their topic names relative to their namespace (the coupled graph's namespaces are
+    siblings: :func:`oedipus_ros.graph_names.sibling_namespace`)."""
 
     executable: str
     name: str
@@ -87,14 +92,14 @@ def _check(params_file: Path, overrides: dict[str, Any]) -> Any:
 
 def single_graph(params_file: Path, *, namespace: str = "", flight_end: str = "", record: bool = False,
                  viz: bool = False, bag: str = "") -> list[NodeSpec]:
-    """The one-payload graph of ``params_file`` under ``/<namespace>`` (empty: the payload preset,
-    ``aft`` or ``forward``): tether, payload, magnetometer, coning and flight-sequence nodes, plus the
+    """The one-payload graph of ``params_file`` in the namespace ``<namespace>`` (relative; empty: the
+    payload preset, ``aft`` or ``forward``, the graph's default names): tether, payload, magnetometer, coning and flight-sequence nodes, plus the
     recorder (``record``) and the visualization node (``viz``)."""
     overrides = _overrides(flight_end, bag, viz)
     sc = _check(params_file, overrides)
     if sc.coupled.enabled:
         raise ValueError(f"{params_file}: a coupled scenario (coupled.enabled); launch it with coupled.launch.py")
-    ns = "/" + (namespace.strip("/") or sc.payload.preset)
+    ns = namespace.strip("/") or sc.payload.preset
     names = [*_CORE_PARTICIPANTS, *(["visualization_node"] if viz else [])]
     participants = [*names, *(["recorder_node"] if record else [])]
     base = (str(params_file), overrides) if overrides else (str(params_file),)
@@ -117,16 +122,16 @@ def coupled_graph(params_file: Path, *, flight_end: str = "", record: bool = Fal
         raise ValueError(f"{params_file}: not a coupled scenario (coupled.enabled is false); "
                          f"launch it with oedipus.launch.py")
     base = (str(params_file), overrides) if overrides else (str(params_file),)
-    specs = [NodeSpec("coupled_tether_node", "tether_node", "/" + TETHER_NS, base)]
+    specs = [NodeSpec("coupled_tether_node", "tether_node", TETHER_NS, base)]
     participants = list(COUPLED_PARTICIPANTS)
     for ns in COUPLED_NAMESPACES:
-        specs += [NodeSpec(n, n, "/" + ns, base) for n in ("payload_node", "magnetometer_node", "coning_node")]
+        specs += [NodeSpec(n, n, ns, base) for n in ("payload_node", "magnetometer_node", "coning_node")]
         if viz:
-            specs.append(NodeSpec("visualization_node", "visualization_node", "/" + ns, base))
+            specs.append(NodeSpec("visualization_node", "visualization_node", ns, base))
             participants.append(f"{ns}/visualization_node")
     if record:
-        specs.append(NodeSpec("recorder_node", "recorder_node", "/" + FLIGHT_NS, base))
+        specs.append(NodeSpec("recorder_node", "recorder_node", FLIGHT_NS, base))
         participants.append(f"{FLIGHT_NS}/recorder_node")
-    specs.append(NodeSpec("flight_sequence_node", "flight_sequence_node", "/" + FLIGHT_NS,
+    specs.append(NodeSpec("flight_sequence_node", "flight_sequence_node", FLIGHT_NS,
                           (*base, {"participants": participants})))
     return specs

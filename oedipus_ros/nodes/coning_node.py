@@ -1,7 +1,7 @@
 """coning_node: coning from the magnetometer alone, and the truth for comparison.
 
 Subscribes <ns>/magnetometer, <ns>/attitude and <ns>/angular_momentum; publishes
-(geometry_msgs/Vector3Stamped, radians):
+(geometry_msgs/Vector3Stamped, radians; every name relative to the node's namespace <ns>):
 
 - <ns>/coning/measured: per magnetometer sample, x = deviation of the spin axis
   from the field (from the calibrated sensor), y = coning half-angle and
@@ -44,12 +44,12 @@ class ConingNode(GraphMember, Node):
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("coning_node", **kwargs)
         self._setup_member()
-        t = topics.ns_topics(self.ns)
+        t = self.topic_names(topics.RELATIVE_TOPICS)  # resolved: namespace and remaps
         self.log_waiting({t["magnetometer"]: "magnetometer_node", t["attitude"]: "payload_node",
                           t["angular_momentum"]: "payload_node"})
         sc = self.scenario
         self.sensor = Magnetometer(build_magnetometer(sc))  # the calibration it was delivered with
-        model = (build_part(build_coupled_payload, sc, self.ns) if sc.coupled.enabled
+        model = (build_part(build_coupled_payload, sc, self.ns_leaf) if sc.coupled.enabled
                  else build_part(build_payload_model, sc))  # the payload's coefficients only
         I0 = model.coefficients.I0
         prior = SpinPrior(spin_rate=2 * math.pi * sc.spin.rate_rev_s,
@@ -68,7 +68,7 @@ class ConingNode(GraphMember, Node):
         self.mom: dict[int, tuple[float, ...]] = {}
         fr = topics.frames(self.ns)
         self.frame_body, self.frame_inertial = fr["body"], fr["inertial"]
-        t = topics.ns_topics(self.ns)
+        t = topics.RELATIVE_TOPICS
         self.pub_meas = self.create_publisher(Vector3Stamped, t["coning_measured"], qos.DATA)
         self.pub_win = self.create_publisher(Vector3Stamped, t["coning_window"], qos.DATA)
         self.pub_true = self.create_publisher(Vector3Stamped, t["coning_true"], qos.DATA)

@@ -34,6 +34,11 @@ publishes, before acknowledging T_k:
 the spool, line, direction and position topics at every telemetry sample in (T_k, T_k + step] (and at the
 start). Why this exchange is stable and how accurate it is: docs/COUPLED.md and
 :mod:`oedipus_ros.coupled.exchange`.
+
+Names: its own topics (spool, line, direction, energy_budget) are relative to its namespace; the
+payloads' topics are in the namespaces ``aft`` and ``forward`` beside it
+(:func:`oedipus_ros.graph_names.sibling_namespace`), so the whole coupled graph moves together
+under an outer namespace (``/outer/tether`` serves ``/outer/aft`` and ``/outer/forward``).
 """
 
 from __future__ import annotations
@@ -90,17 +95,19 @@ class CoupledTetherNode(GraphMember, Node):
         self.n_modes = {"aft": self.model.na, "forward": self.model.nf}
         self.published_initial = False
         self.published_final = False
-        self.inertial = topics.frames("aft")["inertial"]
-        self.spool_frame = topics.frames("forward")["body"]
-        self.pub_profile = {ns: self.create_publisher(JointTrajectory, topics.profile_topic(ns), qos.DATA)
+        #: the payloads' namespaces (beside this node's): "aft" -> /aft (under /outer: /outer/aft)
+        self.payload_ns = {ns: topics.sibling_namespace(self.ns, ns) for ns in topics.COUPLED_NAMESPACES}
+        self.inertial = topics.frames(self.payload_ns["aft"])["inertial"]
+        self.spool_frame = topics.frames(self.payload_ns["forward"])["body"]
+        self.pub_profile = {ns: self.create_publisher(JointTrajectory, topics.profile_topic(self.payload_ns[ns]), qos.DATA)
                             for ns in topics.COUPLED_NAMESPACES}
-        tt = topics.tether_topics()
+        tt = topics.TETHER_RELATIVE_TOPICS  # its own: relative to its namespace
         self.pub_spool = self.create_publisher(JointState, tt["spool"], qos.DATA)
         self.pub_line = self.create_publisher(Vector3Stamped, tt["line"], qos.DATA)
         self.pub_dir = self.create_publisher(Vector3Stamped, tt["direction"], qos.DATA)
-        self.pub_pos = {ns: self.create_publisher(PointStamped, topics.position_topic(ns), qos.DATA)
+        self.pub_pos = {ns: self.create_publisher(PointStamped, topics.position_topic(self.payload_ns[ns]), qos.DATA)
                         for ns in topics.COUPLED_NAMESPACES}
-        self.pub_energy = self.create_publisher(JointState, topics.energy_topic(), qos.DATA)
+        self.pub_energy = self.create_publisher(JointState, topics.ENERGY_BUDGET, qos.DATA)
         self._energy_book = energy_massless.EnergyBook(self.model)
         self._cdr_energy = cdr.JointStateEffortLayout(self.inertial, list(energy_massless.TERMS),
                                                       len(energy_massless.TERMS), len(energy_massless.TERMS), 0)
@@ -112,11 +119,13 @@ class CoupledTetherNode(GraphMember, Node):
         self._cdr_v3 = cdr.StampedLayout(self.inertial, 3)  # Vector3Stamped and PointStamped alike
         waits = {topics.CLOCK: "flight_sequence_node"}
         for ns in topics.COUPLED_NAMESPACES:
-            t = topics.ns_topics(ns)
+            t = topics.ns_topics(self.payload_ns[ns])  # absolute (beside this namespace); remaps still apply
             self.consume(QuaternionStamped, t["attitude"], lambda d, n=ns: self._on_part(n, "q", d))
             self.consume(Vector3Stamped, t["angular_velocity"], lambda d, n=ns: self._on_part(n, "w", d))
             self.consume(JointState, t["boom_modes"], lambda d, n=ns: self._on_part(n, "m", d))
-            waits[f"{t['attitude']}, {t['angular_velocity']}, {t['boom_modes']}"] = f"/{ns}/payload_node"
+            r = self.topic_names(t)
+            waits[f"{r['attitude']}, {r['angular_velocity']}, {r['boom_modes']}"] = \
+                topics.join_name(self.payload_ns[ns], "payload_node")
         self.log_waiting(waits)
         self.consume(Clock, topics.CLOCK, self._on_clock, raw=False, qos_profile=qos.CLOCK)
         self.declare_ready()

@@ -5,8 +5,9 @@ flight.separation_start to flight.end in steps of graph.step, and
 std_msgs/String on /flight/phase (transient-local): ``separation`` at the
 start, ``separation_complete`` at flight.separation_end, ``end`` when every
 participant has finished the last step. The clock advances only when every
-participant (``participants`` parameter: node names under the payload
-namespace) has published its sync at the current time; with graph.rate > 0 it
+participant (every node that announced itself on /flight/participants, and the
+``participants`` parameter's names: ``<node>`` in this node's namespace,
+``<ns>/<node>`` in the namespace beside it) has published its sync at the current time; with graph.rate > 0 it
 also waits for the wall clock (rate x real time), so paced and fast runs
 produce identical messages.
 
@@ -59,15 +60,19 @@ def declare_name_list(node: Node, name: str, description: str) -> list[str]:
 def required_roles(scenario, ns: str) -> set[tuple[str, str]]:  # noqa: ANN001 - a Scenario
     """(namespace, role) of the participants a run of ``scenario`` cannot start without: the nodes that
     consume the lock-step's data (the payload, the magnetometer, the coning estimator) under each
-    payload namespace, and in a coupled run the coupled tether node. A tether node is not required:
+    payload namespace (a single payload: the flight node's own namespace ``ns``; a coupled run: aft
+    and forward beside it), and in a coupled run the coupled tether node (in tether beside it). A tether node is not required:
     its force is the payload's claimed input, so whoever publishes it (the graph's tether_node or a
     user's node) is waited for through the payload. Optional participants (the recorder, the
     visualization node, a tether node) are waited for once they have announced themselves, or by
     name (parameter ``participants``)."""
     roles = ["payload", "magnetometer", "coning"]
     if scenario.coupled.enabled:
-        out = {(n, r) for n in topics.COUPLED_NAMESPACES for r in roles}
-        return out | {(topics.TETHER_NS, "coupled_tether")}
+        def beside(name: str) -> str:
+            return topics.sibling_namespace(ns, name).strip("/")
+
+        out = {(beside(n), r) for n in topics.COUPLED_NAMESPACES for r in roles}
+        return out | {(beside(topics.TETHER_NS), "coupled_tether")}
     return {(ns.strip("/"), r) for r in roles}
 
 
@@ -81,9 +86,9 @@ class FlightSequenceNode(GraphMember, Node):
         self._setup_member()
         self.extra_participants = declare_name_list(
             self, "participants",
-            "further node names (under the payload namespace, or '<ns>/<node>') the clock waits for, besides "
-            "the roles the scenario implies (every participant that announces itself before the start is "
-            "waited for anyway)")
+            "further node names the clock waits for, besides the roles the scenario implies (every participant "
+            "that announces itself before the start is waited for anyway): '<node>' in this node's namespace, "
+            "'<ns>/<node>' in the namespace <ns> beside it, '/<ns>/<node>' absolute")
         self.required_roles = required_roles(self.scenario, self.ns)
         if standalone():
             roles = ", ".join(f"{role} under /{ns}" for ns, role in sorted(self.required_roles))
@@ -160,9 +165,8 @@ class FlightSequenceNode(GraphMember, Node):
         present = {(a["ns"], a["role"]) for a in self.announced.values()}
         for ns, role in sorted(self.required_roles - present):
             out.append(f"no {role} node under /{ns} has announced itself on {topics.PARTICIPANTS}")
-        named = {(a["ns"], n.rsplit("/", 1)[-1]) for n, a in self.announced.items()}
         for extra in self.extra_participants:
-            if topics.split_participant(extra, self.ns) not in named:
+            if topics.participant_name(extra, self.ns) not in self.announced:
                 out.append(f"{extra} (parameter participants) has not announced itself")
         for name, a in sorted(self.announced.items()):
             if not a["ready"]:

@@ -1,8 +1,8 @@
 """magnetometer_node: emulates the three-axis magnetometer from the payload attitude.
 
-Subscribes <ns>/attitude (geometry_msgs/QuaternionStamped, body -> inertial) and
-publishes <ns>/magnetometer (sensor_msgs/MagneticField, tesla, frame
-``<ns>/magnetometer``, covariance per REP 145) at graph.magnetometer_rate_hz on
+Subscribes ``attitude`` (geometry_msgs/QuaternionStamped, body -> inertial) and
+publishes ``magnetometer`` (sensor_msgs/MagneticField, tesla, frame
+``<ns>/magnetometer``, covariance per REP 145), both relative to its namespace <ns>, at graph.magnetometer_rate_hz on
 the flight-time grid. Attitude samples are buffered and processed at each
 lock-step boundary (the payload's last sample of a step), so the batching is
 set by stamps, not by arrival. Samples between attitude samples are slerped;
@@ -33,7 +33,8 @@ class MagnetometerNode(GraphMember, Node):
     def __init__(self, **kwargs) -> None:  # noqa: ANN003
         super().__init__("magnetometer_node", **kwargs)
         self._setup_member()
-        self.log_waiting({topics.ns_topics(self.ns)["attitude"]: "payload_node"})
+        t = self.topic_names(topics.RELATIVE_TOPICS)  # resolved: namespace and remaps
+        self.log_waiting({t["attitude"]: "payload_node"})
         self.sensor = Magnetometer(build_magnetometer(self.scenario))
         self.covariance = list(self.sensor.covariance_row_major())
         self.origin_ns = timebase.to_ns(self.scenario.flight.separation_start)
@@ -43,7 +44,6 @@ class MagnetometerNode(GraphMember, Node):
         self.last: tuple[int, tuple[float, ...]] | None = None
         self.buffer: list[tuple[int, tuple[float, ...]]] = []
         self.frame = topics.frames(self.ns)["magnetometer"]
-        t = topics.ns_topics(self.ns)
         self.pub = self.create_publisher(MagneticField, t["magnetometer"], qos.DATA)
         self._cdr = cdr.StampedLayout(self.frame, 12)  # field (3) + covariance (9), CDR bytes out
         self.attitude_topic = t["attitude"]

@@ -1,5 +1,6 @@
 """payload_node: integrates the flexible payload with the core's stepping API.
 
+Topic names are relative to the node's namespace <ns> (/clock is global).
 Subscribes /clock and <ns>/tether/force (inertial force held over the step that
 starts at its stamp). On /clock = T it integrates from the last time to T,
 holding that inertial force (the torque is recomputed from the attitude inside
@@ -51,8 +52,8 @@ class PayloadNode(GraphMember, Node):
         if self.scenario.coupled.enabled:
             self._setup_coupled()
             return
-        self.log_waiting({topics.CLOCK: "flight_sequence_node",
-                          topics.ns_topics(self.ns)["tether_force"]: "tether_node"})
+        t = self.topic_names(topics.RELATIVE_TOPICS)  # resolved: namespace and remaps
+        self.log_waiting({topics.CLOCK: "flight_sequence_node", t["tether_force"]: "tether_node"})
         self.sim = build_part(build_payload_part, self.scenario)  # the payload only: no tether profile, no field
         sim = self.sim
         self.stepper = Stepper(sim.model, sim.state0, options=sim.options)
@@ -66,16 +67,16 @@ class PayloadNode(GraphMember, Node):
         self.names = [lab.joint_name for lab in sim.model.coefficients.labels]
         fr = topics.frames(self.ns)
         self.frame_inertial, self.frame_body = fr["inertial"], fr["body"]
-        t = self._create_telemetry_publishers()
-        self.force_topic = t["tether_force"]
+        self._create_telemetry_publishers()
+        self.force_topic = t["tether_force"]  # its resolved name (messages, claims)
         self.step_ns = timebase.to_ns(self.scenario.graph.step)
-        self.consume(Vector3Stamped, self.force_topic, self._on_force)
+        self.consume(Vector3Stamped, topics.RELATIVE_TOPICS["tether_force"], self._on_force)
         self.consume(Clock, topics.CLOCK, self._on_clock, raw=False, qos_profile=qos.CLOCK)
         self.declare_ready()
 
-    def _create_telemetry_publishers(self) -> dict[str, str]:
-        """The five telemetry publishers and their CDR layouts (both modes); returns the topic names."""
-        t = topics.ns_topics(self.ns)
+    def _create_telemetry_publishers(self) -> None:
+        """The five telemetry publishers (names relative to the namespace) and their CDR layouts (both modes)."""
+        t = topics.RELATIVE_TOPICS
         self.pub_att = self.create_publisher(QuaternionStamped, t["attitude"], qos.DATA)
         self.pub_w = self.create_publisher(Vector3Stamped, t["angular_velocity"], qos.DATA)
         self.pub_h = self.create_publisher(Vector3Stamped, t["angular_momentum"], qos.DATA)
@@ -90,7 +91,6 @@ class PayloadNode(GraphMember, Node):
         # what Publisher.publish does for bytes without its type checks and handle context
         # manager per message (~1 us of 5 x 13.6 k per flight), plus an in-process recorder's tap.
         self._pubs = (self.pub_att, self.pub_w, self.pub_h, self.pub_q, self.pub_e)
-        return t
 
     def _on_force(self, data: bytes) -> None:
         t_ns, f = cdr.unpack_stamped(data, 3)
@@ -149,16 +149,18 @@ class PayloadNode(GraphMember, Node):
 
     # -- coupled mode ------------------------------------------------------------------------------
     def _setup_coupled(self) -> None:
-        if self.ns not in topics.COUPLED_NAMESPACES:
-            raise ParameterError(f"coupled.enabled: a payload node of a coupled run runs under /aft or /forward, "
-                                  f"not /{self.ns} (-r __ns:=/aft)")
-        self.coupled, self.sim = build_part(coupled_member, self.scenario, self.ns)
+        which = self.ns_leaf  # the payload is the namespace's last part: /aft, /outer/forward
+        if which not in topics.COUPLED_NAMESPACES:
+            raise ParameterError(f"coupled.enabled: a payload node of a coupled run runs in a namespace named aft "
+                                  f"or forward, not /{self.ns} (-r __ns:=/aft)")
+        self.coupled, self.sim = build_part(coupled_member, self.scenario, which)
         sim = self.sim
         opts = self.coupled.options
-        self.driven = DrivenPayload(sim.setup.model, self.ns, sim.state0.vector, rtol=opts.rtol, atol=opts.atol,
+        self.driven = DrivenPayload(sim.setup.model, which, sim.state0.vector, rtol=opts.rtol, atol=opts.atol,
                                     method=opts.method)
+        tether = topics.join_name(topics.sibling_namespace(self.ns, topics.TETHER_NS), "tether_node")
         self.log_waiting({topics.CLOCK: "flight_sequence_node",
-                          topics.profile_topic(self.ns): f"/{topics.TETHER_NS}/tether_node"})
+                          self.resolve_topic_name(topics.FORCE_PROFILE): tether})
         self.offset_ns = timebase.to_ns(sim.flight_time_offset)
         self.end_ns = timebase.to_ns(self.scenario.flight.end)
         self.period_ns = timebase.to_ns(1.0 / self.scenario.graph.telemetry_rate_hz)
@@ -170,7 +172,7 @@ class PayloadNode(GraphMember, Node):
         fr = topics.frames(self.ns)
         self.frame_inertial, self.frame_body = fr["inertial"], fr["body"]
         self._create_telemetry_publishers()
-        self.consume(JointTrajectory, topics.profile_topic(self.ns), self._on_profile)
+        self.consume(JointTrajectory, topics.FORCE_PROFILE, self._on_profile)
         self.consume(Clock, topics.CLOCK, self._on_clock_coupled, raw=False, qos_profile=qos.CLOCK)
         self.declare_ready()
 
@@ -188,7 +190,7 @@ class PayloadNode(GraphMember, Node):
         if not self.published_initial and t >= self.offset_ns:
             y0 = self.sim.state0.vector[None, :]
             p0 = None
-            if self.ns == "forward":
+            if self.ns_leaf == "forward":
                 m = self.sim.setup.model
                 p0 = np.array([m.config.spool.inertia * (y0[0, 4:7] @ np.asarray(m.config.spool.axis))])
             self._publish(self.driven.trajectory(np.array([0.0]), y0, p0), [self.offset_ns])

@@ -1,6 +1,7 @@
 """recorder_node: records a run to one MCAP file, as rosbag2's MCAP storage does.
 
-Subscribes raw (serialized) to every graph topic (or ``record.topics``) and
+Subscribes raw (serialized) to every graph topic (or ``record.topics``: resolved names) under its
+namespace (a coupled run's recorder, in /flight: those of the namespaces beside it) and
 writes the CDR bytes unchanged through :class:`oedipus_ros.bag.BagWriter`:
 log time = receive time on the sim clock (never before flight.separation_start:
 what arrives before the first /clock reached the recorder, such as the first
@@ -75,7 +76,11 @@ class RecorderNode(GraphMember, Node):
         self._setup_member()
         rec = self.scenario.record
         coupled = self.scenario.coupled.enabled  # both payload namespaces, the profiles, the line state
-        registry = topics.coupled_graph_topics() if coupled else topics.graph_topics(self.ns)
+        # The graph's topics under this node's namespace (a coupled run: the namespaces beside it),
+        # each by its resolved name (this node's remaps apply): the names it subscribes and records.
+        parent = topics.parent_namespace(self.ns)
+        listed = topics.coupled_graph_topics(parent=parent) if coupled else topics.graph_topics(self.ns)
+        registry = {self.resolve_topic_name(t): entry for t, entry in listed.items()}
         wanted = [t.strip() for t in rec.topics.split(",") if t.strip()] or list(registry)
         unknown = [t for t in wanted if t not in registry]
         if unknown:
@@ -88,9 +93,9 @@ class RecorderNode(GraphMember, Node):
                                     chunk_size=rec.chunk_size_kib * 1024, overwrite=rec.overwrite)
         except Exception as exc:  # BagError names the file and the OS error
             raise ParameterError(f"record.path: {exc}") from None
-        names = topics.ns_topics(self.ns)
+        names = self.topic_names(topics.ns_topics(self.ns))
         if coupled:
-            self.dense = [t for t in topics.coupled_dense_topics() if t in wanted]
+            self.dense = [t for t in map(self.resolve_topic_name, topics.coupled_dense_topics(parent)) if t in wanted]
         else:
             self.dense = [names[k] for k in topics.DENSE_KEYS if names[k] in wanted]
         # the latest stamp of each dense topic (-1: none yet); the sync reports their minimum

@@ -1,6 +1,6 @@
 """tether_node: publishes the tether force, one lock-step ahead of the clock.
 
-On /clock = T it publishes <ns>/tether/force (geometry_msgs/Vector3Stamped,
+On /clock = T it publishes ``tether/force`` (relative to its namespace; geometry_msgs/Vector3Stamped,
 frame ``inertial``, N) stamped T: the inertial force to hold over [T, T + step],
 evaluated at the step's midpoint (second-order accurate for the slowly rotating
 direction). The magnitude is the scenario's tether profile
@@ -42,7 +42,7 @@ class TetherNode(GraphMember, Node):
         self.end_ns = timebase.to_ns(self.scenario.flight.end)
         self.enabled = self.scenario.tether.enabled
         self.frame = topics.frames(self.ns)["inertial"]
-        self.pub = self.create_publisher(Vector3Stamped, topics.ns_topics(self.ns)["tether_force"], qos.DATA)
+        self.pub = self.create_publisher(Vector3Stamped, topics.RELATIVE_TOPICS["tether_force"], qos.DATA)
         self._cdr = cdr.StampedLayout(self.frame, 3)  # CDR bytes out (oedipus_ros/cdr.py)
         self.next_ns = timebase.to_ns(self.offset)
         self.consume(Clock, topics.CLOCK, self._on_clock, raw=False, qos_profile=qos.CLOCK)

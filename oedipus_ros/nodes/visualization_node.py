@@ -19,7 +19,10 @@ Coupled flight (one node under /aft and one under /forward, participants
 ``viz.separation_scale`` x <ns>/position (from the coupled tether node), the
 tether-force arrow is the line force on it (tension x /tether/direction, at the
 same sample), and the /aft node adds the tether line between the two drawn
-attachment points (it also subscribes /forward/attitude and /forward/position);
+attachment points (it also subscribes /forward/attitude and /forward/position).
+Names are relative to the node's namespace; /tether and /forward are the namespaces
+beside it (:func:`oedipus_ros.graph_names.sibling_namespace`: under an outer
+namespace, /outer/aft's are /outer/tether and /outer/forward);
 see :mod:`oedipus_ros.viz.coupled`.
 """
 
@@ -71,7 +74,7 @@ class VisualizationNode(GraphMember, Node):
         sc = self.scenario
         self.coupled = None
         if sc.coupled.enabled:  # the coupled model (both payloads' samplers)
-            self.coupled, sim = build_part(coupled_member, sc, self.ns)
+            self.coupled, sim = build_part(coupled_member, sc, self.ns_leaf)
             model = sim.model
         else:  # the payload model and the field only
             model = build_part(build_payload_model, sc)
@@ -82,7 +85,7 @@ class VisualizationNode(GraphMember, Node):
         self.step_ns = timebase.to_ns(sc.graph.step)
         self.labels = [lab.joint_name for lab in model.coefficients.labels]
         options = GeometryOptions(magnification=v.magnification)
-        t = topics.ns_topics(self.ns)
+        t = topics.RELATIVE_TOPICS  # names relative to the namespace
         cls = {"attitude": QuaternionStamped, "boom_modes": JointState, "angular_momentum": Vector3Stamped}
         inputs = {key: (t[key], cls[key]) for key in _IN}
         if self.coupled is None:
@@ -91,14 +94,16 @@ class VisualizationNode(GraphMember, Node):
         else:  # coupled flight: drawn at viz.separation_scale x <ns>/position (module docstring)
             self.scale = check_separation_scale(v.separation_scale)
             pair = coupled_samplers(sim.setup.model, field=sim.field, options=options)
-            self.sampler = pair[0] if self.ns == "aft" else pair[1]
+            self.sampler = pair[0] if self.ns_leaf == "aft" else pair[1]
             self.other_r_t = pair[1].r_t
-            tt = topics.tether_topics()
-            inputs |= {"position": (topics.position_topic(self.ns), PointStamped),
+            # the line's state and the forward payload: in the namespaces beside this one
+            tt = topics.tether_topics(topics.sibling_namespace(self.ns, topics.TETHER_NS))
+            inputs |= {"position": (topics.POSITION, PointStamped),
                        "line": (tt["line"], Vector3Stamped), "direction": (tt["direction"], Vector3Stamped)}
-            if self.ns == "aft":  # draws the line too: the forward attachment point
-                inputs |= {"other_attitude": (topics.ns_topics("forward")["attitude"], QuaternionStamped),
-                           "other_position": (topics.position_topic("forward"), PointStamped)}
+            if self.ns_leaf == "aft":  # draws the line too: the forward attachment point
+                forward = topics.sibling_namespace(self.ns, "forward")
+                inputs |= {"other_attitude": (topics.ns_topics(forward)["attitude"], QuaternionStamped),
+                           "other_position": (topics.position_topic(forward), PointStamped)}
         self.keys = tuple(inputs)
         self.frame = topics.frames(self.ns)["inertial"]
         self.next_ns = self.origin_ns  # next marker sample time
@@ -193,11 +198,11 @@ class VisualizationNode(GraphMember, Node):
             return np.array([w.x, w.y, w.z])
 
         tension = vec("line")[0]
-        force = tension * vec("direction") * (1.0 if self.ns == "aft" else -1.0)  # direction: aft -> forward
+        force = tension * vec("direction") * (1.0 if self.ns_leaf == "aft" else -1.0)  # direction: aft -> forward
         g = payload_geometry(self.sampler, t=t_ns / timebase.NS, quat=(att.x, att.y, att.z, att.w), q=q,
                              momentum=(h.x, h.y, h.z), tether_force=force, origin=self.scale * point("position"))
         specs = list(describe_payload(g, self.scale))
-        if self.ns == "aft":
+        if self.ns_leaf == "aft":
             o = deserialize_message(self.data["other_attitude"].pop(t_ns), QuaternionStamped).quaternion
             end = self.scale * point("other_position") + rotation_matrix((o.x, o.y, o.z, o.w)) @ self.other_r_t
             specs.append(line_marker(g.t, g.tether_point, end))

@@ -66,6 +66,7 @@ class InputClaims:
         self._on_complete = on_complete
         self._on_fault = on_fault
         self._subs: dict[str, "Subscription"] = {}
+        self._lookup: dict[str, str] = {}
         self.claims: dict[str, Claim] = {}
         self.completed = False
         self.armed = False  # on_complete only after arm(): the node has created all its inputs
@@ -76,9 +77,12 @@ class InputClaims:
         """Event callbacks for the subscription of ``topic``: a change of its matched publishers is looked at now."""
         return SubscriptionEventCallbacks(matched=lambda _info: self.check(topic))
 
-    def watch(self, topic: str, subscription: "Subscription") -> None:
-        """Claim the one publisher of ``topic`` (the node's ``subscription`` of it) once it is there."""
+    def watch(self, topic: str, subscription: "Subscription", lookup: str | None = None) -> None:
+        """Claim the one publisher of ``topic`` (a resolved name: the node's ``subscription`` of it)
+        once it is there; ``lookup``: the name the subscription was created with (looked up in the
+        graph as the subscription resolves it, so a remap is applied once), default ``topic``."""
         self._subs[topic] = subscription
+        self._lookup[topic] = lookup or topic
         if self.completed:  # an input added after the start (the flight node's late joiner): claim as found
             self.completed = False
 
@@ -107,7 +111,7 @@ class InputClaims:
             if sub is None:
                 continue
             try:
-                infos = self._node.get_publishers_info_by_topic(topic)
+                infos = self._node.get_publishers_info_by_topic(self._lookup[topic])
             except Exception:  # the context is shutting down
                 return
             # An endpoint is discovered a moment before its node's name, and one of a participant that

@@ -116,20 +116,22 @@ class GraphMember:
     def _setup_member(self: "Node") -> None:  # type: ignore[misc]
         declare_scenario_parameters(self, live=self.LIVE_KEYS, sim_time=self.SIM_TIME)
         self.scenario = scenario_from_node(self)
-        ns = self.get_namespace().strip("/")
-        self.ns = ns or self.scenario.payload.preset
+        # Names follow the namespace alone (``payload.preset`` picks the physics, not the names): a
+        # node's topics are relative to it, and a node in / has its topics at the root.
+        self.ns = self.get_namespace().strip("/")
+        self.ns_leaf = self.ns.rpartition("/")[2]
         self.finished = Future()
         self.failure = None
         self.failed_here = False
         self.run_id = None
         self._abort_pub = self.create_publisher(String, topics.PHASE, qos.PHASE)
         watch_end(self, self.finished, on_abort=self._on_abort)
-        self.sync = SyncPublisher(self, self.ns, role=self.ROLE or None)
+        self.sync = SyncPublisher(self, role=self.ROLE or None)
         self.claims = InputClaims(self, on_complete=self._inputs_claimed, on_fault=self.fail)
         lease = self.scenario.graph.participant_timeout_s
         self._lease_s = lease
         name = self.get_name()
-        self._alive_pub = self.create_publisher(Header, topics.alive_topic(self.ns, name), qos.alive(lease))
+        self._alive_pub = self.create_publisher(Header, topics.relative_alive_topic(name), qos.alive(lease))
         self._alive_pub.publish(Header(frame_id=name))
         self._flight_alive = 0
         self._flight_gone_at: float | None = None
@@ -149,11 +151,19 @@ class GraphMember:
     def consume(self: "Node", msg_type, topic: str, callback, *, raw: bool = True,  # type: ignore[misc]  # noqa: ANN001
                 qos_profile=qos.INPUT):  # noqa: ANN001, ANN201
         """Subscribe to the input ``topic`` (reliable, volatile: any reliable publisher matches) and claim
-        its one publisher (:mod:`oedipus_ros.ros.claims`)."""
+        its one publisher (:mod:`oedipus_ros.ros.claims`). ``topic`` may be relative: the claim is
+        on its resolved name (expanded in the node's namespace, remapped), as the subscription is."""
+        resolved = self.resolve_topic_name(topic)
         sub = self.create_subscription(msg_type, topic, callback, qos_profile, raw=raw,
-                                       event_callbacks=self.claims.event_callbacks(topic))
-        self.claims.watch(topic, sub)
+                                       event_callbacks=self.claims.event_callbacks(resolved))
+        self.claims.watch(resolved, sub, lookup=topic)
         return sub
+
+    def topic_names(self: "Node", names: "dict[str, str]") -> "dict[str, str]":  # type: ignore[misc]
+        """``names`` (key -> a topic name, relative or absolute) resolved as this node's publishers
+        and subscriptions resolve them (expanded in its namespace, then remapped): for messages,
+        announcements and claims."""
+        return {key: self.resolve_topic_name(name) for key, name in names.items()}
 
     def declare_ready(self: "Node") -> None:  # type: ignore[misc]
         """Every input is subscribed: the node is ready (announcement, sync at 0) once each is claimed."""
@@ -172,8 +182,8 @@ class GraphMember:
         self.fail(f"{why} on {topic} from {self.claims.publisher_of(topic)}: {value} (stamp T+{t_ns / 1e9:.9g} s)")
 
     def log_waiting(self: "Node", inputs: dict[str, str]) -> None:  # type: ignore[misc]
-        """Say once, at start-up, which topics this node waits for and which nodes publish them
-        (a node process started on its own; a mission starts them all at once)."""
+        """Say once, at start-up, which topics (resolved names) this node waits for and which nodes
+        publish them (a node process started on its own; a mission starts them all at once)."""
         if not standalone():
             return
         what = " and ".join(f"{topic} (published by {by})" for topic, by in inputs.items())
@@ -258,9 +268,9 @@ def build_part(builder: "Callable[..., T]", *args: object) -> "T":
 
 
 def coupled_member(scenario: "Scenario", ns: str) -> "tuple[CoupledSimulation, object]":
-    """(the coupled simulation, the node's ``sim``) of a coupled run for a node under ``/<ns>``:
-    a :class:`CoupledPayloadSim` under /aft or /forward, else the coupled simulation itself
-    (use it through :func:`build_part`)."""
+    """(the coupled simulation, the node's ``sim``) of a coupled run for a node whose namespace's
+    last part is ``ns``: a :class:`CoupledPayloadSim` for ``aft`` or ``forward``, else the coupled
+    simulation itself (use it through :func:`build_part`)."""
     cs = build_coupled_simulation(scenario)
     if ns not in topics.COUPLED_NAMESPACES:
         return cs, cs

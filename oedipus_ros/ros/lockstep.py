@@ -76,23 +76,32 @@ class SyncPublisher:
 
     The announcement (std_msgs/String on :data:`~oedipus_ros.graph_names.PARTICIPANTS`, latched,
     JSON) says who the node is (``node``: its fully qualified name, ``role``, ``ns``, ``pid`` and a
-    random ``instance``), where its progress is (``sync``, ``alive``), whether it is ``ready`` and,
-    once ready, the publishers it claimed on its inputs (``claims``: topic -> node and GID);
+    random ``instance``), where its progress is (``sync``, ``alive``: the resolved names of its
+    ``sync/<node>`` and ``alive/<node>``, relative to its namespace), whether it is ``ready`` and,
+    once ready, the publishers it claimed on its inputs (``claims``: resolved topic -> node and GID);
     ``waiting`` lists the inputs it has not claimed yet. The flight-sequence node learns its
     participants from these announcements, not from a list of node names.
     """
 
-    def __init__(self, node: "Node", ns: str, role: str | None = None) -> None:
-
+    def __init__(self, node: "Node", ns: str | None = None, role: str | None = None) -> None:
+        """``ns``: None (the graph's nodes) for ``sync/<node>`` relative to the node's namespace, else
+        the namespace of an absolute ``/<ns>/sync/<node>`` (a helper node that is not in it)."""
         self._node_name = node.get_name()
-        sync = topics.sync_topic(ns, self._node_name)
-        self._pub = node.create_publisher(Header, sync, qos.LATCHED)
+        if ns is None:
+            sync_name = topics.relative_sync_topic(self._node_name)
+            alive_name = topics.relative_alive_topic(self._node_name)
+        else:
+            sync_name, alive_name = topics.sync_topic(ns, self._node_name), topics.alive_topic(ns, self._node_name)
+        # the announcement gives them resolved (namespace, remaps), as the writers use them
+        sync, alive = node.resolve_topic_name(sync_name), node.resolve_topic_name(alive_name)
+        self._pub = node.create_publisher(Header, sync_name, qos.LATCHED)
         self._pack = cdr.HeaderLayout(self._node_name).pack  # CDR bytes: no message objects per step
         self.done_ns = -1
         self._announce_pub = node.create_publisher(String, topics.PARTICIPANTS, qos.LATCHED)
         self.announcement: dict = {
-            "node": node.get_fully_qualified_name(), "role": role or self._node_name, "ns": ns.strip("/"),
-            "sync": sync, "alive": topics.alive_topic(ns, self._node_name), "pid": os.getpid(),
+            "node": node.get_fully_qualified_name(), "role": role or self._node_name,
+            "ns": (node.get_namespace() if ns is None else ns).strip("/"), "sync": sync, "alive": alive,
+            "pid": os.getpid(),
             "instance": uuid.uuid4().hex[:12], "ready": False, "claims": {}, "waiting": []}
         self.announce()
 

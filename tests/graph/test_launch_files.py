@@ -109,6 +109,29 @@ def test_namespace_argument_is_pushed_for_the_whole_group(launch_api):
     assert "PushRosNamespace" in Path(group.__file__).read_text()
 
 
+def _launch_under(launch_api, outer: str, name: str, **arguments: str):
+    """``name`` included under ``PushRosNamespace(outer)`` in a scoped group, as a user's launch file does."""
+    from launch import LaunchDescription
+    from launch.actions import GroupAction
+    from launch_ros.actions import PushRosNamespace
+
+    from oedipus_ros.ros_env import ensure_ros_environment
+
+    ensure_ros_environment()
+    inner = _load(name).generate_launch_description()
+    return launch_api.expand(LaunchDescription([GroupAction([PushRosNamespace(outer), *inner.entities])]), arguments)
+
+
+@pytest.mark.parametrize(("name", "expected"), [
+    ("oedipus.launch.py", {"/sim1/aft"}),
+    ("coupled.launch.py", {"/sim1/tether", "/sim1/aft", "/sim1/forward", "/sim1/flight"}),
+])
+def test_both_launch_files_compose_under_an_outer_namespace(launch_api, name, expected):
+    """Their namespaces are relative: pushed under /sim1, every node of the graph is below it."""
+    _, nodes = _launch_under(launch_api, "sim1", name)
+    assert {n.namespace for n in nodes} == expected
+
+
 def test_coupled_launch_declares_the_two_payload_graph(launch_api):
     from oedipus_ros.graph_names import COUPLED_PARTICIPANTS
 
@@ -199,13 +222,20 @@ def _ros_args(n, tmp: Path) -> list[str]:
     return out
 
 
-def test_launched_graph_flies_and_records_a_complete_bag(launch_api, tmp_path):
-    """The processes oedipus.launch.py record:=true starts: a short flight, all exit 0, bag complete."""
+@pytest.mark.parametrize("outer", ["", "sim1"])
+def test_launched_graph_flies_and_records_a_complete_bag(launch_api, tmp_path, outer):
+    """The processes oedipus.launch.py record:=true starts: a short flight, all exit 0, bag complete.
+    ``outer``: the launch file included under that namespace (a user's launch file): the nodes, their
+    topic names relative to their namespace, fly there (the bag's topics under /sim1/aft)."""
     from oedipus_ros.bag import BagReader
     from oedipus_ros.ros.domain import acquire_domain
 
     bag = tmp_path / "launched.mcap"
-    _, nodes = _launch(launch_api, "oedipus.launch.py", record="true", flight_end="124", bag=str(bag))
+    args = {"record": "true", "flight_end": "124", "bag": str(bag)}
+    _, nodes = (_launch_under(launch_api, outer, "oedipus.launch.py", **args) if outer
+                else _launch(launch_api, "oedipus.launch.py", **args))
+    prefix = f"/{outer}" if outer else ""
+    assert {n.namespace for n in nodes} == {f"{prefix}/aft"}
     with acquire_domain(from_env=False) as lease:
         env = {**os.environ, "ROS_DOMAIN_ID": str(lease.domain_id), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
         bindir = Path(sys.executable).parent
@@ -227,5 +257,7 @@ def test_launched_graph_flies_and_records_a_complete_bag(launch_api, tmp_path):
     with BagReader(bag) as r:
         counts = {t: i.message_count for t, i in r.topics().items()}
         assert not r.warnings
-    assert counts["/aft/attitude"] == 3 * 20 + 1  # T+121 .. T+124 at the 20 Hz telemetry rate
-    assert counts["/aft/magnetometer"] == counts["/aft/attitude"]
+    assert counts[f"{prefix}/aft/attitude"] == 3 * 20 + 1  # T+121 .. T+124 at the 20 Hz telemetry rate
+    assert counts[f"{prefix}/aft/magnetometer"] == counts[f"{prefix}/aft/attitude"]
+    # every topic but the global ones (/clock, /flight/phase) under the launch namespace
+    assert not [t for t in counts if t not in ("/clock", "/flight/phase") and not t.startswith(f"{prefix}/aft/")]
