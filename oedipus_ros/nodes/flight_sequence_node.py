@@ -165,8 +165,11 @@ class FlightSequenceNode(GraphMember, Node):
         present = {(a["ns"], a["role"]) for a in self.announced.values()}
         for ns, role in sorted(self.required_roles - present):
             out.append(f"no {role} node under /{ns} has announced itself on {topics.PARTICIPANTS}")
+        # a participant by the namespace it announces and its name (a helper node may announce a
+        # namespace other than its own: its sync topic's)
+        named = {topics.join_name(a["ns"], n.rsplit("/", 1)[-1]) for n, a in self.announced.items()}
         for extra in self.extra_participants:
-            if topics.participant_name(extra, self.ns) not in self.announced:
+            if topics.participant_name(extra, self.ns) not in named:
                 out.append(f"{extra} (parameter participants) has not announced itself")
         for name, a in sorted(self.announced.items()):
             if not a["ready"]:
