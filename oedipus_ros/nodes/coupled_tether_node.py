@@ -3,11 +3,11 @@
 Runs as ``/tether/tether_node``. Subscribes /clock and, for each payload
 namespace (/aft, /forward), <ns>/attitude, <ns>/angular_velocity and
 <ns>/boom_modes: the payload's own state at each lock-step boundary. When the
-clock has reached a step start T_k and both payloads' states at T_k are in, it
+boundary tick T_k has opened its step and both payloads' states at T_k are in, it
 predicts the step [T_k, T_k + graph.step] with the whole coupled model from
 those states (:class:`oedipus_ros.coupled.exchange.LinePredictor`: line,
 translation of both mass centres, spool, thrust and brake, their events) and
-publishes, before acknowledging T_k:
+publishes, before acknowledging the step's end T_k + graph.step:
 
 - <ns>/tether/force_profile  trajectory_msgs/JointTrajectory stamped T_k, frame
   ``inertial``: one point every ``1 / profile_rate_hz`` s from T_k to T_k + step
@@ -157,16 +157,21 @@ class CoupledTetherNode(GraphMember, Node):
 
     # -- one step at a time
     def _try(self) -> None:
-        while not self.finished.done() and self.next_ns <= self.now_ns:
+        """Predict each step once the clock has opened it (its boundary tick) and both payloads'
+        states at its start are in; acknowledge its end (its part of the step: the profiles and the
+        line samples). After the last step: the energy at the end, once both states there are in."""
+        while not self.finished.done():
             states = {ns: self._payload_state(ns, self.next_ns) for ns in topics.COUPLED_NAMESPACES}
-            if any(v is None for v in states.values()):
-                return  # wait for both payloads' states at this step's start (or at the end)
             if self.next_ns >= self.end_ns:
-                if self.next_ns == self.end_ns and not self.published_final:
+                if not self.published_final:
+                    if any(v is None for v in states.values()):
+                        return  # wait for both payloads' states at the end
                     self._publish_energy(self.end_ns, states["aft"], states["forward"])
                     self.published_final = True
-                self.sync.done(self.now_ns)
+                self.sync.done(self.end_ns)
                 return
+            if self.next_ns > self.now_ns or any(v is None for v in states.values()):
+                return  # wait for the boundary tick that opens this step, and for both payloads' states there
             t0_ns = self.next_ns
             t1_ns = min(t0_ns + self.step_ns, self.end_ns)
             try:
@@ -177,7 +182,8 @@ class CoupledTetherNode(GraphMember, Node):
             for ns in topics.COUPLED_NAMESPACES:
                 self.state[ns].pop(t0_ns, None)
             self.next_ns = t1_ns
-            self.sync.done(t0_ns)
+            if t1_ns < self.end_ns:  # the last step's end: once the energy there is out (above)
+                self.sync.done(t1_ns)
 
     def _seconds(self, stamps: np.ndarray) -> np.ndarray:
         return (stamps - self.offset_ns) / 1e9

@@ -1,7 +1,9 @@
 """flight_sequence_node: owns /clock and the flight phases, drives the lock-step.
 
 Publishes rosgraph_msgs/Clock on /clock (flight time T, s) from
-flight.separation_start to flight.end in steps of graph.step, and
+flight.separation_start to flight.end, one lock-step of graph.step at a time,
+ticking at graph.telemetry_rate_hz inside each step (:mod:`oedipus_ros.ros.lockstep`:
+the ticks of a step follow its data), and
 std_msgs/String on /flight/phase (transient-local): ``separation`` at the
 start, ``separation_complete`` at flight.separation_end, ``end`` when every
 participant has finished the last step. The clock advances only when every
@@ -40,7 +42,7 @@ from .. import cdr
 from ..ros import qos, timebase, topics
 from ..ros.claims import endpoint_node
 from ..ros.common import GraphMember, second_clock_message
-from ..ros.lockstep import PHASE_END, parse_announcement, run_node, standalone
+from ..ros.lockstep import PHASE_END, parse_announcement, run_node, standalone, step_end
 from ..ros.params import check_ros_arguments
 
 DEFAULT_PARTICIPANTS = ["tether_node", "payload_node", "magnetometer_node", "coning_node"]
@@ -100,6 +102,8 @@ class FlightSequenceNode(GraphMember, Node):
         self.sep_end_ns = timebase.to_ns(f.separation_end)
         self.end_ns = timebase.to_ns(f.end)
         self.step_ns = timebase.to_ns(g.step)
+        #: the /clock period inside a step: the telemetry period (the payload checks that it divides graph.step)
+        self.tick_ns = timebase.to_ns(1.0 / g.telemetry_rate_hz)
         self.rate = g.rate
         #: announced participants: fully qualified name -> their latest announcement
         self.announced: dict[str, dict] = {}
@@ -117,7 +121,8 @@ class FlightSequenceNode(GraphMember, Node):
         self.alive: dict[str, int] = {}
         self._confirm_timer = None
         self._lost_at_ns = self.start_ns
-        self.now_ns: int | None = None
+        self.now_ns: int | None = None  # the last tick published
+        self.boundary_ns: int | None = None  # the last step boundary ticked (the step it opened runs to target_ns)
         self.wall_start: float | None = None
         self.steps = 0
         self._pending_timer = None
@@ -277,7 +282,7 @@ class FlightSequenceNode(GraphMember, Node):
         if self.now_ns is None:
             blockers = self.start_blockers()
             return f"the clock has not started: {'; '.join(blockers)}" if blockers else None
-        behind = [n for n in self.participants if self.progress.get(n, -1) < self.now_ns]
+        behind = [n for n in self.participants if self.progress.get(n, -1) < self.target_ns]
         if not behind:
             return None
         roots, downstream = [], []
@@ -294,7 +299,8 @@ class FlightSequenceNode(GraphMember, Node):
         if not roots:  # a cycle among the participants: name them all
             roots, downstream = [f"{n} (done to T+{self.progress.get(n, -1) / 1e9:.3f} s)" for n in behind], []
         more = f" (downstream of it: {', '.join(downstream)})" if downstream else ""
-        return f"the clock waits at T+{self.now_ns / 1e9:.3f} s: {'; '.join(roots)}{more}"
+        return (f"the clock waits at T+{self.now_ns / 1e9:.3f} s for the step to T+{self.target_ns / 1e9:.3f} s: "
+                f"{'; '.join(roots)}{more}")
 
     def _watchdog(self, now: float) -> None:
         g = self.scenario.graph
@@ -318,28 +324,43 @@ class FlightSequenceNode(GraphMember, Node):
                 self.rate = float(p.value)
                 self.get_logger().info(f"graph.rate = {self.rate:g} from T+{(self.now_ns or self.start_ns) / 1e9:.1f} s")
 
-    def _try_step(self) -> None:
-        if self.now_ns is None or self.finished.done() or not self._all_at(self.now_ns):
-            return
-        if self.now_ns >= self.end_ns:
-            self._publish_phase(PHASE_END)
-            self.finished.set_result(True)
-            return
-        nxt = min(self.now_ns + self.step_ns, self.end_ns)
-        if self.rate > 0:  # pace: T - T0 = rate * wall time
-            due = self.wall_start + (nxt - self._pace_ns) / 1e9 / self.rate
-            if time.monotonic() < due:
-                return  # the 20 ms poll timer comes back
-        self._emit(nxt)
+    @property
+    def target_ns(self) -> int:
+        """The end of the step the last boundary opened: every participant reaches it before the next tick."""
+        return step_end(self.boundary_ns if self.boundary_ns is not None else self.start_ns,
+                        self.start_ns, self.step_ns, self.end_ns)
 
-    def _emit(self, t_ns: int) -> None:
+    def _try_step(self) -> None:
+        """Tick on while every participant has finished the current step: the ticks inside it at
+        the telemetry period, then its end, the boundary that opens the next step (module docstring)."""
+        while self.now_ns is not None and not self.finished.done():
+            target = self.target_ns
+            if not self._all_at(target):
+                return  # a sync or the 20 ms poll timer comes back
+            if self.now_ns >= self.end_ns:
+                self._publish_phase(PHASE_END)
+                self.finished.set_result(True)
+                return
+            nxt = min(self.now_ns + self.tick_ns, target)
+            if self.rate > 0:  # pace: T - T0 = rate * wall time, tick by tick
+                due = self.wall_start + (nxt - self._pace_ns) / 1e9 / self.rate
+                if time.monotonic() < due:
+                    return  # the 20 ms poll timer comes back
+            self._emit(nxt, boundary=nxt == target)
+
+    def _emit(self, t_ns: int, *, boundary: bool = True) -> None:
+        """Publish the tick ``t_ns``; a ``boundary`` tick opens the next lock-step (``steps`` counts them)."""
         self.now_ns = t_ns
         self._waiting_since = time.monotonic()
         self._next_warning = self._waiting_since + self.scenario.graph.stall_warning_s
-        self.steps += 1
-        if self.start_ns < t_ns and t_ns - self.step_ns < self.sep_end_ns <= t_ns:
-            self._publish_phase("separation_complete")
         self.clock_pub.publish(Clock(clock=timebase.to_msg(t_ns)))
+        if boundary:
+            self.boundary_ns = t_ns
+            self.steps += 1
+            # after the tick: a recorder logs the phase at the boundary it belongs to, whether it
+            # takes the clock from the tick's subscription or from the publisher (tap)
+            if self.start_ns < t_ns and t_ns - self.step_ns < self.sep_end_ns <= t_ns:
+                self._publish_phase("separation_complete")
 
     def _publish_phase(self, phase: str) -> None:
         self.phase_pub.publish(String(data=phase))

@@ -2,9 +2,10 @@
 
 Topic names are relative to the node's namespace <ns> (/clock is global).
 Subscribes /clock and <ns>/tether/force (inertial force held over the step that
-starts at its stamp). On /clock = T it integrates from the last time to T,
-holding that inertial force (the torque is recomputed from the attitude inside
-the integrator), and publishes every telemetry sample in (previous, T]:
+starts at its stamp). A /clock tick on a step boundary T opens the step [T, T + graph.step]
+(:func:`oedipus_ros.ros.lockstep.step_end`; the ticks inside a step come after it and start
+nothing): it integrates the step holding that inertial force (the torque is recomputed from the
+attitude inside the integrator), and publishes every telemetry sample in (T, T + graph.step]:
 
 - <ns>/attitude          geometry_msgs/QuaternionStamped, body -> inertial
 - <ns>/angular_velocity  geometry_msgs/Vector3Stamped, body frame, rad/s
@@ -38,7 +39,7 @@ from ..dynamics.integrate import Stepper, Trajectory
 from ..errors import IntegrationError, OedipusError, ParameterError
 from ..ros import qos, timebase, topics
 from ..ros.common import build_part, coupled_member, GraphMember
-from ..ros.lockstep import run_node
+from ..ros.lockstep import run_node, step_end
 from ..ros.params import check_ros_arguments
 from ..scenario.build import build_payload_part
 
@@ -99,6 +100,10 @@ class PayloadNode(GraphMember, Node):
             return  # a publisher that answers every /clock, the last one too: no step starts there
         if not all(map(math.isfinite, f)):
             self.input_fault(topic, t_ns, list(f), "a non-finite tether force")
+        elif t_ns < self.t_ns and (t_ns - self.offset_ns) % self.period_ns == 0 and (t_ns - self.offset_ns) % self.step_ns:
+            # a publisher that answers every /clock, the ticks inside a step too: those come after the
+            # step was integrated with the force stamped at its start, and change nothing
+            return
         elif (t_ns - self.offset_ns) % self.step_ns or t_ns < self.t_ns or t_ns >= self.end_ns:
             self.input_fault(topic, t_ns, list(f), f"a tether force stamped off the lock-step grid "
                              f"(T+{self.offset_ns / 1e9:g} s + k x graph.step = {self.step_ns / 1e9:g} s, before "
@@ -112,10 +117,11 @@ class PayloadNode(GraphMember, Node):
         self._advance()
 
     def _on_clock(self, msg: Clock) -> None:
-        t = min(timebase.from_msg(msg.clock), self.end_ns)
+        now = timebase.from_msg(msg.clock)
+        t = step_end(now, self.offset_ns, self.step_ns, self.end_ns)  # the end of the step this tick is in
         if t > self.target_ns:
             self.target_ns = t
-        if not self.published_initial and t >= self.offset_ns:
+        if not self.published_initial and now >= self.offset_ns:
             self._publish(Trajectory(self.sim.model, np.array([0.0]), self.sim.state0.vector[None, :]), [self.offset_ns])
             self.published_initial = True
             self.sync.done(self.offset_ns)
@@ -167,6 +173,7 @@ class PayloadNode(GraphMember, Node):
         self.t_ns = self.offset_ns
         self.target_ns = self.offset_ns
         self.profiles: dict[int, object] = {}
+        self.step_ns = timebase.to_ns(self.scenario.graph.step)
         self.published_initial = False
         self.names = [lab.joint_name for lab in sim.model.coefficients.labels]
         fr = topics.frames(self.ns)
@@ -184,10 +191,11 @@ class PayloadNode(GraphMember, Node):
         self._advance_coupled()
 
     def _on_clock_coupled(self, msg: Clock) -> None:
-        t = min(timebase.from_msg(msg.clock), self.end_ns)
+        now = timebase.from_msg(msg.clock)
+        t = step_end(now, self.offset_ns, self.step_ns, self.end_ns)  # the end of the step this tick is in
         if t > self.target_ns:
             self.target_ns = t
-        if not self.published_initial and t >= self.offset_ns:
+        if not self.published_initial and now >= self.offset_ns:
             y0 = self.sim.state0.vector[None, :]
             p0 = None
             if self.ns_leaf == "forward":

@@ -6,7 +6,7 @@ writes the CDR bytes unchanged through :class:`oedipus_ros.bag.BagWriter`:
 log time = receive time on the sim clock (never before flight.separation_start:
 what arrives before the first /clock reached the recorder, such as the first
 syncs, the first /clock and the first phase, belongs to the start of the
-flight), publish time = the header stamp where there is one. It takes part in the lock-step (its sync reports the
+flight; a /clock tick at the time it sets), publish time = the header stamp where there is one. It takes part in the lock-step (its sync reports the
 stamp up to which every dense topic has arrived), so the clock cannot outrun
 it and nothing is lost. The run manifest (scenario, every parameter, package
 version, git commit, seed, wall-clock start) is written when the file opens;
@@ -210,6 +210,19 @@ class RecorderNode(GraphMember, Node):
             except BagError as exc:
                 self._write_failed(exc)
 
+        if topic == topics.CLOCK:
+            unpack_clock = _STAMP.unpack_from
+
+            def on_clock(data: bytes) -> None:
+                # a tick is logged at the time it sets: the ticks inside a lock-step leave in a burst,
+                # and this node's sim clock may already have taken the later ones
+                sec, nsec = unpack_clock(data, 4)
+                try:
+                    append(data, sec * timebase.NS + nsec)
+                except BagError as exc:
+                    self._write_failed(exc)
+
+            return on_clock
         if topic not in self.dense:
             return on
         slot = self.dense.index(topic)

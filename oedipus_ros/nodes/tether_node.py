@@ -1,6 +1,7 @@
 """tether_node: publishes the tether force, one lock-step ahead of the clock.
 
-On /clock = T it publishes ``tether/force`` (relative to its namespace; geometry_msgs/Vector3Stamped,
+On /clock = T on the lock-step grid (the ticks inside a step publish nothing) it publishes
+``tether/force`` (relative to its namespace; geometry_msgs/Vector3Stamped,
 frame ``inertial``, N) stamped T: the inertial force to hold over [T, T + step],
 evaluated at the step's midpoint (second-order accurate for the slowly rotating
 direction). The magnitude is the scenario's tether profile
@@ -21,7 +22,7 @@ from .. import cdr
 from ..errors import ParameterError
 from ..ros import qos, timebase, topics
 from ..ros.common import build_part, GraphMember
-from ..ros.lockstep import run_node
+from ..ros.lockstep import run_node, step_end
 from ..ros.params import check_ros_arguments
 from ..scenario import build_tether
 
@@ -61,7 +62,7 @@ class TetherNode(GraphMember, Node):
             mid = (self.next_ns + 0.5 * self.step_ns) / timebase.NS
             self.pub.publish(self._cdr.pack(self.next_ns, np.asarray(self.force_at(mid), dtype=float).tolist()))
             self.next_ns += self.step_ns
-        self.sync.done(now)
+        self.sync.done(step_end(now, timebase.to_ns(self.offset), self.step_ns, self.end_ns))  # its part of the step
 
 
 def main(args: list[str] | None = None) -> int:

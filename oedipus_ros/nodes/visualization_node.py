@@ -133,7 +133,10 @@ class VisualizationNode(GraphMember, Node):
 
     def _on_force(self, data: bytes) -> None:
         msg = deserialize_message(data, Vector3Stamped)
-        self.forces[timebase.from_msg(msg.header.stamp)] = np.array([msg.vector.x, msg.vector.y, msg.vector.z])
+        t_ns = timebase.from_msg(msg.header.stamp)
+        if (t_ns - self.origin_ns) % self.step_ns:
+            return  # stamped at a tick inside a step (a publisher that answers every /clock): not a step's force
+        self.forces[t_ns] = np.array([msg.vector.x, msg.vector.y, msg.vector.z])
         self._advance()
 
     def _force_for(self, t_ns: int) -> np.ndarray | None:

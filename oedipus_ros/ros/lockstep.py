@@ -1,14 +1,20 @@
 """Lock-step protocol shared by the graph's nodes.
 
-The flight-sequence node advances ``/clock`` by one step (``graph.step``) at a
-time. Every participant publishes on its sync topic (std_msgs/Header, stamp =
-the sim time up to which it has finished, transient-local) and the clock moves
-on only when every participant has reached the current time. Inputs that a
-node needs for an interval (the tether force for the next step, attitude
-samples up to the step end) are therefore always published before the clock
-passes that interval, and a node that is still missing one simply waits for
-it: nobody integrates past data it has not received, whatever the executor or
-process layout, and results do not depend on timing.
+The flight-sequence node advances ``/clock`` one lock-step (``graph.step``) at a
+time. A tick on a step boundary t_k opens the step [t_k, t_k+1]: each participant
+does its part of it (the tether force stamped t_k, the payload's samples up to
+t_k+1, the measurements drawn from them) and publishes on its sync topic
+(std_msgs/Header, stamp = the sim time up to which it has finished,
+transient-local) the step's end t_k+1 (:func:`step_end`). Only when every
+participant has reached t_k+1 does the clock tick on, at the telemetry rate
+(t_k + 1 / graph.telemetry_rate_hz, ..., t_k+1): every tick comes after the data
+stamped up to it was published, so a ``use_sim_time`` node never sees the clock
+ahead of the data, and the ticks inside a step start nothing (nodes act on the
+boundaries). The boundary t_k+1 then opens the next step. Inputs that a node
+needs for an interval are therefore always published before the clock passes
+that interval, and a node that is still missing one simply waits for it: nobody
+integrates past data it has not received, whatever the executor or process
+layout, and results do not depend on timing.
 
 Ending: the flight node publishes the phase ``end`` on /flight/phase; every
 node resolves its ``finished`` future and its ``main`` returns.
@@ -58,6 +64,18 @@ EXIT_FAILED = 3
 #: wall seconds a node process's teardown (node, context, interpreter exit) may take once its run has
 #: ended before the process is ended anyway (:func:`run_node`)
 TEARDOWN_TIMEOUT_S = 30.0
+
+
+def step_end(t_ns: int, origin_ns: int, step_ns: int, end_ns: int) -> int:
+    """The end of the lock-step that the clock at ``t_ns`` is in (ns): a tick on a boundary opens the
+    step after it, a tick inside a step belongs to that step; ``end_ns`` from the last boundary on.
+
+    The grid is ``origin_ns + k * step_ns`` (flight.separation_start, graph.step), cut at ``end_ns``
+    (flight.end). A participant acknowledges a tick with this (its part of the step is done)."""
+    if t_ns >= end_ns:
+        return end_ns
+    k = (t_ns - origin_ns) // step_ns
+    return min(origin_ns + (k + 1) * step_ns, end_ns)
 
 
 def aborted_phase(node: str, reason: str) -> str:

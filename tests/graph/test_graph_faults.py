@@ -174,7 +174,8 @@ def test_the_stall_watchdog_names_the_participant_and_the_topic(domain, abort):
     try:
         g.add(StoppingTether(g.ctx, stop_at=T0 + 1.0))
         flight = g.graph["flight_sequence_node"]
-        want = ("the clock waits at T+122.500 s: /aft/payload_node (done to T+122.000 s) waits on "
+        # the boundary T+122 opened the step to T+122.5, whose force never comes
+        want = ("the clock waits at T+122.000 s for the step to T+122.500 s: /aft/payload_node (done to T+122.000 s) waits on "
                 "/aft/tether/force from /aft/user_tether (downstream of it: /aft/coning_node, /aft/magnetometer_node)")
         if abort:
             g.spin_until(g.failed, "failure")
@@ -182,7 +183,7 @@ def test_the_stall_watchdog_names_the_participant_and_the_topic(domain, abort):
             assert flight.failed_here and want in flight.failure, flight.failure
             assert flight.failure.startswith("stalled for ") and flight.failure.endswith("(graph.stall_abort)")
         else:
-            g.spin_until(lambda: flight.now_ns == timebase.to_ns(T0 + 1.5) and flight.stall_report(), "stall")
+            g.spin_until(lambda: flight.now_ns == timebase.to_ns(T0 + 1.0) and flight.stall_report(), "stall")
             assert want in flight.stall_report()
             g.spin_until(lambda: flight.stall_warnings >= 2, "a repeated warning")
             assert not g.failed()  # a warning only: the run waits on

@@ -266,6 +266,8 @@ class _ClockListener:
     it is matched and never runs ahead of it -- it hears every tick, however late DDS matched it."""
 
     NAME = "clock_gaps"
+    #: the lock-step grid of the slow-steps run (ns): flight.separation_start, graph.step, flight.end
+    GRID = (121 * 10**9, 2 * 10**9, 127 * 10**9)
 
     def __init__(self, ns: str = "/aft") -> None:
         import rclpy
@@ -291,7 +293,10 @@ class _ClockListener:
         import time
 
         self.ticks.append((time.monotonic(), m.clock.sec + m.clock.nanosec * 1e-9))
-        self._sync.done(m.clock.sec * 10**9 + m.clock.nanosec)  # this step is done here
+        from oedipus_ros.ros.lockstep import step_end
+
+        # this step is done here: a tick is acknowledged with the end of the lock-step it is in
+        self._sync.done(step_end(m.clock.sec * 10**9 + m.clock.nanosec, *self.GRID))
 
     def spin_until_exited(self, procs: dict[str, Proc], timeout: float) -> list[tuple[float, float]]:
         import time
@@ -336,7 +341,8 @@ def test_slow_steps_longer_than_the_timeout_do_not_abort(tmp_path):
     finally:
         _stop_all(procs)
         listener.close()
-    assert [t for _, t in ticks] == [121.0, 123.0, 125.0, 127.0], ticks  # every tick: the listener is in the lock-step
+    # every tick (the telemetry rate, 20 Hz, inside the 2 s steps): the listener is in the lock-step
+    assert [round(t * 20) for _, t in ticks] == list(range(121 * 20, 127 * 20 + 1)), ticks
     gaps = [b[0] - a[0] for a, b in zip(ticks, ticks[1:])]
     assert max(gaps) > timeout_s, f"no step took longer than the {timeout_s} s timeout (wall s: {gaps}): the test proves nothing"
 

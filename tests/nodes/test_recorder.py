@@ -66,7 +66,9 @@ def test_mcap_ros2_decoder_reads_every_message(recorded):
             if channel.topic == "/aft/attitude":
                 q = decoded.quaternion
                 assert abs(q.x**2 + q.y**2 + q.z**2 + q.w**2 - 1) < 1e-12
-    assert n == sum(len(v) for v in raw.values()) + 41 + 2 + 5 * 42  # data + clock + phases + sync (5 nodes)
+    # data + clock (20 s at the 20 Hz telemetry rate) + phases + sync (5 nodes: ready and every step; the
+    # tether node acknowledges each step's end, not the start: one fewer)
+    assert n == sum(len(v) for v in raw.values()) + 401 + 2 + 5 * 42 - 1
 
 
 def test_rosbags_anyreader_values_equal_rclpy(recorded):
