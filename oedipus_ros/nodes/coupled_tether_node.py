@@ -3,11 +3,11 @@
 Runs as ``/tether/tether_node``. Subscribes /clock and, for each payload
 namespace (/aft, /forward), <ns>/attitude, <ns>/angular_velocity and
 <ns>/boom_modes: the payload's own state at each lock-step boundary. When the
-clock has reached a step start T_k and both payloads' states at T_k are in, it
+boundary tick T_k has opened its step and both payloads' states at T_k are in, it
 predicts the step [T_k, T_k + graph.step] with the whole coupled model from
 those states (:class:`oedipus_ros.coupled.exchange.LinePredictor`: line,
 translation of both mass centres, spool, thrust and brake, their events) and
-publishes, before acknowledging T_k:
+publishes, before acknowledging the step's end T_k + graph.step:
 
 - <ns>/tether/force_profile  trajectory_msgs/JointTrajectory stamped T_k, frame
   ``inertial``: one point every ``1 / profile_rate_hz`` s from T_k to T_k + step
@@ -34,6 +34,11 @@ publishes, before acknowledging T_k:
 the spool, line, direction and position topics at every telemetry sample in (T_k, T_k + step] (and at the
 start). Why this exchange is stable and how accurate it is: docs/COUPLED.md and
 :mod:`oedipus_ros.coupled.exchange`.
+
+Names: its own topics (spool, line, direction, energy_budget) are relative to its namespace; the
+payloads' topics are in the namespaces ``aft`` and ``forward`` beside it
+(:func:`oedipus_ros.graph_names.sibling_namespace`), so the whole coupled graph moves together
+under an outer namespace (``/outer/tether`` serves ``/outer/aft`` and ``/outer/forward``).
 """
 
 from __future__ import annotations
@@ -91,17 +96,19 @@ class CoupledTetherNode(GraphMember, Node):
         self.n_modes = {"aft": self.model.na, "forward": self.model.nf}
         self.published_initial = False
         self.published_final = False
-        self.inertial = topics.frames("aft")["inertial"]
-        self.spool_frame = topics.frames("forward")["body"]
-        self.pub_profile = {ns: self.create_publisher(JointTrajectory, topics.profile_topic(ns), qos.DATA)
+        #: the payloads' namespaces (beside this node's): "aft" -> /aft (under /outer: /outer/aft)
+        self.payload_ns = {ns: topics.sibling_namespace(self.ns, ns) for ns in topics.COUPLED_NAMESPACES}
+        self.inertial = topics.frames(self.payload_ns["aft"])["inertial"]
+        self.spool_frame = topics.frames(self.payload_ns["forward"])["body"]
+        self.pub_profile = {ns: self.create_publisher(JointTrajectory, topics.profile_topic(self.payload_ns[ns]), qos.DATA)
                             for ns in topics.COUPLED_NAMESPACES}
-        tt = topics.tether_topics()
+        tt = topics.TETHER_RELATIVE_TOPICS  # its own: relative to its namespace
         self.pub_spool = self.create_publisher(JointState, tt["spool"], qos.DATA)
         self.pub_line = self.create_publisher(Vector3Stamped, tt["line"], qos.DATA)
         self.pub_dir = self.create_publisher(Vector3Stamped, tt["direction"], qos.DATA)
-        self.pub_pos = {ns: self.create_publisher(PointStamped, topics.position_topic(ns), qos.DATA)
+        self.pub_pos = {ns: self.create_publisher(PointStamped, topics.position_topic(self.payload_ns[ns]), qos.DATA)
                         for ns in topics.COUPLED_NAMESPACES}
-        self.pub_energy = self.create_publisher(JointState, topics.energy_topic(), qos.DATA)
+        self.pub_energy = self.create_publisher(JointState, topics.ENERGY_BUDGET, qos.DATA)
         self._energy_book = energy_massless.EnergyBook(self.model)
         self._cdr_energy = cdr.JointStateEffortLayout(self.inertial, list(energy_massless.TERMS),
                                                       len(energy_massless.TERMS), len(energy_massless.TERMS), 0)
@@ -113,11 +120,13 @@ class CoupledTetherNode(GraphMember, Node):
         self._cdr_v3 = cdr.StampedLayout(self.inertial, 3)  # Vector3Stamped and PointStamped alike
         waits = {topics.CLOCK: "flight_sequence_node"}
         for ns in topics.COUPLED_NAMESPACES:
-            t = topics.ns_topics(ns)
+            t = topics.ns_topics(self.payload_ns[ns])  # absolute (beside this namespace); remaps still apply
             self.consume(QuaternionStamped, t["attitude"], lambda d, n=ns: self._on_part(n, "q", d))
             self.consume(Vector3Stamped, t["angular_velocity"], lambda d, n=ns: self._on_part(n, "w", d))
             self.consume(JointState, t["boom_modes"], lambda d, n=ns: self._on_part(n, "m", d))
-            waits[f"{t['attitude']}, {t['angular_velocity']}, {t['boom_modes']}"] = f"/{ns}/payload_node"
+            r = self.topic_names(t)
+            waits[f"{r['attitude']}, {r['angular_velocity']}, {r['boom_modes']}"] = \
+                topics.join_name(self.payload_ns[ns], "payload_node")
         self.log_waiting(waits)
         self.consume(Clock, topics.CLOCK, self._on_clock, raw=False, qos_profile=qos.CLOCK)
         self.declare_ready()
@@ -149,16 +158,21 @@ class CoupledTetherNode(GraphMember, Node):
 
     # -- one step at a time
     def _try(self) -> None:
-        while not self.finished.done() and self.next_ns <= self.now_ns:
+        """Predict each step once the clock has opened it (its boundary tick) and both payloads'
+        states at its start are in; acknowledge its end (its part of the step: the profiles and the
+        line samples). After the last step: the energy at the end, once both states there are in."""
+        while not self.finished.done():
             states = {ns: self._payload_state(ns, self.next_ns) for ns in topics.COUPLED_NAMESPACES}
-            if any(v is None for v in states.values()):
-                return  # wait for both payloads' states at this step's start (or at the end)
             if self.next_ns >= self.end_ns:
-                if self.next_ns == self.end_ns and not self.published_final:
+                if not self.published_final:
+                    if any(v is None for v in states.values()):
+                        return  # wait for both payloads' states at the end
                     self._publish_energy(self.end_ns, states["aft"], states["forward"])
                     self.published_final = True
-                self.sync.done(self.now_ns)
+                self.sync.done(self.end_ns)
                 return
+            if self.next_ns > self.now_ns or any(v is None for v in states.values()):
+                return  # wait for the boundary tick that opens this step, and for both payloads' states there
             t0_ns = self.next_ns
             t1_ns = min(t0_ns + self.step_ns, self.end_ns)
             try:
@@ -169,7 +183,8 @@ class CoupledTetherNode(GraphMember, Node):
             for ns in topics.COUPLED_NAMESPACES:
                 self.state[ns].pop(t0_ns, None)
             self.next_ns = t1_ns
-            self.sync.done(t0_ns)
+            if t1_ns < self.end_ns:  # the last step's end: once the energy there is out (above)
+                self.sync.done(t1_ns)
 
     def _seconds(self, stamps: np.ndarray) -> np.ndarray:
         return (stamps - self.offset_ns) / 1e9

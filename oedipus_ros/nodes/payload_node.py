@@ -1,9 +1,11 @@
 """payload_node: integrates the flexible payload with the core's stepping API.
 
+Topic names are relative to the node's namespace <ns> (/clock is global).
 Subscribes /clock and <ns>/tether/force (inertial force held over the step that
-starts at its stamp). On /clock = T it integrates from the last time to T,
-holding that inertial force (the torque is recomputed from the attitude inside
-the integrator), and publishes every telemetry sample in (previous, T]:
+starts at its stamp). A /clock tick on a step boundary T opens the step [T, T + graph.step]
+(:func:`oedipus_ros.ros.lockstep.step_end`; the ticks inside a step come after it and start
+nothing): it integrates the step holding that inertial force (the torque is recomputed from the
+attitude inside the integrator), and publishes every telemetry sample in (T, T + graph.step]:
 
 - <ns>/attitude          geometry_msgs/QuaternionStamped, body -> inertial
 - <ns>/angular_velocity  geometry_msgs/Vector3Stamped, body frame, rad/s
@@ -37,7 +39,7 @@ from ..dynamics.integrate import Stepper, Trajectory
 from ..errors import IntegrationError, OedipusError, ParameterError
 from ..ros import qos, timebase, topics
 from ..ros.common import build_part, coupled_member, GraphMember
-from ..ros.lockstep import run_node
+from ..ros.lockstep import run_node, step_end
 from ..ros.params import check_ros_arguments, COUPLED_BUILD_KEYS, ScenarioKeys
 from ..scenario.build import build_payload_part
 
@@ -54,8 +56,8 @@ class PayloadNode(GraphMember, Node):
         if self.scenario.coupled.enabled:
             self._setup_coupled()
             return
-        self.log_waiting({topics.CLOCK: "flight_sequence_node",
-                          topics.ns_topics(self.ns)["tether_force"]: "tether_node"})
+        t = self.topic_names(topics.RELATIVE_TOPICS)  # resolved: namespace and remaps
+        self.log_waiting({topics.CLOCK: "flight_sequence_node", t["tether_force"]: "tether_node"})
         self.sim = build_part(build_payload_part, self.scenario)  # the payload only: no tether profile, no field
         sim = self.sim
         self.stepper = Stepper(sim.model, sim.state0, options=sim.options)
@@ -69,16 +71,16 @@ class PayloadNode(GraphMember, Node):
         self.names = [lab.joint_name for lab in sim.model.coefficients.labels]
         fr = topics.frames(self.ns)
         self.frame_inertial, self.frame_body = fr["inertial"], fr["body"]
-        t = self._create_telemetry_publishers()
-        self.force_topic = t["tether_force"]
+        self._create_telemetry_publishers()
+        self.force_topic = t["tether_force"]  # its resolved name (messages, claims)
         self.step_ns = timebase.to_ns(self.scenario.graph.step)
-        self.consume(Vector3Stamped, self.force_topic, self._on_force)
+        self.consume(Vector3Stamped, topics.RELATIVE_TOPICS["tether_force"], self._on_force)
         self.consume(Clock, topics.CLOCK, self._on_clock, raw=False, qos_profile=qos.CLOCK)
         self.declare_ready()
 
-    def _create_telemetry_publishers(self) -> dict[str, str]:
-        """The five telemetry publishers and their CDR layouts (both modes); returns the topic names."""
-        t = topics.ns_topics(self.ns)
+    def _create_telemetry_publishers(self) -> None:
+        """The five telemetry publishers (names relative to the namespace) and their CDR layouts (both modes)."""
+        t = topics.RELATIVE_TOPICS
         self.pub_att = self.create_publisher(QuaternionStamped, t["attitude"], qos.DATA)
         self.pub_w = self.create_publisher(Vector3Stamped, t["angular_velocity"], qos.DATA)
         self.pub_h = self.create_publisher(Vector3Stamped, t["angular_momentum"], qos.DATA)
@@ -93,7 +95,6 @@ class PayloadNode(GraphMember, Node):
         # what Publisher.publish does for bytes without its type checks and handle context
         # manager per message (~1 us of 5 x 13.6 k per flight), plus an in-process recorder's tap.
         self._pubs = (self.pub_att, self.pub_w, self.pub_h, self.pub_q, self.pub_e)
-        return t
 
     def _on_force(self, data: bytes) -> None:
         t_ns, f = cdr.unpack_stamped(data, 3)
@@ -102,6 +103,10 @@ class PayloadNode(GraphMember, Node):
             return  # a publisher that answers every /clock, the last one too: no step starts there
         if not all(map(math.isfinite, f)):
             self.input_fault(topic, t_ns, list(f), "a non-finite tether force")
+        elif t_ns < self.t_ns and (t_ns - self.offset_ns) % self.period_ns == 0 and (t_ns - self.offset_ns) % self.step_ns:
+            # a publisher that answers every /clock, the ticks inside a step too: those come after the
+            # step was integrated with the force stamped at its start, and change nothing
+            return
         elif (t_ns - self.offset_ns) % self.step_ns or t_ns < self.t_ns or t_ns >= self.end_ns:
             self.input_fault(topic, t_ns, list(f), f"a tether force stamped off the lock-step grid "
                              f"(T+{self.offset_ns / 1e9:g} s + k x graph.step = {self.step_ns / 1e9:g} s, before "
@@ -115,10 +120,11 @@ class PayloadNode(GraphMember, Node):
         self._advance()
 
     def _on_clock(self, msg: Clock) -> None:
-        t = min(timebase.from_msg(msg.clock), self.end_ns)
+        now = timebase.from_msg(msg.clock)
+        t = step_end(now, self.offset_ns, self.step_ns, self.end_ns)  # the end of the step this tick is in
         if t > self.target_ns:
             self.target_ns = t
-        if not self.published_initial and t >= self.offset_ns:
+        if not self.published_initial and now >= self.offset_ns:
             self._publish(Trajectory(self.sim.model, np.array([0.0]), self.sim.state0.vector[None, :]), [self.offset_ns])
             self.published_initial = True
             self.sync.done(self.offset_ns)
@@ -152,28 +158,31 @@ class PayloadNode(GraphMember, Node):
 
     # -- coupled mode ------------------------------------------------------------------------------
     def _setup_coupled(self) -> None:
-        if self.ns not in topics.COUPLED_NAMESPACES:
-            raise ParameterError(f"coupled.enabled: a payload node of a coupled run runs under /aft or /forward, "
-                                  f"not /{self.ns} (-r __ns:=/aft)")
-        self.coupled, self.sim = build_part(coupled_member, self.scenario, self.ns)
+        which = self.ns_leaf  # the payload is the namespace's last part: /aft, /outer/forward
+        if which not in topics.COUPLED_NAMESPACES:
+            raise ParameterError(f"coupled.enabled: a payload node of a coupled run runs in a namespace named aft "
+                                  f"or forward, not /{self.ns} (-r __ns:=/aft)")
+        self.coupled, self.sim = build_part(coupled_member, self.scenario, which)
         sim = self.sim
         opts = self.coupled.options
-        self.driven = DrivenPayload(sim.setup.model, self.ns, sim.state0.vector, rtol=opts.rtol, atol=opts.atol,
+        self.driven = DrivenPayload(sim.setup.model, which, sim.state0.vector, rtol=opts.rtol, atol=opts.atol,
                                     method=opts.method)
+        tether = topics.join_name(topics.sibling_namespace(self.ns, topics.TETHER_NS), "tether_node")
         self.log_waiting({topics.CLOCK: "flight_sequence_node",
-                          topics.profile_topic(self.ns): f"/{topics.TETHER_NS}/tether_node"})
+                          self.resolve_topic_name(topics.FORCE_PROFILE): tether})
         self.offset_ns = timebase.to_ns(sim.flight_time_offset)
         self.end_ns = timebase.to_ns(self.scenario.flight.end)
         self.period_ns = timebase.to_ns(1.0 / self.scenario.graph.telemetry_rate_hz)
         self.t_ns = self.offset_ns
         self.target_ns = self.offset_ns
         self.profiles: dict[int, object] = {}
+        self.step_ns = timebase.to_ns(self.scenario.graph.step)
         self.published_initial = False
         self.names = [lab.joint_name for lab in sim.model.coefficients.labels]
         fr = topics.frames(self.ns)
         self.frame_inertial, self.frame_body = fr["inertial"], fr["body"]
         self._create_telemetry_publishers()
-        self.consume(JointTrajectory, topics.profile_topic(self.ns), self._on_profile)
+        self.consume(JointTrajectory, topics.FORCE_PROFILE, self._on_profile)
         self.consume(Clock, topics.CLOCK, self._on_clock_coupled, raw=False, qos_profile=qos.CLOCK)
         self.declare_ready()
 
@@ -185,13 +194,14 @@ class PayloadNode(GraphMember, Node):
         self._advance_coupled()
 
     def _on_clock_coupled(self, msg: Clock) -> None:
-        t = min(timebase.from_msg(msg.clock), self.end_ns)
+        now = timebase.from_msg(msg.clock)
+        t = step_end(now, self.offset_ns, self.step_ns, self.end_ns)  # the end of the step this tick is in
         if t > self.target_ns:
             self.target_ns = t
-        if not self.published_initial and t >= self.offset_ns:
+        if not self.published_initial and now >= self.offset_ns:
             y0 = self.sim.state0.vector[None, :]
             p0 = None
-            if self.ns == "forward":
+            if self.ns_leaf == "forward":
                 m = self.sim.setup.model
                 p0 = np.array([m.config.spool.inertia * (y0[0, 4:7] @ np.asarray(m.config.spool.axis))])
             self._publish(self.driven.trajectory(np.array([0.0]), y0, p0), [self.offset_ns])

@@ -1,12 +1,13 @@
 """recorder_node: records a run to one MCAP file, as rosbag2's MCAP storage does.
 
-Subscribes raw (serialized) to every data topic of the graph and /clock (or ``record.topics``;
-``record.include_internal`` adds the coordination topics /flight/phase and ``<ns>/sync/*``) and
+Subscribes raw (serialized) to every data topic of the graph and /clock (or ``record.topics``:
+resolved names) under its namespace (a coupled run's recorder, in /flight: those of the namespaces
+beside it; ``record.include_internal`` adds the coordination topics /flight/phase and ``<ns>/sync/*``) and
 writes the CDR bytes unchanged through :class:`oedipus_ros.bag.BagWriter`:
 log time = receive time on the sim clock (never before flight.separation_start:
 what arrives before the first /clock reached the recorder, such as the first
 syncs, the first /clock and the first phase, belongs to the start of the
-flight), publish time = the header stamp where there is one. It takes part in the lock-step (its sync reports the
+flight; a /clock tick at the time it sets), publish time = the header stamp where there is one. It takes part in the lock-step (its sync reports the
 stamp up to which every dense topic has arrived), so the clock cannot outrun
 it and nothing is lost. The run manifest (scenario, every parameter, package
 version, git commit, seed, wall-clock start) is written when the file opens;
@@ -79,7 +80,11 @@ class RecorderNode(GraphMember, Node):
         self._setup_member()
         rec = self.scenario.record
         coupled = self.scenario.coupled.enabled  # both payload namespaces, the profiles, the line state
-        registry = topics.coupled_graph_topics() if coupled else topics.graph_topics(self.ns)
+        # The graph's topics under this node's namespace (a coupled run: the namespaces beside it),
+        # each by its resolved name (this node's remaps apply): the names it subscribes and records.
+        parent = topics.parent_namespace(self.ns)
+        listed = topics.coupled_graph_topics(parent=parent) if coupled else topics.graph_topics(self.ns)
+        registry = {self.resolve_topic_name(t): entry for t, entry in listed.items()}
         named = [t.strip() for t in rec.topics.split(",") if t.strip()]
         # coordination traffic only on request: its count and padding depend on the process layout
         wanted = named or [t for t in registry if rec.include_internal or not is_internal_topic(t)]
@@ -94,9 +99,9 @@ class RecorderNode(GraphMember, Node):
                                     chunk_size=rec.chunk_size_kib * 1024, overwrite=rec.overwrite)
         except Exception as exc:  # BagError names the file and the OS error
             raise ParameterError(f"record.path: {exc}") from None
-        names = topics.ns_topics(self.ns)
+        names = self.topic_names(topics.ns_topics(self.ns))
         if coupled:
-            self.dense = [t for t in topics.coupled_dense_topics() if t in wanted]
+            self.dense = [t for t in map(self.resolve_topic_name, topics.coupled_dense_topics(parent)) if t in wanted]
         else:
             self.dense = [names[k] for k in topics.DENSE_KEYS if names[k] in wanted]
         # the latest stamp of each dense topic (-1: none yet); the sync reports their minimum
@@ -204,6 +209,19 @@ class RecorderNode(GraphMember, Node):
             except BagError as exc:
                 self._write_failed(exc)
 
+        if topic == topics.CLOCK:
+            unpack_clock = _STAMP.unpack_from
+
+            def on_clock(data: bytes) -> None:
+                # a tick is logged at the time it sets: the ticks inside a lock-step leave in a burst,
+                # and this node's sim clock may already have taken the later ones
+                sec, nsec = unpack_clock(data, 4)
+                try:
+                    append(data, sec * timebase.NS + nsec)
+                except BagError as exc:
+                    self._write_failed(exc)
+
+            return on_clock
         if topic not in self.dense:
             return on
         slot = self.dense.index(topic)

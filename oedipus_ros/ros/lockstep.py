@@ -1,14 +1,20 @@
 """Lock-step protocol shared by the graph's nodes.
 
-The flight-sequence node advances ``/clock`` by one step (``graph.step``) at a
-time. Every participant publishes on its sync topic (std_msgs/Header, stamp =
-the sim time up to which it has finished, transient-local) and the clock moves
-on only when every participant has reached the current time. Inputs that a
-node needs for an interval (the tether force for the next step, attitude
-samples up to the step end) are therefore always published before the clock
-passes that interval, and a node that is still missing one simply waits for
-it: nobody integrates past data it has not received, whatever the executor or
-process layout, and results do not depend on timing.
+The flight-sequence node advances ``/clock`` one lock-step (``graph.step``) at a
+time. A tick on a step boundary t_k opens the step [t_k, t_k+1]: each participant
+does its part of it (the tether force stamped t_k, the payload's samples up to
+t_k+1, the measurements drawn from them) and publishes on its sync topic
+(std_msgs/Header, stamp = the sim time up to which it has finished,
+transient-local) the step's end t_k+1 (:func:`step_end`). Only when every
+participant has reached t_k+1 does the clock tick on, at the telemetry rate
+(t_k + 1 / graph.telemetry_rate_hz, ..., t_k+1): every tick comes after the data
+stamped up to it was published, so a ``use_sim_time`` node never sees the clock
+ahead of the data, and the ticks inside a step start nothing (nodes act on the
+boundaries). The boundary t_k+1 then opens the next step. Inputs that a node
+needs for an interval are therefore always published before the clock passes
+that interval, and a node that is still missing one simply waits for it: nobody
+integrates past data it has not received, whatever the executor or process
+layout, and results do not depend on timing.
 
 Ending: the flight node publishes the phase ``end`` on /flight/phase; every
 node resolves its ``finished`` future and its ``main`` returns.
@@ -58,6 +64,18 @@ EXIT_FAILED = 3
 TEARDOWN_TIMEOUT_S = 30.0
 
 
+def step_end(t_ns: int, origin_ns: int, step_ns: int, end_ns: int) -> int:
+    """The end of the lock-step that the clock at ``t_ns`` is in (ns): a tick on a boundary opens the
+    step after it, a tick inside a step belongs to that step; ``end_ns`` from the last boundary on.
+
+    The grid is ``origin_ns + k * step_ns`` (flight.separation_start, graph.step), cut at ``end_ns``
+    (flight.end). A participant acknowledges a tick with this (its part of the step is done)."""
+    if t_ns >= end_ns:
+        return end_ns
+    k = (t_ns - origin_ns) // step_ns
+    return min(origin_ns + (k + 1) * step_ns, end_ns)
+
+
 def aborted_phase(node: str, reason: str) -> str:
     """The /flight/phase text announcing that ``node`` aborted the run."""
     return f"{PHASE_ABORTED}: {node}: {' '.join(reason.split())}"
@@ -74,23 +92,32 @@ class SyncPublisher:
 
     The announcement (std_msgs/String on :data:`~oedipus_ros.graph_names.PARTICIPANTS`, latched,
     JSON) says who the node is (``node``: its fully qualified name, ``role``, ``ns``, ``pid`` and a
-    random ``instance``), where its progress is (``sync``, ``alive``), whether it is ``ready`` and,
-    once ready, the publishers it claimed on its inputs (``claims``: topic -> node and GID);
+    random ``instance``), where its progress is (``sync``, ``alive``: the resolved names of its
+    ``sync/<node>`` and ``alive/<node>``, relative to its namespace), whether it is ``ready`` and,
+    once ready, the publishers it claimed on its inputs (``claims``: resolved topic -> node and GID);
     ``waiting`` lists the inputs it has not claimed yet. The flight-sequence node learns its
     participants from these announcements, not from a list of node names.
     """
 
-    def __init__(self, node: "Node", ns: str, role: str | None = None) -> None:
-
+    def __init__(self, node: "Node", ns: str | None = None, role: str | None = None) -> None:
+        """``ns``: None (the graph's nodes) for ``sync/<node>`` relative to the node's namespace, else
+        the namespace of an absolute ``/<ns>/sync/<node>`` (a helper node that is not in it)."""
         self._node_name = node.get_name()
-        sync = topics.sync_topic(ns, self._node_name)
-        self._pub = node.create_publisher(Header, sync, qos.LATCHED)
+        if ns is None:
+            sync_name = topics.relative_sync_topic(self._node_name)
+            alive_name = topics.relative_alive_topic(self._node_name)
+        else:
+            sync_name, alive_name = topics.sync_topic(ns, self._node_name), topics.alive_topic(ns, self._node_name)
+        # the announcement gives them resolved (namespace, remaps), as the writers use them
+        sync, alive = node.resolve_topic_name(sync_name), node.resolve_topic_name(alive_name)
+        self._pub = node.create_publisher(Header, sync_name, qos.LATCHED)
         self._pack = cdr.HeaderLayout(self._node_name).pack  # CDR bytes: no message objects per step
         self.done_ns = -1
         self._announce_pub = node.create_publisher(String, topics.PARTICIPANTS, qos.LATCHED)
         self.announcement: dict = {
-            "node": node.get_fully_qualified_name(), "role": role or self._node_name, "ns": ns.strip("/"),
-            "sync": sync, "alive": topics.alive_topic(ns, self._node_name), "pid": os.getpid(),
+            "node": node.get_fully_qualified_name(), "role": role or self._node_name,
+            "ns": (node.get_namespace() if ns is None else ns).strip("/"), "sync": sync, "alive": alive,
+            "pid": os.getpid(),
             "instance": uuid.uuid4().hex[:12], "ready": False, "claims": {}, "waiting": []}
         self.announce()
 
