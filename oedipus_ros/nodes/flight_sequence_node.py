@@ -77,7 +77,8 @@ def required_roles(scenario, ns: str) -> set[tuple[str, str]]:  # noqa: ANN001 -
 
 class FlightSequenceNode(GraphMember, Node):
     ROLE = "flight"
-    SCENARIO_KEYS = ScenarioKeys(("flight.separation_end", "graph.rate", "graph.stall_warning_s", "graph.stall_abort"))
+    SCENARIO_KEYS = ScenarioKeys(("flight.separation_end", "graph.rate", "graph.stall_warning_s", "graph.stall_abort",
+                                  "graph.telemetry_rate_hz"))  # the /clock ticks within a step
     SIM_TIME = False  # it makes the flight clock from the wall clock
     LIVE_KEYS = ("graph.rate",)  # the pacing: applied from the next step on
 
