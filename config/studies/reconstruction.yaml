@@ -16,12 +16,10 @@ set:
 output: docs/reconstruction/screening.csv
 converged:
   best: 20
-  # The converged line's keys. Until the converged line is in the schema this is the coarse stand-in
-  # of oedipus_ros/reconstruct/case.py CONVERGED_LINE (40 beads from separation, h ~ 23 m). With the
-  # LINE branch's converged line merged: {line.per_wavelength: 10} (segments per transverse wavelength
-  # at the spin rate and 0.13 N: h 0.94 m, ~1014 beads; its author measured ~0.5-0.7 simulated s per
-  # CPU s, so each re-run costs ~15-20 CPU min).
-  set: {line.beads: 40, line.beads_from: separation}
+  # The converged line (oedipus_ros/scenario: line.per_wavelength): 10 segments per transverse
+  # wavelength at the spin rate and line.resolved_tension = 0.13 N, h 0.94 m, ~1014 beads. Measured
+  # at ~0.5-0.7 simulated s per CPU s, so each re-run costs ~15-20 CPU min.
+  set: {line.per_wavelength: 10}
   output: docs/reconstruction/converged.csv
 inputs:
   flight.separation_start:

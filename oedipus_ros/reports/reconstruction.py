@@ -283,9 +283,9 @@ def markdown(res: Results, *, command: str, figures: dict[str, str]) -> str:
               "file; `oedipus_ros/reconstruct/case.py` CONVERGED_LINE), each calibrated again on its own run. Verdict: "
               "one letter per fact group, P = pass.", "",
               *(_verdict_table(res) if res.verdicts else [
-                  "**Pending: not run.** The converged line (resolved at the spin frequency down to the lowest tension, "
-                  "~1000 beads or more) is not in this build's scenario schema, and the study file's `converged.set` is "
-                  "the coarse 40-bead stand-in. Once the converged line's keys are in the schema, set them there and run "
+                  "**Pending: not run.** Each re-run flies the whole flight on the converged line of the study "
+                  "file's `converged.set` (resolved at the spin frequency down to the lowest tension, ~1000 beads), "
+                  "~15-20 CPU min a case. Run "
                   f"`oedipus-reconstruct {st.path}` without `--screening-only`: the screening table is kept and only "
                   "the re-runs run."]), "",
               "## Energy flow at the attachments", "",
@@ -460,7 +460,7 @@ def _answer_line(res: Results, *, on_reproduction_page: bool = False) -> str:
             "magnetometer): a line that radiates at the spin rate takes energy and angular momentum in the ratio Omega "
             "and spins the payload down without coning it, while energy taken at fixed |H| cones it. The converged-line "
             + ("re-runs: " + ", ".join(f"case {v['case'].get('case_index')} {v['converged_verdict']}" for v in res.verdicts)
-               if res.verdicts else "re-run of the best cases is pending (the converged line is not in this build)")
+               if res.verdicts else "re-run of the best cases is pending (not run yet: ~15-20 CPU min a case)")
             + "." + (" Details: docs/RECONSTRUCTION.md." if on_reproduction_page else ""))
     return out
 
