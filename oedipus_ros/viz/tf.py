@@ -14,9 +14,10 @@ not ENU); ``<ns>/body`` is the payload's body frame (its ``base_link``), at the 
   root in the body frame (m) and rotation identity.
 
 No package registry has a tf2_msgs wheel, and the project's setup does not build the message
-package (it builds with the registry's rosidl and ament_cmake wheels, CMake and a C compiler), so
-no node publishes it live: the bag carries the type through its definition
-(``oedipus_ros/bag/interfaces``), and RViz, Foxglove and tf2 read it from there. The bytes are
+package (it builds with the registry's rosidl and ament_cmake wheels, CMake and a C compiler): the
+bag carries the type through its definition (``oedipus_ros/bag/interfaces``), and RViz, Foxglove and
+tf2 read it from there. Live, ``tf_node`` publishes the same transforms where tf2_msgs exists (a
+ROS 2 installation) and refuses with one line where it does not. The bytes are
 those rclpy serializes for the same message, up to the padding bytes (zero here).
 ``inertial -> <ns>/magnetometer`` composes to attitude * mount (tested to 1e-12, decoded with the
 bag's own schema).
@@ -26,6 +27,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..bag import BagReader, BagWriter, QosProfileInfo
 from ..bag.definitions import default_share_dirs
@@ -33,8 +35,10 @@ from ..bag.qos import parse_qos_yaml
 from ..cdr import encode_tf_message, unpack_stamped
 from ..errors import ParameterError
 from ..graph_names import frames, ns_topics
-from ..scenario import ScenarioError, build, build_magnetometer, describe_keys, from_ros_parameters
+from ..scenario import ScenarioError, build_magnetometer, build_payload, describe_keys, from_ros_parameters
 
+if TYPE_CHECKING:
+    from ..scenario import Scenario
 
 TF, TF_STATIC = "/tf", "/tf_static"
 TF_TYPE = "tf2_msgs/msg/TFMessage"
@@ -48,20 +52,26 @@ def frame_name(label: str) -> str:
 
 
 def static_transforms(params: dict, ns: str) -> list[tuple[str, str, tuple[float, ...], tuple[float, ...]]]:
-    """``(parent, child, translation m, rotation [x, y, z, w])`` of the fixed frames of payload ``ns``,
-    from the run's scenario parameters (the bag's manifest)."""
+    """:func:`scenario_static_transforms` from the run's scenario parameters (the bag's manifest)."""
     known = {k.key for k in describe_keys()}
     flat = {k: (tuple(v) if isinstance(v, list) else v) for k, v in params.items() if k in known}
     try:
-        sc = from_ros_parameters(flat, source="bag manifest")
-        sim = build(sc)
-        mount = tuple(float(x) for x in build_magnetometer(sc).mount)
+        return scenario_static_transforms(from_ros_parameters(flat, source="bag manifest"), ns)
     except ScenarioError as exc:
         raise ParameterError(f"manifest scenario: {exc}") from None
-    body = f"{ns}/body"
-    out = [(body, f"{ns}/magnetometer", (0.0, 0.0, 0.0), mount)]
-    for boom in sim.model.payload.booms:
-        out.append((body, f"{ns}/{frame_name(boom.name)}_root", tuple(float(x) for x in boom.root),
+
+
+def scenario_static_transforms(scenario: "Scenario", ns: str
+                               ) -> list[tuple[str, str, tuple[float, ...], tuple[float, ...]]]:
+    """``(parent, child, translation m, rotation [x, y, z, w])`` of the fixed frames of payload ``ns``
+    (its frame prefix, ``aft``) in ``scenario``: the magnetometer's mount and each boom's root."""
+    payload = build_payload(scenario)
+    mount = tuple(float(x) for x in build_magnetometer(scenario).mount)
+    body = frames(ns)["body"]
+    prefix = body[: -len("body")]
+    out = [(body, f"{prefix}magnetometer", (0.0, 0.0, 0.0), mount)]
+    for boom in payload.booms:
+        out.append((body, f"{prefix}{frame_name(boom.name)}_root", tuple(float(x) for x in boom.root),
                     (0.0, 0.0, 0.0, 1.0)))
     return out
 
