@@ -44,7 +44,8 @@ from ..ros.lockstep import PHASE_END, parse_announcement, run_node, standalone, 
 from ..ros.params import check_ros_arguments, ScenarioKeys
 
 DEFAULT_PARTICIPANTS = ["tether_node", "payload_node", "magnetometer_node", "coning_node"]
-#: wall seconds between a participant's loss of liveliness and the abort naming those still gone
+#: shortest wall time (s) between a participant's loss of liveliness and the abort naming those
+#: still gone (the wait is one lease, graph.participant_timeout_s, when that is longer)
 _CONFIRM_S = 1.0
 
 
@@ -222,13 +223,17 @@ class FlightSequenceNode(GraphMember, Node):
             return  # the in-process runner watches it, not DDS liveliness (ros/common.py)
         self.alive[name] = info.alive_count
         if info.alive_count_change < 0 and info.alive_count == 0 and not self.finished.done():
-            if self._confirm_timer is None:  # a participant lost: confirm it after _CONFIRM_S
+            if self._confirm_timer is None:  # a participant lost: confirm it a lease later
                 self._lost_at_ns = self.now_ns or self.start_ns
-                self._confirm_timer = self.create_timer(_CONFIRM_S, self._confirm_lost,
+                # A whole lease: a node killed at about the same time as a lapse elsewhere has lapsed
+                # too by then (seen: a SIGKILLed magnetometer node reported 1 s after another node's
+                # shared-memory lapse had begun, so a 1-s window named only the other node).
+                wait = max(_CONFIRM_S, self.scenario.graph.participant_timeout_s)
+                self._confirm_timer = self.create_timer(wait, self._confirm_lost,
                                                         clock=RclClock(clock_type=ClockType.STEADY_TIME))
 
     def _confirm_lost(self) -> None:
-        """Abort naming the participants still without liveliness, ``_CONFIRM_S`` after the first loss.
+        """Abort naming the participants still without liveliness, a lease after the first loss.
 
         After a peer process is SIGKILLed, Fast DDS's shared-memory transport can hold up another
         process's liveliness for a moment (seen here: a killed magnetometer node reported as

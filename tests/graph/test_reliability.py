@@ -156,7 +156,15 @@ def _expect_aborted(procs: dict[str, Proc], survivors: list[str], *, names: str,
         assert rc is not None, f"{node} still running {timeout:.0f} s after the fault (hangs):\n{err[-3000:]}"
         assert rc == EXIT_FAILED, f"{node} exited {rc}:\n{err[-3000:]}"
         lines = [ln for ln in err.splitlines() if ln.startswith(f"{node}: error:")]
-        assert len(lines) == 1 and names in lines[0], f"{node}:\n{err[-3000:]}"
+        assert len(lines) == 1, f"{node}:\n{err[-3000:]}"
+        # "participant(s) A[, B] vanished": the victim among those still gone when the abort came (a
+        # peer's shared-memory lapse after a SIGKILL may still be on), or the literal phrase
+        listed = re.search(r"participant\(s\) (.*?) vanished", lines[0])
+        victim = re.fullmatch(r"participant\(s\) (\S+) vanished", names)
+        if listed and victim:
+            assert victim.group(1) in listed.group(1).split(", "), f"{node}:\n{err[-3000:]}"
+        else:
+            assert names in lines[0], f"{node}:\n{err[-3000:]}"
         assert "Traceback" not in err, err[-3000:]
 
 
