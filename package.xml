@@ -30,6 +30,8 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
+  <!-- tf_node only (live /tf); no package registry has it, a ROS 2 installation does -->
+  <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>launch</exec_depend>

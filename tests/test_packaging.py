@@ -44,6 +44,7 @@ EXPECTED_SCRIPTS = {
     "recorder_node": "oedipus_ros.nodes.recorder_node:main",
     "visualization_node": "oedipus_ros.nodes.visualization_node:main",
     "coupled_tether_node": "oedipus_ros.nodes.coupled_tether_node:main",
+    "tf_node": "oedipus_ros.nodes.tf_node:main",  # live /tf where tf2_msgs exists
     "oedipus-sim": "oedipus_ros.cli.sim:main",
     "oedipus-mission": "oedipus_ros.cli.mission:main",
     "oedipus-replay": "oedipus_ros.cli.replay:main",
