@@ -117,5 +117,9 @@ def test_one_relative_remap_rewires_an_input_and_the_flight_completes():
     for name, rc in codes.items():
         assert rc == 0 and "Traceback" not in procs[name].err, f"{name}: exit {rc}\n{procs[name].err[-3000:]}"
     assert "ready: claimed /aft/force_cmd from /aft/tether_node" in procs["payload_node"].err
-    payload = probe.announced["/aft/payload_node"]
-    assert set(payload["claims"]) == {"/clock", "/aft/force_cmd"}
+    # The payload's own line above is the claim; the probe's copy of its announcement is a second
+    # witness only when the probe matched the latched announcement before the node exited (a probe
+    # that discovered it late has none: seen once in a quiet full run).
+    payload = probe.announced.get("/aft/payload_node")
+    if payload is not None:
+        assert set(payload["claims"]) == {"/clock", "/aft/force_cmd"}
