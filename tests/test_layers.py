@@ -3,7 +3,7 @@
 Every import counts: top level, inside functions and under ``if TYPE_CHECKING:``.
 
 * **Floors.** Every module of the package sits on one floor of :data:`FLOORS` (bottom first; the
-  README's Layout section lists the same); an import may point to its own floor or below, never up.
+  docs/DEVELOPING.md's Layout section lists the same); an import may point to its own floor or below, never up.
 * **No cycles.** The module graph has no strongly connected component (two or more modules that
   reach each other), nor has the graph of the top-level units (``oedipus_ros.coupled``,
   ``oedipus_ros.cdr``, ...).
@@ -245,7 +245,7 @@ def violations(modules: dict[str, tuple[str, bool]]) -> list[str]:
     for name, (src, is_pkg) in sorted(modules.items()):
         floor = floor_of(name)
         if floor is None:
-            bad.append(f"{name} is on no floor (add it to FLOORS and to the README's Layout)")
+            bad.append(f"{name} is on no floor (add it to FLOORS and to docs/DEVELOPING.md's Layout)")
         for imp in sorted(graph[name]):
             there = floor_of(imp)
             if floor is not None and there is not None and there > floor:
@@ -393,33 +393,33 @@ def test_allowed_imports_pass():
     assert violations(mods) == []
 
 
-def test_the_readme_layout_names_every_floor_and_console_script():
-    """README's Layout section lists every subpackage and top-level module of oedipus_ros/ and every
+def test_the_layout_page_names_every_floor_and_console_script():
+    """docs/DEVELOPING.md's Layout section lists every subpackage and top-level module of oedipus_ros/ and every
     console script of pyproject.toml, and the floors in the order of :data:`FLOORS`."""
     import re
     import tomllib
 
     repo = ROOT.parent
-    readme = (repo / "README.md").read_text(encoding="utf-8")
-    layout = readme.split("## Layout", 1)[1].split("\n## ", 1)[0]
+    page = (repo / "docs" / "DEVELOPING.md").read_text(encoding="utf-8")
+    layout = page.split("## Layout", 1)[1].split("\n## ", 1)[0]
     tree = layout.split("```", 2)[1]
     listed = set(re.findall(r"^  ([a-z_]+)(?:/|\.py)", tree, flags=re.M))
     on_disk = {p.name.removesuffix(".py") for p in ROOT.iterdir()
                if (p.is_dir() and (p / "__init__.py").exists()) or (p.suffix == ".py" and p.name != "__init__.py")}
-    assert on_disk - listed == set(), f"missing from the README's Layout: {sorted(on_disk - listed)}"
-    assert listed - on_disk == set(), f"in the README's Layout but not in oedipus_ros/: {sorted(listed - on_disk)}"
+    assert on_disk - listed == set(), f"missing from docs/DEVELOPING.md's Layout: {sorted(on_disk - listed)}"
+    assert listed - on_disk == set(), f"in docs/DEVELOPING.md's Layout but not in oedipus_ros/: {sorted(listed - on_disk)}"
     scripts = tomllib.loads((repo / "pyproject.toml").read_text())["project"]["scripts"]
     missing = [s for s in scripts if not re.search(rf"(?<![\w-]){re.escape(s)}(?![\w-])", layout)]
-    assert missing == [], f"console scripts missing from the README's Layout: {missing}"
+    assert missing == [], f"console scripts missing from docs/DEVELOPING.md's Layout: {missing}"
     floors = layout.split("Floors", 1)[1]
     order = [floors.find(f"`{p.removeprefix('oedipus_ros.') or 'oedipus_ros'}`") for f in FLOORS for p in f[:1]]
-    assert -1 not in order and order == sorted(order), "the README's floors are not those of FLOORS, in order"
+    assert -1 not in order and order == sorted(order), "docs/DEVELOPING.md's floors are not those of FLOORS, in order"
 
 
 # ------------------------------------------------------------------------ one error root, one exit map
 
 
-#: The modules users import (README, "Public modules"): each subpackage's __init__ and these. Only
+#: The modules users import (README, "From Python", "Public modules"): each subpackage's __init__ and these. Only
 #: they declare ``__all__``; every other module is an implementation detail of its subpackage.
 PUBLIC_MODULES = {"oedipus_ros.errors", "oedipus_ros.graph_names", "oedipus_ros.graph.mission",
                   "oedipus_ros.graph.launch_layout",

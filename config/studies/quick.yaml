@@ -9,7 +9,7 @@
 # oedipus_ros/reconstruct/calibration.py).
 #
 # Each input's range and its reasoning (the "why:" of each input, quoted in docs/RECONSTRUCTION.md)
-# follow research note 18 (table 3.1). Distributions: uniform for a length or angle with physical
+# follow docs/reconstruction/RESEARCH.md (table 3.1). Distributions: uniform for a length or angle with physical
 # bounds, log-uniform for a quantity spanning more than a decade. The paper is Tyc & Han.
 # Each case's brake torque and thrust shut-off rate are calibrated (958 m at T+448 s), not sampled.
 description: "Quick flight reconstruction (a handful of cases; tests)"

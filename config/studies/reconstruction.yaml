@@ -3,7 +3,7 @@
 #     oedipus-reconstruct config/studies/reconstruction.yaml --workers 2
 #
 # Each input's range and its reasoning (the "why:" of each input, quoted in docs/RECONSTRUCTION.md)
-# follow research note 18 (table 3.1). Distributions: uniform for a length or angle with physical
+# follow docs/reconstruction/RESEARCH.md (table 3.1). Distributions: uniform for a length or angle with physical
 # bounds, log-uniform for a quantity spanning more than a decade. The paper is Tyc & Han.
 # Each case's brake torque and thrust shut-off rate are calibrated (958 m at T+448 s), not sampled.
 description: "Flight reconstruction: all uncertain inputs jointly, scored against the flight facts F0..F7"

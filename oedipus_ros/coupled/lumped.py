@@ -408,7 +408,7 @@ def resolved_segment_length(per_wavelength: float, linear_density: float, *, ten
                             omega: float = SPIN_RATE) -> float:
     """h (m) = lambda / ``per_wavelength``, lambda = 2 pi sqrt(T / rho) / omega the transverse wavelength at
     ``omega`` (rad/s) and ``tension`` (N) on a wire of ``linear_density`` (kg/m). The chain's errors at fixed omega
-    (research note, section 4.3): lambda/10 -1.7 % phase speed, -5.1 % wave power; lambda/20 -0.41 %, -1.24 %.
+    (docs/reconstruction/RESEARCH.md, section 4.3): lambda/10 -1.7 % phase speed, -5.1 % wave power; lambda/20 -0.41 %, -1.24 %.
     Default tension and omega: 0.94 m at 10 per wavelength for the flight wire (1016 beads over 958 m)."""
     if not (per_wavelength > 0 and linear_density > 0 and tension > 0 and omega > 0):
         raise ParameterError("resolved_segment_length: per_wavelength, linear_density, tension and omega must "

@@ -11,7 +11,7 @@ The first part changes |H| at a fixed angle between the body and H, i.e. the spi
 dE/d|H| at fixed coning (for a symmetric rigid body E = |H|^2 (cos^2 theta / C + sin^2 theta / A) / 2,
 and omega . H_hat = |H| (cos^2 theta / C + sin^2 theta / A)). A wave radiated at the spin rate,
 circularly polarised about the spin axis, carries energy and angular momentum in the ratio Omega and
-takes only this part (research note 18, section 4.2). The second part changes the energy at fixed |H|:
+takes only this part (docs/reconstruction/RESEARCH.md, section 4.2). The second part changes the energy at fixed |H|:
 only it can raise the coning.
 
 Measured here from samples: the attitude's total share is the run's exact integral (attachment work

@@ -1,6 +1,6 @@
 """The paper's flight facts F0..F7 measured on a coupled run, and the case's score.
 
-Each estimator measures what the paper measured (Tyc & Han; research note 18, section 1):
+Each estimator measures what the paper measured (Tyc & Han; docs/reconstruction/RESEARCH.md, section 1):
 
 - **F0** thrust phase: shut-off time minus the start of separation (s).
 - **F1** braking tension "just below 1 N" after the initial spike, "nearly 2 N" at the end, "determined"
@@ -28,7 +28,7 @@ Each estimator measures what the paper measured (Tyc & Han; research note 18, se
 - **F7** the aft angular momentum "nearly fixed" after the separation: the largest angle between its
   direction at T+460 and at any time up to T+800 (the sweep before T+450 is reported, not scored).
 
-Tolerances (research note 18, section 1.2): the bands of F0, F1, F5, F6 and F7's 2 deg are
+Tolerances (docs/reconstruction/RESEARCH.md, section 1.2): the bands of F0, F1, F5, F6 and F7's 2 deg are
 interpretations of the paper's words ("approximately", "just below", "nearly", "several", "towards
 the end", "nearly fixed"); F4's 5..10 deg is the paper's own (7-8 +- 2 deg). Each scored fact is a
 band [lo, hi] (or a bound); its residual is the distance from the band's centre in half-widths, so

@@ -91,7 +91,7 @@ _ATTACH = {"aft": ("aft_attachment", "separation.attachment_aft"),
 
 def linear_density_for(EA: float) -> float:
     """line.linear_density (kg/m) for a sampled EA (N): 2.0 g/m at 8e3 N to 3.6 g/m at 5e4 N, linear in
-    log EA, clipped to that band (research note 18, table 3.1: the copper area sets both)."""
+    log EA, clipped to that band (docs/reconstruction/RESEARCH.md, table 3.1: the copper area sets both)."""
     x = (math.log(EA) - math.log(8e3)) / (math.log(5e4) - math.log(8e3))
     return 1e-3 * (2.0 + 1.6 * min(max(x, 0.0), 1.0))
 

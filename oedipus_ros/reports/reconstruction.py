@@ -186,8 +186,9 @@ def _answer(res: Results) -> list[str]:
         out.append("- **No case meets every flight fact**, so the flight facts as scored here cannot decide where the "
                    "aft payload's extra energy went. The measurement that would: the aft payload's spin-rate history "
                    "during the separation (its magnetometer): an off-axis attachment that radiates at the spin rate "
-                   "takes energy and angular momentum in the ratio Omega and spins the payload down (research note "
-                   "18, section 4.2), while energy taken at fixed |H| (the coning part above) does not change it.")
+                   "takes energy and angular momentum in the ratio Omega and spins the payload down "
+                   "(docs/reconstruction/RESEARCH.md, section 4.2), while energy taken at fixed |H| (the coning part above) "
+                   "does not change it.")
     else:
         out.append("- The cases that meet every fact bound the answer by the ranges above.")
     ss = a.get("separation_start")
@@ -248,7 +249,7 @@ def markdown(res: Results, *, command: str, figures: dict[str, str]) -> str:
              "Residual = (value - band centre) / half-width; a fact passes at |residual| <= 1; a case's score is its "
              "largest |residual| (F2 and F3 are reported, not scored). Estimators: `oedipus_ros/reconstruct/facts.py` "
              "(its docstring says what each measures and why). Whose tolerance: *paper* where the paper gives the "
-             "band (F4: 7-8 +- 2 deg), *interpretation* where it is a reading of its words (research note 18, "
+             "band (F4: 7-8 +- 2 deg), *interpretation* where it is a reading of its words (docs/reconstruction/RESEARCH.md, "
              "section 1.2).", "", *_facts_table(res), "",
              f"![pass fractions]({figures['pass']})", "",
              "Reported, not scored (F2 holds by the calibration; F3's recoil and ~0.13 N are the paper's own modelling, "
@@ -416,7 +417,7 @@ def _f6_sentence(res: Results) -> str:
             + _f6_reading(fr, ft))
 
 
-#: The loss factor above which a value needs a mechanism nothing found supports (research note 18, section 2.5).
+#: The loss factor above which a value needs a mechanism nothing found supports (docs/reconstruction/RESEARCH.md, section 2.5).
 PLAUSIBLE_LOSS_FACTOR = 0.03
 
 
@@ -431,7 +432,7 @@ def _f6_reading(fr: dict[str, tuple[float, float, float]], ft: dict[str, tuple[f
     eta = fr.get("line_loss_factor")
     if eta and eta[0] > PLAUSIBLE_LOSS_FACTOR:
         out.append(f"and every one of these cases needs a loss factor above {PLAUSIBLE_LOSS_FACTOR:g}, beyond the band "
-                   "expected for this wire (<~0.03; research note 18, section 2.5), so the growth rests on an "
+                   "expected for this wire (<~0.03; docs/reconstruction/RESEARCH.md, section 2.5), so the growth rests on an "
                    "implausibly lossy line")
     return ("In them " + ", ".join(out) + ". ") if out else ""
 

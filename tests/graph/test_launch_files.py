@@ -7,7 +7,8 @@ against the package (executables, parameter files the nodes accept) and, in one 
 ``launch_ros`` would start them (``<exe> --ros-args -r __node:=<name> -r __ns:=<ns>
 --params-file ...``, a dict written to a ``/<ns>/<name>: ros__parameters:`` file as launch_ros
 writes it) for a short recorded flight: every process exits 0 and the bag is complete.
-The real ``ros2 launch`` run (launch and launch_ros from the Jazzy sources) is by hand: README.
+The real ``ros2 launch`` run (launch and launch_ros built from the Jazzy sources) is checked by hand, outside
+the suite: no package registry has them.
 """
 
 from __future__ import annotations

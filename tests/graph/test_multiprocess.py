@@ -5,7 +5,7 @@ as their own process (``python -m oedipus_ros.nodes.<node> --ros-args --params-f
 config/aft_tether.yaml``), exactly as ``ros2 run`` would start them; a probe in the test process
 records the data topics too (a foreign rclpy participant). The same 30 s flight segment in one
 executor (``run_mission``, its recorder tapping the publishers) must give byte-identical payloads:
-the probe's, and the two bags', on every topic either bag records (what the README's "byte for
+the probe's, and the two bags', on every topic either bag records (what docs/USAGE.md's "byte for
 byte" promises; the coordination topics are not recorded by default, ``record.include_internal``).
 """
 
