@@ -94,7 +94,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--include-internal", action="store_true",
                    help="also replay the graph's coordination topics (/flight/*, <ns>/sync/*, <ns>/alive/*)")
     p.add_argument("--wait-for-subscribers", type=int, default=0, metavar="N",
-                   help="publish nothing until the replayed topics have N matched subscriptions (default 0)")
+                   help="publish nothing until the replayed topics and /clock have N matched subscriptions between "
+                        "them (default 0)")
     p.add_argument("--clock-hz", type=float, default=None, metavar="HZ",
                    help="/clock ticks per wall second between message ticks (default 40; 0: message ticks only)")
     args = p.parse_args(argv)

@@ -12,9 +12,11 @@ wall time from the start point: ``start`` (a flight time, s), else the bag's fir
   log time just before it, and one tick at the replay clock every ``1 / clock_hz`` s of wall
   time (``clock_hz`` 0: message ticks only), so ``use_sim_time`` nodes see time pass between
   messages and while paused.
-* ``wait_for_subscribers`` N: nothing is published until the replayed topics have N matched
-  subscriptions between them (counted over the topics: one node on two topics counts two); so a
-  listener started before the replay gets every message, from the first.
+* ``wait_for_subscribers`` N: nothing is published until the replay's publishers, the replayed
+  topics and ``/clock``, have N matched subscriptions between them (counted over the topics: one
+  node on two topics counts two); so a listener started before the replay gets every message from
+  the first, and a listener of ``/clock`` counted among the N gets every tick from the first (a
+  volatile topic's messages published before a subscription is matched never reach it).
 * Live control: the parameter ``rate`` (sim s per wall s, (0, 1e6]) takes effect at once
   (``ros2 param set /replay_node rate 10``); the ``std_srvs/SetBool`` service ``~/pause``
   pauses (``data: true``) and resumes (``data: false``); the clock keeps its value while paused.
@@ -261,7 +263,8 @@ class ReplayNode(Node):
     def _ready(self) -> bool:
         if self.wait_for_subscribers <= 0:
             return True
-        return sum(p.get_subscription_count() for p in self.pubs.values()) >= self.wait_for_subscribers
+        matched = sum(p.get_subscription_count() for p in self.pubs.values())
+        return matched + self.clock_pub.get_subscription_count() >= self.wait_for_subscribers
 
     def _pump(self) -> None:
         if self.finished.done():

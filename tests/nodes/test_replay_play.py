@@ -63,10 +63,12 @@ def test_offered_qos_profiles_round_trip_and_read_rosbag2_enum_form():
 
 
 def test_listener_started_first_gets_every_message_with_the_recorded_qos(bag, tmp_path):
-    """--wait-for-subscribers 1: a plain subscriber started before the replay (the CLI, its own
-    process) gets every recorded message of its topic, byte for byte, from the first; the replay's
-    publisher offers the recorded profile; /clock ticks at every message time and never goes back;
-    the internal topics stay out."""
+    """--wait-for-subscribers 2: a plain subscriber of a topic and of /clock started before the replay
+    (the CLI, its own process) gets every recorded message of its topic, byte for byte, from the first,
+    and a /clock tick at every message time, never going back; the replay's publisher offers the
+    recorded profile; the internal topics stay out. (With 1, the replay may start once the topic is
+    matched and before /clock is: on one slow core the first ticks were published before discovery
+    matched the listener's /clock subscription, and never reached it.)"""
     recorded = _recorded(bag, ATTITUDE)
     with BagReader(bag) as r:
         (offered,) = parse_qos_yaml(r.topics()[ATTITUDE].qos_yaml)
@@ -91,7 +93,7 @@ def test_listener_started_first_gets_every_message_with_the_recorded_qos(bag, tm
                                  QoSProfile(depth=1000))
         env = {**os.environ, "ROS_DOMAIN_ID": str(domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
         proc = subprocess.Popen([sys.executable, "-m", "oedipus_ros.cli.replay", str(bag), "--rate", "20",
-                                 "--wait-for-subscribers", "1", "--clock-hz", "50"],
+                                 "--wait-for-subscribers", "2", "--clock-hz", "50"],
                                 env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
             infos: list = []
