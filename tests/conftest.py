@@ -5,6 +5,8 @@ from __future__ import annotations
 import fcntl
 import os
 
+import pytest
+
 # Every process that may create a ROS node keeps discovery on localhost.
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
@@ -15,7 +17,12 @@ os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 #: domain another session's tests use by id (seen: its run lock made the other session's in-process
 #: runs fail with "ROS_DOMAIN_ID=10 is in use", and that session's probes heard the graph).
 SESSION_DOMAINS = range(10, 60)
-SCAN_DOMAINS = "60-99"
+#: The scanning ids, cut into blocks: each session scans only its own block (``scan_block``), so the
+#: tests that name scanning ids (a held domain, a free one next to it) never meet another session's
+#: runs or tests there (seen with three sessions at once: one session's lease on its "free" id made
+#: another's domain tests fail).
+SCAN_DOMAINS = range(60, 100)
+SCAN_BLOCK = 8
 
 
 def _session_domain() -> int:
@@ -43,7 +50,32 @@ def _session_domain() -> int:
                        "is held by another pytest session")
 
 
+def _session_scan_block() -> str:
+    """A block of :data:`SCAN_BLOCK` scanning ids that no other session on the machine holds, as
+    ``"lo-hi"`` (``OEDIPUS_ROS_DOMAIN_RANGE``): an exclusive flock per block, held like the session
+    domain's."""
+    for lo in range(SCAN_DOMAINS.start, SCAN_DOMAINS.stop, SCAN_BLOCK):
+        fd = os.open(f"/tmp/oedipus_ros-test-scan-{lo}.lock", os.O_RDWR | os.O_CREAT, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            continue
+        _SESSION_LOCKS.append(fd)
+        return f"{lo}-{min(lo + SCAN_BLOCK, SCAN_DOMAINS.stop) - 1}"
+    raise RuntimeError(f"every block of scanning domain ids {SCAN_DOMAINS.start}..{SCAN_DOMAINS.stop - 1} "
+                       "is held by another pytest session")
+
+
 _SESSION_LOCKS: list[int] = []
 if "ROS_DOMAIN_ID" not in os.environ:
     os.environ["ROS_DOMAIN_ID"] = str(_session_domain())
-os.environ.setdefault("OEDIPUS_ROS_DOMAIN_RANGE", SCAN_DOMAINS)
+if "OEDIPUS_ROS_DOMAIN_RANGE" not in os.environ:
+    os.environ["OEDIPUS_ROS_DOMAIN_RANGE"] = _session_scan_block()
+
+
+@pytest.fixture
+def scan_block() -> tuple[int, int]:
+    """This session's scanning ids (lo, hi), inclusive: where a test may name ids a run can scan."""
+    lo, hi = os.environ["OEDIPUS_ROS_DOMAIN_RANGE"].split("-")
+    return int(lo), int(hi)

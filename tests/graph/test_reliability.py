@@ -390,50 +390,52 @@ def test_sigterm_to_mission_finishes_the_bag(tmp_path, when):
 
 # -- item 8: isolation ----------------------------------------------------------------------------
 
-def test_domain_leases_are_exclusive(monkeypatch):
+def test_domain_leases_are_exclusive(scan_block):
     from oedipus_ros.ros.domain import acquire_domain
     from oedipus_ros.errors import ParameterError
 
-    monkeypatch.setenv("OEDIPUS_ROS_DOMAIN_RANGE", "80-85")
+    lo, hi = scan_block  # the session's scanning ids (OEDIPUS_ROS_DOMAIN_RANGE)
     with acquire_domain(from_env=False) as a, acquire_domain(from_env=False) as b:
-        assert a.domain_id != b.domain_id and 80 <= a.domain_id <= 85 and 80 <= b.domain_id <= 85
+        assert a.domain_id != b.domain_id and lo <= a.domain_id <= hi and lo <= b.domain_id <= hi
         with pytest.raises(ParameterError, match=f"ROS_DOMAIN_ID={a.domain_id} is in use .*process {os.getpid()}"):
             acquire_domain(a.domain_id)
     with acquire_domain(a.domain_id) as again:  # released on exit
         assert again.domain_id == a.domain_id
 
 
-def test_domain_of_hand_started_nodes_is_avoided(monkeypatch):
+def test_domain_of_hand_started_nodes_is_avoided(monkeypatch, scan_block):
     from oedipus_ros.ros.domain import acquire_domain, share_domain
     from oedipus_ros.errors import ParameterError
 
-    monkeypatch.setenv("ROS_DOMAIN_ID", "85")
-    monkeypatch.setenv("OEDIPUS_ROS_DOMAIN_RANGE", "84-85")
+    _, hi = scan_block  # ids of this session's scanning block: no other session uses them
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(hi))
+    monkeypatch.setenv("OEDIPUS_ROS_DOMAIN_RANGE", f"{hi - 1}-{hi}")
     nodes = share_domain()  # what every node process does in run_node
     try:
         assert nodes is not None
-        with pytest.raises(ParameterError, match="ROS_DOMAIN_ID=85 is in use"):
+        with pytest.raises(ParameterError, match=f"ROS_DOMAIN_ID={hi} is in use"):
             acquire_domain()
         with acquire_domain(from_env=False) as free:
-            assert free.domain_id == 84
+            assert free.domain_id == hi - 1
     finally:
         nodes.release()
 
 
-def test_mission_on_a_domain_in_use_fails_at_once_with_one_line(tmp_path):
+def test_mission_on_a_domain_in_use_fails_at_once_with_one_line(tmp_path, scan_block):
     from oedipus_ros.ros.domain import acquire_domain
 
-    with acquire_domain(85):
-        res = subprocess.run(mission_cmd("aft_tether", "--set", "flight.end=141"), env=child_env(ROS_DOMAIN_ID="85"),
+    _, hi = scan_block  # an id of this session's scanning block: no other session uses it
+    with acquire_domain(hi):
+        res = subprocess.run(mission_cmd("aft_tether", "--set", "flight.end=141"), env=child_env(ROS_DOMAIN_ID=str(hi)),
                              cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert res.returncode == 2, res.stderr[-3000:]
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1 and lines[0].startswith("oedipus-mission: error: ROS_DOMAIN_ID=85 is in use by another "
+    assert len(lines) == 1 and lines[0].startswith(f"oedipus-mission: error: ROS_DOMAIN_ID={hi} is in use by another "
                                                    f"oedipus_ros run (process {os.getpid()}"), res.stderr
 
 
 def test_two_concurrent_missions_do_not_hear_each_other(tmp_path):
-    env = child_env(ROS_DOMAIN_ID=None, OEDIPUS_ROS_DOMAIN_RANGE="80-85")
+    env = child_env(ROS_DOMAIN_ID=None)  # the missions scan the session's block
     procs = [Proc(mission_cmd("aft_tether", "--set", "flight.end=141", "--set", "coning.window_s=5",
                               "--set", f"record.path={tmp_path / f'm{i}.mcap'}",
                               "--set", "record.include_internal=true"), env=env, cwd=tmp_path)  # the phases too
@@ -550,7 +552,7 @@ def test_sigterm_to_a_graph_sweep_finishes_the_case_bag(tmp_path):
         "metrics:\n  report_times: [800]\n"
         f"runner: graph\noutput: {tmp_path / 'out.csv'}\n")
     p = Proc([sys.executable, "-m", "oedipus_ros.cli.sweep", str(sweep), "--no-progress", "--workers", "1"],
-             env=child_env(OEDIPUS_ROS_DOMAIN_RANGE="80-85"), cwd=tmp_path)
+             env=child_env(), cwd=tmp_path)  # the sweep scans the session's block
     try:
         deadline = time.monotonic() + 240
         def growing() -> bool:

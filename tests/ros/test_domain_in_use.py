@@ -8,7 +8,7 @@ from oedipus_ros.ros.domain import acquire_domain, domain_in_use, share_domain
 
 
 def test_a_held_domain_names_its_holder_and_a_free_one_is_free(monkeypatch):
-    monkeypatch.setenv("OEDIPUS_ROS_DOMAIN_RANGE", "86-89")
+    # the lease is taken in the session's scanning block (OEDIPUS_ROS_DOMAIN_RANGE, tests/conftest.py)
     with acquire_domain(from_env=False) as lease:  # a mission's exclusive lease
         assert domain_in_use(lease.domain_id) == f"process {os.getpid()}"
     assert domain_in_use(lease.domain_id) is None  # released
