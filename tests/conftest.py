@@ -25,6 +25,18 @@ SCAN_DOMAINS = range(60, 100)
 SCAN_BLOCK = 8
 
 
+def _hold(path: str) -> bool:
+    """Take an exclusive flock on ``path`` for the life of the session, if no other process holds it."""
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        return False
+    _SESSION_LOCKS.append(fd)  # held (open) until the process ends, when the kernel drops the lock
+    return True
+
+
 def _session_domain() -> int:
     """A ROS domain id for this test session that no other session on the machine holds.
 
@@ -38,14 +50,8 @@ def _session_domain() -> int:
     start = os.getpid() % n
     for k in range(n):
         domain_id = SESSION_DOMAINS[(start + k) % n]
-        fd = os.open(f"/tmp/oedipus_ros-test-session-{domain_id}.lock", os.O_RDWR | os.O_CREAT, 0o666)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            os.close(fd)
-            continue
-        _SESSION_LOCKS.append(fd)  # held (open) for the life of the session
-        return domain_id
+        if _hold(f"/tmp/oedipus_ros-test-session-{domain_id}.lock"):
+            return domain_id
     raise RuntimeError(f"every test-session domain id {SESSION_DOMAINS.start}..{SESSION_DOMAINS.stop - 1} "
                        "is held by another pytest session")
 
@@ -55,14 +61,8 @@ def _session_scan_block() -> str:
     ``"lo-hi"`` (``OEDIPUS_ROS_DOMAIN_RANGE``): an exclusive flock per block, held like the session
     domain's."""
     for lo in range(SCAN_DOMAINS.start, SCAN_DOMAINS.stop, SCAN_BLOCK):
-        fd = os.open(f"/tmp/oedipus_ros-test-scan-{lo}.lock", os.O_RDWR | os.O_CREAT, 0o666)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            os.close(fd)
-            continue
-        _SESSION_LOCKS.append(fd)
-        return f"{lo}-{min(lo + SCAN_BLOCK, SCAN_DOMAINS.stop) - 1}"
+        if _hold(f"/tmp/oedipus_ros-test-scan-{lo}.lock"):
+            return f"{lo}-{min(lo + SCAN_BLOCK, SCAN_DOMAINS.stop) - 1}"
     raise RuntimeError(f"every block of scanning domain ids {SCAN_DOMAINS.start}..{SCAN_DOMAINS.stop - 1} "
                        "is held by another pytest session")
 
