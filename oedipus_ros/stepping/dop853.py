@@ -271,66 +271,99 @@ def _stages(rhs, t, y, f, h, t_new, ws, p, work) -> None:  # noqa: ANN001
 
 
 @njit(cache=True)
-def _crossed(g_old: float, g_new: float, direction: float) -> bool:
+def crossed(g_old: float, g_new: float, direction: float) -> bool:
+    """Whether an event went from g_old to g_new across 0 in its direction (scipy's rule)."""
     up = g_old <= 0.0 <= g_new
     down = g_old >= 0.0 >= g_new
     return (up and direction > 0.0) or (down and direction < 0.0) or ((up or down) and direction == 0.0)
 
 
+# Brent's root finder in reverse communication (scipy's brentq, xtol = rtol = 4 eps on the time t + b), so
+# that every compiled integrator locates its events with the same iteration: the state array holds
+# a, b, c, d, e, fa, fb, fc; the caller evaluates the event at step length b and stores it in fb.
+_BA, _BB, _BC, _BD, _BE, _BFA, _BFB, _BFC = range(8)
+#: Where Brent's state holds the step length b to evaluate next (the root once converged), and its event value.
+BRENT_B, BRENT_FB = _BB, _BFB
+
+
+@njit(cache=True)
+def brent_start(h: float, fa: float, fb: float):  # noqa: ANN201 - the state array
+    """Brent's state for a root of g(t + s) in s in [0, h], fa, fb the values at the ends (opposite signs)."""
+    st = np.empty(8)
+    st[_BA], st[_BB], st[_BC] = 0.0, h, 0.0
+    st[_BD] = st[_BE] = h
+    st[_BFA], st[_BFB], st[_BFC] = fa, fb, fa
+    return st
+
+
+@njit(cache=True)
+def brent_next(st, t: float) -> bool:  # noqa: ANN001
+    """One Brent iteration: True when converged (the root is st[1], the step length); else st[1] is the next
+    step length at which to evaluate the event, whose value goes into st[6]."""
+    a, b, c, d, e = st[_BA], st[_BB], st[_BC], st[_BD], st[_BE]
+    fa, fb, fc = st[_BFA], st[_BFB], st[_BFC]
+    if (fb > 0.0) == (fc > 0.0):  # keep the root between b and c
+        c, fc = a, fa
+        d = e = b - a
+    if abs(fc) < abs(fb):
+        a, b, c = b, c, b
+        fa, fb, fc = fb, fc, fb
+    tol = 0.5 * (_EPS4 + _EPS4 * abs(t + b))  # brentq's (xtol + rtol |x|) / 2
+    m = 0.5 * (c - b)
+    if abs(m) <= tol or fb == 0.0:
+        st[_BA], st[_BB], st[_BC], st[_BD], st[_BE] = a, b, c, d, e
+        st[_BFA], st[_BFB], st[_BFC] = fa, fb, fc
+        return True
+    if abs(e) >= tol and abs(fa) > abs(fb):
+        sr = fb / fa
+        if a == c:  # secant
+            pp = 2.0 * m * sr
+            q = 1.0 - sr
+        else:  # inverse quadratic interpolation
+            q = fa / fc
+            r = fb / fc
+            pp = sr * (2.0 * m * q * (q - r) - (b - a) * (r - 1.0))
+            q = (q - 1.0) * (r - 1.0) * (sr - 1.0)
+        if pp > 0.0:
+            q = -q
+        else:
+            pp = -pp
+        if 2.0 * pp < min(3.0 * m * q - abs(tol * q), abs(e * q)):
+            e = d
+            d = pp / q
+        else:
+            d = m
+            e = m
+    else:
+        d = m
+        e = m
+    a, fa = b, fb
+    b = b + d if abs(d) > tol else b + (tol if m > 0.0 else -tol)
+    st[_BA], st[_BB], st[_BC], st[_BD], st[_BE] = a, b, c, d, e
+    st[_BFA], st[_BFB], st[_BFC] = fa, fb, fc
+    return False
+
+
 @njit(cache=True)
 def _locate(rhs, events, j, t, y, f, h, fa, fb, ws, p, work, g):  # noqa: ANN001, ANN202 - (s, evals)
     """Brent's root of event j in the step [t, t + h] (fa, fb its values at the ends, of opposite sign
-    or zero): the step length s to the root, and the evaluations spent (scipy's brentq, xtol = rtol =
-    4 eps on the time t + s). Each value is the event at the end of a re-integrated step of length s."""
+    or zero): the step length s to the root, and the evaluations spent (:func:`brent_next`). Each value
+    is the event at the end of a re-integrated step of length s."""
     if fa == 0.0:
         return 0.0, 0
     if fb == 0.0:
         return h, 0
-    a, b = 0.0, h
-    c, fc = a, fa
-    d = e = b - a
+    st = brent_start(h, fa, fb)
     nfev = 0
     for _ in range(200):
-        if (fb > 0.0) == (fc > 0.0):  # keep the root between b and c
-            c, fc = a, fa
-            d = e = b - a
-        if abs(fc) < abs(fb):
-            a, b, c = b, c, b
-            fa, fb, fc = fb, fc, fb
-        tol = 0.5 * (_EPS4 + _EPS4 * abs(t + b))  # brentq's (xtol + rtol |x|) / 2
-        m = 0.5 * (c - b)
-        if abs(m) <= tol or fb == 0.0:
+        if brent_next(st, t):
             break
-        if abs(e) >= tol and abs(fa) > abs(fb):
-            sr = fb / fa
-            if a == c:  # secant
-                pp = 2.0 * m * sr
-                q = 1.0 - sr
-            else:  # inverse quadratic interpolation
-                q = fa / fc
-                r = fb / fc
-                pp = sr * (2.0 * m * q * (q - r) - (b - a) * (r - 1.0))
-                q = (q - 1.0) * (r - 1.0) * (sr - 1.0)
-            if pp > 0.0:
-                q = -q
-            else:
-                pp = -pp
-            if 2.0 * pp < min(3.0 * m * q - abs(tol * q), abs(e * q)):
-                e = d
-                d = pp / q
-            else:
-                d = m
-                e = m
-        else:
-            d = m
-            e = m
-        a, fa = b, fb
-        b = b + d if abs(d) > tol else b + (tol if m > 0.0 else -tol)
+        b = st[_BB]
         _stages(rhs, t, y, f, b, t + b, ws, p, work)
         events(t + b, ws[1], p, work, g)
-        fb = g[j]
+        st[_BFB] = g[j]
         nfev += 12
-    return b, nfev
+    return st[_BB], nfev
 
 
 _f8, _i8, _vec = types.float64, types.int64, types.float64[::1]
@@ -397,7 +430,7 @@ def integrate(rhs, events, t0, y0, times, p, work, active, direction, rtol, atol
             hit = -1
             s_hit = np.inf
             for j in range(ne):
-                if active[j] != 0.0 and _crossed(g_old[j], g_new[j], direction[j]):
+                if active[j] != 0.0 and crossed(g_old[j], g_new[j], direction[j]):
                     s, n = _locate(rhs, events, j, t, y, f, h, g_old[j], g_new[j], ws, p, work, g_tmp)
                     nfev += n
                     if s < s_hit:

@@ -7,8 +7,10 @@ which direction, and what happens at an event (:meth:`Model.on_event`: what it w
 switch written into ``p`` or a new state, which may have another size, e.g. a bead inserted into a
 line). The stepper
 integrates mode segment after mode segment: with the compiled DOP853 (method ``DOP853C``,
-:mod:`.dop853`), or with one of scipy's methods (:mod:`.ivp`; DOP853, RK45, Radau, BDF, LSODA),
-whose implicit methods take the model's Jacobian or its sparsity pattern.
+:mod:`.dop853`), with the compiled IMEX additive Runge-Kutta method (``IMEX``, :mod:`.imex`; only for a
+model that offers its stiff part, :attr:`Model.stiff_linearise` and :attr:`Model.stiff_solve`), or with one
+of scipy's methods (:mod:`.ivp`; DOP853, RK45, Radau, BDF, LSODA), whose implicit methods take the model's
+Jacobian or its sparsity pattern.
 
 Options are any object with ``method``, ``rtol``, ``atol``, ``max_step`` (s; inf: none) and,
 optionally, ``max_events`` (mode changes before the run counts as chattering). Time is seconds
@@ -22,13 +24,16 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import ParameterError
+from . import imex
 from .dop853 import STATUS_EVENT, STATUS_MAX_STEPS, STATUS_NON_FINITE, STATUS_OK, STATUS_STEP_TOO_SMALL, compiled
 from .ivp import SCIPY_METHODS, solve
 from .jit import first_class, njit
 
-#: The compiled DOP853 loop; the other methods are scipy's.
+#: The compiled DOP853 loop; the compiled IMEX loop (:mod:`.imex`); the other methods are scipy's.
 COMPILED = "DOP853C"
-METHODS = (COMPILED, *SCIPY_METHODS)
+IMEX = "IMEX"
+METHODS = (COMPILED, IMEX, *SCIPY_METHODS)
 #: Cap on the compiled loop's step attempts in one segment (the "5e7" of the failure message).
 MAX_STEPS = 50_000_000
 
@@ -99,9 +104,21 @@ class Model:
     n_events: int = 0
     #: what failed, for messages: "{label} ({method}) failed near t = ..." ("" : "{method} failed ...")
     label: str = ""
+    #: The stiff part, for the method ``IMEX`` (:mod:`.imex`; None: the model refuses it): compiled functions of
+    #: the calling convention's signature, ``stiff_linearise(t, y, p, work, jac)`` (the stiff part f_I, with
+    #: f_I(y) = 0, linearised at (t, y) into ``jac``, on the work the right-hand side at (t, y) left) and
+    #: ``stiff_solve(g, p, jac, r, x)`` (x solves x = r + g f_I(y + x), g > 0 in s; f_I affine in the stiff
+    #: states, the other states' rows 0; it may keep a factorisation in ``jac`` for the same g until the next
+    #: linearisation). Both as ``staticmethod`` class attributes.
+    stiff_linearise = None
+    stiff_solve = None
 
     def work_for(self, y: NDArray[np.float64]) -> NDArray[np.float64]:
         """A fresh work array for a state like ``y`` (its size may depend on len(y))."""
+        return np.zeros(1)
+
+    def stiff_work_for(self, y: NDArray[np.float64]) -> NDArray[np.float64]:
+        """A fresh array for the stiff part's linearisation at a state like ``y`` (method ``IMEX``)."""
         return np.zeros(1)
 
     def watched(self, y: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -163,6 +180,11 @@ class Stepper:
         method = getattr(options, "method", COMPILED)
         if method not in METHODS:
             raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+        if method == IMEX and (model.stiff_linearise is None or model.stiff_solve is None):
+            raise ParameterError(f"method IMEX needs a model with a stiff part (stiff_linearise, stiff_solve); "
+                                 f"{model.label or type(model).__name__} has none: use {COMPILED} or Radau")
+        if method == IMEX and dense:
+            raise ParameterError("dense output is scipy's: method IMEX samples at the requested times only")
         self.method = "DOP853" if (dense and method == COMPILED) else method
         self.dense = dense
         self.t = float(t0)
@@ -174,6 +196,7 @@ class Stepper:
         #: every event met so far
         self.events: list[Event] = []
         self._work = model.work_for(self.y)
+        self._jac = model.stiff_work_for(self.y) if method == IMEX else None
         self._n_events = 0
 
     def advance_to(self, t_end: float, times: NDArray[np.float64] | None = None, *,
@@ -206,6 +229,8 @@ class Stepper:
             y_new = np.ascontiguousarray(y_new, dtype=float)
             if y_new.shape != self.y.shape:
                 self._work = m.work_for(y_new)
+                if self._jac is not None:
+                    self._jac = m.stiff_work_for(y_new)
             self.t, self.y = float(t_ev), y_new
             ev = Event(self.t, kind, m.mode())
             self.events.append(ev)
@@ -225,16 +250,21 @@ class Stepper:
         direction = np.ascontiguousarray(direction, dtype=float)
         rtol, atol = float(o.rtol), float(o.atol)
         max_step = float(getattr(o, "max_step", np.inf))
-        if self.method == COMPILED:
-            ys, n_out, status, j, t_ev, y_ev, nfev, _acc, _rej, h_next, t_reached = compiled()(
-                first_class(m.rhs), first_class(m.events), self.t, self.y, te, m.p, self._work, active, direction,
-                rtol, atol, max_step, float(self.h), MAX_STEPS)
+        if self.method in (COMPILED, IMEX):
+            if self.method == COMPILED:
+                out = compiled()(first_class(m.rhs), first_class(m.events), self.t, self.y, te, m.p, self._work,
+                                 active, direction, rtol, atol, max_step, float(self.h), MAX_STEPS)
+            else:
+                out = imex.compiled()(first_class(m.rhs), first_class(m.events), first_class(m.stiff_linearise),
+                                      first_class(m.stiff_solve), self.t, self.y, te, m.p, self._work, self._jac,
+                                      active, direction, rtol, atol, max_step, float(self.h), MAX_STEPS)
+            ys, n_out, status, j, t_ev, y_ev, nfev, _acc, _rej, h_next, t_reached = out
             self.n_rhs += int(nfev)
             self.h = float(h_next)
             if status not in (STATUS_OK, STATUS_EVENT):
                 k = int(np.searchsorted(te, t_reached, side="right"))
                 m.check(np.concatenate([[self.t], te[:k]]), np.vstack([self.y[None, :], ys[:k]]))
-                raise m.error(f"{_failed(m.label, COMPILED)} near t = {t_reached:.6g} s after separation: "
+                raise m.error(f"{_failed(m.label, self.method)} near t = {t_reached:.6g} s after separation: "
                               f"{_WHAT[int(status)].format(h=h_next)}", time=float(t_reached),
                               reason="non-finite state" if status == STATUS_NON_FINITE else "solver failure")
             if status == STATUS_OK:
