@@ -50,7 +50,7 @@ from ..dynamics.kernel import (IN_E_B, IN_GG, IN_H_ROTOR, IN_TORQUE, boom_dissip
                                rotation_into)
 from ..dynamics.kernel import work_size as payload_work_size
 from ..stepping.jit import njit, purge_stale_cache
-from .line import LINE_SIZE, chain_forces, massless_line, spool_radius
+from .line import LINE_SIZE, chain_forces, chain_jac_size, chain_linearise, chain_solve, massless_line, spool_radius
 from .line_law import LAW, LAW_SIZE
 
 # numba keys this module's cache on its own file; its functions call into the payload kernel and the
@@ -504,3 +504,80 @@ def point_mass_rhs(t, y, p, work, dy) -> None:  # noqa: ANN001
         dy[oq + i] = work[W_LINE + 20 + i]
     work[W_GATE] = work[W_LINE + 17]
     work[W_HOLD] = H
+
+
+# -- the beaded system's stiff part, for the IMEX method -------------------------------------------------------------
+# Its linearisation array: the chain's (:func:`.line.chain_linearise`), then the explicit states the stiff part
+# responds to: the coupled state's first entries at the linearisation point (y_n up to the forward payload's rates),
+# a scratch copy for a stage's, room for the two rotation matrices at their work offsets, the attachment points and
+# their velocities at y_n and at the stage (12 each), and the spool radius at y_n.
+
+
+@njit(cache=True)
+def _explicit_size(p) -> int:  # noqa: ANN001 - the coupled state's entries up to the forward payload's rates
+    na, nf = int(p[int(p[_BLOCK_AFT])]), int(p[int(p[_BLOCK_FWD])])
+    return 26 + 2 * na + 7
+
+
+@njit(cache=True)
+def beaded_jac_size(p, n: int) -> int:  # noqa: ANN001
+    """Floats of the beaded system's linearisation with ``n`` beads (parameters ``p``)."""
+    return chain_jac_size(n) + 2 * _explicit_size(p) + _W_RF + 9 + 24 + 1
+
+
+@njit(cache=True)
+def beaded_linearise(t, y, p, work, jac) -> None:  # noqa: ANN001
+    """The stiff part of the beaded system at (t, y), on the work :func:`beaded_rhs` left there (the segment
+    tensions, the attachment points): the chain's axial forces on the beads and its arms (:func:`.line.chain_linearise`),
+    driven by the payloads' attachment points and the pay-out, which stay explicit (payloads of ~100 kg against
+    beads of ~3 g: their own response to the line is slow)."""
+    opa, opf = int(p[_BLOCK_AFT]), int(p[_BLOCK_FWD])
+    na, nf = int(p[opa]), int(p[opf])
+    m = int(p[_ARMS])
+    oq = 26 + 2 * na + 7 + 2 * nf
+    ob = oq + m + N_EXTRA
+    n = (y.shape[0] - ob) // (6 + m)
+    h = p[BEADED + 1]
+    wF = work_size(na, nf)
+    wT = wF + 3 * (n + 2)
+    wP = wT + n + 1 + 1
+    X = y[ob: ob + 3 * n].reshape(n, 3)
+    chain_linearise(work[wP + 3: wP + 6], work[wP: wP + 3], X, work[wT: wT + n + 1], y[12] - n * h, h, p[8], p[9], p,
+                    LAW_P, n, ob, oq, ob + 6 * n, p[BEADED] * h, jac)
+    o = chain_jac_size(n)
+    ne = _explicit_size(p)
+    for i in range(ne):
+        jac[o + i] = y[i]
+    oatt = o + 2 * ne + _W_RF + 9
+    for i in range(12):
+        jac[oatt + i] = work[wP + i]
+    jac[oatt + 24] = spool_radius(y[12], p)
+
+
+@njit(cache=True)
+def beaded_solve(g, p, jac, r, x) -> None:  # noqa: ANN001
+    """x = r + g f_I(y_n + x) for the stiff part :func:`beaded_linearise` left in ``jac``: the explicit rows x = r,
+    the attachment points and the pay-out at the stage (y_n + r) against y_n drive the chain's rows
+    (:func:`.line.chain_solve`)."""
+    for i in range(r.shape[0]):
+        x[i] = r[i]
+    n = int(jac[1])
+    if n == 0:
+        return
+    na = int(p[int(p[_BLOCK_AFT])])
+    oa, of = 19, 26 + 2 * na
+    o = chain_jac_size(n)
+    ne = _explicit_size(p)
+    ys = jac[o + ne: o + 2 * ne]
+    for i in range(ne):
+        ys[i] = jac[o + i] + r[i]
+    scratch = jac[o + 2 * ne: o + 2 * ne + _W_RF + 9]
+    rotation_into(ys, oa, scratch, _W_RA)
+    rotation_into(ys, of, scratch, _W_RF)
+    oatt = o + 2 * ne + _W_RF + 9
+    attachment_points(ys, p, scratch, oa, of, jac, oatt + 12)
+    d = jac[oatt + 12: oatt + 24]
+    for i in range(12):
+        d[i] -= jac[oatt + i]
+    # d = [dp_a, dp_f, dv_a, dv_f]; the spool-end segment: ds = d ell, dsd = r(ell_n) d sigma
+    chain_solve(g, jac, r, x, d[3:6], d[9:12], d[0:3], d[6:9], r[12], jac[oatt + 24] * r[13])

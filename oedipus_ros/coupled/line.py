@@ -331,3 +331,245 @@ def _bending_damping(pf, vpf, pa, vpa, X, V, s, h, Bd, F) -> float:  # noqa: ANN
         F[j + 1, 2] += wp * f2
         D += cb * (u0 * u0 + u1 * u1 + u2 * u2)
     return D
+
+
+# -- the chain's stiff part, for the IMEX method (oedipus_ros.stepping.imex) ----------------------------------------
+# The linearisation array (``jac``) of a chain of n beads: a header, then per segment (spool end first) its unit
+# vector e (node a -> node b), position and rate stiffness along e, kx = dT/deps / l0 (N/m) and kv = dT/depsdot / l0
+# (N s/m; both 0 while the segment is slack), 1 / l0 (1/m) and 1 + eps; then the factorisation of the beads' reduced
+# system for the cached g (each bead's 3x3 inverse pivot) and scratch.
+_JG, _JN, _JM, _JOX, _JOQ0, _JOQB, _JMB, _JZENER, _JK = range(9)
+_JRATE = _JK + MAX_ARMS
+CHAIN_HEADER = _JRATE + MAX_ARMS
+_SEG = 7
+
+
+@njit(cache=True)
+def chain_jac_size(n: int) -> int:
+    """Floats of a chain's linearisation (n beads): header, segments, pivots, scratch."""
+    return CHAIN_HEADER + _SEG * (n + 1) + 9 * n + 2 * (n + 1) + 3 * n
+
+
+@njit(cache=True)
+def chain_linearise(pf, pa, X, T, s, h, EA, c, law, ol, n, oX, oq0, oqb, mb, jac) -> None:  # noqa: ANN001
+    """The stiff part of the beaded line pf - X_1 .. X_n - pa at a state, into ``jac``: the segments' axial forces
+    on the beads (and the Zener arms' strains), linearised with the segment directions held, the attachment points
+    and the spool-end segment's unstretched length treated as given (explicit) states. ``T``: the segment tensions
+    the right-hand side (:func:`chain_forces`) left at this state (taut: T > 0); s, h: the spool-end and the other
+    segments' unstretched lengths (m); EA, c (Kelvin-Voigt) or the law block law[ol:] (:mod:`.line_law`); state
+    offsets of the beads' positions ``oX`` (velocities at oX + 3n), of the spool-end segment's arms ``oq0`` and of
+    the other segments' ``oqb``; mb the bead mass (kg).
+
+    The tangents are the laws' own moduli: Kelvin-Voigt dT/deps = EA, dT/depsdot = c (the law of
+    :func:`chain_tension`); Zener dT/deps = K_u with the arms' strains as states (:func:`zener_tension`), the arms'
+    rates lambda_i (eps - q_i) while taut and (a diagonal approximation) -lambda_i q_i while slack. The geometric
+    (transverse) stiffness T / L and the bending damping stay explicit: their rates (~60 rad/s) are the ones the
+    study resolves."""
+    m = int(law[ol + _L_ARMS])
+    zener = law[ol + _L_MODEL] != 0.0
+    jac[_JG] = np.nan  # no factorisation yet
+    jac[_JN], jac[_JM], jac[_JOX], jac[_JOQ0], jac[_JOQB], jac[_JMB] = n, m, oX, oq0, oqb, mb
+    jac[_JZENER] = 1.0 if zener else 0.0
+    for i in range(m):
+        jac[_JK + i] = law[ol + _L_K + i]
+        jac[_JRATE + i] = law[ol + _L_RATE + i]
+    Ku = law[ol + _L_KU]
+    for k in range(n + 1):
+        if k == 0:
+            a0, a1, a2 = pf[0], pf[1], pf[2]
+            l0 = s
+        else:
+            a0, a1, a2 = X[k - 1, 0], X[k - 1, 1], X[k - 1, 2]
+            l0 = h
+        if k == n:
+            b0, b1, b2 = pa[0], pa[1], pa[2]
+        else:
+            b0, b1, b2 = X[k, 0], X[k, 1], X[k, 2]
+        d0, d1, d2 = b0 - a0, b1 - a1, b2 - a2
+        L = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        o = CHAIN_HEADER + _SEG * k
+        jac[o], jac[o + 1], jac[o + 2] = d0 / L, d1 / L, d2 / L
+        taut = T[k] > 0.0
+        jac[o + 3] = (Ku if zener else EA) / l0 if taut else 0.0
+        jac[o + 4] = 0.0 if (zener or not taut) else c / l0
+        jac[o + 5] = 1.0 / l0
+        jac[o + 6] = L / l0
+
+
+@njit(cache=True)
+def _inverse3(A, Ai) -> None:  # noqa: ANN001 - the inverse of a symmetric 3x3 A[0:9] (row-major) into Ai[0:9]
+    c00 = A[4] * A[8] - A[5] * A[7]
+    c01 = A[5] * A[6] - A[3] * A[8]
+    c02 = A[3] * A[7] - A[4] * A[6]
+    det = A[0] * c00 + A[1] * c01 + A[2] * c02
+    inv = 1.0 / det
+    Ai[0] = c00 * inv
+    Ai[1] = (A[2] * A[7] - A[1] * A[8]) * inv
+    Ai[2] = (A[1] * A[5] - A[2] * A[4]) * inv
+    Ai[3] = c01 * inv
+    Ai[4] = (A[0] * A[8] - A[2] * A[6]) * inv
+    Ai[5] = (A[2] * A[3] - A[0] * A[5]) * inv
+    Ai[6] = c02 * inv
+    Ai[7] = (A[1] * A[6] - A[0] * A[7]) * inv
+    Ai[8] = (A[0] * A[4] - A[1] * A[3]) * inv
+
+
+@njit(cache=True)
+def _segment_stiffness(g: float, jac, k: int) -> float:  # noqa: ANN001
+    """sigma_k (N/m): the segment's tension change per unit extension change within an implicit stage of g, the
+    arms' strains and the rate eliminated: kx + kv / g - sum k_i g lambda_i / (l0 (1 + g lambda_i))."""
+    o = CHAIN_HEADER + _SEG * k
+    sig = jac[o + 3] + jac[o + 4] / g
+    if jac[_JZENER] != 0.0 and jac[o + 3] != 0.0:
+        for i in range(int(jac[_JM])):
+            gl = g * jac[_JRATE + i]
+            sig -= jac[_JK + i] * gl / (1.0 + gl) * jac[o + 5]
+    return sig
+
+
+@njit(cache=True)
+def _factor(g: float, jac) -> None:  # noqa: ANN001
+    """The block-tridiagonal elimination of the beads' reduced system (I + (g^2/mb) sum_k sigma_k e_k e_k^T
+    coupling neighbours) for g: each bead's inverse pivot (9 floats) after the elimination of its predecessors, and
+    sigma_k."""
+    n = int(jac[_JN])
+    beta = g * g / jac[_JMB]
+    op = CHAIN_HEADER + _SEG * (n + 1)
+    osig = op + 9 * n
+    for k in range(n + 1):
+        jac[osig + k] = _segment_stiffness(g, jac, k)
+    A = np.empty(9)
+    prev = 0.0  # e_j^T D'^-1_{j-1} e_j of the elimination, times (beta sigma_j)^2
+    for j in range(n):  # bead j + 1: segments j (to its predecessor) and j + 1 (to its successor)
+        oa, ob = CHAIN_HEADER + _SEG * j, CHAIN_HEADER + _SEG * (j + 1)
+        sa, sb = beta * jac[osig + j], beta * jac[osig + j + 1]
+        if j > 0:  # the predecessor's pivot, eliminated: - (beta sigma_j)^2 (e_j^T D'^-1_{j-1} e_j) e_j e_j^T
+            Pi = jac[op + 9 * (j - 1): op + 9 * j]
+            e0, e1, e2 = jac[oa], jac[oa + 1], jac[oa + 2]
+            w = (e0 * (Pi[0] * e0 + Pi[1] * e1 + Pi[2] * e2) + e1 * (Pi[3] * e0 + Pi[4] * e1 + Pi[5] * e2)
+                 + e2 * (Pi[6] * e0 + Pi[7] * e1 + Pi[8] * e2))
+            prev = sa * sa * w
+        for r in range(3):
+            for q in range(3):
+                A[3 * r + q] = ((1.0 if r == q else 0.0) + (sa - prev) * jac[oa + r] * jac[oa + q]
+                                + sb * jac[ob + r] * jac[ob + q])
+        _inverse3(A, jac[op + 9 * j: op + 9 * (j + 1)])
+    jac[_JG] = g
+
+
+@njit(cache=True)
+def chain_solve(g, jac, r, x, dpf, dvf, dpa, dva, ds, dsd) -> None:  # noqa: ANN001
+    """The beads' rows of the implicit stage equation x = r + g f_I(y_n + x) of the chain linearised in ``jac``
+    (:func:`chain_linearise`), into x (the other rows of x are the caller's): the explicit states' increments in the
+    stage enter as the attachment points' displacements dpf, dpa (m) and velocity changes dvf, dva (m/s), and the
+    spool-end segment's unstretched length and rate changes ds (m), dsd (m/s).
+
+    Per segment k the extension change d_k = e_k . (dx_b - dx_a) - (1 + eps) ds (ds only at the spool end) and its
+    tension change sigma_k d_k - tau_k (the rate and the arms eliminated, :func:`_segment_stiffness`); the bead
+    rows, with x_V = (x_X - r_X) / g, give the symmetric block-tridiagonal system (I + (g^2 / m_b) K(g)) x_X =
+    r_X + g r_V - (g^2 / m_b) (known tension changes along e): O(n), one elimination per g (cached)."""
+    n = int(jac[_JN])
+    if n == 0:
+        return
+    if jac[_JG] != g:
+        _factor(g, jac)
+    m = int(jac[_JM])
+    zener = jac[_JZENER] != 0.0
+    oX = int(jac[_JOX])
+    oV = oX + 3 * n
+    oq0, oqb = int(jac[_JOQ0]), int(jac[_JOQB])
+    mb = jac[_JMB]
+    beta = g * g / mb
+    op = CHAIN_HEADER + _SEG * (n + 1)
+    osig = op + 9 * n
+    otau = osig + n + 1
+    ob = otau + n + 1
+    # each segment's known tension change tau'_k (at x_X = 0): the rate's and the arms' right-hand sides, and the
+    # explicit ends' shifts
+    for k in range(n + 1):
+        o = CHAIN_HEADER + _SEG * k
+        e0, e1, e2 = jac[o], jac[o + 1], jac[o + 2]
+        kx, kv, il0 = jac[o + 3], jac[o + 4], jac[o + 5]
+        if kx == 0.0 and kv == 0.0:
+            jac[otau + k] = 0.0
+            continue
+        # rho_k = e . (r_X,b - r_X,a) - beta_k + g alpha_v,k: the rows' position increments and the ends' shifts
+        shift = 0.0  # beta_k: the known part of d_k
+        vshift = 0.0  # the known part of the extension rate
+        rho = 0.0
+        if k > 0:
+            ia = oX + 3 * (k - 1)
+            rho -= e0 * r[ia] + e1 * r[ia + 1] + e2 * r[ia + 2]
+        else:
+            shift -= e0 * dpf[0] + e1 * dpf[1] + e2 * dpf[2] + jac[o + 6] * ds
+            vshift -= e0 * dvf[0] + e1 * dvf[1] + e2 * dvf[2] + jac[o + 6] * dsd
+        if k < n:
+            ib = oX + 3 * k
+            rho += e0 * r[ib] + e1 * r[ib + 1] + e2 * r[ib + 2]
+        else:
+            shift += e0 * dpa[0] + e1 * dpa[1] + e2 * dpa[2]
+            vshift += e0 * dva[0] + e1 * dva[1] + e2 * dva[2]
+        # the rate: e . (x_V,b - x_V,a) = (e . (x_X,b - x_X,a) - rho) / g + vshift = (d - shift - rho) / g + vshift
+        tau = kv * (shift + rho - g * vshift) / g
+        sig = jac[osig + k]
+        if zener:
+            oq = oq0 if k == 0 else oqb + (k - 1) * m
+            for i in range(m):
+                gl = g * jac[_JRATE + i]
+                tau += jac[_JK + i] * r[oq + i] / (1.0 + gl)
+        jac[otau + k] = tau - sig * shift  # delta T_k = sigma_k e . (x_X,b - x_X,a) - tau'_k
+    # right-hand side: r_X + g r_V + beta (the known force: tau'_j e_j - tau'_{j+1} e_{j+1}), forward sweep
+    for j in range(n):
+        oa, obb = CHAIN_HEADER + _SEG * j, CHAIN_HEADER + _SEG * (j + 1)
+        ix, iv = oX + 3 * j, oV + 3 * j
+        ta, tb = jac[otau + j], jac[otau + j + 1]
+        for i in range(3):
+            # the force on bead j+1: -dT_j e_j (it is node b of segment j) + dT_{j+1} e_{j+1} (node a of j+1)
+            jac[ob + 3 * j + i] = r[ix + i] + g * r[iv + i] + beta * (ta * jac[oa + i] - tb * jac[obb + i])
+        if j > 0:  # eliminate the predecessor: b'_j += beta sigma_j e_j (e_j . D'^-1_{j-1} b'_{j-1})
+            Pi = jac[op + 9 * (j - 1): op + 9 * j]
+            pb = ob + 3 * (j - 1)
+            u0 = Pi[0] * jac[pb] + Pi[1] * jac[pb + 1] + Pi[2] * jac[pb + 2]
+            u1 = Pi[3] * jac[pb] + Pi[4] * jac[pb + 1] + Pi[5] * jac[pb + 2]
+            u2 = Pi[6] * jac[pb] + Pi[7] * jac[pb + 1] + Pi[8] * jac[pb + 2]
+            w = beta * jac[osig + j] * (jac[oa] * u0 + jac[oa + 1] * u1 + jac[oa + 2] * u2)
+            for i in range(3):
+                jac[ob + 3 * j + i] += w * jac[oa + i]
+    # back substitution: x_j = D'^-1_j (b'_j + beta sigma_{j+1} e_{j+1} (e_{j+1} . x_{j+1}))
+    for j in range(n - 1, -1, -1):
+        obb = CHAIN_HEADER + _SEG * (j + 1)
+        c0, c1, c2 = jac[ob + 3 * j], jac[ob + 3 * j + 1], jac[ob + 3 * j + 2]
+        if j < n - 1:
+            ix1 = oX + 3 * (j + 1)
+            w = beta * jac[osig + j + 1] * (jac[obb] * x[ix1] + jac[obb + 1] * x[ix1 + 1] + jac[obb + 2] * x[ix1 + 2])
+            c0 += w * jac[obb]
+            c1 += w * jac[obb + 1]
+            c2 += w * jac[obb + 2]
+        Pi = jac[op + 9 * j: op + 9 * (j + 1)]
+        ix = oX + 3 * j
+        x[ix] = Pi[0] * c0 + Pi[1] * c1 + Pi[2] * c2
+        x[ix + 1] = Pi[3] * c0 + Pi[4] * c1 + Pi[5] * c2
+        x[ix + 2] = Pi[6] * c0 + Pi[7] * c1 + Pi[8] * c2
+    for j in range(n):
+        for i in range(3):
+            x[oV + 3 * j + i] = (x[oX + 3 * j + i] - r[oX + 3 * j + i]) / g
+    if zener:  # the arms: x_q = (r_q + g lambda d / l0) / (1 + g lambda) while taut, r_q / (1 + g lambda) slack
+        for k in range(n + 1):
+            o = CHAIN_HEADER + _SEG * k
+            oq = oq0 if k == 0 else oqb + (k - 1) * m
+            d = 0.0
+            if jac[o + 3] != 0.0:
+                e0, e1, e2 = jac[o], jac[o + 1], jac[o + 2]
+                if k > 0:
+                    ia = oX + 3 * (k - 1)
+                    d -= e0 * x[ia] + e1 * x[ia + 1] + e2 * x[ia + 2]
+                else:
+                    d -= e0 * dpf[0] + e1 * dpf[1] + e2 * dpf[2] + jac[o + 6] * ds
+                if k < n:
+                    ib = oX + 3 * k
+                    d += e0 * x[ib] + e1 * x[ib + 1] + e2 * x[ib + 2]
+                else:
+                    d += e0 * dpa[0] + e1 * dpa[1] + e2 * dpa[2]
+            for i in range(m):
+                gl = g * jac[_JRATE + i]
+                x[oq + i] = (r[oq + i] + gl * d * jac[o + 5]) / (1.0 + gl)

@@ -106,7 +106,8 @@ from ..dynamics.equations import rotation_matrix
 from ..errors import ParameterError
 from ..stepping import COMPILED, METHODS, Stepper
 from .energy import energy_breakdown
-from .kernel import beaded_events, beaded_rhs, beaded_work_size, EX, MODE, N_EXTRA, OFF, W_HOLD, work_size
+from .kernel import (beaded_events, beaded_jac_size, beaded_linearise, beaded_rhs, beaded_solve, beaded_work_size, EX,
+                     MODE, N_EXTRA, OFF, W_HOLD, work_size)
 from .line import chain_forces, spool_radius
 from .line_law import LAW, law_vector
 from .system import CoupledModel, CoupledSystem, CoupledTrajectory
@@ -605,6 +606,8 @@ class LumpedSystem(CoupledSystem):
 
     rhs = staticmethod(beaded_rhs)
     events = staticmethod(beaded_events)
+    stiff_linearise = staticmethod(beaded_linearise)
+    stiff_solve = staticmethod(beaded_solve)
     n_events = 7
     label = "lumped integration"
 
@@ -619,6 +622,10 @@ class LumpedSystem(CoupledSystem):
 
     def work_for(self, y: NDArray[np.float64]) -> NDArray[np.float64]:
         return self.lumped.work(self.n_beads(y))
+
+    def stiff_work_for(self, y: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The linearisation array of the stiff part (:func:`.kernel.beaded_linearise`) for a state like ``y``."""
+        return np.zeros(beaded_jac_size(self.p, self.n_beads(y)))
 
     def watched(self, y: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         active, direction = super().watched(y)
