@@ -539,11 +539,12 @@ def beaded_linearise(t, y, p, work, jac) -> None:  # noqa: ANN001
     n = (y.shape[0] - ob) // (6 + m)
     h = p[BEADED + 1]
     wF = work_size(na, nf)
-    wT = wF + 3 * (n + 2)
-    wP = wT + n + 1 + 1
+    wP = wF + 3 * (n + 2) + n + 1 + 1
     X = y[ob: ob + 3 * n].reshape(n, 3)
-    chain_linearise(work[wP + 3: wP + 6], work[wP: wP + 3], X, work[wT: wT + n + 1], y[12] - n * h, h, p[8], p[9], p,
-                    LAW_P, n, ob, oq, ob + 6 * n, p[BEADED] * h, jac)
+    V = y[ob + 3 * n: ob + 6 * n].reshape(n, 3)
+    r = spool_radius(y[12], p)
+    chain_linearise(work[wP + 3: wP + 6], work[wP + 9: wP + 12], work[wP: wP + 3], work[wP + 6: wP + 9], X, V,
+                    y[12] - n * h, r * y[13], h, p[8], p[9], p, LAW_P, y, oq, ob + 6 * n, n, ob, p[BEADED] * h, jac)
     o = chain_jac_size(n)
     ne = _explicit_size(p)
     for i in range(ne):
@@ -551,7 +552,7 @@ def beaded_linearise(t, y, p, work, jac) -> None:  # noqa: ANN001
     oatt = o + 2 * ne + _W_RF + 9
     for i in range(12):
         jac[oatt + i] = work[wP + i]
-    jac[oatt + 24] = spool_radius(y[12], p)
+    jac[oatt + 24] = r
 
 
 @njit(cache=True)

@@ -59,11 +59,17 @@ def segment_tension(eps: float, eps_rate: float, EA: float, c: float):  # noqa: 
 
 
 @njit(cache=True)
+def kelvin_voigt_stress(eps: float, eps_rate: float, EA: float, c: float) -> float:
+    """The Kelvin-Voigt law's would-be tension EA eps + c epsdot (N), before the wire's tension-only clip."""
+    return EA * eps + c * eps_rate
+
+
+@njit(cache=True)
 def chain_tension(eps: float, eps_rate: float, EA: float, c: float):  # noqa: ANN201 - (T, T_s, W, D)
     """Kelvin-Voigt, tension-only and continuous in the state (:mod:`.line_law`): T = max(0, EA eps + c epsdot);
     the spool pull T_s = T (1 + eps) - W; the stored energy W = EA max(eps, 0)^2 / 2 and the dissipation
     (T - EA max(eps, 0)) epsdot >= 0, both per unit unstretched length (J/m, W/m)."""
-    T = EA * eps + c * eps_rate
+    T = kelvin_voigt_stress(eps, eps_rate, EA, c)
     if T < 0.0:
         T = 0.0
     ep = eps if eps > 0.0 else 0.0
@@ -335,36 +341,42 @@ def _bending_damping(pf, vpf, pa, vpa, X, V, s, h, Bd, F) -> float:  # noqa: ANN
 
 # -- the chain's stiff part, for the IMEX method (oedipus_ros.stepping.imex) ----------------------------------------
 # The linearisation array (``jac``) of a chain of n beads: a header, then per segment (spool end first) its unit
-# vector e (node a -> node b), position and rate stiffness along e, kx = dT/deps / l0 (N/m) and kv = dT/depsdot / l0
-# (N s/m; both 0 while the segment is slack), 1 / l0 (1/m) and 1 + eps; then the factorisation of the beads' reduced
-# system for the cached g (each bead's 3x3 inverse pivot) and scratch.
+# vector e (node a -> node b), its law's position and rate moduli along e, kx = dS/deps / l0 (N/m) and
+# kv = dS/depsdot / l0 (N s/m), 1 / l0 (1/m), 1 + eps, the would-be tension S and the tension T = max(0, S) at the
+# linearisation point (N), and whether its Zener arms follow its strain there (taut: 1); then the factorisation of
+# the beads' reduced system for the cached g and taut set (each bead's 3x3 inverse pivot), and scratch.
 _JG, _JN, _JM, _JOX, _JOQ0, _JOQB, _JMB, _JZENER, _JK = range(9)
 _JRATE = _JK + MAX_ARMS
 CHAIN_HEADER = _JRATE + MAX_ARMS
-_SEG = 7
+_SEG = 10
+_S_E, _S_KX, _S_KV, _S_IL0, _S_ONEP, _S_S, _S_T, _S_ARMS = 0, 3, 4, 5, 6, 7, 8, 9
+#: Passes of the taut-set iteration of one stage solve before it takes the last set (a segment flickering at S = 0).
+TAUT_SET_PASSES = 12
 
 
 @njit(cache=True)
 def chain_jac_size(n: int) -> int:
-    """Floats of a chain's linearisation (n beads): header, segments, pivots, scratch."""
-    return CHAIN_HEADER + _SEG * (n + 1) + 9 * n + 2 * (n + 1) + 3 * n
+    """Floats of a chain's linearisation (n beads): header, segments, pivots, sigma, tau, the taut sets (the
+    current and the factorised one), right-hand side."""
+    return CHAIN_HEADER + _SEG * (n + 1) + 9 * n + 4 * (n + 1) + 3 * n
 
 
 @njit(cache=True)
-def chain_linearise(pf, pa, X, T, s, h, EA, c, law, ol, n, oX, oq0, oqb, mb, jac) -> None:  # noqa: ANN001
+def chain_linearise(pf, vpf, pa, vpa, X, V, s, sd, h, EA, c, law, ol, y, oq0, oqb, n, oX, mb, jac) -> None:  # noqa: ANN001
     """The stiff part of the beaded line pf - X_1 .. X_n - pa at a state, into ``jac``: the segments' axial forces
     on the beads (and the Zener arms' strains), linearised with the segment directions held, the attachment points
-    and the spool-end segment's unstretched length treated as given (explicit) states. ``T``: the segment tensions
-    the right-hand side (:func:`chain_forces`) left at this state (taut: T > 0); s, h: the spool-end and the other
-    segments' unstretched lengths (m); EA, c (Kelvin-Voigt) or the law block law[ol:] (:mod:`.line_law`); state
-    offsets of the beads' positions ``oX`` (velocities at oX + 3n), of the spool-end segment's arms ``oq0`` and of
-    the other segments' ``oqb``; mb the bead mass (kg).
+    (positions, velocities) and the spool-end segment's unstretched length s (rate sd) treated as given (explicit)
+    states; h the other segments' (m); EA, c (Kelvin-Voigt) or the law block law[ol:] (:mod:`.line_law`); the
+    arms' strains at y[oq0:] (spool end) and y[oqb:] (the others); state offset of the beads' positions ``oX``
+    (velocities at oX + 3n); mb the bead mass (kg).
 
-    The tangents are the laws' own moduli: Kelvin-Voigt dT/deps = EA, dT/depsdot = c (the law of
-    :func:`chain_tension`); Zener dT/deps = K_u with the arms' strains as states (:func:`zener_tension`), the arms'
-    rates lambda_i (eps - q_i) while taut and (a diagonal approximation) -lambda_i q_i while slack. The geometric
-    (transverse) stiffness T / L and the bending damping stay explicit: their rates (~60 rad/s) are the ones the
-    study resolves."""
+    Each segment keeps its would-be tension S (:func:`kelvin_voigt_stress`, :func:`zener_tension`) and its law's
+    moduli: Kelvin-Voigt dS/deps = EA, dS/depsdot = c; Zener dS/deps = K_u with the arms' strains as states, their
+    rates lambda_i (eps - q_i) while taut and (a diagonal approximation) -lambda_i q_i while slack, as here. The
+    stage solve (:func:`chain_solve`) then finds which segments are taut at the stage (the tension-only clip
+    T = max(0, S) in the implicit part, so a slack line that snatches is not explicit). The geometric (transverse)
+    stiffness T / L and the bending damping stay explicit: their rates (~60 rad/s) are the ones the study
+    resolves."""
     m = int(law[ol + _L_ARMS])
     zener = law[ol + _L_MODEL] != 0.0
     jac[_JG] = np.nan  # no factorisation yet
@@ -374,26 +386,39 @@ def chain_linearise(pf, pa, X, T, s, h, EA, c, law, ol, n, oX, oq0, oqb, mb, jac
         jac[_JK + i] = law[ol + _L_K + i]
         jac[_JRATE + i] = law[ol + _L_RATE + i]
     Ku = law[ol + _L_KU]
+    oact = CHAIN_HEADER + _SEG * (n + 1) + 9 * n + 2 * (n + 1)
     for k in range(n + 1):
         if k == 0:
-            a0, a1, a2 = pf[0], pf[1], pf[2]
-            l0 = s
+            a, va = pf, vpf
+            l0, l0d = s, sd
+            oq = oq0
         else:
-            a0, a1, a2 = X[k - 1, 0], X[k - 1, 1], X[k - 1, 2]
-            l0 = h
+            a, va = X[k - 1], V[k - 1]
+            l0, l0d = h, 0.0
+            oq = oqb + (k - 1) * m
         if k == n:
-            b0, b1, b2 = pa[0], pa[1], pa[2]
+            b, vb = pa, vpa
         else:
-            b0, b1, b2 = X[k, 0], X[k, 1], X[k, 2]
-        d0, d1, d2 = b0 - a0, b1 - a1, b2 - a2
+            b, vb = X[k], V[k]
+        d0, d1, d2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
         L = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        e0, e1, e2 = d0 / L, d1 / L, d2 / L
+        eps = (L - l0) / l0
+        if zener:
+            S = zener_tension(eps, y, oq, law, ol)[0]
+        else:
+            Ld = e0 * (vb[0] - va[0]) + e1 * (vb[1] - va[1]) + e2 * (vb[2] - va[2])
+            S = kelvin_voigt_stress(eps, (Ld - (1.0 + eps) * l0d) / l0, EA, c)
         o = CHAIN_HEADER + _SEG * k
-        jac[o], jac[o + 1], jac[o + 2] = d0 / L, d1 / L, d2 / L
-        taut = T[k] > 0.0
-        jac[o + 3] = (Ku if zener else EA) / l0 if taut else 0.0
-        jac[o + 4] = 0.0 if (zener or not taut) else c / l0
-        jac[o + 5] = 1.0 / l0
-        jac[o + 6] = L / l0
+        jac[o], jac[o + 1], jac[o + 2] = e0, e1, e2
+        jac[o + _S_KX] = (Ku if zener else EA) / l0
+        jac[o + _S_KV] = 0.0 if zener else c / l0
+        jac[o + _S_IL0] = 1.0 / l0
+        jac[o + _S_ONEP] = L / l0
+        jac[o + _S_S] = S
+        jac[o + _S_T] = S if S > 0.0 else 0.0
+        jac[o + _S_ARMS] = 1.0 if S > 0.0 else 0.0
+        jac[oact + k] = 1.0 if S > 0.0 else 0.0  # the stage solves start from the taut set here
 
 
 @njit(cache=True)
@@ -416,34 +441,40 @@ def _inverse3(A, Ai) -> None:  # noqa: ANN001 - the inverse of a symmetric 3x3 A
 
 @njit(cache=True)
 def _segment_stiffness(g: float, jac, k: int) -> float:  # noqa: ANN001
-    """sigma_k (N/m): the segment's tension change per unit extension change within an implicit stage of g, the
-    arms' strains and the rate eliminated: kx + kv / g - sum k_i g lambda_i / (l0 (1 + g lambda_i))."""
+    """sigma_k (N/m): the segment's would-be tension change per unit extension change within an implicit stage of g,
+    the rate and (arms following the strain) the arms' strains eliminated: kx + kv / g - sum k_i g lambda_i /
+    (l0 (1 + g lambda_i))."""
     o = CHAIN_HEADER + _SEG * k
-    sig = jac[o + 3] + jac[o + 4] / g
-    if jac[_JZENER] != 0.0 and jac[o + 3] != 0.0:
+    sig = jac[o + _S_KX] + jac[o + _S_KV] / g
+    if jac[_JZENER] != 0.0 and jac[o + _S_ARMS] != 0.0:
         for i in range(int(jac[_JM])):
             gl = g * jac[_JRATE + i]
-            sig -= jac[_JK + i] * gl / (1.0 + gl) * jac[o + 5]
+            sig -= jac[_JK + i] * gl / (1.0 + gl) * jac[o + _S_IL0]
     return sig
 
 
 @njit(cache=True)
 def _factor(g: float, jac) -> None:  # noqa: ANN001
-    """The block-tridiagonal elimination of the beads' reduced system (I + (g^2/mb) sum_k sigma_k e_k e_k^T
-    coupling neighbours) for g: each bead's inverse pivot (9 floats) after the elimination of its predecessors, and
-    sigma_k."""
+    """The block-tridiagonal elimination, for g and the current taut set, of the beads' reduced system
+    I + (g^2 / mb) sum over taut k of sigma_k e_k e_k^T (coupling neighbours): each bead's inverse pivot (9 floats)
+    after the elimination of its predecessors, and sigma_k."""
     n = int(jac[_JN])
     beta = g * g / jac[_JMB]
     op = CHAIN_HEADER + _SEG * (n + 1)
     osig = op + 9 * n
+    oact = osig + 2 * (n + 1)
+    ofact = oact + n + 1
     for k in range(n + 1):
         jac[osig + k] = _segment_stiffness(g, jac, k)
+        jac[ofact + k] = jac[oact + k]
     A = np.empty(9)
-    prev = 0.0  # e_j^T D'^-1_{j-1} e_j of the elimination, times (beta sigma_j)^2
+    prev = 0.0
     for j in range(n):  # bead j + 1: segments j (to its predecessor) and j + 1 (to its successor)
         oa, ob = CHAIN_HEADER + _SEG * j, CHAIN_HEADER + _SEG * (j + 1)
-        sa, sb = beta * jac[osig + j], beta * jac[osig + j + 1]
-        if j > 0:  # the predecessor's pivot, eliminated: - (beta sigma_j)^2 (e_j^T D'^-1_{j-1} e_j) e_j e_j^T
+        sa = beta * jac[osig + j] * jac[oact + j]
+        sb = beta * jac[osig + j + 1] * jac[oact + j + 1]
+        prev = 0.0
+        if j > 0 and sa != 0.0:  # the predecessor's pivot, eliminated: - sa^2 (e_j^T D'^-1_{j-1} e_j) e_j e_j^T
             Pi = jac[op + 9 * (j - 1): op + 9 * j]
             e0, e1, e2 = jac[oa], jac[oa + 1], jac[oa + 2]
             w = (e0 * (Pi[0] * e0 + Pi[1] * e1 + Pi[2] * e2) + e1 * (Pi[3] * e0 + Pi[4] * e1 + Pi[5] * e2)
@@ -458,21 +489,44 @@ def _factor(g: float, jac) -> None:  # noqa: ANN001
 
 
 @njit(cache=True)
+def _extension(jac, k: int, n: int, oX: int, x, dpf, dpa, ds) -> float:  # noqa: ANN001
+    """d_k: segment k's extension change for the beads' position increments x[oX:] and the explicit ends' dpf, dpa,
+    ds (m)."""
+    o = CHAIN_HEADER + _SEG * k
+    e0, e1, e2 = jac[o], jac[o + 1], jac[o + 2]
+    d = 0.0
+    if k > 0:
+        ia = oX + 3 * (k - 1)
+        d -= e0 * x[ia] + e1 * x[ia + 1] + e2 * x[ia + 2]
+    else:
+        d -= e0 * dpf[0] + e1 * dpf[1] + e2 * dpf[2] + jac[o + _S_ONEP] * ds
+    if k < n:
+        ib = oX + 3 * k
+        d += e0 * x[ib] + e1 * x[ib + 1] + e2 * x[ib + 2]
+    else:
+        d += e0 * dpa[0] + e1 * dpa[1] + e2 * dpa[2]
+    return d
+
+
+@njit(cache=True)
 def chain_solve(g, jac, r, x, dpf, dvf, dpa, dva, ds, dsd) -> None:  # noqa: ANN001
     """The beads' rows of the implicit stage equation x = r + g f_I(y_n + x) of the chain linearised in ``jac``
     (:func:`chain_linearise`), into x (the other rows of x are the caller's): the explicit states' increments in the
     stage enter as the attachment points' displacements dpf, dpa (m) and velocity changes dvf, dva (m/s), and the
     spool-end segment's unstretched length and rate changes ds (m), dsd (m/s).
 
-    Per segment k the extension change d_k = e_k . (dx_b - dx_a) - (1 + eps) ds (ds only at the spool end) and its
-    tension change sigma_k d_k - tau_k (the rate and the arms eliminated, :func:`_segment_stiffness`); the bead
-    rows, with x_V = (x_X - r_X) / g, give the symmetric block-tridiagonal system (I + (g^2 / m_b) K(g)) x_X =
-    r_X + g r_V - (g^2 / m_b) (known tension changes along e): O(n), one elimination per g (cached)."""
+    f_I: each segment's tension max(0, S_n + dS) - T_n along e_k, dS = sigma_k d_k - tau_k the linearised would-be
+    tension change (d_k = e_k . (dx_b - dx_a) - (1 + eps) ds its extension change, ds at the spool end only; the rate
+    and the arms eliminated, :func:`_segment_stiffness`). For a given taut set the bead rows, with
+    x_V = (x_X - r_X) / g, are the symmetric block-tridiagonal system (I + (g^2 / m_b) K(g)) x_X = r_X + g r_V +
+    (g^2 / m_b) (the known force changes), O(n), one elimination per (g, taut set), cached; the taut set is iterated
+    to a fixed point (S_n + dS > 0 exactly on the taut segments; at most :data:`TAUT_SET_PASSES` passes), starting
+    from the last stage's."""
     n = int(jac[_JN])
     if n == 0:
         return
-    if jac[_JG] != g:
-        _factor(g, jac)
+    linear = g < 0.0  # the error filter: the last taut set, held, and no offsets (a linear map of r)
+    g = abs(g)
     m = int(jac[_JM])
     zener = jac[_JZENER] != 0.0
     oX = int(jac[_JOX])
@@ -483,93 +537,117 @@ def chain_solve(g, jac, r, x, dpf, dvf, dpa, dva, ds, dsd) -> None:  # noqa: ANN
     op = CHAIN_HEADER + _SEG * (n + 1)
     osig = op + 9 * n
     otau = osig + n + 1
-    ob = otau + n + 1
-    # each segment's known tension change tau'_k (at x_X = 0): the rate's and the arms' right-hand sides, and the
-    # explicit ends' shifts
+    oact = otau + n + 1
+    ofact = oact + n + 1
+    ob = ofact + n + 1
+    none = np.zeros(3)
+    if jac[_JG] != g:
+        for k in range(n + 1):
+            jac[osig + k] = _segment_stiffness(g, jac, k)
+    # each segment's known would-be tension change -tau_k at x_X = 0: the rate's and the arms' right-hand sides and
+    # the explicit ends' shifts (tau''_k below: what the taut set makes of it)
     for k in range(n + 1):
         o = CHAIN_HEADER + _SEG * k
         e0, e1, e2 = jac[o], jac[o + 1], jac[o + 2]
-        kx, kv, il0 = jac[o + 3], jac[o + 4], jac[o + 5]
-        if kx == 0.0 and kv == 0.0:
-            jac[otau + k] = 0.0
-            continue
-        # rho_k = e . (r_X,b - r_X,a) - beta_k + g alpha_v,k: the rows' position increments and the ends' shifts
-        shift = 0.0  # beta_k: the known part of d_k
+        kv = jac[o + _S_KV]
+        shift = 0.0  # the known part of d_k
         vshift = 0.0  # the known part of the extension rate
-        rho = 0.0
+        rho = 0.0  # e . (r_X,b - r_X,a) over the beads
         if k > 0:
             ia = oX + 3 * (k - 1)
             rho -= e0 * r[ia] + e1 * r[ia + 1] + e2 * r[ia + 2]
         else:
-            shift -= e0 * dpf[0] + e1 * dpf[1] + e2 * dpf[2] + jac[o + 6] * ds
-            vshift -= e0 * dvf[0] + e1 * dvf[1] + e2 * dvf[2] + jac[o + 6] * dsd
+            shift -= e0 * dpf[0] + e1 * dpf[1] + e2 * dpf[2] + jac[o + _S_ONEP] * ds
+            vshift -= e0 * dvf[0] + e1 * dvf[1] + e2 * dvf[2] + jac[o + _S_ONEP] * dsd
         if k < n:
             ib = oX + 3 * k
             rho += e0 * r[ib] + e1 * r[ib + 1] + e2 * r[ib + 2]
         else:
             shift += e0 * dpa[0] + e1 * dpa[1] + e2 * dpa[2]
             vshift += e0 * dva[0] + e1 * dva[1] + e2 * dva[2]
-        # the rate: e . (x_V,b - x_V,a) = (e . (x_X,b - x_X,a) - rho) / g + vshift = (d - shift - rho) / g + vshift
+        # the rate: e . (x_V,b - x_V,a) + vshift = (d - shift - rho) / g + vshift
         tau = kv * (shift + rho - g * vshift) / g
-        sig = jac[osig + k]
-        if zener:
+        if zener:  # - sum k_i x_q,i: its part known from r (the part following the strain is in sigma_k)
             oq = oq0 if k == 0 else oqb + (k - 1) * m
             for i in range(m):
-                gl = g * jac[_JRATE + i]
-                tau += jac[_JK + i] * r[oq + i] / (1.0 + gl)
-        jac[otau + k] = tau - sig * shift  # delta T_k = sigma_k e . (x_X,b - x_X,a) - tau'_k
-    # right-hand side: r_X + g r_V + beta (the known force: tau'_j e_j - tau'_{j+1} e_{j+1}), forward sweep
-    for j in range(n):
-        oa, obb = CHAIN_HEADER + _SEG * j, CHAIN_HEADER + _SEG * (j + 1)
-        ix, iv = oX + 3 * j, oV + 3 * j
-        ta, tb = jac[otau + j], jac[otau + j + 1]
-        for i in range(3):
-            # the force on bead j+1: -dT_j e_j (it is node b of segment j) + dT_{j+1} e_{j+1} (node a of j+1)
-            jac[ob + 3 * j + i] = r[ix + i] + g * r[iv + i] + beta * (ta * jac[oa + i] - tb * jac[obb + i])
-        if j > 0:  # eliminate the predecessor: b'_j += beta sigma_j e_j (e_j . D'^-1_{j-1} b'_{j-1})
-            Pi = jac[op + 9 * (j - 1): op + 9 * j]
-            pb = ob + 3 * (j - 1)
-            u0 = Pi[0] * jac[pb] + Pi[1] * jac[pb + 1] + Pi[2] * jac[pb + 2]
-            u1 = Pi[3] * jac[pb] + Pi[4] * jac[pb + 1] + Pi[5] * jac[pb + 2]
-            u2 = Pi[6] * jac[pb] + Pi[7] * jac[pb + 1] + Pi[8] * jac[pb + 2]
-            w = beta * jac[osig + j] * (jac[oa] * u0 + jac[oa + 1] * u1 + jac[oa + 2] * u2)
+                tau += jac[_JK + i] * r[oq + i] / (1.0 + g * jac[_JRATE + i])
+        jac[otau + k] = tau - jac[osig + k] * shift  # dS_k = sigma_k e . (x_X,b - x_X,a) - tau_k
+    for _ in range(TAUT_SET_PASSES):
+        same = jac[_JG] == g
+        if same:
+            for k in range(n + 1):
+                if jac[ofact + k] != jac[oact + k]:
+                    same = False
+                    break
+        if not same:
+            _factor(g, jac)
+        # right-hand side r_X + g r_V + beta (known force change), forward sweep. Segment k's tension change:
+        # taut: sigma_k e.(dx) - tau_k + (S_n - T_n); slack: -T_n.
+        for j in range(n):
+            oa, obb = CHAIN_HEADER + _SEG * j, CHAIN_HEADER + _SEG * (j + 1)
+            ix, iv = oX + 3 * j, oV + 3 * j
+            if linear:
+                ta = jac[otau + j] if jac[oact + j] != 0.0 else 0.0
+                tb = jac[otau + j + 1] if jac[oact + j + 1] != 0.0 else 0.0
+            else:
+                if jac[oact + j] != 0.0:
+                    ta = jac[otau + j] - (jac[oa + _S_S] - jac[oa + _S_T])
+                else:
+                    ta = jac[oa + _S_T]
+                if jac[oact + j + 1] != 0.0:
+                    tb = jac[otau + j + 1] - (jac[obb + _S_S] - jac[obb + _S_T])
+                else:
+                    tb = jac[obb + _S_T]
             for i in range(3):
-                jac[ob + 3 * j + i] += w * jac[oa + i]
-    # back substitution: x_j = D'^-1_j (b'_j + beta sigma_{j+1} e_{j+1} (e_{j+1} . x_{j+1}))
-    for j in range(n - 1, -1, -1):
-        obb = CHAIN_HEADER + _SEG * (j + 1)
-        c0, c1, c2 = jac[ob + 3 * j], jac[ob + 3 * j + 1], jac[ob + 3 * j + 2]
-        if j < n - 1:
-            ix1 = oX + 3 * (j + 1)
-            w = beta * jac[osig + j + 1] * (jac[obb] * x[ix1] + jac[obb + 1] * x[ix1 + 1] + jac[obb + 2] * x[ix1 + 2])
-            c0 += w * jac[obb]
-            c1 += w * jac[obb + 1]
-            c2 += w * jac[obb + 2]
-        Pi = jac[op + 9 * j: op + 9 * (j + 1)]
-        ix = oX + 3 * j
-        x[ix] = Pi[0] * c0 + Pi[1] * c1 + Pi[2] * c2
-        x[ix + 1] = Pi[3] * c0 + Pi[4] * c1 + Pi[5] * c2
-        x[ix + 2] = Pi[6] * c0 + Pi[7] * c1 + Pi[8] * c2
+                # the force on bead j+1: -dT_j e_j (node b of segment j) + dT_{j+1} e_{j+1} (node a of j+1); its known
+                # part +ta e_j - tb e_{j+1}
+                jac[ob + 3 * j + i] = r[ix + i] + g * r[iv + i] + beta * (ta * jac[oa + i] - tb * jac[obb + i])
+            if j > 0 and jac[oact + j] != 0.0:  # eliminate the predecessor: b'_j += beta sigma_j e_j (e_j . D'^-1 b')
+                Pi = jac[op + 9 * (j - 1): op + 9 * j]
+                pb = ob + 3 * (j - 1)
+                u0 = Pi[0] * jac[pb] + Pi[1] * jac[pb + 1] + Pi[2] * jac[pb + 2]
+                u1 = Pi[3] * jac[pb] + Pi[4] * jac[pb + 1] + Pi[5] * jac[pb + 2]
+                u2 = Pi[6] * jac[pb] + Pi[7] * jac[pb + 1] + Pi[8] * jac[pb + 2]
+                w = beta * jac[osig + j] * (jac[oa] * u0 + jac[oa + 1] * u1 + jac[oa + 2] * u2)
+                for i in range(3):
+                    jac[ob + 3 * j + i] += w * jac[oa + i]
+        # back substitution: x_j = D'^-1_j (b'_j + beta sigma_{j+1} e_{j+1} (e_{j+1} . x_{j+1}))
+        for j in range(n - 1, -1, -1):
+            obb = CHAIN_HEADER + _SEG * (j + 1)
+            c0, c1, c2 = jac[ob + 3 * j], jac[ob + 3 * j + 1], jac[ob + 3 * j + 2]
+            if j < n - 1 and jac[oact + j + 1] != 0.0:
+                ix1 = oX + 3 * (j + 1)
+                w = beta * jac[osig + j + 1] * (jac[obb] * x[ix1] + jac[obb + 1] * x[ix1 + 1]
+                                                + jac[obb + 2] * x[ix1 + 2])
+                c0 += w * jac[obb]
+                c1 += w * jac[obb + 1]
+                c2 += w * jac[obb + 2]
+            Pi = jac[op + 9 * j: op + 9 * (j + 1)]
+            ix = oX + 3 * j
+            x[ix] = Pi[0] * c0 + Pi[1] * c1 + Pi[2] * c2
+            x[ix + 1] = Pi[3] * c0 + Pi[4] * c1 + Pi[5] * c2
+            x[ix + 2] = Pi[6] * c0 + Pi[7] * c1 + Pi[8] * c2
+        if linear:
+            break
+        # the taut set at this solution: the linearised would-be tension S_n + dS > 0
+        changed = False
+        for k in range(n + 1):
+            o = CHAIN_HEADER + _SEG * k
+            S = jac[o + _S_S] + jac[osig + k] * _extension(jac, k, n, oX, x, none, none, 0.0) - jac[otau + k]
+            taut = 1.0 if S > 0.0 else 0.0
+            if taut != jac[oact + k]:
+                jac[oact + k] = taut
+                changed = True
+        if not changed:
+            break
     for j in range(n):
         for i in range(3):
             x[oV + 3 * j + i] = (x[oX + 3 * j + i] - r[oX + 3 * j + i]) / g
-    if zener:  # the arms: x_q = (r_q + g lambda d / l0) / (1 + g lambda) while taut, r_q / (1 + g lambda) slack
+    if zener:  # the arms: x_q = (r_q + g lambda d / l0) / (1 + g lambda) following the strain, r_q / (1 + g lambda) not
         for k in range(n + 1):
             o = CHAIN_HEADER + _SEG * k
             oq = oq0 if k == 0 else oqb + (k - 1) * m
-            d = 0.0
-            if jac[o + 3] != 0.0:
-                e0, e1, e2 = jac[o], jac[o + 1], jac[o + 2]
-                if k > 0:
-                    ia = oX + 3 * (k - 1)
-                    d -= e0 * x[ia] + e1 * x[ia + 1] + e2 * x[ia + 2]
-                else:
-                    d -= e0 * dpf[0] + e1 * dpf[1] + e2 * dpf[2] + jac[o + 6] * ds
-                if k < n:
-                    ib = oX + 3 * k
-                    d += e0 * x[ib] + e1 * x[ib + 1] + e2 * x[ib + 2]
-                else:
-                    d += e0 * dpa[0] + e1 * dpa[1] + e2 * dpa[2]
+            d = _extension(jac, k, n, oX, x, dpf, dpa, ds) if jac[o + _S_ARMS] != 0.0 else 0.0
             for i in range(m):
                 gl = g * jac[_JRATE + i]
-                x[oq + i] = (r[oq + i] + gl * d * jac[o + 5]) / (1.0 + gl)
+                x[oq + i] = (r[oq + i] + gl * d * jac[o + _S_IL0]) / (1.0 + gl)

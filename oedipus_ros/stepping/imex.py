@@ -136,7 +136,7 @@ def _error_norm(solve, y, z, h, p, jac, K, e, ef, rtol, atol) -> float:  # noqa:
         for j in range(STAGES):
             s += _BERR[j] * K[j, k]
         e[k] = h * s
-    solve(GAMMA * h, p, jac, e, ef)
+    solve(-GAMMA * h, p, jac, e, ef)  # -g: the linear filter
     n2 = 0.0
     for k in range(N):
         a = ef[k] / (atol + max(abs(y[k]), abs(z[k])) * rtol)

@@ -131,11 +131,13 @@ def test_line_keys_reject_bad_values_in_one_line():
         LineConfig(damping_model="maxwell")
 
 
-def test_beaded_zener_line_energy_balance_with_insertions():
+@pytest.mark.parametrize("method", ["DOP853C", "IMEX"])
+def test_beaded_zener_line_energy_balance_with_insertions(method):
     """Beaded line with the Zener law (eta = 0.1), the spool slipping under the brake, beads inserted at the spool
     (each new segment carries the spool segment's dashpot strains): each payload's balance closes to 1e-6 of its
     scale, and the whole system's energy (the arms' stored energy included) plus its dissipations minus the
-    insertions' recorded energy is constant to 1e-7 (as the Kelvin-Voigt tests of the beaded line)."""
+    insertions' recorded energy is constant to 1e-7 (as the Kelvin-Voigt tests of the beaded line); with the
+    compiled DOP853 and with the IMEX method (the line's axial forces implicit)."""
     from oedipus_ros.coupled.energy import energy_summary
     from oedipus_ros.coupled.lumped import LumpedOptions, build_lumped, initial_lumped_state, simulate_lumped
 
@@ -154,7 +156,8 @@ def test_beaded_zener_line_energy_balance_with_insertions():
     y, mode = initial_lumped_state(lm, y0, mode0)
     mode[1:] = (0.0, 1.0, 1.0)
     y[13] = 1.0 / cfg.spool.radius(y[12])
-    tr = simulate_lumped(lm, y, mode, t_end=10.0, sample_dt=0.5, options=LumpedOptions(rtol=1e-10, atol=1e-12))
+    tr = simulate_lumped(lm, y, mode, t_end=10.0, sample_dt=0.5, options=LumpedOptions(method=method, rtol=1e-10,
+                                                                                      atol=1e-12))
     assert sum(e.kind == "bead_insert" for e in tr.events) >= 2
     s = energy_summary(tr)
     e = tr.energy_terms
@@ -162,7 +165,7 @@ def test_beaded_zener_line_energy_balance_with_insertions():
     scale_f = abs(e["attach_power_forward"]).max() + abs(e["spool_pull_work"]).max()
     total = e["total_mechanical"] + e["brake_work"] + e["boom_dissipation_aft"] + e["tether_damping"] + e["deploy_loss"]
     drift = float(np.abs(total - total[0]).max() / abs(e["total_mechanical"][0]))
-    print(f"\nbeaded Zener line: aft residual {s['aft_balance_residual_J']:.2e} J (scale {scale_a:.2e}), forward "
+    print(f"\nbeaded Zener line ({method}): aft residual {s['aft_balance_residual_J']:.2e} J (scale {scale_a:.2e}), forward "
           f"{s['forward_balance_residual_J']:.2e} J (scale {scale_f:.2e}); line dissipation {e['tether_damping'][-1]:.3e} J; "
           f"total drift {drift:.1e} (relative)")
     assert e["tether_damping"][-1] > 0

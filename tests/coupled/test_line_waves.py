@@ -188,12 +188,14 @@ def test_end_driven_in_a_circle_radiates_sqrt_T_rho_omega2_a2(model_name):
     assert abs(P / (ref * math.cos(kd / 2)) - 1) < 0.015
 
 
-def test_a_beaded_line_carries_on_through_slack_and_snatch():
+@pytest.mark.parametrize("method", ["DOP853C", "IMEX"])
+def test_a_beaded_line_carries_on_through_slack_and_snatch(method):
     """Two bodies (131 kg, 84 kg) joined by a 20-bead undamped line at 20 m, flying apart with a sideways
     velocity: the line stretches, recoils, goes slack and snatches again, again and again. The tension law is
     continuous in the state (no per-segment events): the run finishes with no events, the line slack (some segment
     at zero tension) in a good part of the samples and taut in others, and energy conserved to 1e-7 (no damping);
-    with the Zener law (eta = 0.1) the run also finishes, and its energy plus its dissipation is conserved."""
+    with the Zener law (eta = 0.1) the run also finishes, and its energy plus its dissipation is conserved; with
+    the compiled DOP853 and with the IMEX method (the segments' taut or slack state inside its implicit solve)."""
     from oedipus_ros.coupled import (CoupledConfig, GravityConfig, LineConfig, SeparationConfig, SpoolConfig,
                                      ThrustConfig, build_coupled)
     from oedipus_ros.coupled.kernel import OFF
@@ -223,7 +225,8 @@ def test_a_beaded_line_carries_on_through_slack_and_snatch():
         y0[m.aft_slice], y0[m.forward_slice] = rest, rest
         lm = dataclasses.replace(build_lumped(m, n_beads=20, reference_length=20.0), ell0=20.0)
         y, mode = initial_lumped_state(lm, y0, np.array([1.0, 0.0, 0.0, 1.0]))
-        tr = simulate_lumped(lm, y, mode, t_end=60.0, sample_dt=0.05, options=LumpedOptions(rtol=1e-9, atol=1e-12))
+        tr = simulate_lumped(lm, y, mode, t_end=60.0, sample_dt=0.05, options=LumpedOptions(method=method, rtol=1e-9,
+                                                                                      atol=1e-12))
         Tseg = np.nan_to_num(tr.tension_segments, nan=1.0)
         slack = (Tseg <= 0.0).any(axis=1).mean()
         taut = (Tseg > 0.0).all(axis=1).mean()
@@ -231,7 +234,7 @@ def test_a_beaded_line_carries_on_through_slack_and_snatch():
         total = e["total_mechanical"] + e["tether_damping"]
         drift = float(np.abs(total - total[0]).max() / abs(e["total_mechanical"][0]))
         rows.append((name, tr.t[-1], len(tr.events), slack, taut, float(tr.tension_aft.max()), drift))
-        print(f"\n{name}: to t = {tr.t[-1]:.1f} s, {len(tr.events)} events, slack in {slack:.0%} of the samples, fully "
+        print(f"\n{name} ({method}): to t = {tr.t[-1]:.1f} s, {len(tr.events)} events, slack in {slack:.0%} of the samples, fully "
               f"taut in {taut:.0%}, peak tension {tr.tension_aft.max():.2f} N, energy drift {drift:.1e} (relative)")
         assert tr.t[-1] == pytest.approx(60.0) and not tr.events
         assert slack > 0.2 and taut > 0.05

@@ -79,6 +79,7 @@ def _oscillator_linearise(t, y, p, work, jac) -> None:  # noqa: ANN001 - f_I = A
 
 @njit(RHS, cache=True)
 def _oscillator_solve(g, p, jac, r, x) -> None:  # noqa: ANN001 - x = r + g f_I(y_n + x)
+    g = abs(g)
     x[0] = r[0]  # the explicit state
     forcing = 0.0
     if p[2] != 0.0:

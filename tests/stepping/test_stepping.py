@@ -117,12 +117,25 @@ def _ground(t, y, p, work, g) -> None:  # noqa: ANN001
     g[0] = work[0]
 
 
+@njit(RHS, cache=True)
+def _no_stiff_part(t, y, p, work, jac) -> None:  # noqa: ANN001 - the IMEX split with f_I = 0
+    pass
+
+
+@njit(RHS, cache=True)
+def _identity_solve(g, p, jac, r, x) -> None:  # noqa: ANN001 - x = r + g f_I(y + x) with f_I = 0
+    x[:] = r
+
+
 class Ball(Model):
     """A ball bouncing with restitution E: the event reverses the velocity and appends the bounce speed
-    to the state (so the state grows by one at each event)."""
+    to the state (so the state grows by one at each event). Its stiff part is empty (IMEX is then the
+    explicit ARK4(3)6L[2]SA-ERK): the events and the resizing through the IMEX loop."""
 
     rhs = staticmethod(_ball)
     events = staticmethod(_ground)
+    stiff_linearise = staticmethod(_no_stiff_part)
+    stiff_solve = staticmethod(_identity_solve)
     n_events = 1
 
     def __init__(self) -> None:
@@ -140,7 +153,7 @@ class Ball(Model):
         return "bounce", np.concatenate([[0.0, -E * y[1]], y[2:], [abs(y[1])]])
 
 
-@pytest.mark.parametrize("method", [COMPILED, "DOP853", "RK45"])
+@pytest.mark.parametrize("method", [COMPILED, "IMEX", "DOP853", "RK45"])
 def test_events_switch_the_state_and_can_resize_it(method):
     h0 = 2.0
     ball = Ball()
@@ -186,5 +199,5 @@ def test_a_failure_is_the_models_error_with_the_time(method):
 
 
 def test_unknown_method_is_refused():
-    with pytest.raises(ValueError, match="method must be one of DOP853C, DOP853, RK45, Radau, BDF, LSODA"):
+    with pytest.raises(ValueError, match="method must be one of DOP853C, IMEX, DOP853, RK45, Radau, BDF, LSODA"):
         Stepper(BlowUp(), np.array([1.0]), 0.0, Opts("Euler"))
