@@ -1,0 +1,108 @@
+"""The beaded line's stiff part for the IMEX method (:func:`oedipus_ros.coupled.line.chain_solve`), checked against
+the chain's own forces (:func:`oedipus_ros.coupled.line.chain_forces`, the one copy of the tension laws).
+
+A taut straight chain (its transverse, geometric stiffness acts across the line only): the stage solve's x must
+satisfy x = r + g (f(y_n + x) - f(y_n)) for the chain's right-hand side f (positions' rate V, beads' F / m_b, the
+Zener arms' rates) to the accuracy of the linearisation, with the ends moved (the attachment points' displacement
+and velocity, the spool-end segment's pay-out) as the explicit states do in a stage; and a segment that snatches
+taut within the stage is found taut.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from oedipus_ros.coupled.line import chain_forces, chain_jac_size, chain_linearise, chain_solve
+from oedipus_ros.coupled.line_law import LAW, law_vector
+
+RHO, EA = 2.9e-3, 2.0e4
+
+
+def _chain(n: int, law: np.ndarray, tension: float, c: float = 0.0):
+    """Straight chain along x between pf = 0 and pa = (length, 0, 0): state [X, V, q_1 (m), q_2.. (n m)]."""
+    m = int(law[LAW["arms"]])
+    eps = tension / law[LAW["E0"]]
+    length = 20.0
+    h = length / (n + 1) / (1 + eps)
+    X = np.zeros((n, 3))
+    X[:, 0] = np.arange(1, n + 1) * length / (n + 1)
+    y = np.concatenate([X.ravel(), np.zeros(3 * n), np.full((n + 1) * m, eps)])
+    return dict(n=n, m=m, h=h, law=law, c=c, y=y, pf=np.zeros(3), pa=np.array([length, 0.0, 0.0]), mb=RHO * h)
+
+
+def _rhs(ch, y, pf, vpf, pa, vpa, s, sd):  # noqa: ANN001, ANN202 - the chain's f and its segment tensions
+    n, m, h = ch["n"], ch["m"], ch["h"]
+    X, V = y[: 3 * n].reshape(n, 3), y[3 * n: 6 * n].reshape(n, 3)
+    F, T = np.empty((n + 2, 3)), np.empty(n + 1)
+    f = np.zeros_like(y)
+    chain_forces(pf, vpf, pa, vpa, X, V, s, sd, h, EA, ch["c"], ch["law"], 0, y, 6 * n, 6 * n + m, f, 6 * n,
+                 6 * n + m, F, T)
+    f[: 3 * n] = V.ravel()
+    f[3 * n: 6 * n] = (F[1: n + 1] / ch["mb"]).ravel()
+    return f, T
+
+
+@pytest.mark.parametrize("law_name", ["kelvin_voigt", "zener"])
+def test_the_stage_solve_is_the_linearised_stage_equation(law_name):
+    """x = r + g (f(y_n + x) - f(y_n)) along the line (random r of 1e-7 m and m/s, g = 5e-4 s: g omega_axial ~ 3),
+    the ends displaced by 1e-7 m and the pay-out by 1e-7 m: the residual is below 1e-5 of the terms (measured
+    1.5e-7 Zener, 1.5e-6 Kelvin-Voigt; the
+    linearisation's error is second order in x)."""
+    law = law_vector(law_name, EA, loss_factor=0.1)
+    ch = _chain(20, law, 1.0, c=EA * 0.05 if law_name == "kelvin_voigt" else 0.0)
+    n, m, h, y = ch["n"], ch["m"], ch["h"], ch["y"]
+    z3 = np.zeros(3)
+    f0, T0 = _rhs(ch, y, ch["pf"], z3, ch["pa"], z3, h, 0.0)
+    assert np.all(T0 > 0)
+    jac = np.zeros(chain_jac_size(n))
+    chain_linearise(ch["pf"], z3, ch["pa"], z3, y[: 3 * n].reshape(n, 3), y[3 * n: 6 * n].reshape(n, 3), h, 0.0, h,
+                    EA, ch["c"], law, 0, y, 6 * n, 6 * n + m, n, 0, ch["mb"], jac)
+    rng = np.random.default_rng(1)
+    r = np.zeros_like(y)
+    r[0: 3 * n: 3] = 1e-7 * rng.standard_normal(n)  # along the line: X_x, V_x, the arms
+    r[3 * n: 6 * n: 3] = 1e-7 * rng.standard_normal(n)
+    r[6 * n:] = 1e-9 * rng.standard_normal((n + 1) * m)
+    dpf, dvf, dpa, dva = np.array([1e-7, 0, 0]), np.array([2e-7, 0, 0]), np.array([-1e-7, 0, 0]), z3
+    ds, dsd = 1e-7, -1e-7
+    g = 5e-4
+    x = r.copy()
+    chain_solve(g, jac, r, x, dpf, dvf, dpa, dva, ds, dsd)
+    f1, _ = _rhs(ch, y + x, ch["pf"] + dpf, dvf, ch["pa"] + dpa, dva, h + ds, dsd)
+    resid = x - r - g * (f1 - f0)
+    scale = np.abs(x).max() + np.abs(r).max()
+    print(f"\n{law_name}: |x| {np.abs(x).max():.2e}, residual {np.abs(resid).max():.2e} ({np.abs(resid).max() / scale:.1e})")
+    assert np.abs(resid).max() < 1e-5 * scale
+    # the same solve at another g (a new factorisation), and again at the first (the cached one) agree
+    x2 = r.copy()
+    chain_solve(2 * g, jac, r, x2, dpf, dvf, dpa, dva, ds, dsd)
+    x3 = r.copy()
+    chain_solve(g, jac, r, x3, dpf, dvf, dpa, dva, ds, dsd)
+    assert not np.allclose(x2, x) and np.array_equal(x3, x)
+
+
+def test_a_slack_segment_snatched_taut_in_the_stage_is_found_taut():
+    """A chain slack in one segment (its beads 0.2 mm too close), pulled apart in the stage by 1 mm: the solve's
+    taut set includes it and x satisfies the stage equation with the clipped tensions (residual below 1e-4 of the
+    terms: the snatched segment's tension is linear in the stage, the chain's only to first order)."""
+    law = law_vector("kelvin_voigt", EA)
+    ch = _chain(10, law, 1.0)
+    n, m, h, y = ch["n"], ch["m"], ch["h"], ch["y"].copy()
+    y[3 * 4] += 2.0e-4 + (1.0 / EA) * h  # bead 5 moved towards bead 6: segment 6 (bead 5 - bead 6) slack
+    z3 = np.zeros(3)
+    f0, T0 = _rhs(ch, y, ch["pf"], z3, ch["pa"], z3, h, 0.0)
+    assert T0[5] == 0.0 and np.all(np.delete(T0, 5) > 0)
+    jac = np.zeros(chain_jac_size(n))
+    chain_linearise(ch["pf"], z3, ch["pa"], z3, y[: 3 * n].reshape(n, 3), y[3 * n: 6 * n].reshape(n, 3), h, 0.0, h,
+                    EA, 0.0, law, 0, y, 6 * n, 6 * n + m, n, 0, ch["mb"], jac)
+    r = np.zeros_like(y)
+    r[3 * 4] = -1e-3  # bead 5 pulled back 1 mm in the stage: segment 6 stretched past taut
+    g = 5e-4
+    x = r.copy()
+    chain_solve(g, jac, r, x, z3, z3, z3, z3, 0.0, 0.0)
+    f1, T1 = _rhs(ch, y + x, ch["pf"], z3, ch["pa"], z3, h, 0.0)
+    assert T1[5] > 0
+    resid = x - r - g * (f1 - f0)
+    scale = np.abs(x).max()
+    print(f"\nsnatch: T6 {T0[5]:.3f} -> {T1[5]:.3f} N, residual {np.abs(resid).max() / scale:.1e} of |x|")
+    assert np.abs(resid).max() < 1e-4 * scale
