@@ -14,17 +14,19 @@
   slack phases with no events, and conserves energy (no damping) to 1e-7.
 
 The chain is the kernel's own (:func:`oedipus_ros.coupled.line.chain_forces`), integrated by the one stepper
-(compiled DOP853) as a small test model with prescribed end motion. Tables are printed (pytest -s).
+(compiled DOP853; the radiation and the slack runs with the IMEX method as well, its stiff part the kernel's own,
+:func:`oedipus_ros.coupled.line.chain_solve`) as a small test model with prescribed end motion. Tables are printed (pytest -s).
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
-from oedipus_ros.coupled.line import chain_forces
+from oedipus_ros.coupled.line import chain_forces, chain_jac_size, chain_linearise, chain_solve
 from oedipus_ros.coupled.line_law import LAW, LAW_SIZE, law_vector
 from oedipus_ros.stepping import COMPILED, Model, Stepper
 from oedipus_ros.stepping.jit import njit
@@ -58,13 +60,14 @@ def _end(t, p, x, v):  # noqa: ANN001
 
 @njit(cache=True)
 def _driven_chain_rhs(t, y, p, work, dy) -> None:  # noqa: ANN001
-    """y = [X (3n), V (3n), dashpot strains ((n + 1) m), work done by the driver (J)]."""
+    """y = [X (3n), V (3n), dashpot strains ((n + 1) m), work done by the driver (J), the driver's clock (s)]: the
+    driven end a function of the clock state (= t), so that the IMEX split sees it as an explicit state."""
     n = int(p[_N])
     m = int(p[_ARMS])
     h = p[_H]
     pf, vpf = work[0:3], work[3:6]
     pa, vpa = work[6:9], work[9:12]
-    _end(t, p, pf, vpf)
+    _end(y[y.shape[0] - 1], p, pf, vpf)
     pa[0], pa[1], pa[2] = p[_XEND], 0.0, 0.0
     vpa[0], vpa[1], vpa[2] = 0.0, 0.0, 0.0
     F = work[12: 12 + 3 * (n + 2)].reshape(n + 2, 3)
@@ -80,11 +83,47 @@ def _driven_chain_rhs(t, y, p, work, dy) -> None:  # noqa: ANN001
     for j in range(n):
         for i in range(3):
             dy[3 * n + 3 * j + i] = F[j + 1, i] / mb
-    dy[y.shape[0] - 1] = -(F[0, 0] * vpf[0] + F[0, 1] * vpf[1] + F[0, 2] * vpf[2])
+    dy[y.shape[0] - 2] = -(F[0, 0] * vpf[0] + F[0, 1] * vpf[1] + F[0, 2] * vpf[2])
+    dy[y.shape[0] - 1] = 1.0
+
+
+@njit(cache=True)
+def _driven_chain_linearise(t, y, p, work, jac) -> None:  # noqa: ANN001
+    """The chain's stiff part (line.chain_linearise) on the work of the right-hand side; the clock kept."""
+    n = int(p[_N])
+    m = int(p[_ARMS])
+    X = y[0: 3 * n].reshape(n, 3)
+    V = y[3 * n: 6 * n].reshape(n, 3)
+    T = work[12 + 3 * (n + 2): 12 + 3 * (n + 2) + n + 1]
+    chain_linearise(work[0:3], work[3:6], work[6:9], work[9:12], X, V, p[_H], 0.0, p[_H], p[_E0], 0.0, p, _LAW, y,
+                    6 * n, 6 * n + m, n, 0, p[_MB], jac)
+    o = chain_jac_size(n)
+    jac[o] = y[y.shape[0] - 1]
+    for i in range(6):
+        jac[o + 1 + i] = work[i]
+
+
+@njit(cache=True)
+def _driven_chain_solve(g, p, jac, r, x) -> None:  # noqa: ANN001
+    """The stage solve: the clock and the driver's work explicit; the driven end at the stage's clock."""
+    for i in range(r.shape[0]):
+        x[i] = r[i]
+    n = int(p[_N])
+    o = chain_jac_size(n)
+    e = jac[o + 7: o + 13]
+    _end(jac[o] + r[r.shape[0] - 1], p, e[0:3], e[3:6])
+    for i in range(6):
+        e[i] -= jac[o + 1 + i]
+    z3 = jac[o + 13: o + 16]
+    for i in range(3):
+        z3[i] = 0.0
+    chain_solve(g, jac, r, x, e[0:3], e[3:6], z3, z3, 0.0, 0.0)
 
 
 class _DrivenChain(Model):
     rhs = staticmethod(_driven_chain_rhs)
+    stiff_linearise = staticmethod(_driven_chain_linearise)
+    stiff_solve = staticmethod(_driven_chain_solve)
 
     def __init__(self, p: np.ndarray) -> None:
         self.p = p
@@ -93,9 +132,16 @@ class _DrivenChain(Model):
         n = int(self.p[_N])
         return np.zeros(12 + 4 * (n + 2))
 
+    def stiff_work_for(self, y: np.ndarray) -> np.ndarray:
+        return np.zeros(chain_jac_size(int(self.p[_N])) + 16)
 
+
+@dataclass(frozen=True)
 class _Options:
-    method, rtol, atol, max_step = COMPILED, 1e-8, 1e-12, math.inf
+    method: str = COMPILED
+    rtol: float = 1e-8
+    atol: float = 1e-12
+    max_step: float = math.inf
 
 
 def _chain(n: int, length: float, tension: float, law: np.ndarray, *, a: float = 0.0, omega: float = 0.0,
@@ -109,7 +155,7 @@ def _chain(n: int, length: float, tension: float, law: np.ndarray, *, a: float =
     p = np.zeros(_LAW + LAW_SIZE)
     p[_N], p[_H], p[_MB], p[_A], p[_W], p[_RAMP], p[_XEND] = n, h, RHO * h, a, omega, ramp, length
     p[_LAW:] = law
-    y0 = np.zeros(6 * n + (n + 1) * m + 1)
+    y0 = np.zeros(6 * n + (n + 1) * m + 2)
     y0[0: 3 * n: 3] = np.arange(1, n + 1) * length / (n + 1)
     y0[6 * n: 6 * n + (n + 1) * m] = eps  # every arm relaxed at the static strain
     return _DrivenChain(np.ascontiguousarray(p)), y0, h
@@ -158,8 +204,9 @@ def test_taut_string_standing_waves_up_to_twice_the_spin(model_name):
     assert np.allclose(w, exact, rtol=1e-6)
 
 
+@pytest.mark.parametrize("method", [COMPILED, "IMEX"])
 @pytest.mark.parametrize("model_name", ["kelvin_voigt"])
-def test_end_driven_in_a_circle_radiates_sqrt_T_rho_omega2_a2(model_name):
+def test_end_driven_in_a_circle_radiates_sqrt_T_rho_omega2_a2(model_name, method):
     """A 60 m line at 1 N (EA = 500 N), its end driven in a circle of a = 2 mm at the spin frequency (amplitude ramped over two
     periods): the driver's mean power over the next two whole periods, before the reflection from the far end
     returns (2 L / c = 6.5 s), within 5 % of sqrt(T rho) omega^2 a^2 (and within 1.5 % of the chain's own
@@ -174,14 +221,14 @@ def test_end_driven_in_a_circle_radiates_sqrt_T_rho_omega2_a2(model_name):
     c = math.sqrt(T / rho_s)
     t1, t2 = ramp, ramp + 2 * period
     assert t2 < 2 * L / c - 0.3 * period  # the reflection's front returns after 2 L / c
-    st = Stepper(model, y0, 0.0, _Options())
-    w1 = st.advance_to(t1).y[-1, -1]
-    w2 = st.advance_to(t2).y[-1, -1]
+    st = Stepper(model, y0, 0.0, _Options(method))
+    w1 = st.advance_to(t1).y[-1, -2]
+    w2 = st.advance_to(t2).y[-1, -2]
     P = (w2 - w1) / (t2 - t1)
     Z = math.sqrt(T * rho_s)
     ref = Z * SPIN**2 * a**2
     kd = 2 * math.asin(SPIN * (L / (n + 1)) / (2 * c))  # the chain's wavenumber at omega (times the spacing)
-    print(f"\n{model_name}: radiated {P * 1e6:.4f} uW, sqrt(T rho) omega^2 a^2 = {ref * 1e6:.4f} uW "
+    print(f"\n{model_name} ({method}): radiated {P * 1e6:.4f} uW, sqrt(T rho) omega^2 a^2 = {ref * 1e6:.4f} uW "
           f"({P / ref - 1:+.2%}); chain's cos(k h / 2) = {math.cos(kd / 2):.4f}; window {t1:.2f}-{t2:.2f} s, "
           f"reflection back at {2 * L / c:.2f} s")
     assert abs(P / ref - 1) < 0.05
