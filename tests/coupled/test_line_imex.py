@@ -106,3 +106,44 @@ def test_a_slack_segment_snatched_taut_in_the_stage_is_found_taut():
     scale = np.abs(x).max()
     print(f"\nsnatch: T6 {T0[5]:.3f} -> {T1[5]:.3f} N, residual {np.abs(resid).max() / scale:.1e} of |x|")
     assert np.abs(resid).max() < 1e-4 * scale
+
+
+def test_imex_agrees_with_dop853c_on_the_resolved_flight_line():
+    """Regression-style comparison (the code against its own explicit integration, not an independent result):
+    coupled_flight with the resolved Zener line (line.per_wavelength 10: h = 0.94 m, 787 beads out at the first
+    spool stop), 2 s from that stop (the beads on the straight line between the attachments, the brake holding: the
+    most expensive part of the flight per simulated second), IMEX at rtol 1e-7 against the compiled DOP853 at
+    1e-9. The convergence table's criterion is 0.5 deg or 2 %; IMEX differs by less than 1e-5 deg in both payloads'
+    coning and deviation and by less than 1e-3 N in both end tensions (measured 3e-7 deg, 9e-5 N over 3 s)."""
+    import dataclasses as dc
+
+    from oedipus_ros.coupled.lumped import LumpedOptions, build_lumped, initial_lumped_state, simulate_lumped
+    from oedipus_ros.coupled.system import simulate_coupled
+    from oedipus_ros.scenario import load_scenario, parse_set_args
+    from oedipus_ros.scenario.coupled_build import HOLD_BRAKE_TORQUE, build_coupled_simulation, line_resolution
+
+    sc = load_scenario("coupled_flight", overrides=parse_set_args(["line.damping_model=zener",
+                                                                   "line.per_wavelength=10"]))
+    sim = build_coupled_simulation(sc)
+    n, h = line_resolution(sc)
+    s = sim.factory(sim.config)
+    c = simulate_coupled(s.model, s.y0, s.mode0, t_end=sim.t_end, sample_dt=sim.sample_dt, options=sim.options,
+                         field=sim.field, stop_at="spool_stop")
+    t0 = float(c.t[-1])
+    held = sim.factory(dc.replace(sim.config, spool=dc.replace(sim.config.spool, brake_torque=HOLD_BRAKE_TORQUE)))
+    lm = dc.replace(build_lumped(held.model, n_beads=n, segment_length=h), ell0=float(c.y[-1, 12]))
+    y, m = initial_lumped_state(lm, c.y[-1], c.modes[-1])
+    runs = {}
+    for method, rtol in (("DOP853C", 1e-9), ("IMEX", 1e-7)):
+        tr = simulate_lumped(lm, y, m, t0=t0, t_end=t0 + 2.0, sample_dt=0.1,
+                             options=LumpedOptions(method=method, rtol=rtol, atol=rtol / 100), field=sim.field)
+        cc = tr.coupled
+        runs[method] = (np.degrees(np.stack([cc.aft.coning, cc.aft.deviation, cc.forward.coning,
+                                             cc.forward.deviation])), np.stack([tr.tension, tr.tension_aft]),
+                        tr.cpu_time)
+    da = np.abs(runs["IMEX"][0] - runs["DOP853C"][0]).max()
+    dT = np.abs(runs["IMEX"][1] - runs["DOP853C"][1]).max()
+    print(f"\n{tr.n_active[-1]} beads from T+{t0 + sim.flight_time_offset:.1f} s: max |d angle| {da:.1e} deg, "
+          f"max |d tension| {dT:.1e} N (tension {runs['DOP853C'][1].min():.3f}..{runs['DOP853C'][1].max():.3f} N); "
+          f"CPU DOP853C@1e-9 {runs['DOP853C'][2]:.1f} s, IMEX@1e-7 {runs['IMEX'][2]:.1f} s")
+    assert da < 1e-5 and dT < 1e-3
