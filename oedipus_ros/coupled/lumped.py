@@ -80,7 +80,12 @@ T (1 + T / 2EA)); the tests compare it with :func:`.system.simulate_coupled`.
 Integrator: the one stepper (:mod:`oedipus_ros.stepping`): DOP853 (compiled, ``DOP853C``, or
 scipy's); Radau with the sparse finite-difference Jacobian below is faster once the segments'
 damping rate tau (2c/h)^2 exceeds ~1000 1/s (N = 40 on the flight): :func:`suggested_options`
-picks by the measured rule (benchmarks/bench_lumped.py, docs/COUPLED.md).
+picks by the measured rule (benchmarks/bench_lumped.py, docs/COUPLED.md). ``IMEX`` (the compiled
+additive Runge-Kutta loop, :mod:`oedipus_ros.stepping.imex`) takes the segments' axial forces implicitly
+(:class:`LumpedSystem`'s stiff part, :func:`.kernel.beaded_linearise` / :func:`.kernel.beaded_solve`): on
+the resolved line (h = 0.94 m) 2.2x DOP853C (Zener) and 4.7x Radau (Kelvin-Voigt) over 5 s after the first
+spool stop (benchmarks/bench_line.py, docs/COUPLED.md); not the default, since the whole flight's figure is
+not measured (a slack, snatching line costs it about what it costs DOP853C).
 Mode changes (thrust off, brake stick/slip, spool empty) and bead insertions are
 events; the taut/slack switch is per segment inside the right-hand side (a kink
 with line damping 0, a jump of c epsdot with Kelvin-Voigt damping, which the

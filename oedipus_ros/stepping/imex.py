@@ -37,10 +37,15 @@ convection-diffusion-reaction equations", Appl. Numer. Math. 44 (2003) 139-181, 
 -ESDIRK; the coefficients as SUNDIALS ARKODE carries them, ARKODE_ARK436L2SA_ERK_6_3_4 / _DIRK_6_3_4, checked
 here against the order conditions by tests/stepping/test_imex.py): 6 stages, order 4 with an embedded order 3,
 the implicit part an L-stable, stiffly accurate ESDIRK (gamma = 1/4; first stage explicit, so stage 1 is the
-previous step's end evaluation). Why this one: order 4 at the coupled runs' rtol 1e-7 takes ~2x the step of a
-third-order pair (ARK3(2)4L[2]SA) at the same error, for 5 evaluations + 6 solves per step against 3 + 4; the
-fifth-order ARK5(4)8L[2]SA costs 7 + 8 for a step the explicit part's stability (the transverse waves and boom
-modes, up to ~60 rad/s) would cap anyway. Measured: benchmarks/bench_line.py (docs/COUPLED.md).
+previous step's end evaluation). Why this one (reasoned, not measured against the others): the coupled runs'
+rtol 1e-7 favours order 4 over the third-order ARK3(2)4L[2]SA (the step at a given error grows like
+rtol^(1 / (order + 1)); 5 evaluations + 6 solves per step against 3 + 4), and the fifth-order
+ARK5(4)8L[2]SA costs 7 + 8 per step for a step the explicit part's stability (the transverse waves and boom
+modes, up to ~60 rad/s) caps anyway; the pair is L-stable and stiffly accurate in its implicit part, which the
+stiff axial modes need. Measured against DOP853C and Radau on the resolved line: benchmarks/bench_line.py,
+docs/COUPLED.md ("The IMEX method for the resolved line": 2.2x DOP853C with the Zener law, 4.7x Radau with
+Kelvin-Voigt, over 5 s after the first spool stop; 10-15x DOP853C while the line is taut, about its cost while
+the line is slack and snatching).
 
 Everything else is the compiled DOP853's (:mod:`.dop853`): the calling convention of :mod:`.jit` (the two stiff
 functions have the same signature as a right-hand side: ``linearise(t, y, p, work, jac)`` on the work the
