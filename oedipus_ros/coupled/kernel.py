@@ -528,8 +528,8 @@ def beaded_jac_size(p, n: int) -> int:  # noqa: ANN001
 @njit(cache=True)
 def beaded_linearise(t, y, p, work, jac) -> None:  # noqa: ANN001
     """The stiff part of the beaded system at (t, y), on the work :func:`beaded_rhs` left there (the segment
-    tensions, the attachment points): the chain's axial forces on the beads and its arms (:func:`.line.chain_linearise`),
-    driven by the payloads' attachment points and the pay-out, which stay explicit (payloads of ~100 kg against
+    tensions, the attachment points): the chain's axial forces on the beads and its arms
+    (:func:`.line.chain_linearise`), driven by the payloads' attachment points and the pay-out, which stay explicit (payloads of ~100 kg against
     beads of ~3 g: their own response to the line is slow)."""
     opa, opf = int(p[_BLOCK_AFT]), int(p[_BLOCK_FWD])
     na, nf = int(p[opa]), int(p[opf])

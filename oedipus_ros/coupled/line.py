@@ -362,7 +362,8 @@ def chain_jac_size(n: int) -> int:
 
 
 @njit(cache=True)
-def chain_linearise(pf, vpf, pa, vpa, X, V, s, sd, h, EA, c, law, ol, y, oq0, oqb, n, oX, mb, jac) -> None:  # noqa: ANN001
+def chain_linearise(pf, vpf, pa, vpa, X, V, s, sd, h, EA, c, law, ol, y, oq0, oqb, n, oX, mb,  # noqa: ANN001
+                    jac) -> None:
     """The stiff part of the beaded line pf - X_1 .. X_n - pa at a state, into ``jac``: the segments' axial forces
     on the beads (and the Zener arms' strains), linearised with the segment directions held, the attachment points
     (positions, velocities) and the spool-end segment's unstretched length s (rate sd) treated as given (explicit)

@@ -28,9 +28,11 @@ manifold, and the update multiplies that by |J|). On the stiff test oscillator o
 (measured there) against 1.7e-5 with it in f_I.
 
 Since b^E = b^I, the solution is y_n + h sum b_j f(Z_j) and the error estimate h sum (b_j - bhat_j) f(Z_j),
-filtered by (I - gamma h J_n)^-1 (Shampine's filter, as in Hairer & Wanner's RADAU5: it keeps the embedded
-method's error on the damped stiff modes from rejecting steps the L-stable main method takes correctly; one
-more solve: the explicit rows pass through, the stiff ones see their response to the explicit rows' error).
+filtered by (I - gamma h J)^-1 (Shampine's filter, as in Hairer & Wanner's RADAU5: it keeps the embedded
+method's error on the damped stiff modes from rejecting steps the L-stable main method takes correctly): one
+more solve, called with -gamma h, which asks the model for the linear map of its last stage solve (the
+explicit rows pass through, the stiff ones see their response to the explicit rows' error; for the beaded
+line, with the taut set of the step's last stage held).
 
 The scheme: ARK4(3)6L[2]SA (C. A. Kennedy, M. H. Carpenter, "Additive Runge-Kutta schemes for
 convection-diffusion-reaction equations", Appl. Numer. Math. 44 (2003) 139-181, tables of ARK4(3)6L[2]SA-ERK and
@@ -65,7 +67,11 @@ from numba import types
 
 from .dop853 import (BRENT_B, BRENT_FB, STATUS_EVENT, STATUS_MAX_STEPS, STATUS_NON_FINITE, STATUS_OK,
                      STATUS_STEP_TOO_SMALL, all_finite, brent_next, brent_start, crossed)
-from .jit import RHS_TYPE, njit
+from .jit import RHS_TYPE, njit, purge_stale_cache
+
+# numba keys this module's cache on its own file; the loop calls the compiled DOP853's helpers (the Brent
+# iteration, the crossing rule): drop the cache when that module changed.
+purge_stale_cache(__file__, ("oedipus_ros.stepping.dop853",))
 
 #: The diagonal of the ESDIRK part.
 GAMMA = 0.25

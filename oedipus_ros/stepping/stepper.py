@@ -107,8 +107,9 @@ class Model:
     #: The stiff part, for the method ``IMEX`` (:mod:`.imex`; None: the model refuses it): compiled functions of
     #: the calling convention's signature, ``stiff_linearise(t, y, p, work, jac)`` (the stiff part f_I, with
     #: f_I(y) = 0, linearised at (t, y) into ``jac``, on the work the right-hand side at (t, y) left) and
-    #: ``stiff_solve(g, p, jac, r, x)`` (x solves x = r + g f_I(y + x), g > 0 in s; f_I affine in the stiff
-    #: states, the other states' rows 0; it may keep a factorisation in ``jac`` for the same g until the next
+    #: ``stiff_solve(g, p, jac, r, x)`` (x solves x = r + g f_I(y + x), g > 0 in s; f_I affine, or piecewise
+    #: affine, in the stiff states, the other states' rows 0; called with -g: the linear map of its last solve at
+    #: g, the error filter (I - g J)^-1; it may keep a factorisation in ``jac`` for the same g until the next
     #: linearisation). Both as ``staticmethod`` class attributes.
     stiff_linearise = None
     stiff_solve = None

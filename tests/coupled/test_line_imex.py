@@ -71,7 +71,8 @@ def test_the_stage_solve_is_the_linearised_stage_equation(law_name):
     f1, _ = _rhs(ch, y + x, ch["pf"] + dpf, dvf, ch["pa"] + dpa, dva, h + ds, dsd)
     resid = x - r - g * (f1 - f0)
     scale = np.abs(x).max() + np.abs(r).max()
-    print(f"\n{law_name}: |x| {np.abs(x).max():.2e}, residual {np.abs(resid).max():.2e} ({np.abs(resid).max() / scale:.1e})")
+    print(f"\n{law_name}: |x| {np.abs(x).max():.2e}, residual {np.abs(resid).max():.2e} "
+          f"({np.abs(resid).max() / scale:.1e})")
     assert np.abs(resid).max() < 1e-5 * scale
     # the same solve at another g (a new factorisation), and again at the first (the cached one) agree
     x2 = r.copy()

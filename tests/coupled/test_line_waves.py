@@ -15,7 +15,8 @@
 
 The chain is the kernel's own (:func:`oedipus_ros.coupled.line.chain_forces`), integrated by the one stepper
 (compiled DOP853; the radiation and the slack runs with the IMEX method as well, its stiff part the kernel's own,
-:func:`oedipus_ros.coupled.line.chain_solve`) as a small test model with prescribed end motion. Tables are printed (pytest -s).
+:func:`oedipus_ros.coupled.line.chain_solve`) as a small test model with prescribed end motion. Tables are printed
+(pytest -s).
 """
 
 from __future__ import annotations
@@ -29,7 +30,10 @@ import pytest
 from oedipus_ros.coupled.line import chain_forces, chain_jac_size, chain_linearise, chain_solve
 from oedipus_ros.coupled.line_law import LAW, LAW_SIZE, law_vector
 from oedipus_ros.stepping import COMPILED, Model, Stepper
-from oedipus_ros.stepping.jit import njit
+from oedipus_ros.stepping.jit import njit, purge_stale_cache
+
+# this module's compiled test models call the line kernels: drop their cache when those changed
+purge_stale_cache(__file__, ("oedipus_ros.coupled.line",))
 
 SPIN = 2 * math.pi * 0.71
 RHO = 2.9e-3  # kg/m, the flight wire
@@ -281,7 +285,8 @@ def test_a_beaded_line_carries_on_through_slack_and_snatch(method):
         total = e["total_mechanical"] + e["tether_damping"]
         drift = float(np.abs(total - total[0]).max() / abs(e["total_mechanical"][0]))
         rows.append((name, tr.t[-1], len(tr.events), slack, taut, float(tr.tension_aft.max()), drift))
-        print(f"\n{name} ({method}): to t = {tr.t[-1]:.1f} s, {len(tr.events)} events, slack in {slack:.0%} of the samples, fully "
+        print(f"\n{name} ({method}): to t = {tr.t[-1]:.1f} s, {len(tr.events)} events, slack in {slack:.0%} of the "
+              f"samples, fully "
               f"taut in {taut:.0%}, peak tension {tr.tension_aft.max():.2f} N, energy drift {drift:.1e} (relative)")
         assert tr.t[-1] == pytest.approx(60.0) and not tr.events
         assert slack > 0.2 and taut > 0.05
