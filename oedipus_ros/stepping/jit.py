@@ -2,7 +2,7 @@
 
 Every compiled model writes its right-hand side and its event functions with one signature
 (:data:`RHS`, :data:`EVENTS`), so that the compiled integrators (:mod:`.dop853`, :mod:`.imex`, compiled for
-that signature) takes them as first-class function values and is compiled, and cached, once for
+that signature) take them as first-class function values and are compiled, and cached, once for
 all models; each model function is compiled (or loaded from the cache) for the signature when it is
 first passed, so importing compiles nothing::
 
