@@ -2,9 +2,10 @@
 
 Independent references: the method-of-lines heat equation (its discrete sine modes are exact
 eigenvectors, so the solution is a sum of exponentials) for scipy's implicit methods with a sparse
-Jacobian pattern and with a Jacobian callable; the bouncing ball (free fall between bounces, the
-times in closed form) for events, mode switches in the parameters and a state that grows at each
-event, with the compiled loop and with scipy's methods; y' = y^2 (blow-up at 1/y0) for the failure
+Jacobian pattern and with a Jacobian callable, and for the IMEX method with the whole problem as its
+stiff part; the bouncing ball (free fall between bounces, the times in closed form) for events, mode
+switches in the parameters and a state that grows at each event, with the compiled loops and with
+scipy's methods; y' = y^2 (blow-up at 1/y0) for the failure
 report.
 """
 
@@ -98,6 +99,53 @@ def test_the_compiled_loop_on_the_stiff_problem_agrees_but_needs_many_more_steps
     implicit = Stepper(Heat(pattern=True), y0, 0.0, Opts("Radau"))
     implicit.advance_to(times[-1], times)
     assert explicit.n_rhs > 5 * implicit.n_rhs, (explicit.n_rhs, implicit.n_rhs)
+
+
+@njit(RHS, cache=True)
+def _heat_linearise(t, y, p, work, jac) -> None:  # noqa: ANN001 - the whole (linear) right-hand side is stiff
+    pass
+
+
+@njit(RHS, cache=True)
+def _heat_solve(g, p, jac, r, x) -> None:  # noqa: ANN001 - (I - g A) x = r, A = c tridiag(1, -2, 1): Thomas
+    g = abs(g)  # the same linear map for the stages and the error filter
+    n = r.shape[0]
+    a = -g * p[0]  # off-diagonals
+    d = 1.0 + 2.0 * g * p[0]
+    cp = jac[:n]
+    cp[0] = a / d
+    x[0] = r[0] / d
+    for i in range(1, n):
+        m = d - a * cp[i - 1]
+        cp[i] = a / m
+        x[i] = (r[i] - a * x[i - 1]) / m
+    for i in range(n - 2, -1, -1):
+        x[i] -= cp[i] * x[i + 1]
+
+
+class HeatIMEX(Heat):
+    """The heat equation with its whole right-hand side as the stiff part (IMEX is then its ESDIRK part)."""
+
+    stiff_linearise = staticmethod(_heat_linearise)
+    stiff_solve = staticmethod(_heat_solve)
+
+    def stiff_work_for(self, y):  # noqa: ANN001, ANN201
+        return np.zeros(y.size)
+
+
+def test_imex_with_the_whole_problem_implicit_solves_the_stiff_heat_equation():
+    """IMEX with f_I = the discrete Laplacian (a Thomas solve per stage): the exact solution's tolerance met at
+    every sample, with a small fraction of the compiled explicit loop's evaluations (held by stability there)."""
+    x = np.arange(1, N_HEAT + 1) / (N_HEAT + 1)
+    y0 = np.sin(math.pi * x) + np.sin(30 * math.pi * x)
+    times = np.linspace(0.1, 3.0, 30)
+    st = Stepper(HeatIMEX(), y0, 0.0, Opts("IMEX"))
+    adv = st.advance_to(times[-1], times)
+    np.testing.assert_array_equal(adv.t, times)
+    assert np.abs(adv.y - _heat_exact(times)).max() < 2e-7
+    explicit = Stepper(Heat(), y0, 0.0, Opts(COMPILED))
+    explicit.advance_to(times[-1], times)
+    assert explicit.n_rhs > 5 * st.n_rhs, (explicit.n_rhs, st.n_rhs)
 
 
 G, E = 9.81, 0.8  # gravity (m/s^2), restitution
