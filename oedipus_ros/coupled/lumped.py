@@ -84,8 +84,9 @@ picks by the measured rule (benchmarks/bench_lumped.py, docs/COUPLED.md). ``IMEX
 additive Runge-Kutta loop, :mod:`oedipus_ros.stepping.imex`) takes the segments' axial forces implicitly
 (:class:`LumpedSystem`'s stiff part, :func:`.kernel.beaded_linearise` / :func:`.kernel.beaded_solve`): on
 the resolved line (h = 0.94 m) 2.2x DOP853C (Zener) and 4.7x Radau (Kelvin-Voigt) over 5 s after the first
-spool stop (benchmarks/bench_line.py, docs/COUPLED.md); not the default, since the whole flight's figure is
-not measured (a slack, snatching line costs it about what it costs DOP853C).
+spool stop (benchmarks/bench_line.py, docs/COUPLED.md); :func:`suggested_options` gives it to the resolved
+Kelvin-Voigt line (the whole flight at 1.66x real time); the Zener line stays on DOP853C (its slack, snatching
+deployment costs IMEX about what it costs DOP853C: 0.40 against 0.18 sim s per CPU s).
 Mode changes (thrust off, brake stick/slip, spool empty) and bead insertions are
 events; the taut/slack switch is per segment inside the right-hand side (a kink
 with line damping 0, a jump of c epsdot with Kelvin-Voigt damping, which the
@@ -390,7 +391,11 @@ def suggested_options(model: LumpedModel) -> LumpedOptions:
     damping rate tau (2c/h)^2 (c = sqrt(EA / rho)) is below 1000 1/s (N = 10: 199 1/s, 74 sim s per CPU s at
     rtol 1e-7, its T+450/T+800 angles within 4e-4 deg of rtol 1e-11, 400x below the N = 10 -> 20 change; N = 20:
     693 1/s), else Radau at rtol 1e-6 (N = 40: 2590 1/s, Radau 15.9 against DOP853's 8.9 sim s per CPU s at
-    rtol 1e-6, results within 0.002 deg of DOP853 at 1e-9). The Zener law: DOP853 at rtol 1e-7 whatever h (its
+    rtol 1e-6, results within 0.002 deg of DOP853 at 1e-9); from a rate of :data:`RESOLVED_DAMPING_RATE` on (the
+    resolved line) IMEX at rtol 1e-7: coupled_flight at line.per_wavelength 10 (h = 0.94 m, 1033 beads at the end),
+    separation to T+800 s in 408.9 CPU s, 1.66x real time on one core under stress-ng load (python
+    benchmarks/bench_line.py --window flight --seconds 0 --variant kelvin_voigt:IMEX; Radau 0.26 and BDF 1.95 sim s
+    per CPU s in its windows, docs/COUPLED.md). The Zener law: DOP853 at rtol 1e-7 whatever h (its
     decay rates are bounded by the arms' relaxation rates; at h = 0.94 m, the whole line out, 1.35x Kelvin-Voigt
     with BDF per bead and 4.6x Zener with Radau: benchmarks/bench_line.py, docs/COUPLED.md)."""
     ln = model.coupled.config.line
@@ -401,7 +406,16 @@ def suggested_options(model: LumpedModel) -> LumpedOptions:
     rate = ln.damping_time * 4.0 * ln.EA / (model.rho * h * h)
     if rate < 1000.0:
         return LumpedOptions(method=COMPILED, rtol=1e-7, atol=1e-9)
+    if rate >= RESOLVED_DAMPING_RATE:
+        # the resolved line: IMEX, the whole flight at 1.66x real time (measured below)
+        return LumpedOptions(method="IMEX", rtol=1e-7, atol=1e-9)
     return LumpedOptions(method="Radau", rtol=1e-6, atol=1e-8)
+
+
+#: Kelvin-Voigt damping rate tau (2c/h)^2 (1/s) from which :func:`suggested_options` gives IMEX: the resolved lines
+#: (h <= ~5 m; lambda/10 at 0.13 N, h = 0.94 m, is 1.6e6 1/s, where it was measured); below it (N = 40: 2590 1/s)
+#: Radau as before.
+RESOLVED_DAMPING_RATE = 1.0e5
 
 
 #: The flight's spin rate (rad/s, 0.71 rev/s) and the run's lowest taut tension (N, after the recoil), at

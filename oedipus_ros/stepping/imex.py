@@ -46,7 +46,8 @@ ARK5(4)8L[2]SA costs 7 + 8 per step for a step the explicit part's stability (th
 modes, up to ~60 rad/s) caps anyway; the pair is L-stable and stiffly accurate in its implicit part, which the
 stiff axial modes need. Measured against DOP853C and Radau on the resolved line: benchmarks/bench_line.py,
 docs/COUPLED.md ("The IMEX method for the resolved line": 2.2x DOP853C with the Zener law, 4.7x Radau with
-Kelvin-Voigt, over 5 s after the first spool stop; 10-15x DOP853C while the line is taut, about its cost while
+Kelvin-Voigt, over 5 s after the first spool stop; 2.3x DOP853C (Zener) and 4.3x BDF (Kelvin-Voigt) over 20 s
+of deployment; 10-15x DOP853C while the line is taut, about its cost while
 the line is slack and snatching).
 
 Everything else is the compiled DOP853's (:mod:`.dop853`): the calling convention of :mod:`.jit` (the two stiff
