@@ -17,8 +17,8 @@ output: docs/reconstruction/screening.csv
 converged:
   best: 20
   # The converged line (oedipus_ros/scenario: line.per_wavelength): 10 segments per transverse
-  # wavelength at the spin rate and line.resolved_tension = 0.13 N, h 0.94 m, ~1014 beads. Measured
-  # at ~0.5-0.7 simulated s per CPU s, so each re-run costs ~15-20 CPU min.
+  # wavelength at the spin rate and line.resolved_tension = 0.13 N, h 0.94 m, ~1014 beads
+  # (docs/COUPLED.md: its convergence table and speed).
   set: {line.per_wavelength: 10}
   output: docs/reconstruction/converged.csv
 inputs:
@@ -31,12 +31,11 @@ inputs:
     high: 5.0e4
     log: true
     why: "Copper area of AWG 26-22 builds under ~1 mm OD with thin PTFE walls, 0.13-0.38 mm^2, times E_Cu 110-130 GPa and a lay factor 0.90-0.95; constructional softness at 5-10 MPa can lower it further (unquantified: the low end 8e3 N). The line's density follows (2.0-3.6 g/m)."
-  # The damping law is categorical; this build's schema has the Kelvin-Voigt line only, so it is the one
-  # choice. When the Zener line's keys (line.damping_model, line.loss_factor) are in the schema, the
-  # choices become [kelvin_voigt, zener] (equal weights) and line_loss_factor feeds either law.
+  # The damping law is categorical (floor(2 u) of the design's column: equal weights). Adding the Zener
+  # choice kept the design's points: the Kelvin-Voigt cases (u < 0.5) keep their inputs and case ids.
   line_damping_model:
-    choices: [kelvin_voigt]
-    why: "No loss factor of such a wire was found measured; a frequency-independent loss factor (Zener arms) is what stranded cables show, Kelvin-Voigt is the model's earlier assumption. This build has the Kelvin-Voigt line only, so it is the one choice; with the Zener line's keys both, with equal weights."
+    choices: [kelvin_voigt, zener]
+    why: "No loss factor of such a wire was found measured. A loss factor nearly independent of frequency (Zener arms, +-10 % over 0.05-50 rad/s) is what stranded and insulated cables show; Kelvin-Voigt (loss factor proportional to frequency) is the model's earlier assumption. Both, with equal weights: line_loss_factor sets either law at the spin frequency, so the two differ at the slower nutation and coning frequencies."
   line_loss_factor:
     low: 1.0e-3
     high: 0.3

@@ -31,11 +31,11 @@ from .calibration import (CHECK_UNTIL_T_S, LENGTH_TOLERANCE_M, MAX_CORRECTIONS, 
 from .energy_split import spin_work
 from .facts import FactInputs, measure, score
 
-#: The converged line's scenario keys, applied on top of a case for its re-run. Until the converged
-#: line (segment length <= lambda/10 at the lowest taut tension, ~1000 beads) is in the scenario schema,
-#: this is the finest beaded line the lumped-line kernel runs through a whole flight (40 beads,
-#: h ~ 23 m; docs/COUPLED.md): a coarse stand-in, named as such in every table and report.
-CONVERGED_LINE: dict[str, Any] = {"line.beads": 40, "line.beads_from": "separation"}
+#: The converged line's scenario keys, applied on top of a case for its re-run: 10 segments per transverse
+#: wavelength at the spin rate and the line's lowest resolved tension (line.per_wavelength,
+#: line.resolved_tension = 0.13 N: h ~ 0.94 m, ~1000 beads from separation; docs/COUPLED.md has its
+#: convergence table). A study file's ``converged.set`` replaces it.
+CONVERGED_LINE: dict[str, Any] = {"line.per_wavelength": 10}
 
 ENERGY_SPLIT_COLUMNS = ("aft_spin_work_J", "aft_cone_work_J", "forward_attitude_work_J", "forward_spin_work_J",
                         "forward_cone_work_J", "aft_gg_spin_share_J")

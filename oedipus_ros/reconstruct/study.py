@@ -11,7 +11,7 @@ A study file (``config/studies/*.yaml``)::
     output: docs/reconstruction/screening.csv     # the screening table (relative to the working directory)
     converged:
       best: 20                        # the best cases by score re-run on the converged line
-      set: {line.beads: 40}           # that line's keys (default: oedipus_ros.reconstruct.case.CONVERGED_LINE)
+      set: {line.per_wavelength: 10}  # that line's keys (default: oedipus_ros.reconstruct.case.CONVERGED_LINE)
       output: docs/reconstruction/converged.csv
     inputs:                           # name -> {low, high[, log]} | {choices: [...]}, and why: "..."
       flight.separation_start: {low: 121, high: 225, why: "..."}
