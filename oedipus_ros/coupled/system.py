@@ -375,6 +375,11 @@ class CoupledTrajectory:
         return -f if which == "aft" else f
 
 
+#: Relative margin of the stick test at a spool stop (|holding torque| <= brake torque (1 + this)): far above
+#: the holding torque's rounding (~1e-13 relative), far below any physical slip margin.
+STICK_TOLERANCE = 1e-9
+
+
 class CoupledSystem(Model):
     """The coupled system with the massless line as the stepper's model: its mode (taut, thrust,
     spool, brake) in ``p``, the events and mode switches of the module docstring."""
@@ -440,7 +445,11 @@ class CoupledSystem(Model):
         elif kind == "spool_stop":
             y[13] = 0.0
             H = self.holding(t, y)
-            mode[2] = 0.0 if abs(H) <= tau else -np.sign(H)
+            # A spool that came to rest while slipping had a line torque at most the brake's (it was
+            # decelerating), so |H| = tau within rounding means stuck. A line without a rate term (the
+            # Zener law) lets the spool creep to rest with |H| -> tau: compared exactly, |H| = tau (1 + 1e-13)
+            # kept it slipping at rate 0 and the stop fired again at the same instant (a Zeno loop).
+            mode[2] = 0.0 if abs(H) <= tau * (1.0 + STICK_TOLERANCE) else -np.sign(H)
         elif kind == "spool_slip":
             H = self.holding(t, y)
             mode[2] = -np.sign(H) if H != 0 else 1.0

@@ -176,3 +176,27 @@ def test_a_diverging_state_is_reported_with_its_time(flight):
     y0[3] = np.nan
     with pytest.raises(IntegrationError, match="DOP853C.*non-finite"):
         simulate_coupled(flight.model, y0, flight.mode0, t_end=1.0, sample_dt=0.5)
+
+
+@pytest.mark.parametrize("excess, sticks", [(1e-12, True), (1e-6, False)])
+def test_a_spool_stop_at_the_brake_torque_within_rounding_sticks(excess, sticks):
+    """At a spool stop the brake holds when the line's torque equals its own to rounding (a spool creeping to
+    rest, as on a line without a rate term, reaches the stop with |holding| = brake (1 + 1e-13)); a real
+    excess (1e-6 relative here) keeps it slipping. Before the margin the first case stayed slipping at rate 0,
+    so the stop fired again at the same instant until the run failed as chattering."""
+    base = oedipus_flight(CoupledConfig(separation=SeparationConfig(attachment_aft=(0.2, 0.1, 0.5)),
+                                        spool=SpoolConfig(brake_torque=1.5), thrust=ThrustConfig(shutoff_rate=30.0)))
+    tr = simulate_coupled(base.model, base.y0, base.mode0, t_end=2.0, sample_dt=1.0)
+    t, y = float(tr.t[-1]), tr.y[-1].copy()
+    y[13] = 0.0  # the stop: the spool at rest (the switch zeroes its rate before the stick test)
+    slipping = np.array([1.0, 0.0, 1.0, 1.0])
+    H = base.model.holding_torque(t, y, slipping)
+    assert abs(H) > 0
+    flight = oedipus_flight(CoupledConfig(separation=SeparationConfig(attachment_aft=(0.2, 0.1, 0.5)),
+                                          spool=SpoolConfig(brake_torque=abs(H) / (1.0 + excess)),
+                                          thrust=ThrustConfig(shutoff_rate=30.0)))
+    system = _system.CoupledSystem(flight.model, slipping)
+    assert flight.model.holding_torque(t, y, slipping) == pytest.approx(H, rel=1e-15)
+    system.switch("spool_stop", t, y)
+    assert y[13] == 0.0
+    assert (system.mode()[2] == 0.0) is sticks
