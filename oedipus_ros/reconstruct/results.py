@@ -139,6 +139,11 @@ class Results:
     basis_stats: dict[str, tuple[float, float, float]] = field(default_factory=dict)
     #: |stop miss| quantiles (50, 90 %) of the cases not accepted: (time s, length m)
     miss_quantiles: tuple[float, float, float, float] | None = None
+    #: categorical input -> choice -> (analysed cases with it, fact group -> pass fraction among them,
+    #: survivors with it)
+    by_choice: dict[str, dict[str, tuple[int, dict[str, float], int]]] = field(default_factory=dict)
+    #: whether the cases that ran are the design's first n_ran (a prefix) rather than a subset
+    ran_prefix: bool = True
 
     @property
     def inputs(self):  # noqa: ANN201
@@ -286,6 +291,16 @@ def analyse(study: Study, screening: list[dict[str, Any]], converged: list[dict[
                 "F7_aft_H_motion_deg", *REPORTED, *ENERGY_TERMS):
         if (st := _stats(acc, col)) is not None:
             res.basis_stats[col] = st
+    for inp in study.inputs:
+        if len(inp.choices) < 2:
+            continue
+        res.by_choice[inp.name] = {}
+        for c in inp.choices:
+            mine = [r for r in acc if str(r.get(inp.name)) == str(c)]
+            res.by_choice[inp.name][str(c)] = (
+                len(mine), {g: sum(bool(r.get(f"pass_{g}")) for r in mine) / max(len(mine), 1) for g in FACT_GROUPS},
+                sum(str(r.get(inp.name)) == str(c) for r in surv))
+    res.ran_prefix = sorted(r["case_index"] for r in screening) == list(range(len(screening)))
     res.answer = _answer(res)
     return res
 

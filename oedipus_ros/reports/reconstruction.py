@@ -66,6 +66,21 @@ def _facts_table(res: Results) -> list[str]:
     return out
 
 
+def _by_choice_tables(res: Results) -> list[str]:
+    """Each fact group's pass fraction per choice of every categorical input (e.g. the damping law)."""
+    out: list[str] = []
+    for name, per in res.by_choice.items():
+        out += [f"Pass fraction by `{name}` (analysed cases with that choice; survivors: how many of "
+                f"{len(res.survivors)}):", "",
+                "| choice | cases | " + " | ".join(FACT_GROUPS) + " | survivors |",
+                "|---|---|" + "---|" * len(FACT_GROUPS) + "---|"]
+        for choice, (n, frac, surv) in per.items():
+            out.append(f"| {_text(choice)} | {n} | " + " | ".join(f"{frac[g]:.1%}" for g in FACT_GROUPS)
+                       + f" | {surv} |")
+        out.append("")
+    return out
+
+
 def _case_row(res: Results, r: dict[str, Any]) -> str:
     vals = " | ".join(_f(r.get(i.name), ".4g") for i in res.inputs)
     facts = " | ".join(_f(r.get(f.column), ".3g") for f in FACTS)
@@ -208,8 +223,11 @@ def markdown(res: Results, *, command: str, figures: dict[str, str]) -> str:
              f"**Design**: {st.cases} cases, {'scrambled Sobol' + chr(39) if st.design == 'sobol' else 'Latin hypercube'} "
              f"(scipy.stats.qmc, seed {st.seed}) over {len(st.inputs)} inputs jointly; base scenario "
              f"`{st.scenario_source.name}` with {', '.join(f'`{k}` = {v}' for k, v in st.fixed.items()) or 'nothing'} fixed. "
-             f"**Ran: {res.n_ran} of the {st.cases} designed cases** (the design's first {res.n_ran}: a Sobol' prefix, "
-             "so a resumed run extends it); failed: "
+             f"**Ran: {res.n_ran} of the {st.cases} designed cases** "
+             + ("" if res.n_ran == st.cases else
+                f"(the design's first {res.n_ran}: a Sobol' prefix, so a resumed run extends it); " if res.ran_prefix
+                else "(not a prefix of the design: a subset, so every statistic below is over those cases only); ")
+             + "failed: "
              f"{res.n_failed}; calibration accepted: {res.n_accepted}."
              + (f" Integration time per case (all its calibration attempts): median {res.cost[0]:.1f} s, "
                 f"{res.cost[1] / 3600:.2f} h in all (one worker, on a shared 2-core machine)." if res.cost else ""), "",
@@ -250,7 +268,7 @@ def markdown(res: Results, *, command: str, figures: dict[str, str]) -> str:
              "largest |residual| (F2 and F3 are reported, not scored). Estimators: `oedipus_ros/reconstruct/facts.py` "
              "(its docstring says what each measures and why). Whose tolerance: *paper* where the paper gives the "
              "band (F4: 7-8 +- 2 deg), *interpretation* where it is a reading of its words (docs/reconstruction/RESEARCH.md, "
-             "section 1.2).", "", *_facts_table(res), "",
+             "section 1.2).", "", *_facts_table(res), "", *_by_choice_tables(res),
              f"![pass fractions]({figures['pass']})", "",
              "Reported, not scored (F2 holds by the calibration; F3's recoil and ~0.13 N are the paper's own modelling, "
              "not data), over the analysed cases:", "",
