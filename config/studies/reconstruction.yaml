@@ -31,11 +31,14 @@ inputs:
     high: 5.0e4
     log: true
     why: "Copper area of AWG 26-22 builds under ~1 mm OD with thin PTFE walls, 0.13-0.38 mm^2, times E_Cu 110-130 GPa and a lay factor 0.90-0.95; constructional softness at 5-10 MPa can lower it further (unquantified: the low end 8e3 N). The line's density follows (2.0-3.6 g/m)."
-  # The damping law is categorical (floor(2 u) of the design's column: equal weights). Adding the Zener
-  # choice kept the design's points: the Kelvin-Voigt cases (u < 0.5) keep their inputs and case ids.
+  # The damping law is categorical (floor(k u) of the design's column: equal weights). The Zener law is not
+  # in the design yet: a trial of the two-law design (its first 129 Zener cases, docs/reconstruction/
+  # zener_trial.csv) found its cheap calibration solved in 5.6 % of the Zener cases (58 % of the Kelvin-Voigt
+  # ones in the same run) and 2 of 124 accepted: the massless Zener line's spool stop is not a smooth function
+  # of the brake and shut-off. With [kelvin_voigt, zener] the Kelvin-Voigt cases (u < 0.5) keep their ids.
   line_damping_model:
-    choices: [kelvin_voigt, zener]
-    why: "No loss factor of such a wire was found measured. A loss factor nearly independent of frequency (Zener arms, +-10 % over 0.05-50 rad/s) is what stranded and insulated cables show; Kelvin-Voigt (loss factor proportional to frequency) is the model's earlier assumption. Both, with equal weights: line_loss_factor sets either law at the spin frequency, so the two differ at the slower nutation and coning frequencies."
+    choices: [kelvin_voigt]
+    why: "No loss factor of such a wire was found measured. A loss factor nearly independent of frequency (Zener arms, +-10 % over 0.05-50 rad/s) is what stranded and insulated cables show; Kelvin-Voigt (loss factor proportional to frequency) is the model's earlier assumption. Kelvin-Voigt only so far: a trial with both laws (docs/reconstruction/zener_trial.csv) calibrated 2 of 124 Zener cases (the cheap calibration solved 5.6 % of them, against 58 % of the Kelvin-Voigt cases), so the Zener law waits for a calibration that handles its spool stop."
   line_loss_factor:
     low: 1.0e-3
     high: 0.3
