@@ -224,3 +224,24 @@ def test_the_reproduction_verdicts_block_is_replaced_not_repeated(tmp_path):
     text = doc.read_text()
     assert text.startswith("# Reproduction\n\nbody\n") and text.count(REPRODUCTION_BEGIN) == 1
     assert text.rstrip().endswith(REPRODUCTION_END) and "Tension rise (F1)" in text and "spin-rate history" in text
+
+
+def test_pass_fractions_are_split_by_the_damping_law_and_a_subset_is_not_called_a_prefix():
+    from oedipus_ros.reconstruct.facts import FACT_GROUPS
+    from oedipus_ros.reconstruct.results import analyse
+
+    study = load_study(REPO / "config" / "studies" / "reconstruction.yaml")
+
+    def row(index: int, law: str, passing: set[str], score: float) -> dict:
+        return {"case_id": f"c{index}", "case_index": index, "status": "ok", "calibration_accepted": True,
+                "line_damping_model": law, "score": score, **{f"pass_{g}": g in passing for g in FACT_GROUPS}}
+
+    rows = [row(0, "kelvin_voigt", {"F0", "F6"}, 2.0), row(1, "zener", {"F0"}, 3.0),
+            row(2, "zener", {"F0", "F6"}, 1.0), row(4, "zener", set(), 4.0)]
+    res = analyse(study, rows, [])
+    kv, zener = res.by_choice["line_damping_model"]["kelvin_voigt"], res.by_choice["line_damping_model"]["zener"]
+    assert kv[0] == 1 and kv[1]["F6"] == 1.0 and kv[1]["F0"] == 1.0
+    assert zener[0] == 3 and zener[1]["F0"] == pytest.approx(2 / 3) and zener[1]["F6"] == pytest.approx(1 / 3)
+    assert kv[2] + zener[2] == len(res.survivors) and zener[2] == 1  # the best 10 % of 4: case 2
+    assert not res.ran_prefix  # case 3 never ran
+    assert analyse(study, rows[:3], []).ran_prefix
