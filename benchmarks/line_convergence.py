@@ -13,7 +13,7 @@ and maximum during separation (to T+448 s) and its mean and slack fraction after
 run (J, energy_columns: attachment work on each payload and on the aft attitude, boom dissipation, line
 dissipation, brake work, each payload's translational change, the line's energy change, the insertions'
 scheme loss); the CPU time. Then the difference between the two finest levels against the criterion "0.5 deg
-or 2 %, whichever is larger". ``--out`` writes the table as Markdown (with the command and the load average).
+or 2 %, whichever is larger" (a fraction of the samples: 0.02 absolute, i.e. 2 % of them). ``--out`` writes the table as Markdown (with the command and the load average).
 """
 
 from __future__ import annotations
@@ -121,9 +121,13 @@ def main() -> int:
         if len(rows) >= 2 and all(isinstance(v, float) for v in vals[-2:]) and not k.endswith(("_s", "cpu_s")) \
                 and k not in ("segment_length_m", "beads_max", "simulated_s", "end_flight_time_s"):
             d = abs(vals[-1] - vals[-2])
-            bound = max(0.5, 0.02 * abs(vals[-1])) if k.endswith(" deg") else 0.02 * abs(vals[-1])
-            diff, crit, met = f"{d:.3g}", ("0.5 deg or 2 %" if k.endswith(" deg") else "2 %"), \
-                ("yes" if d <= bound else "no")
+            if k.endswith(" deg"):
+                bound, crit = max(0.5, 0.02 * abs(vals[-1])), "0.5 deg or 2 %"
+            elif "fraction" in k:  # a fraction of the samples: 2 % of them, i.e. 0.02 absolute
+                bound, crit = 0.02, "0.02 (2 % of the samples)"
+            else:
+                bound, crit = 0.02 * abs(vals[-1]), "2 %"
+            diff, met = f"{d:.3g}", ("yes" if d <= bound else "no")
         lines.append(f"| {k} | " + " | ".join(cells) + f" | {diff} | {crit} | {met} |")
     text = "\n".join(lines) + "\n"
     print(text)

@@ -268,9 +268,13 @@ class Stepper:
                 raise m.error(f"{_failed(m.label, self.method)} near t = {t_reached:.6g} s after separation: "
                               f"{_WHAT[int(status)].format(h=h_next)}", time=float(t_reached),
                               reason="non-finite state" if status == STATUS_NON_FINITE else "solver failure")
+            # a copy of the samples reached: a slice would keep the loop's whole output buffer (every sample
+            # time left in the run, at this state size) alive in each segment, thousands of them on a resolved
+            # line with its bead insertions (the whole flight at lambda/20 ran out of 24 GiB)
+            ys = ys[:n_out].copy()
             if status == STATUS_OK:
-                return te[:n_out], ys[:n_out], -1, np.nan, None, None
-            return te[:n_out], ys[:n_out], int(j), float(t_ev), np.array(y_ev), None
+                return te[:n_out], ys, -1, np.nan, None, None
+            return te[:n_out], ys, int(j), float(t_ev), np.array(y_ev), None
         r = solve(self.method, m.rhs, m.events, m.p, self._work, self.t, self.y, te, active=active, direction=direction,
                   rtol=rtol, atol=atol, max_step=max_step, h0=float(self.h), dense=self.dense,
                   jac=m.jacobian(), jac_sparsity=m.jac_sparsity(self.y))

@@ -220,6 +220,17 @@ def test_events_switch_the_state_and_can_resize_it(method):
     np.testing.assert_allclose(st.y[2:], [math.sqrt(2 * G * h0) * E**k for k in range(len(expected))], rtol=1e-8)
 
 
+@pytest.mark.parametrize("method", [COMPILED, "IMEX"])
+def test_stored_samples_do_not_hold_the_loops_output_buffers(method):
+    """Each segment between events keeps only its own samples: the compiled loops return a buffer for every
+    sample time left in the run, and a slice of it kept that whole buffer alive in every segment."""
+    st = Stepper(Ball(), np.array([2.0, 0.0]), 0.0, Opts(method, rtol=1e-10, atol=1e-12))
+    adv = st.advance_to(3.0, np.linspace(0.01, 3.0, 300))
+    assert len(adv.segments) >= 4
+    for seg in adv.segments:
+        assert seg.y.base is None or seg.y.base.size == seg.y.size, (seg.y.shape, seg.y.base.shape)
+
+
 @njit(RHS, cache=True)
 def _blow_up(t, y, p, work, dy) -> None:  # noqa: ANN001
     dy[0] = y[0] * y[0]
