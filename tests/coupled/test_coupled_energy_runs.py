@@ -22,7 +22,8 @@ from oedipus_ros.scenario import ScenarioError, load_scenario
 from oedipus_ros.scenario.coupled_build import ENERGY_COLUMNS, build_coupled_simulation, energy_columns, run_energy
 from oedipus_ros.sweep import loads_sweep, prepare, read_table, run_sweep
 
-SHORT = {"flight.end": 129.0}  # 8 s of flight after separation at T+121
+START = 121.0  # the short runs' own start of separation, not the file's default
+SHORT = {"flight.separation_start": START, "flight.end": 129.0}  # 8 s of flight after separation at T+121
 
 
 def _sim(**over):  # noqa: ANN003, ANN202
@@ -73,7 +74,7 @@ def test_beads_from_the_spool_stop_protocol() -> None:
                   "line.beads_from": "spool_stop"})
     run = run_energy(sim)
     stop = next(e.t for e in run.history.events if e.kind == "spool_stop")
-    assert run.beads == 2 and run.energy_from_flight_time == pytest.approx(stop + 121.0)
+    assert run.beads == 2 and run.energy_from_flight_time == pytest.approx(stop + START)
     assert run.lumped.model.n_beads == 2
     assert np.all(np.diff(run.history.t) > 0) and run.history.t[-1] == pytest.approx(10.0)
     e = energy_columns(run)
@@ -90,7 +91,8 @@ def test_spool_stop_protocol_needs_a_stop() -> None:
 
 def test_sim_run_energy_json_and_csv(tmp_path, capsys) -> None:  # noqa: ANN001
     csv_path = tmp_path / "e.csv"
-    assert sim_main(["run", "coupled_flight", "--set", "flight.end=125", "--energy", "--json", "--csv", str(csv_path)]) == 0
+    assert sim_main(["run", "coupled_flight", "--set", "flight.separation_start=121", "--set", "flight.end=125",
+                     "--energy", "--json", "--csv", str(csv_path)]) == 0
     s = json.loads(capsys.readouterr().out)
     assert set(ENERGY_COLUMNS) <= set(s["energy"])
     assert s["tether"]["beads"] == 0 and {"aft", "forward", "performance"} <= set(s)
@@ -101,13 +103,15 @@ def test_sim_run_energy_json_and_csv(tmp_path, capsys) -> None:  # noqa: ANN001
 
 
 def test_sim_run_text_output(capsys) -> None:  # noqa: ANN001
-    assert sim_main(["run", "coupled_flight", "--set", "flight.end=124", "--energy"]) == 0
+    assert sim_main(["run", "coupled_flight", "--set", "flight.separation_start=121", "--set", "flight.end=124",
+                     "--energy"]) == 0
     out = capsys.readouterr().out
     assert "energy bookkeeping, T+121.0 s" in out and "aft_attach_work" in out and "balance residuals" in out
 
 
 def test_sim_run_massless_default_unchanged(capsys) -> None:  # noqa: ANN001
-    assert sim_main(["run", "coupled_flight", "--set", "flight.end=124", "--json"]) == 0
+    assert sim_main(["run", "coupled_flight", "--set", "flight.separation_start=121", "--set", "flight.end=124",
+                     "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
     assert "energy" not in s and "tether" in s
 
@@ -121,6 +125,7 @@ def test_coupled_sweep_rows(tmp_path) -> None:  # noqa: ANN001
     text = textwrap.dedent(f"""
         scenario: coupled_flight
         set:
+          flight.separation_start: 121
           flight.end: 125
         grid:
           separation.attachment_aft: [[0, 0, 0], [0.18, 0, 0.5]]

@@ -20,8 +20,9 @@ from oedipus_ros.ros import topics
 from oedipus_ros.graph.mission import run_mission
 from oedipus_ros.scenario import load_scenario
 
-# 20 s from separation: the spike, the thrust phase and its shut-off at ~T+135 s, the brake start.
-SHORT = {"flight.end": "141", "coning.window_s": "5"}
+# 20 s from separation at T+121 s (the test's own start, not the file's default): the spike, the thrust
+# phase and its shut-off at ~T+135 s, the brake start.
+SHORT = {"flight.separation_start": "121", "flight.end": "141", "coning.window_s": "5"}
 
 
 def _run(**over: str):

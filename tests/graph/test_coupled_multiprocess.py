@@ -27,7 +27,8 @@ from oedipus_ros.graph.mission import run_mission
 from oedipus_ros.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
-OVERRIDES = {"flight.end": "131.0", "coning.window_s": "5.0"}
+# 10 s from separation at T+121 s (the test's own start, not the file's default)
+OVERRIDES = {"flight.separation_start": "121.0", "flight.end": "131.0", "coning.window_s": "5.0"}
 NODES = [("tether", "coupled_tether_node"),
          *((ns, n) for ns in ("aft", "forward") for n in ("payload_node", "magnetometer_node", "coning_node")),
          ("flight", "flight_sequence_node")]
@@ -95,7 +96,7 @@ def test_killing_the_coupled_tether_node_aborts_every_other_process():
 
     from oedipus_ros.graph_names import EXIT_FAILED
 
-    common = ["graph.participant_timeout_s:=2.0", "coning.window_s:=5.0"]
+    common = ["graph.participant_timeout_s:=2.0", "coning.window_s:=5.0", "flight.separation_start:=121.0"]
     procs = {f"{ns}/{m}": Proc(node_cmd(m, *common, ns=f"/{ns}", scenario="coupled_flight")) for ns, m in NODES}
     try:
         procs["flight/flight_sequence_node"].wait_for(r"phase separation at T\+121\.0 s", timeout=240)

@@ -109,7 +109,8 @@ def test_in_process_coupled_run_longer_than_the_participant_timeout_is_not_abort
     from oedipus_ros.graph.mission import run_mission
 
     timeout_s = 0.5
-    sc = load_scenario("coupled_flight", overrides={"flight.end": "124", "viz.enabled": "false", "graph.rate": "2",
+    sc = load_scenario("coupled_flight", overrides={"flight.separation_start": "121", "flight.end": "124",
+                                                    "viz.enabled": "false", "graph.rate": "2",
                                                     "graph.participant_timeout_s": str(timeout_s)})
     res = run_mission(sc)
     assert res.ok and res.failure is None, res.failure

@@ -36,7 +36,7 @@ def _bag(tmp_path, scenario: str, tap: bool, **over: str) -> dict[str, list[tupl
     ("aft_tether", {"flight.end": "141", "flight.separation_end": "131", "coning.window_s": "5",
                     "viz.enabled": "true"}),
     # both payloads, the line state and the energy topic
-    ("coupled_flight", {"flight.end": "141", "viz.enabled": "false"}),
+    ("coupled_flight", {"flight.separation_start": "121", "flight.end": "141", "viz.enabled": "false"}),
 ], ids=["aft_tether", "coupled_flight"])
 def test_tapped_bag_equals_subscribed_bag(tmp_path, scenario, over):
     sub = _bag(tmp_path, scenario, tap=False, **over)

@@ -129,7 +129,7 @@ def _coupled_nodes(ctx, sc):
 def test_every_coupled_topic_is_documented_with_its_type():
     """The coupled graph (coupled_flight: /aft, /forward, /tether, /flight at once): every topic its
     nodes publish has a schema with its type, and every coupled-only schema is published."""
-    sc = load_scenario("coupled_flight", overrides={"flight.end": "125"})
+    sc = load_scenario("coupled_flight", overrides={"flight.separation_start": "121", "flight.end": "125"})
     ctx = Context()
     rclpy.init(context=ctx)
     nodes = []
@@ -166,7 +166,8 @@ def test_coupled_messages_validate():
     from coupled_probe import coupled_probe_factory
 
     store: list = []
-    sc = load_scenario("coupled_flight", overrides={"flight.end": "124", "coning.window_s": "2"})
+    sc = load_scenario("coupled_flight", overrides={"flight.separation_start": "121", "flight.end": "124",
+                                                    "coning.window_s": "2"})
     assert run_mission(sc, extra_nodes=coupled_probe_factory(store)).ok
     probe = store[0]
     schemas = _schemas()

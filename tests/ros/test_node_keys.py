@@ -94,7 +94,7 @@ def _keys_read(monkeypatch, scenario: str, **overrides: str) -> dict[tuple[str, 
 
 @pytest.mark.parametrize(("scenario", "overrides", "nodes"), [
     ("aft_tether", {"flight.end": "122"}, 7),
-    ("coupled_flight", {"flight.end": "122", "coning.window_s": "1"}, 11),
+    ("coupled_flight", {"flight.separation_start": "121", "flight.end": "122", "coning.window_s": "1"}, 11),
 ], ids=["single", "coupled"])
 def test_every_key_a_node_reads_is_in_its_table(monkeypatch, tmp_path, scenario, overrides, nodes):
     read = _keys_read(monkeypatch, scenario, **overrides, **{"record.path": str(tmp_path / "bag")})

@@ -20,19 +20,34 @@ def test_coupled_flight_scenario_builds_with_the_stored_calibration():
     s = load_scenario("coupled_flight")
     assert s.coupled.enabled and not s.tether.enabled
     sim = build_coupled_simulation(s)
-    assert sim.t_end == pytest.approx(800.0 - 121.0)
+    start = s.flight.separation_start  # the file's default, whatever it is: the run starts there
+    assert sim.t_end == pytest.approx(800.0 - start)
     assert sim.config.spool.brake_torque == s.spool.brake_torque
     assert sim.config.thrust.shutoff_rate == s.thrust.shutoff_rate
-    assert sim.config.gravity.apogee_time == pytest.approx(448.0 - 121.0)
+    assert sim.config.gravity.apogee_time == pytest.approx(448.0 - start)
     setup = sim.factory(sim.config)
     assert setup.model.na == 12 and setup.model.nf == 0  # aft 3 modes x 2 directions x 2 booms, forward rigid
     assert setup.model.reduced_mass == pytest.approx(131 * 84 / 215)
 
 
+def test_the_files_defaults_as_a_whole_stop_the_spool_with_958_m_at_T448():
+    """The file's separation_start, brake_torque and shutoff_rate together (whatever they are): a fresh run to the
+    first spool stop meets the paper's end of separation, 958 m at T+448 s. A stale fit fails here: with the
+    T+121 s values and the start moved to T+170 s the spool stops at T+496.7 s with 956.6 m. Bound 0.01 s and
+    0.01 m (measured 1e-7 s and 3e-7 m: the stored values are rounded to 9-10 digits)."""
+    s = load_scenario("coupled_flight")
+    sim = build_coupled_simulation(s)
+    t_stop, ell, _ = deployment_end(sim.factory(sim.config), sim.options)
+    assert t_stop + s.flight.separation_start == pytest.approx(448.0, abs=0.01)
+    assert ell == pytest.approx(958.0, abs=0.01)
+
+
 def test_run_coupled_short_json_and_csv(tmp_path, capsys):
     out = tmp_path / "c.csv"
-    rc = main(["run", "coupled_flight", "--set", "flight.end=136", "--set", "booms.n_modes=1", "--json",
-               "--csv", str(out)])
+    # the test's own start and shut-off rate (the T+121 s calibration's), not the file's: the thrust phase
+    # then ends at ~T+135 s, inside the 15 s window, whatever the file's calibration
+    rc = main(["run", "coupled_flight", "--set", "flight.separation_start=121", "--set", "thrust.shutoff_rate=76.86",
+               "--set", "flight.end=136", "--set", "booms.n_modes=1", "--json", "--csv", str(out)])
     assert rc == 0
     s = json.loads(capsys.readouterr().out)
     assert set(s) >= {"aft", "forward", "tether", "performance", "parameters"}
@@ -46,7 +61,8 @@ def test_run_coupled_short_json_and_csv(tmp_path, capsys):
 
 
 def test_run_coupled_prints_both_payloads_and_the_tether(capsys):
-    assert main(["run", "coupled_flight", "--set", "flight.end=126", "--set", "booms.n_modes=0"]) == 0
+    assert main(["run", "coupled_flight", "--set", "flight.separation_start=121", "--set", "flight.end=126",
+                 "--set", "booms.n_modes=0"]) == 0
     text = capsys.readouterr().out
     assert "aft payload" in text and "forward payload" in text and "tether:" in text and "line angle" in text
 
@@ -146,7 +162,8 @@ def test_sweep_core_runner_runs_the_coupled_flight():
     the histories agree to the integrator's tolerance, not to the last digit)."""
     from oedipus_ros.sweep.run import CaseTask, run_core
 
-    s = load_scenario("coupled_flight", overrides=parse_set_args(["flight.end=126", "booms.n_modes=0"]))
+    s = load_scenario("coupled_flight", overrides=parse_set_args(["flight.separation_start=121", "flight.end=126",
+                                                                  "booms.n_modes=0"]))
     h = run_core(CaseTask("c0", 0, {}, s.to_flat(), str(s.source), (126.0,)))
     sim = build_coupled_simulation(s)
     tr = sim.run()

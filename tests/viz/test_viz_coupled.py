@@ -110,7 +110,7 @@ def _run_graph(tmp: Path, name: str, viz: bool) -> Path:
     from oedipus_ros.graph.mission import run_mission
 
     sc = load_scenario("coupled_flight", overrides={
-        "flight.end": "131", "coning.window_s": "5", "viz.enabled": str(viz).lower(),
+        "flight.separation_start": "121", "flight.end": "131", "coning.window_s": "5", "viz.enabled": str(viz).lower(),
         "record.path": str(tmp / f"{name}.mcap")})
     res = run_mission(sc, record=True)
     assert res.ok, res.failure
