@@ -16,6 +16,11 @@ scenario: ../coupled_flight.yaml
 description: beads (from the spool stop) x attachments (reference / largest radial offsets)
 
 set:
+  # The energy study ran with separation at T+121 s and that start's calibration (coupled_flight.yaml's
+  # values until the reconstruction's start replaced them): pinned, so its tables and figures stay its own.
+  flight.separation_start: 121.0
+  spool.brake_torque: 0.0525030088
+  thrust.shutoff_rate: 76.8561522
   line.beads_from: spool_stop
 
 grid:

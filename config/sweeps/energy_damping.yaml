@@ -11,6 +11,13 @@
 scenario: ../coupled_flight.yaml
 description: line damping time x attachments (reference / largest radial offsets), massless line
 
+set:
+  # The energy study ran with separation at T+121 s and that start's calibration (coupled_flight.yaml's
+  # values until the reconstruction's start replaced them): pinned, so its tables and figures stay its own.
+  flight.separation_start: 121.0
+  spool.brake_torque: 0.0525030088
+  thrust.shutoff_rate: 76.8561522
+
 grid:
   line.damping_time: [0.0, 0.01, 0.05, 0.2]
   separation.attachment_aft: [[0, 0, 0], [0.18, 0, 0.5]]

@@ -9,6 +9,13 @@
 scenario: ../coupled_flight.yaml
 description: aft boom loss (10 %, 160 %) x attachments, massless line
 
+set:
+  # The energy study ran with separation at T+121 s and that start's calibration (coupled_flight.yaml's
+  # values until the reconstruction's start replaced them): pinned, so its tables and figures stay its own.
+  flight.separation_start: 121.0
+  spool.brake_torque: 0.0525030088
+  thrust.shutoff_rate: 76.8561522
+
 grid:
   booms.loss_per_cycle: [0.10, 1.60]
   separation.attachment_aft: [[0, 0, 0], [0, 0, 0.5], [0.18, 0, 0.5]]

@@ -12,6 +12,13 @@
 scenario: ../coupled_flight.yaml
 description: integrator tolerance x attachments (numerical sensitivity), massless line
 
+set:
+  # The energy study ran with separation at T+121 s and that start's calibration (coupled_flight.yaml's
+  # values until the reconstruction's start replaced them): pinned, so its tables and figures stay its own.
+  flight.separation_start: 121.0
+  spool.brake_torque: 0.0525030088
+  thrust.shutoff_rate: 76.8561522
+
 grid:
   coupled.rtol: [1.0e-9, 1.0e-10, 1.0e-11]
   separation.attachment_aft: [[0, 0, 0], [0.18, 0, 0.5]]

@@ -280,6 +280,8 @@ class CoupledComparison:
     forward_mean_deviation_agrees: bool
     force_theta_agrees: bool
     phi_rate_contradicts: bool
+    #: the run's start of separation (s of flight time)
+    separation_start_T_s: float
 
     @property
     def force_theta_offset_deg(self) -> float:
@@ -314,4 +316,5 @@ def compare_coupled(facts: CoupledFacts, prescribed: PrescribedTether, *, aft_ma
         <= FORWARD_DEVIATION_TOLERANCE_DEG,
         force_theta_agrees=abs(f.aft_force.theta_stats["mean"] - prescribed.theta_deg) <= FORCE_THETA_TOLERANCE_DEG,
         phi_rate_contradicts=abs(f.aft_force.phi_rate_deg_s) < PHI_RATE_FRACTION * prescribed.phi_rate_deg_s,
+        separation_start_T_s=float(separation_start_T_s),
     )

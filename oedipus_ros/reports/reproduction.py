@@ -214,6 +214,13 @@ def _num(v: float | None, fmt: str = ".2f") -> str:
     return "–" if v is None else format(v, fmt)
 
 
+def _tension_times(tat: dict[str, float], start: float) -> list[str]:
+    """The tension samples the table quotes: T+150, 250, 350 and 440, those after the start of separation
+    (T+200, 300 and 400 too when the start is after T+150)."""
+    picks = (150, 250, 350, 440) if start < 150 else (200, 250, 300, 350, 400, 440)
+    return [f"T+{x}" for x in picks if x > start and f"T+{x}" in tat]
+
+
 def coupled_section(cmp: CoupledComparison, figs: dict[str, str], *, bag: Path, simulated_s: float,
                     wall_s: float) -> str:
     """The coupled flight's section (between :data:`COUPLED_BEGIN` and :data:`COUPLED_END`): each flight fact
@@ -245,13 +252,13 @@ def coupled_section(cmp: CoupledComparison, figs: dict[str, str], *, bag: Path, 
         "agrees by construction: these are the **calibration targets** (brake torque and shut-off rate, "
         "`oedipus-sim calibrate-coupled`) |",
         f"| tension during separation starts just below 1 N and rises to nearly 2 N | after the thrust shut-off "
-        f"(T+{_num(f.thrust_off_T_s, '.1f')} s): {_num(f.tension_just_after_thrust_off_N)} N; T+150 {tat['T+150']:.2f}, "
-        f"T+250 {tat['T+250']:.2f}, T+350 {tat['T+350']:.2f}, T+440 {tat['T+440']:.2f} N; braking mean "
+        f"(T+{_num(f.thrust_off_T_s, '.1f')} s): {_num(f.tension_just_after_thrust_off_N)} N; "
+        + ", ".join(f"{k} {tat[k]:.2f}" for k in _tension_times(tat, cmp.separation_start_T_s)) + " N; braking mean "
         f"{_num(f.tension_mean_braking_N)} N, range {_num(f.tension_min_braking_N)}–{_num(f.tension_max_braking_N)} N | "
         f"{te.tension_N:g} N constant | "
         + ("agrees" if cmp.tension_rises_to_2N else
            f"**contradicts** the rise to ~2 N: the tension stays below {f.tension_max_braking_N:.2f} N (see the "
-           "arithmetic below) at this run's T+121 s start and default spool; the joint reconstruction re-tests it with "
+           f"arithmetic below) at this run's T+{cmp.separation_start_T_s:g} s start and default spool; the joint reconstruction re-tests it with "
            "the start and the spool uncertain (its verdict: the last section of this page)") + " |",
         f"| recoil at the end of separation | line goes slack at T+{_num(f.first_slack_after_end_T_s, '.1f')} s, "
         f"approach speed up to {_num(f.recoil_speed_max_m_s, '.3f')} m/s | none (force switched off) | "

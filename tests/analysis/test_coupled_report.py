@@ -143,3 +143,13 @@ def test_coupled_section_is_replaced_in_place_or_appended():
     out = splice_coupled(doc, sec)
     assert "new" in out and "old" not in out and out.index("before") < out.index("new") < out.index("after")
     assert splice_coupled("# R\n", sec).endswith(sec)
+
+
+def test_the_tension_row_names_the_runs_own_start_and_only_samples_after_it(tmp_path):
+    c = compare_coupled(_facts(), PRESCRIBED, aft_mass_kg=131.0, forward_mass_kg=84.0, separation_start_T_s=170.0)
+    sec = coupled_section(c, {"tension_length": "a.png", "coning": "b.png"}, bag=tmp_path / "c.mcap",
+                          simulated_s=630.0, wall_s=24.4)
+    row = next(ln for ln in sec.splitlines() if ln.startswith("| tension during separation"))
+    assert "at this run's T+170 s start" in row and "T+150" not in row
+    assert "T+200 0.90, T+250 0.90, T+300 0.90, T+350 0.90, T+400 0.90, T+440 0.90 N" in row
+    assert c.arithmetic.duration == pytest.approx(448.0 - 170.0)
