@@ -23,7 +23,7 @@ REPRODUCTION_END = "<!-- end of reconstruction verdicts -->"
 #: What a converged re-run costs (measured: docs/COUPLED.md, the whole flight on the resolved Kelvin-Voigt line).
 CONVERGED_COST = ("each whole flight on the resolved Kelvin-Voigt line takes ~7 CPU min (IMEX, 1.6x real time on one "
                   "core; docs/COUPLED.md), and a case ~12 CPU min with its calibration's corrections (each a "
-                  "deployment to T+460 s; the accepted screening cases needed 1.5 on average).")
+                  "deployment to T+500 s; the accepted screening cases needed 1.5 on average).")
 
 _GROUP_TEXT = {
     "F0": "thrust phase 12-18 s",
