@@ -251,10 +251,14 @@ def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *,
 
 
 def _arm_teardown_watchdog() -> None:
-    """End this process if its teardown does not finish within :data:`TEARDOWN_TIMEOUT_S`.
+    """End this process if what follows the end of its run does not finish within
+    :data:`TEARDOWN_TIMEOUT_S`: armed (:func:`_spin`) once the run has ended, for the queued callbacks
+    and the flush of the end or abort phase, and re-armed (:func:`run_node`) for the teardown.
 
     Seen here after a peer process was SIGKILLed: a node that had printed its one-line abort
-    never exited (its teardown or the interpreter's exit blocked inside the middleware). The
+    never exited (its teardown or the interpreter's exit blocked inside the middleware); and once,
+    after a peer's clean exit, a survivor printed nothing after its start-up lines and never exited
+    (then the flush came before the one line and outside the watchdog). The
     watchdog is faulthandler's, a C thread that needs no GIL and outlives the interpreter's
     finalization: it prints every thread's stack (where it hung) and exits with status 1. A
     teardown that finishes in time (the bag closed, the context shut down) is not affected.
@@ -275,6 +279,13 @@ def _spin(node: "Node", stop: StopSignals) -> int:
     while rclpy.ok() and not node.finished.done():  # type: ignore[attr-defined]
         executor.spin_until_future_complete(node.finished, timeout_sec=0.25)  # type: ignore[attr-defined]
         stop.check()
+    ok = not node.finished.done() or node.finished.result() is not False  # type: ignore[attr-defined]
+    if not ok:  # the reason is known now: say it before any wait inside the middleware
+        reason = getattr(node, "failure", None) or "the run failed"
+        print(f"{node.get_name()}: error: {reason}", file=sys.stderr, flush=True)
+    # What follows (the queued callbacks, the flush, the executor's destruction when we return) calls
+    # into the middleware just as the graph's other processes leave: the watchdog bounds it too.
+    _arm_teardown_watchdog()
     # The callbacks already queued with the one that ended the run (the end or abort phase reaches the
     # run's watcher and a recorder's own subscription of /flight/phase as two events): run them, so
     # the recorder writes the phase that ended the run. Queued work only: nothing is waited for.
@@ -282,10 +293,6 @@ def _spin(node: "Node", stop: StopSignals) -> int:
         if not rclpy.ok():
             break
         executor.spin_once(timeout_sec=0.0)
-    ok = not node.finished.done() or node.finished.result() is not False  # type: ignore[attr-defined]
     if rclpy.ok():
         flush_publishers(node)  # the end or abort phase reaches the others before we go
-    if not ok:
-        reason = getattr(node, "failure", None) or "the run failed"
-        print(f"{node.get_name()}: error: {reason}", file=sys.stderr, flush=True)
     return 0 if ok else EXIT_FAILED

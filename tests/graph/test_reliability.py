@@ -236,6 +236,12 @@ from rclpy.task import Future
 from oedipus_ros.ros import lockstep
 lockstep.TEARDOWN_TIMEOUT_S = 1.0
 
+def flush_forever(node, timeout_s=5.0):
+    time.sleep(3600)  # a wait inside the middleware that never returns, whatever its own timeout
+
+if sys.argv[1] == "flush":
+    lockstep.flush_publishers = flush_forever
+
 class Failed(Node):
     def __init__(self):
         super().__init__("stuck_node")
@@ -252,17 +258,24 @@ raise SystemExit(lockstep.run_node(Failed, []))
 """
 
 
-@pytest.mark.parametrize("teardown", ["hang", "normal"])
+@pytest.mark.parametrize("teardown", ["hang", "flush", "normal"])
 def test_a_node_whose_teardown_hangs_still_exits(teardown):
     """Seen after a peer's SIGKILL: a node printed its one-line abort and never exited. The
     teardown watchdog (lockstep.TEARDOWN_TIMEOUT_S, here 1 s) ends it with status 1 and the stack
-    where it hung; a teardown that returns exits with the run's status, the watchdog silent."""
-    r = subprocess.run([sys.executable, "-c", _TEARDOWN_CHILD, teardown], env=child_env(),
-                       capture_output=True, text=True, timeout=120)
+    where it hung; a teardown that returns exits with the run's status, the watchdog silent.
+    ``flush``: the wait for the abort phase's acknowledgements (after the run, before the teardown)
+    never returns: the node has said its one line first and the watchdog ends it (seen once after a
+    peer's clean exit: a survivor printed nothing after its start-up lines and never exited)."""
+    try:
+        r = subprocess.run([sys.executable, "-c", _TEARDOWN_CHILD, teardown], env=child_env(),
+                           capture_output=True, text=True, timeout=120)
+    except subprocess.TimeoutExpired as exc:
+        pytest.fail(f"the node ({teardown}) still running 120 s after its run ended:\n{str(exc.stderr or '')[-3000:]}")
     assert "stuck_node: error: the test's failure" in r.stderr, r.stderr[-3000:]
-    if teardown == "hang":
+    if teardown != "normal":
+        hung_in = {"hang": "in destroy_node", "flush": "in flush_forever"}[teardown]
         assert r.returncode == 1, r.stderr[-3000:]
-        assert "Timeout (0:00:01)!" in r.stderr and "in destroy_node" in r.stderr, r.stderr[-3000:]
+        assert "Timeout (0:00:01)!" in r.stderr and hung_in in r.stderr, r.stderr[-3000:]
     else:
         assert r.returncode == EXIT_FAILED and "Timeout" not in r.stderr, r.stderr[-3000:]
 
