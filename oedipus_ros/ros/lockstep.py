@@ -32,6 +32,7 @@ from __future__ import annotations
 import faulthandler
 import json
 import os
+import signal
 import sys
 import time
 import uuid
@@ -59,6 +60,9 @@ PHASE_END = "end"
 PHASE_ABORTED = "aborted"
 #: exit status of a node (or mission) whose run failed or was aborted.
 EXIT_FAILED = 3
+#: the signal on which a node process prints every thread's Python stack to stderr and runs on
+#: (:func:`run_node`): where a node that does not end waits
+STACK_DUMP_SIGNAL = signal.SIGUSR1
 #: wall seconds a node process's teardown (node, context, interpreter exit) may take once its run has
 #: ended before the process is ended anyway (:func:`run_node`)
 TEARDOWN_TIMEOUT_S = 30.0
@@ -219,6 +223,10 @@ def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *,
     The node reads its scenario from this process's ``--ros-args`` (:func:`ros_arguments`; ``own``: its
     parameters that are not scenario keys) by rcl's rules for its fully qualified name
     (:func:`oedipus_ros.ros.params.started_scenario`).
+    :data:`STACK_DUMP_SIGNAL` (SIGUSR1) prints every thread's Python stack and the node runs on:
+    a node that never ends (seen once: a survivor of a fault that neither aborted nor exited) says
+    where it waits. faulthandler's handler is C code that needs no GIL, so it answers while the
+    main thread is blocked in the middleware too.
     """
     ensure_ros_environment()
 
@@ -229,6 +237,7 @@ def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *,
         return 2
     global _DOMAIN_SHARE, _STANDALONE, _ROS_ARGUMENTS
     _STANDALONE = True
+    faulthandler.register(STACK_DUMP_SIGNAL, all_threads=True)  # a node process from here on
     _ROS_ARGUMENTS = (list(sys.argv if args is None else args), tuple(own))
     _DOMAIN_SHARE = share_domain()  # held until the process exits: in-process runs keep off this domain
     with StopSignals() as stop:

@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 from reliability_helpers import Proc, child_env, mission_cmd, node_cmd, read_bag_both_ways, wait_for_clock
-from oedipus_ros.ros.lockstep import EXIT_FAILED
+from oedipus_ros.ros.lockstep import EXIT_FAILED, STACK_DUMP_SIGNAL
 from oedipus_ros.scenario import load_scenario
 
 SHORT = {"flight.end": "141", "coning.window_s": "5"}
@@ -150,11 +150,33 @@ def _stop_all(procs: dict[str, Proc]) -> None:
         p.kill()
 
 
+def _hang_report(procs: dict[str, Proc], survivors: list[str], timeout: float) -> str:
+    """Every survivor's state once one of them hangs: the exit status and last lines of those that
+    ended, and the Python stacks of those still running (lockstep.STACK_DUMP_SIGNAL), so a rare hang
+    says which node waited and where (seen once: only the first survivor's start-up lines)."""
+    running = [n for n in survivors if procs[n].p.poll() is None]
+    for node in running:
+        procs[node].p.send_signal(STACK_DUMP_SIGNAL)
+    for node in running:
+        try:
+            procs[node].wait_for(r"\(most recent call first\)", timeout=30)
+        except AssertionError:
+            pass  # the report says what there is
+    parts = []
+    for node in survivors:
+        rc = procs[node].p.poll()
+        state = "STILL RUNNING" if node in running else f"exited {rc}"
+        parts.append(f"--- {node}: {state}\n{procs[node].err[-6000 if node in running else -1500:]}")
+    return f"{', '.join(running)} still running {timeout:.0f} s after the fault (hangs):\n" + "\n".join(parts)
+
+
 def _expect_aborted(procs: dict[str, Proc], survivors: list[str], *, names: str, timeout: float = 120) -> None:
+    for node in survivors:
+        if procs[node].wait(timeout=timeout) is None:
+            pytest.fail(_hang_report(procs, survivors, timeout), pytrace=False)
     for node in survivors:
         rc = procs[node].wait(timeout=timeout)
         err = procs[node].err
-        assert rc is not None, f"{node} still running {timeout:.0f} s after the fault (hangs):\n{err[-3000:]}"
         assert rc == EXIT_FAILED, f"{node} exited {rc}:\n{err[-3000:]}"
         lines = [ln for ln in err.splitlines() if ln.startswith(f"{node}: error:")]
         assert len(lines) == 1, f"{node}:\n{err[-3000:]}"
@@ -278,6 +300,42 @@ def test_a_node_whose_teardown_hangs_still_exits(teardown):
         assert "Timeout (0:00:01)!" in r.stderr and hung_in in r.stderr, r.stderr[-3000:]
     else:
         assert r.returncode == EXIT_FAILED and "Timeout" not in r.stderr, r.stderr[-3000:]
+
+
+_STUCK_CHILD = """
+import sys, threading
+from rclpy.node import Node
+from rclpy.task import Future
+from oedipus_ros.ros import lockstep
+
+class Stuck(Node):
+    def __init__(self):
+        super().__init__("stuck_node")
+        self.finished = Future()
+        self.create_timer(0.01, self.wait_forever)
+
+    def wait_forever(self):
+        print("stuck_node: in its callback", file=sys.stderr, flush=True)
+        threading.Event().wait()  # a callback that never returns
+
+raise SystemExit(lockstep.run_node(Stuck, []))
+"""
+
+
+def test_a_node_that_does_not_end_prints_where_it_waits_on_the_stack_signal():
+    """A node process answers lockstep.STACK_DUMP_SIGNAL (SIGUSR1) with every thread's Python stack
+    and runs on: a survivor that neither aborts nor exits says where it waits (the vanished-node
+    test sends it to every node still running before it fails). Without the handler the signal's
+    default action ends the process and says nothing."""
+    p = Proc([sys.executable, "-c", _STUCK_CHILD])
+    try:
+        p.wait_for(r"stuck_node: in its callback", timeout=120)
+        p.p.send_signal(STACK_DUMP_SIGNAL)
+        p.wait_for(r"\(most recent call first\)", timeout=60)
+        p.wait_for(r'line \d+ in wait_forever', timeout=60)
+        assert p.p.poll() is None, f"the node ended on the stack signal ({p.p.returncode}):\n{p.err[-3000:]}"
+    finally:
+        p.kill()
 
 
 class _ClockListener:
