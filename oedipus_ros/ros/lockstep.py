@@ -32,6 +32,7 @@ from __future__ import annotations
 import faulthandler
 import json
 import os
+import signal
 import sys
 import time
 import uuid
@@ -59,6 +60,9 @@ PHASE_END = "end"
 PHASE_ABORTED = "aborted"
 #: exit status of a node (or mission) whose run failed or was aborted.
 EXIT_FAILED = 3
+#: the signal on which a node process prints every thread's Python stack to stderr and runs on
+#: (:func:`run_node`): where a node that does not end waits
+STACK_DUMP_SIGNAL = signal.SIGUSR1
 #: wall seconds a node process's teardown (node, context, interpreter exit) may take once its run has
 #: ended before the process is ended anyway (:func:`run_node`)
 TEARDOWN_TIMEOUT_S = 30.0
@@ -219,6 +223,10 @@ def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *,
     The node reads its scenario from this process's ``--ros-args`` (:func:`ros_arguments`; ``own``: its
     parameters that are not scenario keys) by rcl's rules for its fully qualified name
     (:func:`oedipus_ros.ros.params.started_scenario`).
+    :data:`STACK_DUMP_SIGNAL` (SIGUSR1) prints every thread's Python stack and the node runs on:
+    a node that never ends (seen once: a survivor of a fault that neither aborted nor exited) says
+    where it waits. faulthandler's handler is C code that needs no GIL, so it answers while the
+    main thread is blocked in the middleware too.
     """
     ensure_ros_environment()
 
@@ -229,6 +237,7 @@ def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *,
         return 2
     global _DOMAIN_SHARE, _STANDALONE, _ROS_ARGUMENTS
     _STANDALONE = True
+    faulthandler.register(STACK_DUMP_SIGNAL, all_threads=True)  # a node process from here on
     _ROS_ARGUMENTS = (list(sys.argv if args is None else args), tuple(own))
     _DOMAIN_SHARE = share_domain()  # held until the process exits: in-process runs keep off this domain
     with StopSignals() as stop:
@@ -251,10 +260,14 @@ def run_node(make_node: Callable[..., "Node"], args: list[str] | None = None, *,
 
 
 def _arm_teardown_watchdog() -> None:
-    """End this process if its teardown does not finish within :data:`TEARDOWN_TIMEOUT_S`.
+    """End this process if what follows the end of its run does not finish within
+    :data:`TEARDOWN_TIMEOUT_S`: armed (:func:`_spin`) once the run has ended, for the queued callbacks
+    and the flush of the end or abort phase, and re-armed (:func:`run_node`) for the teardown.
 
     Seen here after a peer process was SIGKILLed: a node that had printed its one-line abort
-    never exited (its teardown or the interpreter's exit blocked inside the middleware). The
+    never exited (its teardown or the interpreter's exit blocked inside the middleware); and once,
+    after a peer's clean exit, a survivor printed nothing after its start-up lines and never exited
+    (then the flush came before the one line and outside the watchdog). The
     watchdog is faulthandler's, a C thread that needs no GIL and outlives the interpreter's
     finalization: it prints every thread's stack (where it hung) and exits with status 1. A
     teardown that finishes in time (the bag closed, the context shut down) is not affected.
@@ -275,6 +288,13 @@ def _spin(node: "Node", stop: StopSignals) -> int:
     while rclpy.ok() and not node.finished.done():  # type: ignore[attr-defined]
         executor.spin_until_future_complete(node.finished, timeout_sec=0.25)  # type: ignore[attr-defined]
         stop.check()
+    ok = not node.finished.done() or node.finished.result() is not False  # type: ignore[attr-defined]
+    if not ok:  # the reason is known now: say it before any wait inside the middleware
+        reason = getattr(node, "failure", None) or "the run failed"
+        print(f"{node.get_name()}: error: {reason}", file=sys.stderr, flush=True)
+    # What follows (the queued callbacks, the flush, the executor's destruction when we return) calls
+    # into the middleware just as the graph's other processes leave: the watchdog bounds it too.
+    _arm_teardown_watchdog()
     # The callbacks already queued with the one that ended the run (the end or abort phase reaches the
     # run's watcher and a recorder's own subscription of /flight/phase as two events): run them, so
     # the recorder writes the phase that ended the run. Queued work only: nothing is waited for.
@@ -282,10 +302,6 @@ def _spin(node: "Node", stop: StopSignals) -> int:
         if not rclpy.ok():
             break
         executor.spin_once(timeout_sec=0.0)
-    ok = not node.finished.done() or node.finished.result() is not False  # type: ignore[attr-defined]
     if rclpy.ok():
         flush_publishers(node)  # the end or abort phase reaches the others before we go
-    if not ok:
-        reason = getattr(node, "failure", None) or "the run failed"
-        print(f"{node.get_name()}: error: {reason}", file=sys.stderr, flush=True)
     return 0 if ok else EXIT_FAILED
