@@ -286,14 +286,24 @@ _BA, _BB, _BC, _BD, _BE, _BFA, _BFB, _BFC = range(8)
 BRENT_B, BRENT_FB = _BB, _BFB
 
 
+#: Halvings of a step searched for the other side of an event that starts the step at zero (:func:`_locate`).
+ZERO_START_HALVINGS = 40
+
+
 @njit(cache=True)
-def brent_start(h: float, fa: float, fb: float):  # noqa: ANN201 - the state array
-    """Brent's state for a root of g(t + s) in s in [0, h], fa, fb the values at the ends (opposite signs)."""
+def brent_start(a: float, h: float, fa: float, fb: float):  # noqa: ANN201 - the state array
+    """Brent's state for a root of g(t + s) in s in [a, h], fa, fb the values at the ends (opposite signs)."""
     st = np.empty(8)
-    st[_BA], st[_BB], st[_BC] = 0.0, h, 0.0
-    st[_BD] = st[_BE] = h
+    st[_BA], st[_BB], st[_BC] = a, h, a
+    st[_BD] = st[_BE] = h - a
     st[_BFA], st[_BFB], st[_BFC] = fa, fb, fa
     return st
+
+
+@njit(cache=True)
+def other_side(g: float, fb: float) -> bool:
+    """Whether g is strictly on the other side of zero from fb (a bracket's start for a root before fb)."""
+    return g != 0.0 and (g > 0.0) != (fb > 0.0)
 
 
 @njit(cache=True)
@@ -348,13 +358,29 @@ def brent_next(st, t: float) -> bool:  # noqa: ANN001
 def _locate(rhs, events, j, t, y, f, h, fa, fb, ws, p, work, g):  # noqa: ANN001, ANN202 - (s, evals)
     """Brent's root of event j in the step [t, t + h] (fa, fb its values at the ends, of opposite sign
     or zero): the step length s to the root, and the evaluations spent (:func:`brent_next`). Each value
-    is the event at the end of a re-integrated step of length s."""
+    is the event at the end of a re-integrated step of length s.
+
+    An event that starts the step at zero (fa = 0: a switch just put it there, as a spool stop zeroes the
+    spool rate that the next slip starts from) has its root at the start only if g leaves zero toward fb's
+    side at once. If g first leaves to the other side, the crossing is later: the halvings s = h/2, h/4, ...
+    look for that side (:data:`ZERO_START_HALVINGS`) and Brent brackets [s, h]. Taking the start either way
+    made a slip and a stop follow each other at one instant until the run ended as chattering."""
+    a, nfev = 0.0, 0
     if fa == 0.0:
-        return 0.0, 0
+        s = h
+        for _ in range(ZERO_START_HALVINGS):
+            s *= 0.5
+            _stages(rhs, t, y, f, s, t + s, ws, p, work)
+            events(t + s, ws[1], p, work, g)
+            nfev += 12
+            if other_side(g[j], fb):
+                a, fa = s, g[j]
+                break
+        if fa == 0.0:
+            return 0.0, nfev
     if fb == 0.0:
-        return h, 0
-    st = brent_start(h, fa, fb)
-    nfev = 0
+        return h, nfev
+    st = brent_start(a, h, fa, fb)
     for _ in range(200):
         if brent_next(st, t):
             break

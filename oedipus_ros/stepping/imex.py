@@ -67,7 +67,8 @@ import numpy as np
 from numba import types
 
 from .dop853 import (BRENT_B, BRENT_FB, STATUS_EVENT, STATUS_MAX_STEPS, STATUS_NON_FINITE, STATUS_OK,
-                     STATUS_STEP_TOO_SMALL, all_finite, brent_next, brent_start, crossed)
+                     STATUS_STEP_TOO_SMALL, ZERO_START_HALVINGS, all_finite, brent_next, brent_start, crossed,
+                     other_side)
 from .jit import RHS_TYPE, njit, purge_stale_cache
 
 # numba keys this module's cache on its own file; the loop calls the compiled DOP853's helpers (the Brent
@@ -160,13 +161,25 @@ def _error_norm(solve, y, z, h, p, jac, K, e, ef, rtol, atol) -> float:  # noqa:
 def _locate(rhs, events, solve, j, t, y, f, h, fa, fb, p, work, jac, K, KI, R, z, g):  # noqa: ANN001, ANN202
     """Brent's root of event j in the step [t, t + h] (fa, fb its values at the ends): the step length s to
     the root and the evaluations spent; each value is the event at the end of a re-integrated step of length s
-    (the events read the work of an evaluation there)."""
+    (the events read the work of an evaluation there). An event that starts the step at zero: as
+    :func:`.dop853._locate` (its root at the start only if g leaves zero toward fb's side at once)."""
+    a, nfev = 0.0, 0
     if fa == 0.0:
-        return 0.0, 0
+        s = h
+        for _ in range(ZERO_START_HALVINGS):
+            s *= 0.5
+            _step(rhs, solve, t, y, f, s, p, work, jac, K, KI, R, z)
+            rhs(t + s, z, p, work, R)
+            events(t + s, z, p, work, g)
+            nfev += STAGES
+            if other_side(g[j], fb):
+                a, fa = s, g[j]
+                break
+        if fa == 0.0:
+            return 0.0, nfev
     if fb == 0.0:
-        return h, 0
-    st = brent_start(h, fa, fb)
-    nfev = 0
+        return h, nfev
+    st = brent_start(a, h, fa, fb)
     for _ in range(200):
         if brent_next(st, t):
             break

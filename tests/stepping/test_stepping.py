@@ -231,6 +231,36 @@ def test_stored_samples_do_not_hold_the_loops_output_buffers(method):
         assert seg.y.base is None or seg.y.base.size == seg.y.size, (seg.y.shape, seg.y.base.shape)
 
 
+class SoftBall(Ball):
+    """The ball with a restitution so small that after its first bounce it rises for only 2 E v / G seconds,
+    far less than the step the free fall before it grew to: the first step after the bounce ends below the
+    ground, from an event function that starts the step at zero."""
+
+    def __init__(self, restitution: float) -> None:
+        super().__init__()
+        self.restitution = restitution
+
+    def on_event(self, j, t, y):  # noqa: ANN001, ANN201
+        return "bounce", np.concatenate([[0.0, -self.restitution * y[1]], y[2:], [abs(y[1])]])
+
+
+@pytest.mark.parametrize("method", [COMPILED, "IMEX"])
+def test_an_event_that_starts_a_step_at_zero_is_found_where_it_crosses_again(method):
+    """Dropped from 2 m with restitution 0.01: bounces at t1 = v1 / G and t2 = t1 + 2 E v1 / G (closed form).
+    Taking the root at the step's start (the event function is 0 there) put the second bounce at t1 and sent
+    the ball below the ground; the compiled loops look for the other side of zero first."""
+    h0, e = 2.0, 0.01
+    v1 = math.sqrt(2 * G * h0)
+    t1 = v1 / G
+    t2 = t1 + 2 * e * v1 / G
+    t_end = t2 + e * e * v1 / G  # before the third bounce (at t2 + 2 e^2 v1 / G)
+    st = Stepper(SoftBall(e), np.array([h0, 0.0]), 0.0, Opts(method, rtol=1e-10, atol=1e-12))
+    adv = st.advance_to(t_end, np.array([t_end]))
+    assert [ev.kind for ev in adv.events] == ["bounce", "bounce"], [(ev.t, ev.kind) for ev in adv.events]
+    np.testing.assert_allclose([ev.t for ev in adv.events], [t1, t2], rtol=0, atol=1e-9)
+    assert st.y[0] > 0.0 and st.y[2:] == pytest.approx([v1, e * v1], rel=1e-8)
+
+
 @njit(RHS, cache=True)
 def _blow_up(t, y, p, work, dy) -> None:  # noqa: ANN001
     dy[0] = y[0] * y[0]
