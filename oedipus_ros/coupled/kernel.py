@@ -77,6 +77,14 @@ OFF = dict(r_a=0, v_a=3, r_f=6, v_f=9, ell=12, sigma=13, W_thrust=14, W_brake=15
            D_line=18, aft=19)
 # The Zener arms' dashpot strains of the massless line (the beaded line's spool-end segment) follow the
 # forward payload: y[of + 7 + 2 n_f:] (m = p[LAW_P + arms] of them; none for Kelvin-Voigt).
+#: The brake's stick/slip hysteresis, relative to its torque tau_b. A spool stop sticks if the holding torque
+#: |H| <= tau_b (1 + STICK_MARGIN); a stuck spool slips when |H| rises to tau_b (1 + SLIP_MARGIN). Both margins
+#: are far above the holding torque's rounding (~1e-13 relative: a line without a rate term lets the spool creep
+#: to rest with |H| = tau_b to rounding) and far below any physical slip margin. The gap between them keeps the
+#: slip watch of a fresh stick strictly positive (>= 1e-9 tau_b), so a later rise of |H| is always found, and a
+#: slip starts with a net torque of definite sign (2e-9 tau_b), so it leaves rate 0 in the slip's direction:
+#: with one threshold, a decision at |H| = tau_b to rounding flipped stop and slip at one instant (Zeno).
+STICK_MARGIN, SLIP_MARGIN = 1e-9, 2e-9
 #: Event functions (index -> kind), in the order of :func:`massless_events`; index 0 is "taut" or
 #: "slack" by the mode.
 EVENT_KINDS = ("taut_slack", "thrust_off", "spool_stop", "spool_slip", "spool_empty")
@@ -311,11 +319,11 @@ def massless_rhs(t, y, p, work, dy) -> None:  # noqa: ANN001
 @njit(cache=True)
 def massless_events(t, y, p, work, g) -> None:  # noqa: ANN001
     """The event functions at (t, y), on the work of the right-hand side there: [strain gate EA eps,
-    spool rate - shut-off rate, spool rate, brake capacity - |holding torque|, deployed length - wire]."""
+    spool rate - shut-off rate, spool rate, brake capacity at slip - |holding torque|, deployed length - wire]."""
     g[0] = work[W_GATE]
     g[1] = y[13] - p[SHUTOFF]
     g[2] = y[13]
-    g[3] = p[18] - abs(work[W_HOLD])
+    g[3] = p[18] * (1.0 + SLIP_MARGIN) - abs(work[W_HOLD])
     g[4] = y[12] - p[17]
 
 

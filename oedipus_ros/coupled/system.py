@@ -16,6 +16,9 @@ restarts in the new mode from the event state:
 - brake slip -> stick: spool rate reaches 0; it sticks if the holding torque
   needed, |H|, is within the brake's capacity tau_b, else it slips the other way;
 - brake stick -> slip: |H| reaches tau_b (stick-slip as events, no smoothed sign).
+  Both tests carry a hysteresis of 1e-9 tau_b (:data:`.kernel.STICK_MARGIN`,
+  :data:`.kernel.SLIP_MARGIN`) so that a decision at |H| = tau_b to rounding
+  cannot flip stop and slip at one instant.
 
 Two APIs, as in :mod:`oedipus_ros.dynamics.integrate`: :func:`simulate_coupled` (whole
 run, samples on a grid) and :class:`CoupledStepper` (advance to a time, for a
@@ -39,7 +42,7 @@ from ..errors import IntegrationError, ParameterError
 from ..stepping import COMPILED, Event, METHODS, Model, Stepper
 from .config import CoupledConfig, R_EARTH
 from .kernel import (BEADED, gravity_k, HEADER, LAW_P, line_rows, line_state, massless_events, massless_rhs, MODE,
-                     N_PARAMS, OFF, SHUTOFF, W_HOLD, work_size)
+                     N_PARAMS, OFF, SHUTOFF, STICK_MARGIN, W_HOLD, work_size)
 from .line import LINE, LINE_SIZE
 from .line_law import LAW_SIZE, law_vector
 
@@ -216,6 +219,12 @@ def build_coupled(aft: PayloadModel, forward: PayloadModel, config: CoupledConfi
     return model
 
 
+def sticks(holding: float, brake: float) -> bool:
+    """Whether a spool at rest sticks: the holding torque ``holding`` (N m) within the brake's capacity ``brake``
+    (N m) up to :data:`.kernel.STICK_MARGIN` (the stick side of the brake's hysteresis)."""
+    return abs(holding) <= brake * (1.0 + STICK_MARGIN)
+
+
 def initial_coupled_state(model: CoupledModel, aft0: PayloadState, forward0: PayloadState
                           ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """State vector and mode at separation (t = aft0.t).
@@ -247,7 +256,7 @@ def initial_coupled_state(model: CoupledModel, aft0: PayloadState, forward0: Pay
     mode[0] = 1.0 if ls[1] - ls[6] > 0 else 0.0  # taut if the strain starts to grow
     if mode[3] and model.config.spool.inertia > 0:
         H = model.holding_torque(aft0.t, y, mode)
-        mode[2] = 0.0 if abs(H) <= model.config.spool.brake_torque else -np.sign(H)
+        mode[2] = 0.0 if sticks(H, model.config.spool.brake_torque) else -np.sign(H)
     return y, mode
 
 
@@ -375,11 +384,6 @@ class CoupledTrajectory:
         return -f if which == "aft" else f
 
 
-#: Relative margin of the stick test at a spool stop (|holding torque| <= brake torque (1 + this)): far above
-#: the holding torque's rounding (~1e-13 relative), far below any physical slip margin.
-STICK_TOLERANCE = 1e-9
-
-
 class CoupledSystem(Model):
     """The coupled system with the massless line as the stepper's model: its mode (taut, thrust,
     spool, brake) in ``p``, the events and mode switches of the module docstring."""
@@ -388,6 +392,8 @@ class CoupledSystem(Model):
     events = staticmethod(massless_events)
     n_events = 5
     label = "coupled integration"
+    #: When the spool last started to slip (s): a stop at that same instant means it never moved.
+    slip_started_at = float("nan")
 
     def __init__(self, model: CoupledModel, mode: NDArray[np.float64]) -> None:
         self.model = model
@@ -446,13 +452,16 @@ class CoupledSystem(Model):
             y[13] = 0.0
             H = self.holding(t, y)
             # A spool that came to rest while slipping had a line torque at most the brake's (it was
-            # decelerating), so |H| = tau within rounding means stuck. A line without a rate term (the
-            # Zener law) lets the spool creep to rest with |H| -> tau: compared exactly, |H| = tau (1 + 1e-13)
-            # kept it slipping at rate 0 and the stop fired again at the same instant (a Zeno loop).
-            mode[2] = 0.0 if abs(H) <= tau * (1.0 + STICK_TOLERANCE) else -np.sign(H)
+            # decelerating), so |H| = tau within rounding means stuck (the hysteresis of .kernel.STICK_MARGIN).
+            # A slip that ends at the instant it began never moved the spool: a slip no interval sustains is
+            # a stick (the line's pull was already falling; deciding by |H| alone again looped at one instant).
+            same_instant = t == self.slip_started_at
+            mode[2] = 0.0 if (same_instant or sticks(H, tau)) else -np.sign(H)
+            self.slip_started_at = t if mode[2] != 0.0 else float("nan")
         elif kind == "spool_slip":
             H = self.holding(t, y)
             mode[2] = -np.sign(H) if H != 0 else 1.0
+            self.slip_started_at = t
         elif kind == "spool_empty":
             raise IntegrationError(
                 f"the spool ran out of wire ({m.config.spool.total_length:g} m) at t = {t:.6g} s after separation",

@@ -200,3 +200,32 @@ def test_a_spool_stop_at_the_brake_torque_within_rounding_sticks(excess, sticks)
     system.switch("spool_stop", t, y)
     assert y[13] == 0.0
     assert (system.mode()[2] == 0.0) is sticks
+
+
+def test_a_spool_stuck_within_rounding_of_the_brake_slips_when_the_pull_rises():
+    """The brake's hysteresis, seen from the stuck side: a spool that stuck with its holding torque a rounding
+    above the brake's (|H| = brake (1 + 1e-12), accepted by the stick test) must slip as soon as the line's pull
+    grows, here at once (the payloads still separate, so a stuck spool stretches the line). With one threshold
+    the slip watch (brake - |H|, falling) started below zero, so the first rise of the pull went unseen and the
+    stuck spool held the stretched line until a later oscillation brought |H| back across."""
+    cfg = CoupledConfig(separation=SeparationConfig(attachment_aft=(0.2, 0.1, 0.5)),
+                        spool=SpoolConfig(brake_torque=1.5), thrust=ThrustConfig(shutoff_rate=30.0))
+    base = oedipus_flight(cfg)
+    tr = simulate_coupled(base.model, base.y0, base.mode0, t_end=2.0, sample_dt=1.0)
+    t, y = float(tr.t[-1]), tr.y[-1].copy()
+    y[13] = 0.0
+    slipping = np.array([1.0, 0.0, 1.0, 1.0])
+    H = base.model.holding_torque(t, y, slipping)
+    brake = abs(H) / (1.0 + 1e-12)
+    flight = oedipus_flight(CoupledConfig(separation=cfg.separation, spool=SpoolConfig(brake_torque=brake),
+                                          thrust=cfg.thrust))
+    system = _system.CoupledSystem(flight.model, slipping)
+    system.switch("spool_stop", t, y)
+    assert system.mode()[2] == 0.0  # stuck, within the rounding band
+    run = simulate_coupled(flight.model, y, np.array(system.mode()), t0=t, t_end=t + 5.0, sample_dt=0.01,
+                           stop_at="spool_slip")
+    slips = [e for e in run.events if e.kind == "spool_slip"]
+    assert slips, [(e.kind, e.t) for e in run.events]
+    assert slips[0].t - t < 1e-3, slips[0].t - t
+    line_pull_limit = brake / flight.model.config.spool.radius(float(y[12]))
+    assert run.tension.max() < 1.01 * line_pull_limit, (run.tension.max(), line_pull_limit)
