@@ -158,16 +158,29 @@ class ThrustConfig:
     direction: default +z (away from the aft payload, which sits on -z).
     shutoff_rate: spool rate (rad/s) at which the thrust stops and the brake
     engages. CALIBRATED (see module docstring). 0 = no thrust phase (brake from the start).
+    shutoff_signal: what is compared with ``shutoff_rate``: ``spool_rate`` (default: the spool's
+    own rate, its first crossing) or ``separation_rate`` (the mass centres' separation speed over the
+    winding radius, the rate of a steady payout: :func:`.kernel.separation_rate`). During the thrust the
+    brake is off, so the line snatches the spool and lets it overrun: its rate rises in steps, one per
+    snatch, and a first crossing can only fall at a snatch, so the thrust's duration jumps between snatches
+    as the shut-off rate changes (the calibration's stop then jumps too). The separation rate is the mean
+    the spool's rate keeps over those cycles and rises smoothly. The paper: the thrusters "were shut off
+    once a predetermined angular velocity was observed in the tether spool"; how the flight's tachometer
+    averaged is not stated.
     """
 
     force: float = 28.0
     direction: tuple[float, float, float] = (0.0, 0.0, 1.0)
     shutoff_rate: float = 75.0
+    shutoff_signal: str = "spool_rate"
 
     def __post_init__(self) -> None:
         _check("thrust.force (N)", self.force, 0.0, 1e4)
         object.__setattr__(self, "direction", _vec("thrust.direction", self.direction, unit=True))
         _check("thrust.shutoff_rate (rad/s)", self.shutoff_rate, 0.0, 1e4)
+        if self.shutoff_signal not in ("spool_rate", "separation_rate"):
+            raise ParameterError("thrust.shutoff_signal must be 'spool_rate' or 'separation_rate', "
+                                 f"got {self.shutoff_signal!r}")
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -37,12 +37,14 @@ on, D_aft' / D_fwd' = qdot^T D qdot, D_line' = the line's damping power.
 
 Parameters ``p`` (:func:`parameters`): the model's constants (:data:`P`), its mode (:data:`MODE`:
 taut, thrust on, spool +1/-1 slipping or 0 stuck, brake on), the thrust shut-off rate, the beaded
-line's constants (:data:`BEADED`), the line's law (:data:`LAW_P`), then both payload blocks. The
+line's constants (:data:`BEADED`), the shut-off's signal (:data:`SHUTOFF_SIGNAL`), the line's law (:data:`LAW_P`), then both payload blocks. The
 right-hand side leaves in its work what the events need (:data:`W_GATE`, :data:`W_HOLD`): the strain
 gate (EA eps, or the Zener law's would-be tension) and the brake's holding torque.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -68,8 +70,10 @@ MODE, SHUTOFF = 31, 35
 #: beads (kg), uniform field (3, m/s^2).
 BEADED = 36
 _BLOCK_AFT, _BLOCK_FWD = 42, 43
+#: What the thrust's shut-off watches (:data:`SHUTOFF_SIGNALS`: 0 the spool's own rate, 1 the separation rate).
+SHUTOFF_SIGNAL = 44
 #: The line's constitutive law (:data:`.line_law.LAW`, :data:`.line_law.LAW_SIZE` floats).
-LAW_P = 44
+LAW_P = 45
 HEADER = LAW_P + LAW_SIZE
 _ARMS = LAW_P + LAW["arms"]
 #: State offsets.
@@ -85,6 +89,8 @@ OFF = dict(r_a=0, v_a=3, r_f=6, v_f=9, ell=12, sigma=13, W_thrust=14, W_brake=15
 #: slip starts with a net torque of definite sign (2e-9 tau_b), so it leaves rate 0 in the slip's direction:
 #: with one threshold, a decision at |H| = tau_b to rounding flipped stop and slip at one instant (Zeno).
 STICK_MARGIN, SLIP_MARGIN = 1e-9, 2e-9
+#: The thrust shut-off's signals, by their index in p[SHUTOFF_SIGNAL] (:class:`.config.ThrustConfig`).
+SHUTOFF_SIGNALS = ("spool_rate", "separation_rate")
 #: Event functions (index -> kind), in the order of :func:`massless_events`; index 0 is "taut" or
 #: "slack" by the mode.
 EVENT_KINDS = ("taut_slack", "thrust_off", "spool_stop", "spool_slip", "spool_empty")
@@ -317,11 +323,25 @@ def massless_rhs(t, y, p, work, dy) -> None:  # noqa: ANN001
 
 
 @njit(cache=True)
+def separation_rate(y, p) -> float:  # noqa: ANN001
+    """The spool rate (rad/s) of a steady payout at the mass centres' separation speed: d|r_f - r_a|/dt divided by
+    the winding radius at the deployed length. A spool that the line snatches and lets overrun turns in steps
+    about this rate; it is the mean the spool's own rate keeps over those cycles (the line neither gathers
+    slack nor stretches without bound), and it is smooth where the spool's rate is not."""
+    d0, d1, d2 = y[6] - y[0], y[7] - y[1], y[8] - y[2]
+    dist = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    if dist == 0.0:
+        return 0.0
+    return (d0 * (y[9] - y[3]) + d1 * (y[10] - y[4]) + d2 * (y[11] - y[5])) / dist / spool_radius(y[12], p)
+
+
+@njit(cache=True)
 def massless_events(t, y, p, work, g) -> None:  # noqa: ANN001
     """The event functions at (t, y), on the work of the right-hand side there: [strain gate EA eps,
-    spool rate - shut-off rate, spool rate, brake capacity at slip - |holding torque|, deployed length - wire]."""
+    shut-off signal - shut-off rate, spool rate, brake capacity at slip - |holding torque|, deployed length - wire].
+    The shut-off signal is the spool rate, or the separation rate (:func:`separation_rate`)."""
     g[0] = work[W_GATE]
-    g[1] = y[13] - p[SHUTOFF]
+    g[1] = (y[13] if p[SHUTOFF_SIGNAL] == 0.0 else separation_rate(y, p)) - p[SHUTOFF]
     g[2] = y[13]
     g[3] = p[18] * (1.0 + SLIP_MARGIN) - abs(work[W_HOLD])
     g[4] = y[12] - p[17]

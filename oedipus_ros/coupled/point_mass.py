@@ -117,12 +117,40 @@ def point_mass_setup(model: CoupledModel, y0: NDArray[np.float64], mode0: NDArra
     return PointMassSetup(pm, y, np.array(mode0, dtype=float))
 
 
-def deployment_end(setup: PointMassSetup, options: CoupledOptions, t_max: float) -> tuple[float, float]:
+def deployment_end(setup: PointMassSetup, options: CoupledOptions, t_max: float,
+                   settle_m: float | None = None) -> tuple[float, float]:
     """Run the point-mass deployment to its first spool stop: (stop time s after separation, deployed
     length m); without a stop by ``t_max``: (t_max, length there + 1000 m), which pushes a root finder
-    towards a stronger brake. Raises :class:`~oedipus_ros.errors.IntegrationError` if the spool runs out."""
+    towards a stronger brake. Raises :class:`~oedipus_ros.errors.IntegrationError` if the spool runs out.
+
+    ``settle_m`` (m): the *settled* stop instead (:func:`settled_stop`), the run taken to ``t_max``. A spool
+    that the line snatches can stop for a moment long before the end and slip again as the line stretches;
+    the first stop then jumps to such a moment when a calibrated value crosses a threshold."""
     stepper = Stepper(PointMassSystem(setup.model, setup.mode0), setup.y0, 0.0, options)
-    adv = stepper.advance_to(t_max, stop_at="spool_stop")
-    if not adv.stopped:
-        return float(t_max), float(stepper.y[OFF["ell"]]) + 1e3
-    return float(stepper.t), float(stepper.y[OFF["ell"]])
+    if settle_m is None:
+        adv = stepper.advance_to(t_max, stop_at="spool_stop")
+        if not adv.stopped:
+            return float(t_max), float(stepper.y[OFF["ell"]]) + 1e3
+        return float(stepper.t), float(stepper.y[OFF["ell"]])
+    stops: list[tuple[float, float]] = []
+    while stepper.t < t_max and stepper.advance_to(t_max, stop_at="spool_stop").stopped:
+        stops.append((float(stepper.t), float(stepper.y[OFF["ell"]])))
+    end = float(stepper.y[OFF["ell"]])
+    for t, ell in stops:
+        if end - ell < settle_m:
+            return t, ell
+    return float(t_max), end + 1e3
+
+
+def settled_stop(t: NDArray[np.float64], length: NDArray[np.float64], events, settle_m: float  # noqa: ANN001
+                 ) -> tuple[float | None, float | None]:
+    """The end of the deployment on a run's samples (``t`` s, deployed ``length`` m, its ``events``): the first
+    ``spool_stop`` after which the spool pays out less than ``settle_m`` m to the run's end, as (time s on
+    ``t``'s clock, deployed length m there); (None, None) when the spool never settles."""
+    end = float(length[-1])
+    for e in events:
+        if e.kind == "spool_stop":
+            ell = float(np.interp(e.t, t, length))
+            if end - ell < settle_m:
+                return float(e.t), ell
+    return None, None

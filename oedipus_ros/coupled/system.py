@@ -42,7 +42,8 @@ from ..errors import IntegrationError, ParameterError
 from ..stepping import COMPILED, Event, METHODS, Model, Stepper
 from .config import CoupledConfig, R_EARTH
 from .kernel import (BEADED, gravity_k, HEADER, LAW_P, line_rows, line_state, massless_events, massless_rhs, MODE,
-                     N_PARAMS, OFF, SHUTOFF, STICK_MARGIN, W_HOLD, work_size)
+                     N_PARAMS, OFF, SHUTOFF, SHUTOFF_SIGNAL, SHUTOFF_SIGNALS, STICK_MARGIN, W_HOLD,
+                     work_size)
 from .line import LINE, LINE_SIZE
 from .line_law import LAW_SIZE, law_vector
 
@@ -161,6 +162,7 @@ class CoupledModel:
         head[:N_PARAMS] = self.params
         head[MODE: MODE + 4] = mode
         head[SHUTOFF] = self.config.thrust.shutoff_rate
+        head[SHUTOFF_SIGNAL] = SHUTOFF_SIGNALS.index(self.config.thrust.shutoff_signal)
         if beaded is not None:
             head[BEADED: BEADED + len(beaded)] = beaded
         head[LAW_P: LAW_P + LAW_SIZE] = self.law

@@ -37,6 +37,7 @@ from scipy.optimize import brentq
 from ..coupled.calibrate import solve_brake_and_shutoff, with_brake_and_shutoff
 from ..coupled.config import CoupledConfig
 from ..errors import IntegrationError
+from ..coupled import point_mass
 from ..coupled.point_mass import deployment_end, point_mass_setup
 from ..coupled.system import CoupledOptions
 
@@ -154,7 +155,8 @@ def calibrate_cheap(full_setup_of, config: CoupledConfig, *, target_time: float,
     its point-mass counterpart is taken from it (:func:`~oedipus_ros.coupled.point_mass.point_mass_setup`)."""
     def ends(cfg: CoupledConfig) -> tuple[float, float]:
         s = full_setup_of(cfg)
-        return deployment_end(point_mass_setup(s.model, s.y0, s.mode0), CHEAP_OPTIONS, 3.0 * target_time)
+        return deployment_end(point_mass_setup(s.model, s.y0, s.mode0), CHEAP_OPTIONS, 3.0 * target_time,
+                              settle_m=SETTLE_M)
 
     if guess is None:
         s = full_setup_of(config)
@@ -191,16 +193,8 @@ def accepted(stop_T_s: float | None, stop_length_m: float | None) -> bool:
 
 
 def settled_stop(t: np.ndarray, length: np.ndarray, events, settle_m: float = SETTLE_M) -> tuple[float | None, float | None]:  # noqa: ANN001
-    """The end of the deployment on a run's samples (``t`` s, deployed ``length`` m, its ``events``): the first
-    ``spool_stop`` after which the spool pays out less than ``settle_m`` m to the run's end, as (time s on
-    ``t``'s clock, deployed length m there); (None, None) when the spool never settles."""
-    end = float(length[-1])
-    for e in events:
-        if e.kind == "spool_stop":
-            ell = float(np.interp(e.t, t, length))
-            if end - ell < settle_m:
-                return float(e.t), ell
-    return None, None
+    """:func:`~oedipus_ros.coupled.point_mass.settled_stop` with this module's :data:`SETTLE_M`."""
+    return point_mass.settled_stop(t, length, events, settle_m)
 
 
 def miss(stop_T_s: float | None, stop_length_m: float | None) -> float:

@@ -23,7 +23,7 @@ from oedipus_ros.coupled import CoupledConfig, CoupledOptions, SeparationConfig,
 from oedipus_ros.errors import IntegrationError
 from oedipus_ros.coupled import system as _system
 from oedipus_ros.coupled.flight import oedipus_flight
-from oedipus_ros.coupled.kernel import massless_events, massless_rhs
+from oedipus_ros.coupled.kernel import SLIP_MARGIN, massless_events, massless_rhs
 
 KINDS = {"thrust_off", "spool_stop", "spool_slip", "slack", "taut"}
 
@@ -47,7 +47,8 @@ def _python_event(model, kind: str, t: float, y, mode) -> float:  # noqa: ANN001
     if kind == "spool_stop":
         return float(y[13])
     if kind == "spool_slip":
-        return float(cf.spool.brake_torque - abs(model.holding_torque(t, y, mode)))
+        # the slip side of the brake's hysteresis
+        return float(cf.spool.brake_torque * (1.0 + SLIP_MARGIN) - abs(model.holding_torque(t, y, mode)))
     return float(y[12] - cf.spool.total_length)
 
 
@@ -229,3 +230,25 @@ def test_a_spool_stuck_within_rounding_of_the_brake_slips_when_the_pull_rises():
     assert slips[0].t - t < 1e-3, slips[0].t - t
     line_pull_limit = brake / flight.model.config.spool.radius(float(y[12]))
     assert run.tension.max() < 1.01 * line_pull_limit, (run.tension.max(), line_pull_limit)
+
+
+def test_a_slip_that_ends_at_the_instant_it_began_is_a_stick():
+    """A spool stop at the very instant its slip began (the pull fell back below the brake within rounding of
+    that time) leaves the spool stuck whatever |H| says: it never moved. The same stop a moment later, with
+    the same excess of 1e-6 over the brake, slips again."""
+    cfg = CoupledConfig(separation=SeparationConfig(attachment_aft=(0.2, 0.1, 0.5)),
+                        spool=SpoolConfig(brake_torque=1.5), thrust=ThrustConfig(shutoff_rate=30.0))
+    base = oedipus_flight(cfg)
+    tr = simulate_coupled(base.model, base.y0, base.mode0, t_end=2.0, sample_dt=1.0)
+    t, y = float(tr.t[-1]), tr.y[-1].copy()
+    y[13] = 0.0
+    stuck = np.array([1.0, 0.0, 0.0, 1.0])
+    H = base.model.holding_torque(t, y, stuck)
+    flight = oedipus_flight(CoupledConfig(separation=cfg.separation, spool=SpoolConfig(brake_torque=abs(H) / (1 + 1e-6)),
+                                          thrust=cfg.thrust))
+    for later, sticks in ((0.0, True), (1e-6, False)):
+        system = _system.CoupledSystem(flight.model, stuck)
+        system.switch("spool_slip", t, y)
+        assert system.mode()[2] == -np.sign(H)
+        system.switch("spool_stop", t + later, y)
+        assert (system.mode()[2] == 0.0) is sticks

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, Literal
 
 from ..keys import Section, key
 
@@ -21,6 +21,9 @@ class ThrustSection(Section):
         engages the brake; CALIBRATED by `oedipus-sim calibrate-coupled`.
         0 = no thrust phase. Default 75 (a round starting value; config/coupled_flight.yaml
         holds the calibrated one).
+    shutoff_signal: ``spool_rate`` (default: the spool's own rate) | ``separation_rate``
+        (the separation speed over the winding radius: the rate of a steady payout, smooth where the
+        spool's own rate rises in steps, one per snatch of the line; :class:`~oedipus_ros.coupled.config.ThrustConfig`).
     """
 
     SECTION: ClassVar[str] = "thrust"
@@ -30,3 +33,5 @@ class ThrustSection(Section):
                                                 unit="body", nonzero=True)
     shutoff_rate: float = key(75.0, "float", "spool rate that stops the thrust (calibrated in coupled_flight.yaml)", unit="rad/s",
                               lo=0.0, hi=1e4)
+    shutoff_signal: Literal["spool_rate", "separation_rate"] = key(
+        "spool_rate", "enum", "what the shut-off rate is compared with", choices=("spool_rate", "separation_rate"))
