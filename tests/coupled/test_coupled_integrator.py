@@ -13,6 +13,7 @@ flight (thrust shut-off, spool stop, brake slip, taut, slack).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -179,25 +180,35 @@ def test_a_diverging_state_is_reported_with_its_time(flight):
         simulate_coupled(flight.model, y0, flight.mode0, t_end=1.0, sample_dt=0.5)
 
 
+#: An off-axis aft end, a strong brake, the thrust off after 30 rad/s: at t = 2 s the payloads still separate.
+_AT_REST = CoupledConfig(separation=SeparationConfig(attachment_aft=(0.2, 0.1, 0.5)),
+                         spool=SpoolConfig(brake_torque=1.5), thrust=ThrustConfig(shutoff_rate=30.0))
+_SLIPPING = np.array([1.0, 0.0, 1.0, 1.0])
+
+
+def _spool_at_rest(excess: float):  # noqa: ANN202
+    """The flight of :data:`_AT_REST` at t = 2 s with the spool's rate set to 0 (what a stop's switch does), and
+    the same flight with a brake torque its holding torque H there exceeds by ``excess`` (relative):
+    (that flight, t, y, H)."""
+    base = oedipus_flight(_AT_REST)
+    tr = simulate_coupled(base.model, base.y0, base.mode0, t_end=2.0, sample_dt=1.0)
+    t, y = float(tr.t[-1]), tr.y[-1].copy()
+    y[13] = 0.0
+    H = base.model.holding_torque(t, y, _SLIPPING)
+    assert abs(H) > 0
+    flight = oedipus_flight(dataclasses.replace(_AT_REST, spool=SpoolConfig(brake_torque=abs(H) / (1.0 + excess))))
+    assert flight.model.holding_torque(t, y, _SLIPPING) == pytest.approx(H, rel=1e-15)
+    return flight, t, y, H
+
+
 @pytest.mark.parametrize("excess, sticks", [(1e-12, True), (1e-6, False)])
 def test_a_spool_stop_at_the_brake_torque_within_rounding_sticks(excess, sticks):
     """At a spool stop the brake holds when the line's torque equals its own to rounding (a spool creeping to
     rest, as on a line without a rate term, reaches the stop with |holding| = brake (1 + 1e-13)); a real
     excess (1e-6 relative here) keeps it slipping. Before the margin the first case stayed slipping at rate 0,
     so the stop fired again at the same instant until the run failed as chattering."""
-    base = oedipus_flight(CoupledConfig(separation=SeparationConfig(attachment_aft=(0.2, 0.1, 0.5)),
-                                        spool=SpoolConfig(brake_torque=1.5), thrust=ThrustConfig(shutoff_rate=30.0)))
-    tr = simulate_coupled(base.model, base.y0, base.mode0, t_end=2.0, sample_dt=1.0)
-    t, y = float(tr.t[-1]), tr.y[-1].copy()
-    y[13] = 0.0  # the stop: the spool at rest (the switch zeroes its rate before the stick test)
-    slipping = np.array([1.0, 0.0, 1.0, 1.0])
-    H = base.model.holding_torque(t, y, slipping)
-    assert abs(H) > 0
-    flight = oedipus_flight(CoupledConfig(separation=SeparationConfig(attachment_aft=(0.2, 0.1, 0.5)),
-                                          spool=SpoolConfig(brake_torque=abs(H) / (1.0 + excess)),
-                                          thrust=ThrustConfig(shutoff_rate=30.0)))
-    system = _system.CoupledSystem(flight.model, slipping)
-    assert flight.model.holding_torque(t, y, slipping) == pytest.approx(H, rel=1e-15)
+    flight, t, y, _ = _spool_at_rest(excess)
+    system = _system.CoupledSystem(flight.model, _SLIPPING)
     system.switch("spool_stop", t, y)
     assert y[13] == 0.0
     assert (system.mode()[2] == 0.0) is sticks
@@ -209,18 +220,8 @@ def test_a_spool_stuck_within_rounding_of_the_brake_slips_when_the_pull_rises():
     grows, here at once (the payloads still separate, so a stuck spool stretches the line). With one threshold
     the slip watch (brake - |H|, falling) started below zero, so the first rise of the pull went unseen and the
     stuck spool held the stretched line until a later oscillation brought |H| back across."""
-    cfg = CoupledConfig(separation=SeparationConfig(attachment_aft=(0.2, 0.1, 0.5)),
-                        spool=SpoolConfig(brake_torque=1.5), thrust=ThrustConfig(shutoff_rate=30.0))
-    base = oedipus_flight(cfg)
-    tr = simulate_coupled(base.model, base.y0, base.mode0, t_end=2.0, sample_dt=1.0)
-    t, y = float(tr.t[-1]), tr.y[-1].copy()
-    y[13] = 0.0
-    slipping = np.array([1.0, 0.0, 1.0, 1.0])
-    H = base.model.holding_torque(t, y, slipping)
-    brake = abs(H) / (1.0 + 1e-12)
-    flight = oedipus_flight(CoupledConfig(separation=cfg.separation, spool=SpoolConfig(brake_torque=brake),
-                                          thrust=cfg.thrust))
-    system = _system.CoupledSystem(flight.model, slipping)
+    flight, t, y, _ = _spool_at_rest(1e-12)
+    system = _system.CoupledSystem(flight.model, _SLIPPING)
     system.switch("spool_stop", t, y)
     assert system.mode()[2] == 0.0  # stuck, within the rounding band
     run = simulate_coupled(flight.model, y, np.array(system.mode()), t0=t, t_end=t + 5.0, sample_dt=0.01,
@@ -228,7 +229,7 @@ def test_a_spool_stuck_within_rounding_of_the_brake_slips_when_the_pull_rises():
     slips = [e for e in run.events if e.kind == "spool_slip"]
     assert slips, [(e.kind, e.t) for e in run.events]
     assert slips[0].t - t < 1e-3, slips[0].t - t
-    line_pull_limit = brake / flight.model.config.spool.radius(float(y[12]))
+    line_pull_limit = flight.model.config.spool.brake_torque / flight.model.config.spool.radius(float(y[12]))
     assert run.tension.max() < 1.01 * line_pull_limit, (run.tension.max(), line_pull_limit)
 
 
@@ -236,16 +237,8 @@ def test_a_slip_that_ends_at_the_instant_it_began_is_a_stick():
     """A spool stop at the very instant its slip began (the pull fell back below the brake within rounding of
     that time) leaves the spool stuck whatever |H| says: it never moved. The same stop a moment later, with
     the same excess of 1e-6 over the brake, slips again."""
-    cfg = CoupledConfig(separation=SeparationConfig(attachment_aft=(0.2, 0.1, 0.5)),
-                        spool=SpoolConfig(brake_torque=1.5), thrust=ThrustConfig(shutoff_rate=30.0))
-    base = oedipus_flight(cfg)
-    tr = simulate_coupled(base.model, base.y0, base.mode0, t_end=2.0, sample_dt=1.0)
-    t, y = float(tr.t[-1]), tr.y[-1].copy()
-    y[13] = 0.0
+    flight, t, y, H = _spool_at_rest(1e-6)
     stuck = np.array([1.0, 0.0, 0.0, 1.0])
-    H = base.model.holding_torque(t, y, stuck)
-    flight = oedipus_flight(CoupledConfig(separation=cfg.separation, spool=SpoolConfig(brake_torque=abs(H) / (1 + 1e-6)),
-                                          thrust=cfg.thrust))
     for later, sticks in ((0.0, True), (1e-6, False)):
         system = _system.CoupledSystem(flight.model, stuck)
         system.switch("spool_slip", t, y)
