@@ -89,6 +89,12 @@ OFF = dict(r_a=0, v_a=3, r_f=6, v_f=9, ell=12, sigma=13, W_thrust=14, W_brake=15
 #: slip starts with a net torque of definite sign (2e-9 tau_b), so it leaves rate 0 in the slip's direction:
 #: with one threshold, a decision at |H| = tau_b to rounding flipped stop and slip at one instant (Zeno).
 STICK_MARGIN, SLIP_MARGIN = 1e-9, 2e-9
+#: A slipping spool stops when its rate passes zero by this much (rad/s) toward the other direction. A slip that
+#: starts from rest with the line's pull a rounding above the brake's can dip below zero by rounding before it
+#: turns (a short spool-end segment makes the line's damping on the spool rate stiff: -6.6e-15 rad/s measured
+#: at 1e-6 s on a Zener case whose pull was 2e-9 above the brake), and a stop found there looped with the slip at
+#: one instant. 1e-9 rad/s pays out 3e-11 m/s; a real stop is found within ~1e-10 s of the zero.
+SPOOL_STOP_RATE = 1e-9
 #: The thrust shut-off's signals, by their index in p[SHUTOFF_SIGNAL] (:class:`.config.ThrustConfig`).
 SHUTOFF_SIGNALS = ("spool_rate", "separation_rate")
 #: Event functions (index -> kind), in the order of :func:`massless_events`; index 0 is "taut" or
@@ -338,11 +344,12 @@ def separation_rate(y, p) -> float:  # noqa: ANN001
 @njit(cache=True)
 def massless_events(t, y, p, work, g) -> None:  # noqa: ANN001
     """The event functions at (t, y), on the work of the right-hand side there: [strain gate EA eps,
-    shut-off signal - shut-off rate, spool rate, brake capacity at slip - |holding torque|, deployed length - wire].
+    shut-off signal - shut-off rate, spool rate (+ s SPOOL_STOP_RATE slipping in direction s), brake capacity at slip -
+    |holding torque|, deployed length - wire].
     The shut-off signal is the spool rate, or the separation rate (:func:`separation_rate`)."""
     g[0] = work[W_GATE]
     g[1] = (y[13] if p[SHUTOFF_SIGNAL] == 0.0 else separation_rate(y, p)) - p[SHUTOFF]
-    g[2] = y[13]
+    g[2] = y[13] + p[MODE + 2] * SPOOL_STOP_RATE
     g[3] = p[18] * (1.0 + SLIP_MARGIN) - abs(work[W_HOLD])
     g[4] = y[12] - p[17]
 

@@ -24,7 +24,7 @@ from oedipus_ros.coupled import CoupledConfig, CoupledOptions, SeparationConfig,
 from oedipus_ros.errors import IntegrationError
 from oedipus_ros.coupled import system as _system
 from oedipus_ros.coupled.flight import oedipus_flight
-from oedipus_ros.coupled.kernel import SLIP_MARGIN, massless_events, massless_rhs
+from oedipus_ros.coupled.kernel import SLIP_MARGIN, SPOOL_STOP_RATE, massless_events, massless_rhs
 
 KINDS = {"thrust_off", "spool_stop", "spool_slip", "slack", "taut"}
 
@@ -45,8 +45,8 @@ def _python_event(model, kind: str, t: float, y, mode) -> float:  # noqa: ANN001
         return float(model.line(t, y, mode)[17])  # EA eps
     if kind == "thrust_off":
         return float(y[13] - cf.thrust.shutoff_rate)
-    if kind == "spool_stop":
-        return float(y[13])
+    if kind == "spool_stop":  # past zero by the stop's rate tolerance, toward the other direction
+        return float(y[13] + mode[2] * SPOOL_STOP_RATE)
     if kind == "spool_slip":
         # the slip side of the brake's hysteresis
         return float(cf.spool.brake_torque * (1.0 + SLIP_MARGIN) - abs(model.holding_torque(t, y, mode)))
