@@ -20,6 +20,7 @@ design: sobol
 set:
   flight.end: 470.0              # s (T+): the quick check's short flight (see above)
   output.sample_dt: 0.5          # s: coarser than the full study's 0.1 s (cheaper; the aft nutation's ~9 s period is still resolved)
+  thrust.shutoff_signal: separation_rate   # as the full study (its file says why)
 output: build/reconstruction_quick/screening.csv
 converged:
   best: 1

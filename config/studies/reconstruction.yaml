@@ -13,6 +13,12 @@ seed: 18
 design: sobol
 set:
   output.sample_dt: 0.1          # s: the facts' estimators and the energy split read 0.1 s samples
+  # The thrust stops at the separation rate, not at the spool's own rate: while the brake is off the line
+  # snatches the spool and lets it overrun, so the spool's rate rises in steps and the thrust's duration jumped
+  # between snatches with the calibrated shut-off rate (docs/COUPLED.md, "What the shut-off watches"). The cheap
+  # calibration on the first 30 cases of each law (benchmarks/shutoff_calibration.py): Zener 24 of 30 solved
+  # (0 of the first 7 with the spool's rate), Kelvin-Voigt 26 of 30 (22 of 30).
+  thrust.shutoff_signal: separation_rate
 output: docs/reconstruction/screening.csv
 converged:
   best: 20
@@ -31,14 +37,10 @@ inputs:
     high: 5.0e4
     log: true
     why: "Copper area of AWG 26-22 builds under ~1 mm OD with thin PTFE walls, 0.13-0.38 mm^2, times E_Cu 110-130 GPa and a lay factor 0.90-0.95; constructional softness at 5-10 MPa can lower it further (unquantified: the low end 8e3 N). The line's density follows (2.0-3.6 g/m)."
-  # The damping law is categorical (floor(k u) of the design's column: equal weights). The Zener law is not
-  # in the design yet: a trial of the two-law design (its first 129 Zener cases, docs/reconstruction/
-  # zener_trial.csv) found its cheap calibration solved in 5.6 % of the Zener cases (58 % of the Kelvin-Voigt
-  # ones in the same run) and 2 of 124 accepted: the massless Zener line's spool stop is not a smooth function
-  # of the brake and shut-off. With [kelvin_voigt, zener] the Kelvin-Voigt cases (u < 0.5) keep their ids.
+  # The damping law is categorical (floor(k u) of the design's column: equal weights).
   line_damping_model:
-    choices: [kelvin_voigt]
-    why: "No loss factor of such a wire was found measured. A loss factor nearly independent of frequency (Zener arms, +-10 % over 0.05-50 rad/s) is what stranded and insulated cables show; Kelvin-Voigt (loss factor proportional to frequency) is the model's earlier assumption. Kelvin-Voigt only so far: a trial with both laws (docs/reconstruction/zener_trial.csv) calibrated 2 of 124 Zener cases (the cheap calibration solved 5.6 % of them, against 58 % of the Kelvin-Voigt cases), so the Zener law waits for a calibration that handles its spool stop."
+    choices: [kelvin_voigt, zener]
+    why: "No loss factor of such a wire was found measured. A loss factor nearly independent of frequency (Zener arms, +-10 % over 0.05-50 rad/s) is what stranded and insulated cables show; Kelvin-Voigt (loss factor proportional to frequency) is the model's earlier assumption. Both, with equal weights: an earlier trial of the Zener half (docs/reconstruction/zener_trial.csv) calibrated 2 of 124 cases while the thrust stopped at the spool's own rate; with the separation rate its cheap calibration solves 24 of the first 30."
   line_loss_factor:
     low: 1.0e-3
     high: 0.3

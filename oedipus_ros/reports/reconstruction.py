@@ -37,6 +37,26 @@ _GROUP_TEXT = {
 }
 
 
+def _shutoff_sentence(res: Results) -> str:
+    """What the thrust's shut-off watched in this study (``thrust.shutoff_signal``) and what that does to the
+    calibration."""
+    if res.study.fixed.get("thrust.shutoff_signal") == "separation_rate":
+        return ("The thrust stops when the separation rate (the mass centres' separation speed over the winding "
+                "radius, the rate of a steady payout) reaches the shut-off rate (`thrust.shutoff_signal: "
+                "separation_rate`, docs/COUPLED.md): the spool's own rate rises in steps while the brake is off (the "
+                "line snatches the spool and lets it overrun), so a first crossing of it can fall only at a snatch and "
+                "the thrust's duration jumps between snatches as the shut-off rate changes; the separation rate rises "
+                "smoothly. Where no brake and shut-off pair meets the targets on the cheap model the row's "
+                "`calibration_cheap_ok` is false.")
+    return ("A second cause is in the cheap model as much as the full one: the thrust stops at the first crossing "
+            "of the shut-off rate by the spool's own rate, which rises in steps while the brake is off (the line "
+            "snatches the spool and lets it overrun), so the speed at shut-off jumps with that rate (one case, case 9 "
+            "of the design: 80 and 94 rad/s both stop the thrust after 19.0-19.2 s at 5.58-5.60 m/s, 98 rad/s after "
+            "23.1 s at 6.57 m/s). Where the target falls into such a gap no brake and shut-off pair meets it (the rows "
+            "with `calibration_cheap_ok` false; `thrust.shutoff_signal: separation_rate` removes the gap, "
+            "docs/COUPLED.md).")
+
+
 def _text(v: Any) -> str:  # noqa: ANN401
     """Text for a table cell (pipes escaped, one line)."""
     return " ".join(str(v).split()).replace("|", "\\|")
@@ -256,14 +276,7 @@ def markdown(res: Results, *, command: str, figures: dict[str, str]) -> str:
              "the separation is the *settled* stop (the first spool stop after which less than 1 m is paid out to the "
              "end of the run), and in that regime it jumps with small changes of the brake and shut-off (one case: "
              "965, 973, 981, 976, 963, 966 m, then 790 m, over six corrections): 1 m and 1 s are then finer than the "
-             "case's own reproducibility. A second cause is in the cheap model as much as the full one: the spool's rate "
-             "rings after the spin-up at separation (a lightly damped spool-line mode; the spool starts at rest while the "
-             "springs pay out 1 m/s), and the thrust stops at the first crossing of the shut-off rate, so the speed at "
-             "shut-off jumps with that rate (one case, case 9 of the design: 80 and 94 rad/s both stop the thrust after "
-             "19.0-19.2 s at 5.58-5.60 m/s, 98 rad/s after 23.1 s at 6.57 m/s; at 96 rad/s the crossing was missed by "
-             "the event detection and the thrust ran until the wire ran out). Where the target falls into such a gap "
-             "no brake and shut-off pair meets it (the rows with `calibration_cheap_ok` false). The acceptance over "
-             "bins of the inputs that set it:", "",
+             "case's own reproducibility. " + _shutoff_sentence(res) + " The acceptance over bins of the inputs that set it:", "",
              *_acceptance_table(res),
              (f"The cases not accepted miss by a median of {res.miss_quantiles[0]:.2g} s and {res.miss_quantiles[2]:.2g} m "
               f"(90 %: {res.miss_quantiles[1]:.2g} s, {res.miss_quantiles[3]:.2g} m). Their facts are in the table and in "

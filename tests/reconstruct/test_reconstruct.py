@@ -232,8 +232,7 @@ def test_pass_fractions_are_split_by_the_damping_law_and_a_subset_is_not_called_
     from oedipus_ros.reconstruct.results import analyse
 
     text = (REPO / "config" / "studies" / "reconstruction.yaml").read_text()
-    two_laws = re.sub(r"choices: \[kelvin_voigt\]", "choices: [kelvin_voigt, zener]", text)
-    assert two_laws != text
+    two_laws = re.sub(r"choices: \[kelvin_voigt[^\]]*\]", "choices: [kelvin_voigt, zener]", text)
     study = loads_study(two_laws, path=REPO / "config" / "studies" / "two_laws.yaml")
 
     def row(index: int, law: str, passing: set[str], score: float) -> dict:
