@@ -50,7 +50,8 @@ from ..dynamics.kernel import (IN_E_B, IN_GG, IN_H_ROTOR, IN_TORQUE, boom_dissip
                                rotation_into)
 from ..dynamics.kernel import work_size as payload_work_size
 from ..stepping.jit import njit, purge_stale_cache
-from .line import LINE_SIZE, chain_forces, chain_jac_size, chain_linearise, chain_solve, massless_line, spool_radius
+from .line import (LINE_SIZE, chain_forces, chain_jac_size, chain_linearise, chain_solve, massless_line, spool_radius,
+                   spool_radius_slope)
 from .line_law import LAW, LAW_SIZE
 
 # numba keys this module's cache on its own file; its functions call into the payload kernel and the
@@ -522,7 +523,7 @@ def _explicit_size(p) -> int:  # noqa: ANN001 - the coupled state's entries up t
 @njit(cache=True)
 def beaded_jac_size(p, n: int) -> int:  # noqa: ANN001
     """Floats of the beaded system's linearisation with ``n`` beads (parameters ``p``)."""
-    return chain_jac_size(n) + 2 * _explicit_size(p) + _W_RF + 9 + 24 + 1
+    return chain_jac_size(n) + 2 * _explicit_size(p) + _W_RF + 9 + 24 + 2
 
 
 @njit(cache=True)
@@ -553,6 +554,7 @@ def beaded_linearise(t, y, p, work, jac) -> None:  # noqa: ANN001
     for i in range(12):
         jac[oatt + i] = work[wP + i]
     jac[oatt + 24] = r
+    jac[oatt + 25] = spool_radius_slope(y[12], p) * y[13]  # d(ell_dot)/d(ell) at sigma held, 1/s
 
 
 @njit(cache=True)
@@ -580,5 +582,6 @@ def beaded_solve(g, p, jac, r, x) -> None:  # noqa: ANN001
     d = jac[oatt + 12: oatt + 24]
     for i in range(12):
         d[i] -= jac[oatt + i]
-    # d = [dp_a, dp_f, dv_a, dv_f]; the spool-end segment: ds = d ell, dsd = r(ell_n) d sigma
-    chain_solve(g, jac, r, x, d[3:6], d[9:12], d[0:3], d[6:9], r[12], jac[oatt + 24] * r[13])
+    # d = [dp_a, dp_f, dv_a, dv_f]; the spool-end segment: ds = d ell, dsd = d(r(ell) sigma) = r(ell_n) d sigma +
+    # r'(ell_n) sigma_n d ell (the winding radius shrinks as the wire pays out)
+    chain_solve(g, jac, r, x, d[3:6], d[9:12], d[0:3], d[6:9], r[12], jac[oatt + 24] * r[13] + jac[oatt + 25] * r[12])

@@ -372,7 +372,10 @@ def chain_linearise(pf, vpf, pa, vpa, X, V, s, sd, h, EA, c, law, ol, y, oq0, oq
     (velocities at oX + 3n); mb the bead mass (kg).
 
     Each segment keeps its would-be tension S (:func:`kelvin_voigt_stress`, :func:`zener_tension`) and its law's
-    moduli: Kelvin-Voigt dS/deps = EA, dS/depsdot = c; Zener dS/deps = K_u with the arms' strains as states, their
+    moduli: Kelvin-Voigt dS/deps = EA, dS/depsdot = c (the spool-end segment's dS/dL, its strain rate (Ldot - L sdot /
+    s) / s depending on L through the pay-out too: (EA - c sdot / s) / s; with the pay-out's drive ds, dsd from the
+    caller, its tension is linearised in every state it depends on, and no stiff part of it is left to the explicit
+    stages); Zener dS/deps = K_u with the arms' strains as states, their
     rates lambda_i (eps - q_i) while taut and (a diagonal approximation) -lambda_i q_i while slack, as here. The
     stage solve (:func:`chain_solve`) then finds which segments are taut at the stage (the tension-only clip
     T = max(0, S) in the implicit part, so a slack line that snatches is not explicit). The geometric (transverse)
@@ -412,7 +415,9 @@ def chain_linearise(pf, vpf, pa, vpa, X, V, s, sd, h, EA, c, law, ol, y, oq0, oq
             S = kelvin_voigt_stress(eps, (Ld - (1.0 + eps) * l0d) / l0, EA, c)
         o = CHAIN_HEADER + _SEG * k
         jac[o], jac[o + 1], jac[o + 2] = e0, e1, e2
-        jac[o + _S_KX] = (Ku if zener else EA) / l0
+        # Kelvin-Voigt at the spool end: dS/dL = (EA - c sdot / s) / s (l0d = 0 elsewhere); positive in every stage
+        # solve: the stage stiffness kx + kv / g stays > 0 for g below s / sdot (~0.2 s on the flight)
+        jac[o + _S_KX] = (Ku if zener else EA - c * l0d / l0) / l0
         jac[o + _S_KV] = 0.0 if zener else c / l0
         jac[o + _S_IL0] = 1.0 / l0
         jac[o + _S_ONEP] = L / l0

@@ -5,7 +5,10 @@ A taut straight chain (its transverse, geometric stiffness acts across the line 
 satisfy x = r + g (f(y_n + x) - f(y_n)) for the chain's right-hand side f (positions' rate V, beads' F / m_b, the
 Zener arms' rates) to the accuracy of the linearisation, with the ends moved (the attachment points' displacement
 and velocity, the spool-end segment's pay-out) as the explicit states do in a stage; and a segment that snatches
-taut within the stage is found taut.
+taut within the stage is found taut. On the resolved flight line paying out against the brake: the whole system's
+stage solve is the linearised stage equation for the pay-out's own increments too (deployed length, spool rate), and
+each payload's energy balance (its energy change against the work the kernel records on it) closes to the flight's
+bound.
 """
 
 from __future__ import annotations
@@ -148,3 +151,86 @@ def test_imex_agrees_with_dop853c_on_the_resolved_flight_line():
           f"max |d tension| {dT:.1e} N (tension {runs['DOP853C'][1].min():.3f}..{runs['DOP853C'][1].max():.3f} N); "
           f"CPU DOP853C@1e-9 {runs['DOP853C'][2]:.1f} s, IMEX@1e-7 {runs['IMEX'][2]:.1f} s")
     assert da < 1e-5 and dT < 1e-3
+
+
+@pytest.fixture(scope="module")
+def paying_out():
+    """coupled_flight's resolved Kelvin-Voigt line (line.per_wavelength 10: h = 0.94 m) with 100 m out (105 beads), the
+    thrust off and the spool slipping against the brake, paying out 20 % faster than the springs part the payloads:
+    the line starts slack, snatches taut (up to 2.7 N) and pays out 15 more beads; 20 s at the integrator
+    suggested_options gives the resolved line (IMEX, rtol 1e-7), sampled every 0.5 s."""
+    from oedipus_ros.coupled.line import spool_radius
+    from oedipus_ros.coupled.lumped import simulate_lumped, suggested_options
+    from oedipus_ros.scenario import load_scenario, parse_set_args
+    from oedipus_ros.scenario.coupled_build import lumped_from_scenario
+
+    sc = load_scenario("coupled_flight", overrides=parse_set_args(["line.per_wavelength=10",
+                                                                   "separation.initial_length=100"]))
+    lm, y, mode = lumped_from_scenario(sc)
+    mode = np.array(mode, float)
+    mode[1:] = (0.0, 1.0, 1.0)  # thrust off, spool slipping forward, brake on
+    y = np.array(y)
+    y[13] = 1.2 * np.linalg.norm(y[3:6] - y[9:12]) / spool_radius(y[12], lm.p(mode))
+    options = suggested_options(lm)
+    assert options.method == "IMEX"
+    return lm, simulate_lumped(lm, y, mode, t_end=20.0, sample_dt=0.5, options=options)
+
+
+def test_the_stage_solve_follows_the_pay_out(paying_out):
+    """The whole beaded system's stage solve (oedipus_ros.coupled.kernel.beaded_solve) against its own right-hand
+    side at a taut, paying-out state (t = 5 s of the run above): a stage that moves only the deployed length (1 um),
+    or only the spool rate (1e-5 rad/s), must satisfy x = r + g (f(y_n + x) - f(y_n)) on the first bead's rows (the
+    pay-out drives the spool-end segment), g = 1 ms and 2 ms: residual below 1e-3 of its response |x - r| (measured
+    at most 1.4e-4; further along the line the explicit transverse terms leave up to ~8e-4 at 2 ms). The spool-end
+    segment's tension depends on the pay-out rate sdot = r(ell) sigma, whose winding radius shrinks with ell, and its
+    strain rate (Ldot - L sdot / s) / s on L through sdot as well. The code before had neither derivative in the
+    stiff part (ds drove the strain only, d(sdot) = r d(sigma)): residual 14 times the response for a stage of the
+    deployed length. What the stiff part leaves out, the explicit stages carry: a steadily growing stray force on the
+    3-g first bead, which left it off its slow manifold at every step."""
+    from oedipus_ros.coupled.kernel import N_EXTRA, beaded_linearise, beaded_rhs, beaded_solve
+    from oedipus_ros.coupled.lumped import LumpedSystem
+
+    lm, tr = paying_out
+    i = int(np.flatnonzero(np.isclose(tr.t, 5.0))[0])
+    y = np.ascontiguousarray(lm.active(tr.y[i]))
+    t = float(tr.t[i])
+    system = LumpedSystem(lm, tr.modes[i])
+    p, work, jac = system.p, system.work_for(y), system.stiff_work_for(y)
+    assert tr.modes[i][2] == 1.0 and tr.tension_segments[i, :2].min() > 0.3  # slipping; the spool end taut
+    ob = lm.n_coupled + N_EXTRA
+    n = (y.size - ob) // 6
+    bead1 = np.r_[ob: ob + 3, ob + 3 * n: ob + 3 * n + 3]  # its position and velocity rows
+    f0, f1, x = np.empty(y.size), np.empty(y.size), np.empty(y.size)
+    for g in (1e-3, 2e-3):
+        for name, k, dk in (("deployed length", 12, 1e-6), ("spool rate", 13, 1e-5)):
+            beaded_rhs(t, y, p, work, f0)
+            beaded_linearise(t, y, p, work, jac)
+            r = np.zeros(y.size)
+            r[k] = dk
+            beaded_solve(g, p, jac, r, x)
+            beaded_rhs(t, y + x, p, work, f1)
+            resid = np.abs(x - r - g * (f1 - f0))[bead1].max()
+            response = np.abs(x - r)[bead1].max()
+            print(f"\ng = {g * 1e3:.0f} ms, a stage of the {name}: first bead's response {response:.2e}, residual "
+                  f"{resid:.2e} ({resid / response:.1e})")
+            assert resid < 1e-3 * response
+
+
+def test_the_forward_energy_balance_closes_while_paying_out(paying_out):
+    """Energy conservation per body, from the run above: the change of each payload's energy (translation, rotation,
+    and the forward one's spool rotor, from the states) against the work the kernel integrates on it (the line's
+    force at its attachment, the pull on the spool, the brake, the wire leaving it, gravity): both residuals below
+    3e-8 J, the flight's bound (1e-6 J over its 679 s) for these 20 s, with some 12 J through the spool (measured:
+    forward 3.0e-9 J, aft 6.5e-11 J; the code before, with the stiff part missing the spool-end segment's
+    dependence on the pay-out, forward 2.0e-7 J)."""
+    from oedipus_ros.coupled.energy import energy_summary
+
+    lm, tr = paying_out
+    s = energy_summary(tr)
+    e = tr.energy_terms
+    print(f"\n{tr.n_active[0]} -> {tr.n_active[-1]} beads, tension up to {tr.tension.max():.2f} N; spool pull work "
+          f"{e['spool_pull_work'][-1]:.2f} J, brake {e['brake_work'][-1]:.2f} J; balance residuals: forward "
+          f"{s['forward_balance_residual_J']:.2e} J, aft {s['aft_balance_residual_J']:.2e} J")
+    assert e["spool_pull_work"][-1] > 10.0 and tr.n_active[-1] > tr.n_active[0] + 10
+    assert abs(s["forward_balance_residual_J"]) < 3e-8
+    assert abs(s["aft_balance_residual_J"]) < 3e-8
