@@ -13,8 +13,9 @@ restarts in the new mode from the event state:
 - line: strain eps = 0 (taut <-> slack; the force has a kink or, with line
   damping, a jump there);
 - thrust: spool rate reaches the shut-off rate -> thrust off, brake on;
-- brake slip -> stick: spool rate reaches 0; it sticks if the holding torque
-  needed, |H|, is within the brake's capacity tau_b, else it slips the other way;
+- brake slip -> stick: spool rate reaches 0 (passes it by :data:`.kernel.SPOOL_STOP_RATE`);
+  it sticks if the holding torque needed, |H|, is within the brake's capacity tau_b, else it
+  slips the other way (a slip that would end at the instant it began is a stick);
 - brake stick -> slip: |H| reaches tau_b (stick-slip as events, no smoothed sign).
   Both tests carry a hysteresis of 1e-9 tau_b (:data:`.kernel.STICK_MARGIN`,
   :data:`.kernel.SLIP_MARGIN`) so that a decision at |H| = tau_b to rounding
