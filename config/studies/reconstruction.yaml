@@ -19,6 +19,8 @@ set:
   # calibration on the first 30 cases of each law (benchmarks/shutoff_calibration.py): Zener 24 of 30 solved
   # (0 of the first 7 with the spool's rate), Kelvin-Voigt 26 of 30 (22 of 30).
   thrust.shutoff_signal: separation_rate
+# docs/reconstruction/screening_spool_rate.csv keeps the previous complete screening (512 cases, Kelvin-Voigt only,
+# the thrust stopped at the spool's own rate: 136 calibrations accepted) for comparison.
 output: docs/reconstruction/screening.csv
 converged:
   best: 20
