@@ -136,10 +136,17 @@ def deployment_end(setup: PointMassSetup, options: CoupledOptions, t_max: float,
     while stepper.t < t_max and stepper.advance_to(t_max, stop_at="spool_stop").stopped:
         stops.append((float(stepper.t), float(stepper.y[OFF["ell"]])))
     end = float(stepper.y[OFF["ell"]])
+    t, ell = _first_settled(stops, end, settle_m)
+    return (t, ell) if t is not None else (float(t_max), end + 1e3)
+
+
+def _first_settled(stops, end: float, settle_m: float) -> tuple[float | None, float | None]:  # noqa: ANN001
+    """The first of the (time, deployed length) ``stops`` after which less than ``settle_m`` m is paid out to the
+    run's ``end`` length (m); (None, None) if none."""
     for t, ell in stops:
         if end - ell < settle_m:
-            return t, ell
-    return float(t_max), end + 1e3
+            return float(t), float(ell)
+    return None, None
 
 
 def settled_stop(t: NDArray[np.float64], length: NDArray[np.float64], events, settle_m: float  # noqa: ANN001
@@ -147,10 +154,5 @@ def settled_stop(t: NDArray[np.float64], length: NDArray[np.float64], events, se
     """The end of the deployment on a run's samples (``t`` s, deployed ``length`` m, its ``events``): the first
     ``spool_stop`` after which the spool pays out less than ``settle_m`` m to the run's end, as (time s on
     ``t``'s clock, deployed length m there); (None, None) when the spool never settles."""
-    end = float(length[-1])
-    for e in events:
-        if e.kind == "spool_stop":
-            ell = float(np.interp(e.t, t, length))
-            if end - ell < settle_m:
-                return float(e.t), ell
-    return None, None
+    stops = [(e.t, float(np.interp(e.t, t, length))) for e in events if e.kind == "spool_stop"]
+    return _first_settled(stops, float(length[-1]), settle_m)
