@@ -31,7 +31,7 @@ from ..coning.measures import coning_half_angle, deviation, momentum_offset
 from ..magnetometer import Magnetometer, quaternion
 from ..ros import qos, timebase, topics
 from ..ros.common import build_part, GraphMember
-from ..ros.lockstep import run_node
+from ..ros.lockstep import on_step_boundary, run_node
 from ..ros.params import check_ros_arguments, ScenarioKeys
 from ..scenario import build_magnetometer
 from ..scenario.build import build_field, build_payload_model
@@ -67,6 +67,7 @@ class ConingNode(GraphMember, Node):
         self.latest = (math.nan, math.nan)
         self.origin_ns = timebase.to_ns(sc.flight.separation_start)
         self.step_ns = timebase.to_ns(sc.graph.step)
+        self.end_ns = timebase.to_ns(sc.flight.end)
         self.mag_buf: list[tuple[int, tuple[float, ...]]] = []
         self.mag_ns = -1
         self.truth_ns = -1
@@ -86,10 +87,13 @@ class ConingNode(GraphMember, Node):
         self.consume(Vector3Stamped, t["angular_momentum"], self._on_mom)
         self.declare_ready()
 
+    def _step_ends_at(self, t_ns: int) -> bool:
+        return on_step_boundary(t_ns, self.origin_ns, self.step_ns, self.end_ns)
+
     def _on_mag(self, data: bytes) -> None:
         t_ns, b = cdr.unpack_stamped(data, 3)
         self.mag_buf.append((t_ns, b))  # tuples: one np.array per step, not per sample (same values)
-        if (t_ns - self.origin_ns) % self.step_ns == 0:  # lock-step boundary: process the step
+        if self._step_ends_at(t_ns):  # a lock-step's end: process the step
             self._process_mag()
 
     def _process_mag(self) -> None:
@@ -115,20 +119,20 @@ class ConingNode(GraphMember, Node):
     def _on_att(self, data: bytes) -> None:
         t_ns, q = cdr.unpack_stamped(data, 4)
         self.att[t_ns] = q
-        if t_ns in self.mom and (t_ns - self.origin_ns) % self.step_ns == 0:
+        if t_ns in self.mom and self._step_ends_at(t_ns):
             self._truth()
 
     def _on_mom(self, data: bytes) -> None:
         t_ns, h = cdr.unpack_stamped(data, 3)
         self.mom[t_ns] = h
-        if t_ns in self.att and (t_ns - self.origin_ns) % self.step_ns == 0:
+        if t_ns in self.att and self._step_ends_at(t_ns):
             self._truth()
 
     def _truth(self) -> None:
         # Called when a step boundary's sample has both attitude and H (the payload publishes a
         # step's samples in stamp order and the next step only after this node's sync).
         both = sorted(self.att.keys() & self.mom.keys())
-        if not both or (both[-1] - self.origin_ns) % self.step_ns:
+        if not both or not self._step_ends_at(both[-1]):
             return  # wait for the step boundary, then do the whole step at once
         q = np.array([self.att.pop(k) for k in both])
         H = np.array([self.mom.pop(k) for k in both])

@@ -56,7 +56,7 @@ from ..coupled.exchange import LinePredictor
 from ..errors import OedipusError, ParameterError
 from ..ros import qos, timebase, topics
 from ..ros.common import build_part, GraphMember
-from ..ros.lockstep import run_node
+from ..ros.lockstep import on_step_boundary, run_node
 from ..ros.params import check_ros_arguments, COUPLED_BUILD_KEYS, declare, ScenarioKeys
 from ..scenario.coupled_build import build_coupled_simulation
 
@@ -134,7 +134,7 @@ class CoupledTetherNode(GraphMember, Node):
     # -- inputs
     def _on_part(self, ns: str, part: str, data: bytes) -> None:
         t_ns = cdr.stamp_ns(data)
-        if (t_ns - self.offset_ns) % self.step_ns and t_ns != self.end_ns:
+        if not on_step_boundary(t_ns, self.offset_ns, self.step_ns, self.end_ns):
             return  # only the lock-step boundaries are needed
         if t_ns < self.next_ns:
             return

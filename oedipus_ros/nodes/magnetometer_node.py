@@ -22,7 +22,7 @@ from ..magnetometer import Magnetometer
 from ..magnetometer.quaternion import slerp
 from ..ros import qos, timebase, topics
 from ..ros.common import GraphMember
-from ..ros.lockstep import run_node
+from ..ros.lockstep import on_step_boundary, run_node
 from ..ros.params import check_ros_arguments, ScenarioKeys
 from ..scenario import build_magnetometer
 
@@ -41,6 +41,7 @@ class MagnetometerNode(GraphMember, Node):
         self.origin_ns = timebase.to_ns(self.scenario.flight.separation_start)
         self.period_ns = timebase.to_ns(1.0 / self.scenario.graph.magnetometer_rate_hz)
         self.step_ns = timebase.to_ns(self.scenario.graph.step)
+        self.end_ns = timebase.to_ns(self.scenario.flight.end)
         self.next_k = 0
         self.last: tuple[int, tuple[float, ...]] | None = None
         self.buffer: list[tuple[int, tuple[float, ...]]] = []
@@ -54,7 +55,7 @@ class MagnetometerNode(GraphMember, Node):
     def _on_attitude(self, data: bytes) -> None:
         t_ns, q = cdr.unpack_stamped(data, 4)
         self.buffer.append((t_ns, q))  # tuples: one np.array per step, not per sample (same values)
-        if (t_ns - self.origin_ns) % self.step_ns == 0:  # step boundary: process the step at once
+        if on_step_boundary(t_ns, self.origin_ns, self.step_ns, self.end_ns):  # a step's end: process the step at once
             self._process()
 
     def _process(self) -> None:

@@ -80,6 +80,14 @@ def step_end(t_ns: int, origin_ns: int, step_ns: int, end_ns: int) -> int:
     return min(origin_ns + (k + 1) * step_ns, end_ns)
 
 
+def on_step_boundary(t_ns: int, origin_ns: int, step_ns: int, end_ns: int) -> bool:
+    """Whether a sample stamped ``t_ns`` ends a lock-step (ns): a point of the grid ``origin_ns + k * step_ns``,
+    or ``end_ns`` (flight.end), where the last step ends when the flight's span is not a whole number of steps
+    (T+170.8 s to T+800 s in 0.5 s steps: its last step is T+799.8..800.0 s). A node that does a step's work
+    once its last sample is in waits for this."""
+    return t_ns == end_ns or (t_ns - origin_ns) % step_ns == 0
+
+
 def aborted_phase(node: str, reason: str) -> str:
     """The /flight/phase text announcing that ``node`` aborted the run."""
     return f"{PHASE_ABORTED}: {node}: {' '.join(reason.split())}"

@@ -85,6 +85,23 @@ def test_shorter_step_agrees_too():
     assert len(probe.raw[topics.profile_topic("aft")]) == 40
 
 
+@pytest.mark.timeout(300)  # the failure this guards against is a run that never ends
+def test_a_flight_that_is_not_a_whole_number_of_steps_ends_with_its_last_step_cut():
+    """T+121..123.2 s in 0.5 s steps: the last step is T+123.0..123.2 s (the default flight's is T+799.8..800 s:
+    T+170.8 s plus 0.5 s steps). Every node does that step's work at flight.end, not only on the step grid:
+    the samples reach T+123.2 s in both namespaces, and the split run still follows the monolithic core."""
+    sc, res, probe = _run(**{"flight.end": "123.2"})
+    every = 121 * 10**9 + np.arange(45) * 50_000_000  # 20 Hz from T+121 to T+123.2 inclusive
+    for ns in topics.COUPLED_NAMESPACES:
+        for key in ("attitude", "angular_momentum", "magnetometer", "coning_true", "coning_measured"):
+            stamps = np.array([stamp_ns(b) for b in probe.raw[topics.ns_topics(ns)[key]]])
+            np.testing.assert_array_equal(stamps, every, err_msg=f"/{ns} {key}")
+        last = probe.messages(topics.profile_topic(ns))[-1]
+        assert len(probe.raw[topics.profile_topic(ns)]) == 5 and last.points[-1].time_from_start.nanosec == 200_000_000
+    d = compare_with_core(probe, sc)
+    assert d["tension_rms_diff_N"] < 1e-3 and d["aft_attitude_max_diff_rad"] < 1e-5
+
+
 def test_single_payload_nodes_refuse_the_coupled_scenario_and_back():
     import rclpy
     from rclpy.context import Context

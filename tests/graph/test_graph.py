@@ -48,6 +48,19 @@ def test_every_topic_carries_data_with_no_gaps(baseline):
     assert len(raw["coning_window"]) == 4  # 5 s windows in 20 s
 
 
+@pytest.mark.timeout(300)  # the failure this guards against is a run that never ends
+def test_a_flight_that_is_not_a_whole_number_of_steps_ends_with_its_last_step_cut():
+    """T+121..123.2 s in 0.5 s steps: the last step, T+123.0..123.2 s, ends at flight.end, off the step grid;
+    the magnetometer and coning nodes do its work there, and every sample up to T+123.2 s is out once."""
+    _, raw = _run(**{"flight.end": "123.2"})
+    every = 121 * 10**9 + np.arange(45) * 50_000_000
+    for topic in ("attitude", "magnetometer", "coning_true", "coning_measured"):
+        stamps = np.array([deserialize_message(b, TYPES[topic]).header.stamp.sec * 10**9
+                           + deserialize_message(b, TYPES[topic]).header.stamp.nanosec for b in raw[topic]])
+        np.testing.assert_array_equal(stamps, every, err_msg=topic)
+    assert len(raw["tether_force"]) == 5  # one per step, the cut one included
+
+
 def test_same_scenario_twice_gives_identical_payloads(baseline):
     _, raw = baseline
     _, again = _run()
