@@ -2,7 +2,7 @@
 
     python benchmarks/bench_coupled.py [--json PATH] [--no-compile-cost] [--no-convergence]
 
-Runs coupled_flight (T+121 .. T+800 s: aft flexible 3 modes per direction,
+Runs coupled_flight (its start of separation .. T+800 s: aft flexible 3 modes per direction,
 forward rigid, line, spool, brake, gravity gradient) with the compiled loop
 (``coupled.method=DOP853C``, the default, at the default rtol 1e-9 and at
 1e-8) and with solve_ivp's DOP853 at rtol 1e-9 (the previous default); with the aft booms rigid (both paths);
@@ -48,6 +48,8 @@ from oedipus_ros.scenario.coupled_build import build_coupled_simulation
 FLIGHT_TIMES = (450.0, 800.0)
 #: the previous default: solve_ivp's DOP853 at the previous scenario tolerance
 OLD = ["coupled.method=DOP853", "coupled.rtol=1e-9", "coupled.atol=1e-11"]
+#: the scenario file's start of separation (flight time, s): the short runs end a few seconds after it
+START = load_scenario("coupled_flight").flight.separation_start
 CRITERIA = {"deg": 0.01, "N": 1e-3, "m": 1e-3, "s": 1e-3}
 
 
@@ -166,7 +168,7 @@ def compile_cost() -> dict:
         code = ("import time; c = time.process_time(); w = time.perf_counter()\n"
                 "from oedipus_ros.scenario import load_scenario, parse_set_args\n"
                 "from oedipus_ros.scenario.coupled_build import build_coupled_simulation\n"
-                f"sets = {['flight.end=122', *sets]!r}\n"
+                f"sets = {[f'flight.end={START + 1:g}', *sets]!r}\n"
                 "build_coupled_simulation(load_scenario('coupled_flight', overrides=parse_set_args(sets))).run()\n"
                 "print(time.perf_counter() - w, time.process_time() - c)\n")
         with tempfile.TemporaryDirectory() as cache:
@@ -189,8 +191,9 @@ def main() -> None:
     args = p.parse_args()
     result: dict = {"uptime_before": _uptime()}
     print("load before:", result["uptime_before"])
-    _coupled(["flight.end=131"])  # compile / load the caches of both paths
-    _coupled(["flight.end=131", *OLD])
+    warm = f"flight.end={START + 10:g}"
+    _coupled([warm])  # compile / load the caches of both paths
+    _coupled([warm, *OLD])
     rows = [_coupled([]), _coupled(["coupled.rtol=1e-8", "coupled.atol=1e-10"]), _coupled(OLD),
             _coupled(["booms.n_modes=0"]), _coupled(["booms.n_modes=0", *OLD]), _prediction([]), _prediction(OLD),
             _single("aft_tether_damped"), _single("forward_tether")]

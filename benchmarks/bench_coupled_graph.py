@@ -2,7 +2,7 @@
 
     python benchmarks/bench_coupled_graph.py [--steps 0.5,0.25,0.1] [--end 800] [--single] [--json PATH]
 
-Runs coupled_flight (T+121 .. T+end) on the monolithic core (sampled at the graph's telemetry rate,
+Runs coupled_flight (its start of separation .. T+end) on the monolithic core (sampled at the graph's telemetry rate,
 20 Hz) and through the whole in-process graph (coupled tether node under /tether, payload,
 magnetometer and coning nodes under /aft and /forward, events executor, a raw probe on every
 data topic) once per ``graph.step``, and prints per run: simulated seconds per wall second (and per CPU second of the process: all
@@ -40,7 +40,8 @@ def main() -> None:
     base = {"flight.end": args.end}
     sc = load_scenario("coupled_flight", overrides=base)
     span = sc.flight.end - sc.flight.separation_start
-    core_reference(load_scenario("coupled_flight", overrides={"flight.end": "125"}), 0.05)  # JIT warm-up
+    warm = {"flight.end": f"{sc.flight.separation_start + 4:g}"}
+    core_reference(load_scenario("coupled_flight", overrides=warm), 0.05)  # JIT warm-up
     start, c0 = time.perf_counter(), time.process_time()
     _, ref = core_reference(sc, 1.0 / sc.graph.telemetry_rate_hz)
     core_wall, core_cpu = time.perf_counter() - start, time.process_time() - c0

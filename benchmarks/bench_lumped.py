@@ -3,7 +3,7 @@
     python benchmarks/bench_lumped.py [--beads 0 10 20 40] [--method auto|DOP853C|DOP853|Radau ...] [--rtol 1e-9 ...]
                                       [--t-end 679] [--wall-limit 600] [--set KEY=VALUE] [--json PATH]
 
-Runs coupled_flight from separation (T+121 s) to T+121+t_end (default T+800 s) with
+Runs coupled_flight from its start of separation S to S+t_end (default 679 s) with
 N beads (line.beads; node insertion at the spool, oedipus_ros.coupled.lumped) for
 every combination of --beads, --method and --rtol (atol = rtol / 100), each in its own
 process, and prints simulated seconds per wall second and per CPU second

@@ -1,8 +1,8 @@
 """Cost of the coupled view: the coupled graph with the MCAP recorder, viz.enabled false and true.
 
-    python benchmarks/bench_viz_coupled.py [--end 181] [--repeats 3]
+    python benchmarks/bench_viz_coupled.py [--span 60] [--repeats 3]
 
-Runs coupled_flight from separation to ``--end`` (flight time, s) through the in-process graph
+Runs coupled_flight from separation for ``--span`` s of flight time through the in-process graph
 with the recorder, the two variants interleaved ``--repeats`` times, and prints the CPU time of
 this process per run (every node and the DDS threads run in it) and the medians. On a shared
 machine the wall time swings with the other load; the CPU time is the steadier measure.
@@ -26,15 +26,16 @@ from oedipus_ros.scenario import load_scenario  # noqa: E402
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--end", type=float, default=181.0, help="flight.end, s of flight time")
+    ap.add_argument("--span", type=float, default=60.0, help="s of flight after the start of separation")
     ap.add_argument("--repeats", type=int, default=3)
     a = ap.parse_args()
+    end = load_scenario("coupled_flight").flight.separation_start + a.span
     cpu: dict[str, list[float]] = {"false": [], "true": []}
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(a.repeats):
             for v in cpu:
                 sc = load_scenario("coupled_flight", overrides={
-                    "flight.end": f"{a.end:g}", "viz.enabled": v, "record.overwrite": "true",
+                    "flight.end": f"{end:g}", "viz.enabled": v, "record.overwrite": "true",
                     "record.path": str(Path(tmp) / f"viz_{v}.mcap")})
                 c0, w0 = time.process_time(), time.perf_counter()
                 res = run_mission(sc, record=True)

@@ -3,7 +3,7 @@
 # Beyond the paper: instead of its prescribed force (Eq. 11), the aft and forward payloads fly
 # together with the translation of both mass centres (non-rotating frame falling with the system
 # mass centre, gravity gradient along a ballistic arc with apogee at T+448 s), a massless elastic
-# line paid out from a spool on the forward payload (springs, argon thrust until the spool reaches
+# line paid out from a spool on the forward payload (springs, argon thrust until the separation rate reaches
 # the shut-off rate, then a hysteresis brake with stick-slip), all in one ODE system
 # (oedipus_ros/coupled). Payloads: aft as Table 1 with flexible booms (3 modes per direction, 10 %
 # loss per cycle, energy-fraction convention), tip-off 3.5 deg; forward as Table 1 with rigid booms
@@ -47,12 +47,18 @@
       forward_loss_per_cycle: 0.0
       forward_coning_deg: 7.0
     spool:
-      brake_torque: 0.0525030088   # N m, oedipus-sim calibrate-coupled coupled_flight
+      brake_torque: 0.0723666472   # N m, oedipus-sim calibrate-coupled coupled_flight
     thrust:
-      shutoff_rate: 76.8561522     # rad/s, oedipus-sim calibrate-coupled coupled_flight
+      # The thrust stops when the mass centres' separation speed over the winding radius reaches the shut-off
+      # rate, not the spool's own rate: with the brake off the line snatches the spool, whose rate rises in
+      # steps, so a shut-off on it jumps between snatches (docs/COUPLED.md, "What the shut-off watches").
+      shutoff_signal: separation_rate
+      shutoff_rate: 91.0851465     # rad/s, oedipus-sim calibrate-coupled coupled_flight
     flight:
-      # T+121 s stays until the reconstruction supports a value (docs/RECONSTRUCTION.md): its first 182
-      # of 512 cases meet no set of all the flight facts, and only 3 meet F1 (T+180..189 s).
-      separation_start: 121.0
+      # The start of separation is not stated by the paper (T+121..225 s, docs/COUPLED.md). T+170.8 s is the
+      # flight reconstruction's posterior median (docs/RECONSTRUCTION.md: the best 10 % of its 289 accepted
+      # screening cases, 29 cases, range T+132.6..212.1 s); no case there meets every flight fact, so it is
+      # the best-supported value, not a confirmed one. The paper-replay scenarios keep T+121 s.
+      separation_start: 170.8
     output:
       sample_dt: 0.5

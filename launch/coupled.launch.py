@@ -1,6 +1,6 @@
 """The two-payload graph of a coupled scenario (coupled_flight): both payloads on one computed tether.
 
-    ros2 launch oedipus_ros coupled.launch.py flight_end:=130 record:=true
+    ros2 launch oedipus_ros coupled.launch.py flight_end:=200 record:=true
 
 Nodes: the coupled tether node (``tether_node``) under /tether; payload, magnetometer and coning
 nodes under /aft and /forward; the flight-sequence node (and the recorder) under /flight. Launch

@@ -19,6 +19,12 @@ set:
   # calibration on the first 30 cases of each law (benchmarks/shutoff_calibration.py): Zener 24 of 30 solved
   # (0 of the first 7 with the spool's rate), Kelvin-Voigt 26 of 30 (22 of 30).
   thrust.shutoff_signal: separation_rate
+  # The two calibrated keys' values in the base file: every case replaces them (its first guess is analytic:
+  # oedipus_ros/reconstruct/calibration.py, initial_guess), so they change nothing but the case ids, which hash
+  # the resolved scenario. Pinned at the base file's values when the committed tables were run (its T+121 s
+  # calibration), so the tables stay this design's after coupled_flight.yaml took the study's start.
+  spool.brake_torque: 0.0525030088
+  thrust.shutoff_rate: 76.8561522
 # docs/reconstruction/screening_spool_rate.csv keeps the previous complete screening (512 cases, Kelvin-Voigt only,
 # the thrust stopped at the spool's own rate: 136 calibrations accepted) for comparison.
 output: docs/reconstruction/screening.csv

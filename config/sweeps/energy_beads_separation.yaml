@@ -11,10 +11,12 @@ description: beads (from separation) x attachments (reference / largest radial o
 
 set:
   # The energy study ran with separation at T+121 s and that start's calibration (coupled_flight.yaml's
-  # values until the reconstruction's start replaced them): pinned, so its tables and figures stay its own.
+  # values until the reconstruction's start replaced them,
+  # the thrust stopped at the spool's rate): pinned, so its tables and figures stay its own.
   flight.separation_start: 121.0
   spool.brake_torque: 0.0525030088
   thrust.shutoff_rate: 76.8561522
+  thrust.shutoff_signal: spool_rate
   line.beads_from: separation
 
 grid:
