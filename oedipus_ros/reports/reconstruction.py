@@ -423,8 +423,8 @@ def _rng(st: tuple[float, float, float] | None, fmt: str = ".3g", unit: str = ""
 def _f1_line(res: Results) -> str:
     n, k = len(res.accepted_rows), res.fact_counts.get("F1", 0)
     b = res.basis_stats
-    head = (f"**Tension rise (F1).** The coupled section's verdict (\"contradicts the rise to ~2 N\") is the T+121 s "
-            f"start with the default spool. Over {res.basis_label} ({n} of {res.n_ran} run, {res.study.cases} designed), with the start of "
+    head = (f"**Tension rise (F1).** The coupled section's verdict (\"contradicts the rise to ~2 N\") is one start "
+            f"of separation (coupled_flight's) with the default spool. Over {res.basis_label} ({n} of {res.n_ran} run, {res.study.cases} designed), with the start of "
             f"separation, the spool's core radius, winding width, wire length and inertia and the thrust level sampled "
             f"jointly, the tension 1 s after the shut-off is {_rng(b.get('F1a_tension_after_spike_N'), '.2f', 'N')} and "
             f"before the stop {_rng(b.get('F1b_tension_before_end_N'), '.2f', 'N')}; F1 (0.8-1.0 N, then 1.7-2.0 N) is met "
@@ -434,8 +434,8 @@ def _f1_line(res: Results) -> str:
         head += (f" Where it is met: start of separation T+{_rng(fr.get('flight.separation_start'), '.0f', 's')}, core "
                  f"radius {_rng(fr.get('spool.core_radius'), '.3f', 'm')}, spool inertia "
                  f"{_rng(fr.get('spool.inertia'), '.4f', 'kg m^2')}. **Verdict: the rise to nearly 2 N is within the "
-                 "model's reach** once the start and the spool are uncertain; the contradiction was the T+121 s reading "
-                 "and the default spool's.")
+                 "model's reach** once the start and the spool are uncertain; the contradiction is the default spool's "
+                 "at that one start.")
     else:
         head += " **Verdict: no analysed case reaches it**: the contradiction stands over the sampled ranges."
     return head
