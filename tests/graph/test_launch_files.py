@@ -136,7 +136,7 @@ def test_both_launch_files_compose_under_an_outer_namespace(launch_api, name, ex
 def test_coupled_launch_declares_the_two_payload_graph(launch_api):
     from oedipus_ros.graph_names import COUPLED_PARTICIPANTS
 
-    declared, nodes = _launch(launch_api, "coupled.launch.py", record="true", flight_end="125")
+    declared, nodes = _launch(launch_api, "coupled.launch.py", record="true", flight_end="200")
     assert {"scenario", "flight_end", "record", "viz"} <= set(declared)
     got = [(n.executable, n.name, n.namespace) for n in nodes]
     assert got[0] == ("coupled_tether_node", "tether_node", "/tether")
