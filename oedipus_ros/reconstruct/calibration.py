@@ -41,6 +41,9 @@ from ..coupled import point_mass
 from ..coupled.point_mass import deployment_end, point_mass_setup
 from ..coupled.system import CoupledOptions
 
+#: The scenario keys each case's calibration sets (its first guess is analytic, :func:`initial_guess`): a value a
+#: study file fixes for them changes only the case ids.
+CALIBRATED_KEYS = ("spool.brake_torque", "thrust.shutoff_rate")
 #: The paper's end of separation: 958 m deployed at apogee, T+448 s.
 TARGET_LENGTH_M, TARGET_STOP_T_S = 958.0, 448.0
 #: Acceptance of a calibration on the full run: |ell_stop - 958| <= 1 m and |T_stop - 448| <= 1 s.
