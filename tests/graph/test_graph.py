@@ -55,8 +55,8 @@ def test_a_flight_that_is_not_a_whole_number_of_steps_ends_with_its_last_step_cu
     _, raw = _run(**{"flight.end": "123.2"})
     every = 121 * 10**9 + np.arange(45) * 50_000_000
     for topic in ("attitude", "magnetometer", "coning_true", "coning_measured"):
-        stamps = np.array([deserialize_message(b, TYPES[topic]).header.stamp.sec * 10**9
-                           + deserialize_message(b, TYPES[topic]).header.stamp.nanosec for b in raw[topic]])
+        stamps = np.array([m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+                           for m in (deserialize_message(b, TYPES[topic]) for b in raw[topic])])
         np.testing.assert_array_equal(stamps, every, err_msg=topic)
     assert len(raw["tether_force"]) == 5  # one per step, the cut one included
 

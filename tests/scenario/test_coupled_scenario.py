@@ -44,10 +44,11 @@ def test_the_files_defaults_as_a_whole_stop_the_spool_with_958_m_at_T448():
 
 def test_run_coupled_short_json_and_csv(tmp_path, capsys):
     out = tmp_path / "c.csv"
-    # the test's own start and shut-off (the T+121 s calibration's rate on the spool's rate), not the file's: the thrust phase
-    # then ends at ~T+135 s, inside the 15 s window, whatever the file's calibration
+    # the test's own start and shut-off (the T+121 s calibration's rate, on the spool's rate), not the file's: the
+    # thrust phase then ends at ~T+135 s, inside the 15 s window, whatever the file's calibration
     rc = main(["run", "coupled_flight", "--set", "flight.separation_start=121", "--set", "thrust.shutoff_rate=76.86",
-               "--set", "thrust.shutoff_signal=spool_rate", "--set", "flight.end=136", "--set", "booms.n_modes=1", "--json", "--csv", str(out)])
+               "--set", "thrust.shutoff_signal=spool_rate", "--set", "flight.end=136", "--set", "booms.n_modes=1",
+               "--json", "--csv", str(out)])
     assert rc == 0
     s = json.loads(capsys.readouterr().out)
     assert set(s) >= {"aft", "forward", "tether", "performance", "parameters"}
