@@ -343,13 +343,15 @@ def _bending_damping(pf, vpf, pa, vpa, X, V, s, h, Bd, F) -> float:  # noqa: ANN
 # The linearisation array (``jac``) of a chain of n beads: a header, then per segment (spool end first) its unit
 # vector e (node a -> node b), its law's position and rate moduli along e, kx = dS/deps / l0 (N/m) and
 # kv = dS/depsdot / l0 (N s/m), 1 / l0 (1/m), 1 + eps, the would-be tension S and the tension T = max(0, S) at the
-# linearisation point (N), and whether its Zener arms follow its strain there (taut: 1); then the factorisation of
-# the beads' reduced system for the cached g and taut set (each bead's 3x3 inverse pivot), and scratch.
+# linearisation point (N), whether its Zener arms follow its strain there (taut: 1) and its dashpot's rotation
+# vector r = (c / (l0 L)) w_t (N/m; w_t its relative velocity across e); then the factorisation of the beads' reduced
+# system for the cached g and taut set (each bead's 3x3 inverse pivot, each segment's row vector u = sigma e + r), and
+# scratch.
 _JG, _JN, _JM, _JOX, _JOQ0, _JOQB, _JMB, _JZENER, _JK = range(9)
 _JRATE = _JK + MAX_ARMS
 CHAIN_HEADER = _JRATE + MAX_ARMS
-_SEG = 10
-_S_E, _S_KX, _S_KV, _S_IL0, _S_ONEP, _S_S, _S_T, _S_ARMS = 0, 3, 4, 5, 6, 7, 8, 9
+_SEG = 13
+_S_E, _S_KX, _S_KV, _S_IL0, _S_ONEP, _S_S, _S_T, _S_ARMS, _S_ROT = 0, 3, 4, 5, 6, 7, 8, 9, 10
 #: Passes of the taut-set iteration of one stage solve before it takes the last set (a segment flickering at S = 0).
 TAUT_SET_PASSES = 12
 
@@ -357,8 +359,8 @@ TAUT_SET_PASSES = 12
 @njit(cache=True)
 def chain_jac_size(n: int) -> int:
     """Floats of a chain's linearisation (n beads): header, segments, pivots, sigma, tau, the taut sets (the
-    current and the factorised one), right-hand side."""
-    return CHAIN_HEADER + _SEG * (n + 1) + 9 * n + 4 * (n + 1) + 3 * n
+    current and the factorised one), right-hand side, the segments' row vectors."""
+    return CHAIN_HEADER + _SEG * (n + 1) + 9 * n + 4 * (n + 1) + 3 * n + 3 * (n + 1)
 
 
 @njit(cache=True)
@@ -378,9 +380,16 @@ def chain_linearise(pf, vpf, pa, vpa, X, V, s, sd, h, EA, c, law, ol, y, oq0, oq
     stages); Zener dS/deps = K_u with the arms' strains as states, their
     rates lambda_i (eps - q_i) while taut and (a diagonal approximation) -lambda_i q_i while slack, as here. The
     stage solve (:func:`chain_solve`) then finds which segments are taut at the stage (the tension-only clip
-    T = max(0, S) in the implicit part, so a slack line that snatches is not explicit). The geometric (transverse)
-    stiffness T / L and the bending damping stay explicit: their rates (~60 rad/s) are the ones the study
-    resolves."""
+    T = max(0, S) in the implicit part, so a slack line that snatches is not explicit). Each segment's force is
+    linearised along its direction e held, and in the direction's change as far as the tension is concerned: for
+    Kelvin-Voigt the dashpot's rotation term (c / (l0 L)) e w_t^T of the exact Jacobian
+    (tests/coupled/test_segment_jacobian.py; its strain rate e . w changes as the segment turns). Left explicit, a
+    segment turning sideways fast next to an off-axis attachment held the step near c |w_t| / (m_b l0 L) (up to
+    2e5 1/s after the spool stop: steps of ~0.05 ms). The geometric (transverse) stiffness (T / L) (I - e e^T) and the
+    bending damping stay explicit: their rates (~60 rad/s) are the ones the study resolves, and with the geometric
+    stiffness implicit the short spool-end segment's transverse motion is damped by the implicit part's L-stability
+    (measured: the forward energy balance of tests/coupled/test_line_imex.py over 20 s of pay-out 8.6e-8 J, against
+    6.5e-9 J without it)."""
     m = int(law[ol + _L_ARMS])
     zener = law[ol + _L_MODEL] != 0.0
     jac[_JG] = np.nan  # no factorisation yet
@@ -408,11 +417,14 @@ def chain_linearise(pf, vpf, pa, vpa, X, V, s, sd, h, EA, c, law, ol, y, oq0, oq
         L = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
         e0, e1, e2 = d0 / L, d1 / L, d2 / L
         eps = (L - l0) / l0
+        w0, w1, w2 = vb[0] - va[0], vb[1] - va[1], vb[2] - va[2]
+        Ld = e0 * w0 + e1 * w1 + e2 * w2
         if zener:
             S = zener_tension(eps, y, oq, law, ol)[0]
+            q = 0.0  # no rate in the law: its arms carry the damping
         else:
-            Ld = e0 * (vb[0] - va[0]) + e1 * (vb[1] - va[1]) + e2 * (vb[2] - va[2])
             S = kelvin_voigt_stress(eps, (Ld - (1.0 + eps) * l0d) / l0, EA, c)
+            q = c / (l0 * L)  # used only where the stage finds the segment taut
         o = CHAIN_HEADER + _SEG * k
         jac[o], jac[o + 1], jac[o + 2] = e0, e1, e2
         # Kelvin-Voigt at the spool end: dS/dL = (EA - c sdot / s) / s (l0d = 0 elsewhere); positive in every stage
@@ -424,11 +436,14 @@ def chain_linearise(pf, vpf, pa, vpa, X, V, s, sd, h, EA, c, law, ol, y, oq0, oq
         jac[o + _S_S] = S
         jac[o + _S_T] = S if S > 0.0 else 0.0
         jac[o + _S_ARMS] = 1.0 if S > 0.0 else 0.0
+        jac[o + _S_ROT] = q * (w0 - Ld * e0)
+        jac[o + _S_ROT + 1] = q * (w1 - Ld * e1)
+        jac[o + _S_ROT + 2] = q * (w2 - Ld * e2)
         jac[oact + k] = 1.0 if S > 0.0 else 0.0  # the stage solves start from the taut set here
 
 
 @njit(cache=True)
-def _inverse3(A, Ai) -> None:  # noqa: ANN001 - the inverse of a symmetric 3x3 A[0:9] (row-major) into Ai[0:9]
+def _inverse3(A, Ai) -> None:  # noqa: ANN001 - the inverse of a 3x3 A[0:9] (row-major, adjugate) into Ai[0:9]
     c00 = A[4] * A[8] - A[5] * A[7]
     c01 = A[5] * A[6] - A[3] * A[8]
     c02 = A[3] * A[7] - A[4] * A[6]
@@ -460,58 +475,87 @@ def _segment_stiffness(g: float, jac, k: int) -> float:  # noqa: ANN001
 
 
 @njit(cache=True)
-def _factor(g: float, jac) -> None:  # noqa: ANN001
-    """The block-tridiagonal elimination, for g and the current taut set, of the beads' reduced system
-    I + (g^2 / mb) sum over taut k of sigma_k e_k e_k^T (coupling neighbours): each bead's inverse pivot (9 floats)
-    after the elimination of its predecessors, and sigma_k."""
-    n = int(jac[_JN])
-    beta = g * g / jac[_JMB]
+def _layout(n: int):  # noqa: ANN202 - the offsets in jac of the pivots, sigma, tau, the taut sets, rhs, the rows u
     op = CHAIN_HEADER + _SEG * (n + 1)
     osig = op + 9 * n
-    oact = osig + 2 * (n + 1)
+    otau = osig + n + 1
+    oact = otau + n + 1
     ofact = oact + n + 1
+    ob = ofact + n + 1
+    ou = ob + 3 * n
+    return op, osig, otau, oact, ofact, ob, ou
+
+
+@njit(cache=True)
+def _factor(g: float, jac) -> None:  # noqa: ANN001
+    """The block-tridiagonal elimination, for g and the current taut set, of the beads' reduced system
+    I + (g^2 / mb) sum over taut k of e_k u_k^T (coupling neighbours), u_k = sigma_k e_k + r_k (r_k the dashpot's
+    rotation vector, so the blocks are rank 1 but not symmetric): each segment's u_k (0 when slack), and each bead's
+    inverse pivot after the elimination of its predecessors, D'_j = I + beta (e_j u_j^T + e_{j+1} u_{j+1}^T)
+    - beta^2 (u_j . D'^-1_{j-1} e_j) e_j u_j^T (beta = g^2 / m_b; bead j between segments j and j + 1). No pivoting:
+    each block's nonzero eigenvalue is beta sigma_k (1 + r_k . e_k / sigma_k) = beta sigma_k (r_k is across e_k), and
+    |r_k| / sigma_k ~ g |w_t| / L, the segment's turn within a stage, is small."""
+    n = int(jac[_JN])
+    beta = g * g / jac[_JMB]
+    op, osig, _, oact, ofact, _, ou = _layout(n)
     for k in range(n + 1):
-        jac[osig + k] = _segment_stiffness(g, jac, k)
+        o = CHAIN_HEADER + _SEG * k
+        sig = _segment_stiffness(g, jac, k)
+        jac[osig + k] = sig
         jac[ofact + k] = jac[oact + k]
+        act = jac[oact + k]
+        for i in range(3):
+            jac[ou + 3 * k + i] = act * (sig * jac[o + i] + jac[o + _S_ROT + i])
     A = np.empty(9)
-    prev = 0.0
     for j in range(n):  # bead j + 1: segments j (to its predecessor) and j + 1 (to its successor)
         oa, ob = CHAIN_HEADER + _SEG * j, CHAIN_HEADER + _SEG * (j + 1)
-        sa = beta * jac[osig + j] * jac[oact + j]
-        sb = beta * jac[osig + j + 1] * jac[oact + j + 1]
-        prev = 0.0
-        if j > 0 and sa != 0.0:  # the predecessor's pivot, eliminated: - sa^2 (e_j^T D'^-1_{j-1} e_j) e_j e_j^T
+        ua, ub = ou + 3 * j, ou + 3 * (j + 1)
+        ca = beta
+        if j > 0 and jac[oact + j] != 0.0:  # the predecessor's pivot, eliminated: - beta^2 (u_j . D'^-1 e_j) e_j u_j^T
             Pi = jac[op + 9 * (j - 1): op + 9 * j]
             e0, e1, e2 = jac[oa], jac[oa + 1], jac[oa + 2]
-            w = (e0 * (Pi[0] * e0 + Pi[1] * e1 + Pi[2] * e2) + e1 * (Pi[3] * e0 + Pi[4] * e1 + Pi[5] * e2)
-                 + e2 * (Pi[6] * e0 + Pi[7] * e1 + Pi[8] * e2))
-            prev = sa * sa * w
+            ca -= beta * beta * (jac[ua] * (Pi[0] * e0 + Pi[1] * e1 + Pi[2] * e2)
+                                 + jac[ua + 1] * (Pi[3] * e0 + Pi[4] * e1 + Pi[5] * e2)
+                                 + jac[ua + 2] * (Pi[6] * e0 + Pi[7] * e1 + Pi[8] * e2))
         for r in range(3):
             for q in range(3):
-                A[3 * r + q] = ((1.0 if r == q else 0.0) + (sa - prev) * jac[oa + r] * jac[oa + q]
-                                + sb * jac[ob + r] * jac[ob + q])
+                A[3 * r + q] = ((1.0 if r == q else 0.0) + ca * jac[oa + r] * jac[ua + q]
+                                + beta * jac[ob + r] * jac[ub + q])
         _inverse3(A, jac[op + 9 * j: op + 9 * (j + 1)])
     jac[_JG] = g
 
 
 @njit(cache=True)
-def _extension(jac, k: int, n: int, oX: int, x, dpf, dpa, ds) -> float:  # noqa: ANN001
-    """d_k: segment k's extension change for the beads' position increments x[oX:] and the explicit ends' dpf, dpa,
-    ds (m)."""
-    o = CHAIN_HEADER + _SEG * k
-    e0, e1, e2 = jac[o], jac[o + 1], jac[o + 2]
-    d = 0.0
+def _relative_displacement(jac, k: int, n: int, oX: int, x, dpf, dpa, beads: bool):  # noqa: ANN001, ANN202
+    """dd_k = dx_b - dx_a (3 floats, m): segment k's relative displacement for the beads' increments x[oX:] (or none:
+    ``beads`` false) and the attachment points' dpf, dpa."""
+    d0 = d1 = d2 = 0.0
     if k > 0:
-        ia = oX + 3 * (k - 1)
-        d -= e0 * x[ia] + e1 * x[ia + 1] + e2 * x[ia + 2]
+        if beads:
+            ia = oX + 3 * (k - 1)
+            d0, d1, d2 = -x[ia], -x[ia + 1], -x[ia + 2]
     else:
-        d -= e0 * dpf[0] + e1 * dpf[1] + e2 * dpf[2] + jac[o + _S_ONEP] * ds
+        d0, d1, d2 = -dpf[0], -dpf[1], -dpf[2]
     if k < n:
-        ib = oX + 3 * k
-        d += e0 * x[ib] + e1 * x[ib + 1] + e2 * x[ib + 2]
+        if beads:
+            ib = oX + 3 * k
+            d0, d1, d2 = d0 + x[ib], d1 + x[ib + 1], d2 + x[ib + 2]
     else:
-        d += e0 * dpa[0] + e1 * dpa[1] + e2 * dpa[2]
-    return d
+        d0, d1, d2 = d0 + dpa[0], d1 + dpa[1], d2 + dpa[2]
+    return d0, d1, d2
+
+
+@njit(cache=True)
+def _extension(jac, k: int, n: int, oX: int, x, dpf, dpa, ds, beads: bool = True):  # noqa: ANN001, ANN202
+    """Segment k's extension change d_k = e_k . dd_k - (1 + eps) ds (m; ds at the spool end only) and its dashpot's
+    tension change from turning, r_k . dd_k (N), for the beads' increments x[oX:] (``beads``) and the explicit ends'
+    dpf, dpa, ds."""
+    o = CHAIN_HEADER + _SEG * k
+    d0, d1, d2 = _relative_displacement(jac, k, n, oX, x, dpf, dpa, beads)
+    d = jac[o] * d0 + jac[o + 1] * d1 + jac[o + 2] * d2
+    if k == 0:
+        d -= jac[o + _S_ONEP] * ds
+    return d, jac[o + _S_ROT] * d0 + jac[o + _S_ROT + 1] * d1 + jac[o + _S_ROT + 2] * d2
 
 
 @njit(cache=True)
@@ -521,13 +565,14 @@ def chain_solve(g, jac, r, x, dpf, dvf, dpa, dva, ds, dsd) -> None:  # noqa: ANN
     stage enter as the attachment points' displacements dpf, dpa (m) and velocity changes dvf, dva (m/s), and the
     spool-end segment's unstretched length and rate changes ds (m), dsd (m/s).
 
-    f_I: each segment's tension max(0, S_n + dS) - T_n along e_k, dS = sigma_k d_k - tau_k the linearised would-be
-    tension change (d_k = e_k . (dx_b - dx_a) - (1 + eps) ds its extension change, ds at the spool end only; the rate
-    and the arms eliminated, :func:`_segment_stiffness`). For a given taut set the bead rows, with
-    x_V = (x_X - r_X) / g, are the symmetric block-tridiagonal system (I + (g^2 / m_b) K(g)) x_X = r_X + g r_V +
-    (g^2 / m_b) (the known force changes), O(n), one elimination per (g, taut set), cached; the taut set is iterated
-    to a fixed point (S_n + dS > 0 exactly on the taut segments; at most :data:`TAUT_SET_PASSES` passes), starting
-    from the last stage's."""
+    f_I: each segment's force on its node a, [max(0, S_n + dS) - T_n] e_k, with
+    dS = sigma_k d_k + r_k . dd_k - tau_k the linearised would-be tension change (dd_k = dx_b - dx_a, d_k = e_k . dd_k
+    - (1 + eps) ds its extension change, ds at the spool end only; r_k the dashpot's rotation vector; the rate and
+    the arms eliminated, :func:`_segment_stiffness`). For a given taut set the bead rows, with x_V = (x_X - r_X) / g,
+    are the block-tridiagonal system (I + (g^2 / m_b) K(g)) x_X = r_X + g r_V + (g^2 / m_b) (the known force
+    changes), O(n), one elimination per (g, taut set), cached (:func:`_factor`); the taut set is iterated to a fixed
+    point (S_n + dS > 0 exactly on the taut segments; at most :data:`TAUT_SET_PASSES` passes), starting from the last
+    stage's."""
     n = int(jac[_JN])
     if n == 0:
         return
@@ -540,12 +585,7 @@ def chain_solve(g, jac, r, x, dpf, dvf, dpa, dva, ds, dsd) -> None:  # noqa: ANN
     oq0, oqb = int(jac[_JOQ0]), int(jac[_JOQB])
     mb = jac[_JMB]
     beta = g * g / mb
-    op = CHAIN_HEADER + _SEG * (n + 1)
-    osig = op + 9 * n
-    otau = osig + n + 1
-    oact = otau + n + 1
-    ofact = oact + n + 1
-    ob = ofact + n + 1
+    op, osig, otau, oact, ofact, ob, ou = _layout(n)
     none = np.zeros(3)
     if jac[_JG] != g:
         for k in range(n + 1):
@@ -556,20 +596,18 @@ def chain_solve(g, jac, r, x, dpf, dvf, dpa, dva, ds, dsd) -> None:  # noqa: ANN
         o = CHAIN_HEADER + _SEG * k
         e0, e1, e2 = jac[o], jac[o + 1], jac[o + 2]
         kv = jac[o + _S_KV]
-        shift = 0.0  # the known part of d_k
+        shift, rot = _extension(jac, k, n, oX, none, dpf, dpa, ds, False)
         vshift = 0.0  # the known part of the extension rate
         rho = 0.0  # e . (r_X,b - r_X,a) over the beads
         if k > 0:
             ia = oX + 3 * (k - 1)
             rho -= e0 * r[ia] + e1 * r[ia + 1] + e2 * r[ia + 2]
         else:
-            shift -= e0 * dpf[0] + e1 * dpf[1] + e2 * dpf[2] + jac[o + _S_ONEP] * ds
             vshift -= e0 * dvf[0] + e1 * dvf[1] + e2 * dvf[2] + jac[o + _S_ONEP] * dsd
         if k < n:
             ib = oX + 3 * k
             rho += e0 * r[ib] + e1 * r[ib + 1] + e2 * r[ib + 2]
         else:
-            shift += e0 * dpa[0] + e1 * dpa[1] + e2 * dpa[2]
             vshift += e0 * dva[0] + e1 * dva[1] + e2 * dva[2]
         # the rate: e . (x_V,b - x_V,a) + vshift = (d - shift - rho) / g + vshift
         tau = kv * (shift + rho - g * vshift) / g
@@ -577,7 +615,7 @@ def chain_solve(g, jac, r, x, dpf, dvf, dpa, dva, ds, dsd) -> None:  # noqa: ANN
             oq = oq0 if k == 0 else oqb + (k - 1) * m
             for i in range(m):
                 tau += jac[_JK + i] * r[oq + i] / (1.0 + g * jac[_JRATE + i])
-        jac[otau + k] = tau - jac[osig + k] * shift  # dS_k = sigma_k e . (x_X,b - x_X,a) - tau_k
+        jac[otau + k] = tau - jac[osig + k] * shift - rot  # dS_k = (sigma_k e + r_k) . (x_X,b - x_X,a) - tau_k
     for _ in range(TAUT_SET_PASSES):
         same = jac[_JG] == g
         if same:
@@ -588,7 +626,7 @@ def chain_solve(g, jac, r, x, dpf, dvf, dpa, dva, ds, dsd) -> None:  # noqa: ANN
         if not same:
             _factor(g, jac)
         # right-hand side r_X + g r_V + beta (known force change), forward sweep. Segment k's tension change:
-        # taut: sigma_k e.(dx) - tau_k + (S_n - T_n); slack: -T_n.
+        # taut: (sigma_k e + r_k).(dd) - tau_k + (S_n - T_n); slack: -T_n.
         for j in range(n):
             oa, obb = CHAIN_HEADER + _SEG * j, CHAIN_HEADER + _SEG * (j + 1)
             ix, iv = oX + 3 * j, oV + 3 * j
@@ -608,23 +646,22 @@ def chain_solve(g, jac, r, x, dpf, dvf, dpa, dva, ds, dsd) -> None:  # noqa: ANN
                 # the force on bead j+1: -dT_j e_j (node b of segment j) + dT_{j+1} e_{j+1} (node a of j+1); its known
                 # part +ta e_j - tb e_{j+1}
                 jac[ob + 3 * j + i] = r[ix + i] + g * r[iv + i] + beta * (ta * jac[oa + i] - tb * jac[obb + i])
-            if j > 0 and jac[oact + j] != 0.0:  # eliminate the predecessor: b'_j += beta sigma_j e_j (e_j . D'^-1 b')
+            if j > 0 and jac[oact + j] != 0.0:  # eliminate the predecessor: b'_j += beta e_j (u_j . D'^-1_{j-1} b'_{j-1})
                 Pi = jac[op + 9 * (j - 1): op + 9 * j]
-                pb = ob + 3 * (j - 1)
+                pb, ua = ob + 3 * (j - 1), ou + 3 * j
                 u0 = Pi[0] * jac[pb] + Pi[1] * jac[pb + 1] + Pi[2] * jac[pb + 2]
                 u1 = Pi[3] * jac[pb] + Pi[4] * jac[pb + 1] + Pi[5] * jac[pb + 2]
                 u2 = Pi[6] * jac[pb] + Pi[7] * jac[pb + 1] + Pi[8] * jac[pb + 2]
-                w = beta * jac[osig + j] * (jac[oa] * u0 + jac[oa + 1] * u1 + jac[oa + 2] * u2)
+                w = beta * (jac[ua] * u0 + jac[ua + 1] * u1 + jac[ua + 2] * u2)
                 for i in range(3):
                     jac[ob + 3 * j + i] += w * jac[oa + i]
-        # back substitution: x_j = D'^-1_j (b'_j + beta sigma_{j+1} e_{j+1} (e_{j+1} . x_{j+1}))
+        # back substitution: x_j = D'^-1_j (b'_j + beta e_{j+1} (u_{j+1} . x_{j+1}))
         for j in range(n - 1, -1, -1):
             obb = CHAIN_HEADER + _SEG * (j + 1)
             c0, c1, c2 = jac[ob + 3 * j], jac[ob + 3 * j + 1], jac[ob + 3 * j + 2]
             if j < n - 1 and jac[oact + j + 1] != 0.0:
-                ix1 = oX + 3 * (j + 1)
-                w = beta * jac[osig + j + 1] * (jac[obb] * x[ix1] + jac[obb + 1] * x[ix1 + 1]
-                                                + jac[obb + 2] * x[ix1 + 2])
+                ix1, ub = oX + 3 * (j + 1), ou + 3 * (j + 1)
+                w = beta * (jac[ub] * x[ix1] + jac[ub + 1] * x[ix1 + 1] + jac[ub + 2] * x[ix1 + 2])
                 c0 += w * jac[obb]
                 c1 += w * jac[obb + 1]
                 c2 += w * jac[obb + 2]
@@ -639,7 +676,8 @@ def chain_solve(g, jac, r, x, dpf, dvf, dpa, dva, ds, dsd) -> None:  # noqa: ANN
         changed = False
         for k in range(n + 1):
             o = CHAIN_HEADER + _SEG * k
-            S = jac[o + _S_S] + jac[osig + k] * _extension(jac, k, n, oX, x, none, none, 0.0) - jac[otau + k]
+            d, rot = _extension(jac, k, n, oX, x, none, none, 0.0)
+            S = jac[o + _S_S] + jac[osig + k] * d + rot - jac[otau + k]
             taut = 1.0 if S > 0.0 else 0.0
             if taut != jac[oact + k]:
                 jac[oact + k] = taut
@@ -653,7 +691,7 @@ def chain_solve(g, jac, r, x, dpf, dvf, dpa, dva, ds, dsd) -> None:  # noqa: ANN
         for k in range(n + 1):
             o = CHAIN_HEADER + _SEG * k
             oq = oq0 if k == 0 else oqb + (k - 1) * m
-            d = _extension(jac, k, n, oX, x, dpf, dpa, ds) if jac[o + _S_ARMS] != 0.0 else 0.0
+            d = _extension(jac, k, n, oX, x, dpf, dpa, ds)[0] if jac[o + _S_ARMS] != 0.0 else 0.0
             for i in range(m):
                 gl = g * jac[_JRATE + i]
                 x[oq + i] = (r[oq + i] + gl * d * jac[o + _S_IL0]) / (1.0 + gl)
