@@ -88,10 +88,15 @@ def _ends(run, offset: float) -> tuple[float | None, float | None, float | None]
 
 
 def run_case(scenario: Scenario) -> tuple[History, dict[str, Any]]:
-    """Calibrate ``scenario`` (the cheap model, checked on the full model's flight; each correction checked on
-    its deployment to T+:data:`~.calibration.CHECK_UNTIL_T_S`, defect-corrected at most :data:`~.calibration.MAX_CORRECTIONS`
+    """Calibrate ``scenario`` (the cheap model, each attempt checked on the full model's deployment to
+    T+:data:`~.calibration.CHECK_UNTIL_T_S`, defect-corrected at most :data:`~.calibration.MAX_CORRECTIONS`
     times), fly the best attempt to the end, accept it on that run and measure it: (the aft payload's
-    history for the sweep's own columns, every column of the study's table)."""
+    history for the sweep's own columns, every column of the study's table).
+
+    Every attempt, the first too, flies the deployment only: on the converged line the first attempt nearly always
+    needs a correction (the wire's own mass deploys ~18 m more than the cheap model's massless line), and the flight
+    after the spool stop is the expensive part there (the slack and snatching line), so a first attempt flown to
+    the end would be thrown away. An attempt accepted at once then pays one extra deployment."""
     # in the worker: the scenario's coupled build only where a case runs
     from ..scenario.coupled_build import build_coupled_simulation, run_energy
 
@@ -105,10 +110,8 @@ def run_case(scenario: Scenario) -> tuple[History, dict[str, Any]]:
         cheap = calibrate_cheap(sim.factory, sim.config, target_time=target_t, target_length=target_l, guess=guess)
         cheap_evals += cheap.evaluations
         config = with_brake_and_shutoff(sim.config, cheap.brake_torque, cheap.shutoff_rate)
-        # the first attempt flies the whole flight (most cases need no correction: it is the case's run);
-        # the corrections fly the deployment only
         try:
-            dep = run_energy(dataclasses.replace(check if corrections else sim, config=config))
+            dep = run_energy(dataclasses.replace(check, config=config))
         except IntegrationError as exc:  # the spool ran out of wire: the full model deploys further
             dep, stop, ell = None, exc.time + S, sim.config.spool.total_length
         else:
@@ -117,7 +120,7 @@ def run_case(scenario: Scenario) -> tuple[History, dict[str, Any]]:
             _, stop, ell = _ends(dep, S)
         m = miss(stop, ell)
         if best is None or m < best[0]:
-            best = (m, cheap, config, None if corrections else dep)
+            best = (m, cheap, config, dep if check.t_end >= sim.t_end else None)  # the check is the whole flight
         if m <= 1.0 or stop is None or not cheap.success:
             break
         # defect correction: the cheap model aims off by the full model's defect at the same brake and shut-off
