@@ -22,6 +22,13 @@ Spool geometry (:func:`spool_radius`): r(ell) = sqrt(r_core^2 + (L_total - ell) 
 
 The parameters are read from the coupled model's parameter vector (layout in :mod:`.kernel`; the law block
 :data:`.line_law.LAW` at offset ``ol``). No allocation per call: outputs go into the caller's arrays.
+
+The helpers called once per segment inside the chain's loops (the tension laws, the stage solve's extension and
+stiffness, the 3x3 inverse) are compiled inline (numba ``inline="always"``): called as separate compiled functions,
+each call paid the reference counting of its array arguments. Measured on the resolved flight line (1019 beads, Zener,
+5 s after the spool stop; per call, time.process_time over 500 calls, both variants in one process): the stage solve
+:func:`chain_solve` 211 us -> 118 us, the same x bit for bit; the IMEX integration of the 5 s after the stop (the
+protocol of benchmarks/bench_line.py's stop window) takes the same steps to the same results with 1.4x less CPU.
 """
 
 from __future__ import annotations
@@ -58,13 +65,13 @@ def segment_tension(eps: float, eps_rate: float, EA: float, c: float):  # noqa: 
     return T_el + T_d, T_el * (1.0 + T_el / (2.0 * EA)) + (1.0 + eps) * T_d
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def kelvin_voigt_stress(eps: float, eps_rate: float, EA: float, c: float) -> float:
     """The Kelvin-Voigt law's would-be tension EA eps + c epsdot (N), before the wire's tension-only clip."""
     return EA * eps + c * eps_rate
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def chain_tension(eps: float, eps_rate: float, EA: float, c: float):  # noqa: ANN201 - (T, T_s, W, D)
     """Kelvin-Voigt, tension-only and continuous in the state (:mod:`.line_law`): T = max(0, EA eps + c epsdot);
     the spool pull T_s = T (1 + eps) - W; the stored energy W = EA max(eps, 0)^2 / 2 and the dissipation
@@ -77,7 +84,7 @@ def chain_tension(eps: float, eps_rate: float, EA: float, c: float):  # noqa: AN
     return T, T * (1.0 + eps) - W, W, (T - EA * ep) * eps_rate
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def zener_tension(eps: float, q, oq: int, law, ol: int):  # noqa: ANN001, ANN201 - (S, eps_0)
     """The Zener law's would-be tension S = K_u eps - sum k_i q_i (N) of a straight segment at strain eps, and its
     tension-free strain eps_0 = sum k_i q_i / K_u; q[oq:] the arms' dashpot strains, law[ol:] the law block."""
@@ -89,7 +96,7 @@ def zener_tension(eps: float, q, oq: int, law, ol: int):  # noqa: ANN001, ANN201
     return Ku * eps - s, s / Ku
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def zener_segment(eps: float, taut: int, q, oq: int, law, ol: int, dq, odq: int, feed: float = 0.0):  # noqa: ANN001, ANN201
     """The Zener law of one segment (:mod:`.line_law`): (T, T_s, W, D) as :func:`chain_tension`, and the arms'
     rates dq_i/dt = lambda_i (eps_m - q_i) - feed q_i into dq[odq:]. ``taut``: 1 the segment is straight
@@ -442,7 +449,7 @@ def chain_linearise(pf, vpf, pa, vpa, X, V, s, sd, h, EA, c, law, ol, y, oq0, oq
         jac[oact + k] = 1.0 if S > 0.0 else 0.0  # the stage solves start from the taut set here
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _inverse3(A, Ai) -> None:  # noqa: ANN001 - the inverse of a 3x3 A[0:9] (row-major, adjugate) into Ai[0:9]
     c00 = A[4] * A[8] - A[5] * A[7]
     c01 = A[5] * A[6] - A[3] * A[8]
@@ -460,7 +467,7 @@ def _inverse3(A, Ai) -> None:  # noqa: ANN001 - the inverse of a 3x3 A[0:9] (row
     Ai[8] = (A[0] * A[4] - A[1] * A[3]) * inv
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _segment_stiffness(g: float, jac, k: int) -> float:  # noqa: ANN001
     """sigma_k (N/m): the segment's would-be tension change per unit extension change within an implicit stage of g,
     the rate and (arms following the strain) the arms' strains eliminated: kx + kv / g - sum k_i g lambda_i /
@@ -525,7 +532,7 @@ def _factor(g: float, jac) -> None:  # noqa: ANN001
     jac[_JG] = g
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _relative_displacement(jac, k: int, n: int, oX: int, x, dpf, dpa, beads: bool):  # noqa: ANN001, ANN202
     """dd_k = dx_b - dx_a (3 floats, m): segment k's relative displacement for the beads' increments x[oX:] (or none:
     ``beads`` false) and the attachment points' dpf, dpa."""
@@ -545,7 +552,7 @@ def _relative_displacement(jac, k: int, n: int, oX: int, x, dpf, dpa, beads: boo
     return d0, d1, d2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _extension(jac, k: int, n: int, oX: int, x, dpf, dpa, ds, beads: bool = True):  # noqa: ANN001, ANN202
     """Segment k's extension change d_k = e_k . dd_k - (1 + eps) ds (m; ds at the spool end only) and its dashpot's
     tension change from turning, r_k . dd_k (N), for the beads' increments x[oX:] (``beads``) and the explicit ends'
