@@ -85,8 +85,8 @@ additive Runge-Kutta loop, :mod:`oedipus_ros.stepping.imex`) takes the segments'
 (:class:`LumpedSystem`'s stiff part, :func:`.kernel.beaded_linearise` / :func:`.kernel.beaded_solve`): on
 the resolved line (h = 0.94 m) 2.2x DOP853C (Zener) and 4.7x Radau (Kelvin-Voigt) over 5 s after the first
 spool stop (benchmarks/bench_line.py, docs/COUPLED.md); :func:`suggested_options` gives it to the resolved
-Kelvin-Voigt line (the whole flight at 1.66x real time); the Zener line stays on DOP853C (its slack, snatching
-deployment costs IMEX about what it costs DOP853C: 0.40 against 0.18 sim s per CPU s).
+line of either law (Kelvin-Voigt: the whole flight at 1.66x real time; Zener: 1.22x DOP853C over 5 s after an
+off-axis stop, 0.40 against 0.18 sim s per CPU s in its slack, snatching deployment).
 Mode changes (thrust off, brake stick/slip, spool empty) and bead insertions are
 events; the taut/slack switch is per segment inside the right-hand side (a kink
 with line damping 0, a jump of c epsdot with Kelvin-Voigt damping, which the
@@ -395,20 +395,29 @@ def suggested_options(model: LumpedModel) -> LumpedOptions:
     resolved line) IMEX at rtol 1e-7: coupled_flight at line.per_wavelength 10 (h = 0.94 m, 1033 beads at the end),
     separation to T+800 s in 408.9 CPU s, 1.66x real time on one core under stress-ng load (python
     benchmarks/bench_line.py --window flight --seconds 0 --variant kelvin_voigt:IMEX; Radau 0.26 and BDF 1.95 sim s
-    per CPU s in its windows, docs/COUPLED.md). The Zener law: DOP853 at rtol 1e-7 whatever h (its
-    decay rates are bounded by the arms' relaxation rates; at h = 0.94 m, the whole line out, 1.35x Kelvin-Voigt
-    with BDF per bead and 4.6x Zener with Radau: benchmarks/bench_line.py, docs/COUPLED.md)."""
+    per CPU s in its windows, docs/COUPLED.md). The Zener law: DOP853 at rtol 1e-7 (its decay rates are bounded
+    by the arms' relaxation rates; at h = 0.94 m, the whole line out, 1.35x Kelvin-Voigt with BDF per bead and 4.6x
+    Zener with Radau: benchmarks/bench_line.py, docs/COUPLED.md). Either law, once the line is resolved (a segment's
+    axial frequency 2c/h from :data:`RESOLVED_AXIAL_FREQUENCY` on, whatever the damping): IMEX at rtol 1e-7. Measured
+    on the off-axis stop window of docs/COUPLED.md (1014 beads, 5 s from the spool stop, the two variants at once,
+    load ~4): Zener IMEX 33.9 CPU s against DOP853C 41.5 (1.22x; 1.13x in the slack and snatching part); Kelvin-Voigt
+    with the study's low loss factors (damping_time 3e-4 s: rate 9e3 1/s) IMEX 1.37 sim s per CPU s, Radau at
+    rtol 1e-6 not one 0.5-s piece in ~5 min."""
     ln = model.coupled.config.line
     h = model.segment_length
-    if h <= 0 or model.rho <= 0 or ln.damping_model == "zener":
+    if h <= 0 or model.rho <= 0:
+        return LumpedOptions(method=COMPILED, rtol=1e-7, atol=1e-9)
+    if 2.0 * math.sqrt(ln.EA / model.rho) / h >= RESOLVED_AXIAL_FREQUENCY:
+        # the resolved line, either law, whatever its damping: IMEX
+        return LumpedOptions(method="IMEX", rtol=1e-7, atol=1e-9)
+    if ln.damping_model == "zener":
         # the Zener law's decay rates are bounded by its largest relaxation rate (line_law): explicit
         return LumpedOptions(method=COMPILED, rtol=1e-7, atol=1e-9)
     rate = ln.damping_time * 4.0 * ln.EA / (model.rho * h * h)
+    if rate >= RESOLVED_DAMPING_RATE:
+        return LumpedOptions(method="IMEX", rtol=1e-7, atol=1e-9)
     if rate < 1000.0:
         return LumpedOptions(method=COMPILED, rtol=1e-7, atol=1e-9)
-    if rate >= RESOLVED_DAMPING_RATE:
-        # the resolved line: IMEX, the whole flight at 1.66x real time (measured below)
-        return LumpedOptions(method="IMEX", rtol=1e-7, atol=1e-9)
     return LumpedOptions(method="Radau", rtol=1e-6, atol=1e-8)
 
 
@@ -416,6 +425,10 @@ def suggested_options(model: LumpedModel) -> LumpedOptions:
 #: (h <= ~5 m; lambda/10 at 0.13 N, h = 0.94 m, is 1.6e6 1/s, where it was measured); below it (N = 40: 2590 1/s)
 #: Radau as before.
 RESOLVED_DAMPING_RATE = 1.0e5
+#: A segment's highest axial frequency 2 sqrt(EA / rho) / h (rad/s) from which :func:`suggested_options` gives IMEX
+#: to either law whatever its damping: the resolved lines (h <= ~5 m on the flight; lambda/10 at 0.13 N: ~5500 rad/s;
+#: N = 40: ~230 rad/s, which keeps its measured integrators).
+RESOLVED_AXIAL_FREQUENCY = 1000.0
 
 
 #: The flight's spin rate (rad/s, 0.71 rev/s) and the run's lowest taut tension (N, after the recoil), at
