@@ -427,7 +427,8 @@ def suggested_options(model: LumpedModel) -> LumpedOptions:
 RESOLVED_DAMPING_RATE = 1.0e5
 #: A segment's highest axial frequency 2 sqrt(EA / rho) / h (rad/s) from which :func:`suggested_options` gives IMEX
 #: to either law whatever its damping: the resolved lines (h <= ~5 m on the flight; lambda/10 at 0.13 N: ~5500 rad/s;
-#: N = 40: ~230 rad/s, which keeps its measured integrators).
+#: N = 40: ~230 rad/s, which keeps its measured integrators). The value between them is a choice, not a measured
+#: crossover: chains of ~180-1000 beads were not timed.
 RESOLVED_AXIAL_FREQUENCY = 1000.0
 
 

@@ -110,24 +110,29 @@ def run_case(scenario: Scenario) -> tuple[History, dict[str, Any]]:
         cheap = calibrate_cheap(sim.factory, sim.config, target_time=target_t, target_length=target_l, guess=guess)
         cheap_evals += cheap.evaluations
         config = with_brake_and_shutoff(sim.config, cheap.brake_torque, cheap.shutoff_rate)
+        failure = None
         try:
             dep = run_energy(dataclasses.replace(check, config=config))
         except IntegrationError as exc:  # the spool ran out of wire: the full model deploys further
-            dep, stop, ell = None, exc.time + S, sim.config.spool.total_length
+            dep, stop, ell, failure = None, exc.time + S, sim.config.spool.total_length, exc
         else:
             wall += dep.wall_time
             rhs += dep.n_rhs
             _, stop, ell = _ends(dep, S)
         m = miss(stop, ell)
         if best is None or m < best[0]:
-            best = (m, cheap, config, dep if check.t_end >= sim.t_end else None)  # the check is the whole flight
+            # the check is the whole flight when the flight ends before it; a check that ran out of wire is the whole
+            # flight's failure too (the same configuration, the same run up to there)
+            best = (m, cheap, config, dep if check.t_end >= sim.t_end else None, failure)
         if m <= 1.0 or stop is None or not cheap.success:
             break
         # defect correction: the cheap model aims off by the full model's defect at the same brake and shut-off
         target_t = (TARGET_STOP_T_S - S) - ((stop - S) - cheap.stop_time)
         target_l = TARGET_LENGTH_M - (ell - cheap.stop_length)
         guess = (cheap.brake_torque, cheap.shutoff_rate)
-    _, cheap, config, run = best
+    _, cheap, config, run, failure = best
+    if failure is not None:
+        raise failure
     if run is None:
         run = run_energy(dataclasses.replace(sim, config=config))
         wall += run.wall_time

@@ -328,7 +328,8 @@ _BEADS_PROTOCOL = (
     "torque the spool sticks and slips again and again when an end is off the axis and the beaded run "
     "stalls in those events); energies over that window. Beads: "
     "the integrator oedipus_ros.coupled.lumped.suggested_options picks (DOP853 rtol 1e-7 while the segments' "
-    "damping rate is below 1000 1/s, else Radau rtol 1e-6); N = 0: the scenario's coupled integrator "
+    "damping rate is below 1000 1/s, else Radau rtol 1e-6; a resolved line, not in these tables, IMEX rtol 1e-7); "
+    "N = 0: the scenario's coupled integrator "
     "(coupled.method, coupled.rtol). The beaded line through separation is the next table.")
 _BEADS_SEPARATION_PROTOCOL = (
     "Protocol: the beaded line from separation (T+121 s) to T+800 s, the deployment on the beads "

@@ -156,8 +156,9 @@ def lumped_from_scenario(scenario: Scenario, *, n_beads: int | None = None, segm
 
 # --------------------------------------------------------------------------- energy-bookkept runs
 
-#: Integrators: a beaded line uses oedipus_ros.coupled.lumped.suggested_options (chosen by the segments'
-#: damping rate, measured in benchmarks/bench_lumped.py); N = 0 the scenario's coupled.method / rtol / atol
+#: Integrators: a beaded line uses oedipus_ros.coupled.lumped.suggested_options (chosen by the segments' axial
+#: frequency and damping rate, measured in benchmarks/bench_lumped.py and bench_line.py); N = 0 the scenario's
+#: coupled.method / rtol / atol
 #: (the massless line's integrator).
 #: Brake torque (N m) of the bead phase of the spool_stop protocol: the brake holds from the first stop on (the
 #: flight: the 958 m configuration "is maintained for the remainder of the flight"). With the brake's own

@@ -234,3 +234,23 @@ def test_the_forward_energy_balance_closes_while_paying_out(paying_out):
     assert e["spool_pull_work"][-1] > 10.0 and tr.n_active[-1] > tr.n_active[0] + 10
     assert abs(s["forward_balance_residual_J"]) < 3e-8
     assert abs(s["aft_balance_residual_J"]) < 3e-8
+
+
+@pytest.mark.parametrize("sets, method", [
+    (["line.per_wavelength=10"], "IMEX"),  # the resolved Kelvin-Voigt line
+    (["line.per_wavelength=10", "line.damping_model=zener"], "IMEX"),  # the resolved Zener line
+    (["line.per_wavelength=10", "line.damping_time=3e-4"], "IMEX"),  # a damping rate below RESOLVED_DAMPING_RATE
+    (["line.beads=40"], "Radau"),  # N = 40 keeps its measured integrators: damping rate ~2600 1/s
+    (["line.beads=40", "line.damping_model=zener"], "DOP853C"),
+    (["line.beads=10"], "DOP853C"),
+])
+def test_suggested_options_gives_the_resolved_line_imex_whatever_its_law(sets, method):
+    """lumped.suggested_options: a segment's axial frequency 2c/h from RESOLVED_AXIAL_FREQUENCY on (the resolved
+    line, h ~ 0.94 m: ~5500 rad/s) gives IMEX to either law and any damping; the coarse chains (N = 40: ~230 rad/s,
+    N = 10) keep their rules (docs/COUPLED.md)."""
+    from oedipus_ros.coupled.lumped import suggested_options
+    from oedipus_ros.scenario import load_scenario, parse_set_args
+    from oedipus_ros.scenario.coupled_build import lumped_from_scenario
+
+    lm, _, _ = lumped_from_scenario(load_scenario("coupled_flight", overrides=parse_set_args(sets)))
+    assert suggested_options(lm).method == method

@@ -85,9 +85,9 @@ def test_the_attempt_with_the_smallest_miss_is_flown_whole(monkeypatch):
     assert [a for _, a in runs] == [0, 1, 2, 3, 1] and runs[-1][0] == WHOLE
 
 
-def test_checks_that_all_run_out_of_wire_fly_the_first_attempt_whole(monkeypatch):
+def test_checks_that_all_run_out_of_wire_end_the_case_with_that_failure_without_a_whole_flight(monkeypatch):
     out = IntegrationError("the spool ran out of wire", time=380.0)
     runs = _fake_case(monkeypatch, WHOLE, dict.fromkeys(range(4), out))
-    with pytest.raises(Done):  # the real whole flight raises the same error there: the sweep's failed row
+    with pytest.raises(IntegrationError, match="ran out of wire"):  # the sweep's failed row, as the whole flight's
         case.run_case(None)
-    assert [a for _, a in runs] == [0, 1, 2, 3, 0]
+    assert [a for _, a in runs] == [0, 1, 2, 3]
