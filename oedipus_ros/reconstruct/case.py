@@ -93,10 +93,10 @@ def run_case(scenario: Scenario) -> tuple[History, dict[str, Any]]:
     times), fly the best attempt to the end, accept it on that run and measure it: (the aft payload's
     history for the sweep's own columns, every column of the study's table).
 
-    Every attempt, the first too, flies the deployment only: on the converged line the first attempt nearly always
-    needs a correction (the wire's own mass deploys ~18 m more than the cheap model's massless line), and the flight
-    after the spool stop is the expensive part there (the slack and snatching line), so a first attempt flown to
-    the end would be thrown away. An attempt accepted at once then pays one extra deployment."""
+    Every attempt, the first too, flies the deployment only: a first attempt flown to the end was thrown away
+    whenever it needed a correction, and on the converged line the flight after the spool stop is the expensive
+    part (the slack, snatching line after an off-axis stop; Zener there at ~0.05-0.15 s of flight per CPU s, measured
+    on docs/COUPLED.md's reproducer). An attempt accepted at once pays one extra deployment."""
     # in the worker: the scenario's coupled build only where a case runs
     from ..scenario.coupled_build import build_coupled_simulation, run_energy
 
