@@ -19,7 +19,8 @@ there and vanishes (killed, or ended before the run did) aborts the run with
 ``aborted: flight_sequence_node: participant(s) ... vanished`` on
 /flight/phase, after at most graph.participant_timeout_s + 1 s of wall time (the
 second: a lost participant is confirmed before it is named). A
-second flight clock (another run id on /flight/run) aborts too. Participants in the same
+second flight clock (another run id on /flight/run, or an abort from another flight-sequence node,
+relayed in this node's name for the participants that never discovered the other) aborts too. Participants in the same
 process (the in-process mission) are not watched over DDS liveliness (:mod:`oedipus_ros.ros.common`).
 """
 
@@ -39,7 +40,7 @@ from std_msgs.msg import Header, String
 from .. import cdr
 from ..ros import qos, timebase, topics
 from ..ros.claims import endpoint_node
-from ..ros.common import GraphMember, second_clock_message
+from ..ros.common import FLIGHT_NODE, GraphMember, second_clock_message
 from ..ros.lockstep import PHASE_END, parse_announcement, run_node, standalone, step_end
 from ..ros.params import check_ros_arguments, ScenarioKeys
 
@@ -217,6 +218,18 @@ class FlightSequenceNode(GraphMember, Node):
     def _on_run_id(self, msg: Header) -> None:
         if msg.frame_id != self.run_id:
             self.fail(second_clock_message(self.run_id, msg.frame_id, self.context.get_domain_id()))
+
+    def _on_abort(self, reason: str) -> None:
+        """An abort heard on /flight/phase (``'<node>: <why>'``). One from a flight-sequence node is another
+        graph's clock (a graph has one, and this node never hears its own before its run has ended): this
+        node's participants may not have discovered that node yet, so it aborts in its own name, and they
+        hear why their clock ended instead of seeing it vanish (seen: a payload node's "flight_sequence_node
+        vanished" when the second clock heard the first's run id and both quit at once)."""
+        node, _, why = reason.partition(": ")
+        if node in (FLIGHT_NODE, self.get_name()):
+            self.fail(f"another graph's {node} aborted: {why}")
+            return
+        super()._on_abort(reason)
 
     def _on_liveliness(self, name: str, info) -> None:  # noqa: ANN001 - QoSLivelinessChangedInfo
         if self._peer_in_process(name):

@@ -80,20 +80,22 @@ def test_clock_ticks_at_the_telemetry_period_and_the_steps_stay_lock_steps(run):
 
 
 def test_a_use_sim_time_timer_fires_at_the_ticks_in_order_never_ahead_of_the_data(run):
-    """The user's timer fires on the ticks (in order, each at most once), also inside the lock-steps,
-    and at every fire after the first tick the attitude sample of that flight time has arrived (the
-    clock follows the data).
+    """The user's timer fires on the ticks (in order, each at most once), and at every fire after the
+    first tick the attitude sample of that flight time has arrived (the clock follows the data).
 
     Each tick is a separate /clock message; whether a timer fires on every one depends on the
     executor getting to it before the next tick (a ROS timer skips the periods a clock jump passes:
-    rcl), so the count of fires is reported, not asserted: the paced ticks after a step boundary can
-    leave in a catch-up burst once the boundary's step is done."""
+    rcl), so the count of fires, and how many fell inside a lock-step, are reported, not asserted:
+    the paced ticks after a step boundary can leave in a catch-up burst once the boundary's step is
+    done, and on a loaded machine every step's ticks did (seen: fires on the boundaries only). That
+    the clock ticks inside the steps is asserted on the ticks the user heard
+    (``test_clock_ticks_at_the_telemetry_period_and_the_steps_stay_lock_steps``)."""
     _, user, _ = run
     ticks = _grid(T0, END)
+    assert user.fired, "the user's timer never fired"
     assert user.fired == sorted(set(user.fired)) and set(user.fired) <= set(ticks), user.fired
     step_ns = timebase.to_ns(0.5)
     inside = [t for t in user.fired if (t - timebase.to_ns(T0)) % step_ns]
-    assert inside, "the timer fired only on lock-step boundaries: the clock ticked once per step"
     # the first tick (separation) opens the flight: the initial samples follow it; every later tick
     # follows the samples up to it
     late = [(t, a) for a, t in zip(user.attitude_at_fire, user.fired) if a < t and t > timebase.to_ns(T0)]

@@ -8,6 +8,7 @@ generous timeouts, not on sleeps.
 
 from __future__ import annotations
 
+import datetime
 import os
 import re
 import signal
@@ -18,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from reliability_helpers import Proc, child_env, mission_cmd, node_cmd, read_bag_both_ways, wait_for_clock
-from oedipus_ros.ros.lockstep import EXIT_FAILED, STACK_DUMP_SIGNAL
+from oedipus_ros.ros.lockstep import EXIT_FAILED, STACK_DUMP_SIGNAL, TEARDOWN_TIMEOUT_S
 from oedipus_ros.scenario import load_scenario
 
 SHORT = {"flight.end": "141", "coning.window_s": "5"}
@@ -246,6 +247,58 @@ def test_a_lapse_is_confirmed_before_the_abort_names_anyone():
             assert node.finished.done() and node.finished.result() is False
             assert node.failure.startswith("participant(s) magnetometer_node vanished"), node.failure
         finally:
+            node.destroy_node()
+    finally:
+        rclpy.shutdown(context=ctx)
+
+
+@pytest.mark.parametrize("by, relayed", [("flight_sequence_node", True), ("payload_node", False)])
+def test_an_abort_from_another_flight_clock_is_relayed_in_the_flight_nodes_name(by, relayed):
+    """A flight node that hears another flight node's abort (another graph's clock, which its own
+    participants may never have discovered) aborts in its own name, so they hear why their clock
+    ended instead of seeing it vanish; an abort by one of its participants ends its run as before."""
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.task import Future
+    from std_msgs.msg import String
+
+    from oedipus_ros.nodes.flight_sequence_node import FlightSequenceNode
+    from oedipus_ros.graph.mission import scenario_parameters
+    from oedipus_ros.ros import qos, topics
+
+    ctx = Context()
+    rclpy.init(context=ctx)
+    try:
+        params = scenario_parameters(load_scenario("aft_tether"))
+        node = FlightSequenceNode(context=ctx, namespace="/aft", parameter_overrides=params)
+        probe = rclpy.create_node("abort_probe", context=ctx)
+        heard: list[str] = []
+        relay = Future()
+
+        def on_phase(msg: String) -> None:
+            heard.append(msg.data)
+            if msg.data.startswith("aborted: flight_sequence_node: another graph's") and not relay.done():
+                relay.set_result(msg.data)
+
+        probe.create_subscription(String, topics.PHASE, on_phase, qos.LATCHED_READER)
+        executor = SingleThreadedExecutor(context=ctx)
+        executor.add_node(node)
+        executor.add_node(probe)
+        try:
+            why = "heard a second flight clock on /clock (flight run a besides run b on /flight/run)"
+            probe.create_publisher(String, topics.PHASE, qos.PHASE).publish(String(data=f"aborted: {by}: {why}"))
+            executor.spin_until_future_complete(node.finished, timeout_sec=60)
+            assert node.finished.done() and node.finished.result() is False
+            if relayed:
+                assert node.failed_here and node.failure == f"another graph's flight_sequence_node aborted: {why}"
+                executor.spin_until_future_complete(relay, timeout_sec=60)  # the relay, on the graph's /flight/phase
+                assert relay.done() and relay.result() == f"aborted: flight_sequence_node: {node.failure}", heard
+            else:
+                assert not node.failed_here and node.failure == f"run aborted by {by}: {why}"
+        finally:
+            executor.shutdown()
+            probe.destroy_node()
             node.destroy_node()
     finally:
         rclpy.shutdown(context=ctx)
@@ -539,7 +592,12 @@ def test_node_hearing_a_second_flight_clock_stops(tmp_path):
     try:
         for name, p in procs.items():
             rc = p.wait(timeout=120)
-            assert rc == EXIT_FAILED, f"{name} exited {rc}:\n{p.err[-3000:]}"
+            # All three end within milliseconds, the one case where Fast DDS 2.14's participant destruction was
+            # seen to livelock (4 of ~216 runs; docs/RELIABILITY.md has the native stacks): the teardown watchdog
+            # then ends the node with status 1 and the stack in destroy_node, after its one line.
+            watchdog = f"Timeout ({datetime.timedelta(seconds=TEARDOWN_TIMEOUT_S)})!"
+            livelocked = rc == 1 and watchdog in p.err and "in destroy_node" in p.err
+            assert rc == EXIT_FAILED or livelocked, f"{name} exited {rc}:\n{p.err[-3000:]}"
             lines = [ln for ln in p.err.splitlines() if ": error:" in ln]
             # A node that claimed flight_a's /clock sees flight_b as an intruder on it (the claim check);
             # one that has not claimed yet hears the second run id: either way one line naming it.
