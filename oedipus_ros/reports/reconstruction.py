@@ -28,9 +28,8 @@ CONVERGED_COST = ("each case flies one deployment check (to T+500 s) per calibra
                   "with an end off the spin axis the Kelvin-Voigt line runs at ~0.6-1 s of flight per CPU s since the "
                   "dashpot force of segments turning sideways is in the IMEX step's implicit part (before, 0.03, with "
                   "~0.05-ms steps); the Zener line at ~0.05-0.15, held by accuracy: its bead-scale axial ringing, "
-                  "nearly undamped by the fit, keeps segments switching taut and slack (docs/COUPLED.md). A Zener "
-                  "case's ~350 s after the stop is therefore estimated at 40-120 CPU min (from the stop window, not yet "
-                  "measured on a case).")
+                  "nearly undamped by the fit, keeps segments switching taut and slack (docs/COUPLED.md). Case 25 "
+                  "(Zener, two corrections) took 8461 s wall and 35.3 M right-hand sides in the same conditions.")
 
 _GROUP_TEXT = {
     "F0": "thrust phase 12-18 s",
